@@ -239,4 +239,15 @@ typedef struct grains_n6r_stats {
 int grains_n6r_stats_from_histogram(const grains_histogram *h, double cluster_threshold,
                                     grains_n6r_stats *s);
 
+/* ---- the stretched exponential of a given kurtosis ------------------------ */
+
+/* Kurtosis <x^4>/<x^2>^2 of P(x) ~ exp(-|x|^alpha), alpha > 0:
+ * Gamma(5/alpha) Gamma(1/alpha) / Gamma(3/alpha)^2 (3 for alpha = 2, 6 for
+ * alpha = 1, decreasing to 9/5 as alpha -> infinity). */
+double grains_stretched_kurtosis(double alpha);
+/* Its inverse: the alpha whose stretched exponential has this kurtosis (GSL's
+ * Brent solver on ln kurtosis); NaN unless 9/5 < kurtosis < the value at
+ * alpha = 0.02 (about 1e40). */
+double grains_stretched_alpha_of_kurtosis(double kurtosis);
+
 #endif

@@ -152,4 +152,33 @@ int grains_model_run(const grains_model_params *p, uint64_t seed, double sigma_r
                      grains_model_result *res, void (*progress)(double fraction, void *ctx),
                      void *ctx);
 
+/* ---- exact steady moments of the maxwell kernel ------------------------------
+ * For the maxwell kernel the collision rate does not depend on the relative
+ * speed, so the moment equations close: the expectations of the power sums
+ * S2 = sum |v|^2, S4 = sum |v|^4, Re sum (v_x + i v_y)^4, and of the products
+ * (sum |v|^2)^2, |sum (v_x + i v_y)^2|^2, Re (sum (v_x + i v_y)^2)^2 after a
+ * collision or a heating are linear in their values before it, exactly for
+ * finite N (the CM frame, sum v = 0, closes the pair sums). The steady state
+ * at the sampling times (after the H heatings of a step) is the fixed point
+ * of one step, C collisions then H heatings. Derivation: docs/model.md,
+ * "Exact moments of the maxwell kernel". The kicks are those of the model
+ * (components uniform on [-1/2, 1/2] times sqrt(h dt)). */
+typedef struct grains_model_moments {
+    double vx2;            /* <v_x^2> = <v_y^2> per particle (CM frame, at sampling times) */
+    double vx4;            /* <v_x^4> = <v_y^4> */
+    double vx2vy2;         /* <v_x^2 v_y^2> */
+    double temperature;    /* <|v|^2>/2 (= vx2) */
+    double kurtosis_x;     /* vx4 / vx2^2, what kurtosis_x of summary.json estimates */
+    double energy_rel_var; /* Var(E)/<E>^2 of the total energy E at sampling times */
+} grains_model_moments;
+
+/* Fill *m from the resolved parameters p (n, eta, H, C, h, dt, kernel).
+ * Returns 0, or -1 with every field NaN when there is no exact steady value:
+ * kernel hard-disk (no closure: the rate ~ g brings in <g^(k+1)>), H = 0 (the
+ * gas cools to rest) or eta = 1 (no dissipation: the energy grows without
+ * bound; the limit eta -> 1 of the kurtosis is 3, docs/model.md). */
+int grains_model_moments_exact(const grains_model_params *p, grains_model_moments *m);
+/* Its kurtosis_x alone (NaN where not exact). */
+double grains_model_kurtosis_exact(const grains_model_params *p);
+
 #endif

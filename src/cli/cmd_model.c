@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "grains/analysis.h"
 #include "grains/model.h"
 #include "grains/output.h"
 
@@ -286,6 +287,16 @@ static int write_summary(const char *dir, const grains_model_params *p, long rep
     cJSON_AddNumberToObject(s, "sigma_x", sqrt(ms));
     cJSON_AddNumberToObject(s, "kurtosis_x", kurt);
     cJSON_AddNumberToObject(s, "a2", kurt / 3.0 - 1.0);
+    cJSON_AddNumberToObject(s, "alpha_equivalent", grains_stretched_alpha_of_kurtosis(kurt));
+    /* the exact steady values (maxwell kernel, H > 0, eta < 1; docs/model.md), only where exact */
+    grains_model_moments exact;
+    if (grains_model_moments_exact(p, &exact) == 0) {
+        cJSON_AddNumberToObject(s, "kurtosis_x_exact", exact.kurtosis_x);
+        cJSON_AddNumberToObject(s, "a2_exact", exact.kurtosis_x / 3.0 - 1.0);
+        cJSON_AddNumberToObject(s, "alpha_equivalent_exact", grains_stretched_alpha_of_kurtosis(exact.kurtosis_x));
+        cJSON_AddNumberToObject(s, "temperature_exact", exact.temperature);
+        cJSON_AddNumberToObject(s, "energy_rel_var_exact", exact.energy_rel_var);
+    }
     cJSON_AddNumberToObject(s, "collisions", (double)r->collisions);
     cJSON_AddNumberToObject(s, "heatings", (double)r->heatings);
     cJSON_AddNumberToObject(s, "discarded", (double)r->discarded);
