@@ -26,6 +26,28 @@ static const char *symbol_of(const char *name)
     return name;
 }
 
+/* The value of a label token for run r, into buf: the run's own assignment
+ * (verbatim, as the spec wrote it); else the resolved parameter in its
+ * summary.json (the model's q when the spec gives H and C); else a number at
+ * the top of summary.json (what the run measured: a simulation's q). A model
+ * run's "drive" is the model itself. NULL when none has it. */
+static const char *label_value(const rp_run *r, const char *token, char *buf, size_t len)
+{
+    const char *v = rp_param_get(r->params, r->nparams, token);
+    if (v) return v;
+    if (!strcmp(token, "drive") && !strcmp(r->command, "model")) return "model";
+    const cJSON *node = r->summary ? cJSON_GetObjectItemCaseSensitive(
+                                         cJSON_GetObjectItemCaseSensitive(r->summary, "parameters"), token)
+                                   : NULL;
+    if (!node && r->summary) node = cJSON_GetObjectItemCaseSensitive(r->summary, token);
+    if (cJSON_IsString(node)) return node->valuestring;
+    if (cJSON_IsNumber(node) && isfinite(node->valuedouble)) {
+        snprintf(buf, len, "%.3g", node->valuedouble);
+        return buf;
+    }
+    return NULL;
+}
+
 /* "η = 0.8, φ = 0.02" from the run's parameters named in label */
 static void curve_label(const rp_run *r, const char *label, const char *group, char *out, size_t len)
 {
@@ -34,8 +56,8 @@ static void curve_label(const rp_run *r, const char *label, const char *group, c
     char names[64];
     snprintf(names, sizeof names, "%s", label[0] ? label : "");
     for (char *save = NULL, *tok = strtok_r(names, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        const char *v = rp_param_get(r->params, r->nparams, tok);
-        if (!strcmp(tok, "group")) v = group;
+        char buf[64];
+        const char *v = !strcmp(tok, "group") ? group : label_value(r, tok, buf, sizeof buf);
         if (!v) v = "?";
         if (!strcmp(tok, "drive") || !strcmp(tok, "group"))
             used += (size_t)snprintf(out + used, used < len ? len - used : 0, "%s%s", used ? ", " : "", v);

@@ -84,6 +84,19 @@ static void end_to_end_and_values_from_runs(void **state)
         if (!ts_exists(path)) fprintf(stderr, "missing %s\n", path);
         assert_true(ts_exists(path));
     }
+    /* the legend names each model curve by its q: the spec gives H and C, so q is
+     * the resolved parameter of the run's summary.json (it read "q = ?") */
+    snprintf(path, sizeof path, "%s/figures/diff_f/diff_f_plot.gp", out);
+    char *script = ts_read_file(path, NULL);
+    assert_non_null(script);
+    const char *titles[] = {"title \"q = 50\"", "title \"q = 5\"", "title \"q = 1\"", "title \"q = 0.5\"",
+                            "title \"q = 0.05\"", "title \"q = 0.005\"", "title \"q = 0.0005\""};
+    for (size_t k = 0; k < sizeof titles / sizeof *titles; ++k) {
+        if (!strstr(script, titles[k])) fprintf(stderr, "the plot script lacks %s\n", titles[k]);
+        assert_non_null(strstr(script, titles[k]));
+    }
+    assert_null(strstr(script, "= ?"));
+    free(script);
     /* no top-level table that would hold only the last group's runs */
     snprintf(path, sizeof path, "%s/results.tsv", out);
     assert_false(ts_exists(path));
