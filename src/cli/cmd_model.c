@@ -141,7 +141,7 @@ static void run_child(const grains_model_params *p, long k, double sigma_ref, sh
  * sums in replica order, so the result does not depend on J). */
 static int run_replicas(const grains_model_params *p, long replicas, long jobs, int show,
                         grains_model_result *out, uint64_t **series_u64, double **series_energy,
-                        double *pilot_collisions)
+                        double *pilot_collisions, double *kurtosis_err)
 {
     double sigma_ref = grains_model_reference_sigma(p, grains_model_replica_seed((uint64_t)p->seed, 0));
     *pilot_collisions = (double)grains_model_steps_for(p, p->equilibrate) * (double)p->collisions;
@@ -188,6 +188,18 @@ static int run_replicas(const grains_model_params *p, long replicas, long jobs, 
     }
 
     *out = b.slots[0].res;
+    /* the replicas are independent: the standard error of the kurtosis from their spread */
+    double sk = 0.0, skk = 0.0;
+    for (long k = 0; k < replicas; ++k) {
+        const grains_histogram *h = &b.slots[k].res.hist; /* n and the sums are valid here */
+        double m2 = h->n ? h->sum2 / (double)h->n : 0.0;
+        double kurt = m2 > 0.0 ? h->sum4 / (double)h->n / (m2 * m2) : 0.0;
+        sk += kurt;
+        skk += kurt * kurt;
+    }
+    double mean = sk / (double)replicas, var = (skk / (double)replicas - mean * mean) * (double)replicas /
+                                              (double)(replicas - 1);
+    *kurtosis_err = sqrt(fmax(var, 0.0) / (double)replicas);
     if (grains_histogram_init(&out->hist, -GRAINS_MODEL_HIST_HALF_WIDTH * sigma_ref,
                               GRAINS_MODEL_HIST_HALF_WIDTH * sigma_ref, nbins) != 0) {
         munmap(b.base, b.size);
@@ -269,8 +281,8 @@ static int write_data(const char *dir, const grains_model_params *p, long replic
 }
 
 static int write_summary(const char *dir, const grains_model_params *p, long replicas,
-                         const grains_model_result *r, double wall, double all_collisions,
-                         char *err, size_t errlen)
+                         const grains_model_result *r, double kurtosis_err, double wall,
+                         double all_collisions, char *err, size_t errlen)
 {
     cJSON *s = grains_summary_new("model", grains_model_param_table, p, (uint64_t)p->seed);
     if (!s) {
@@ -286,6 +298,7 @@ static int write_summary(const char *dir, const grains_model_params *p, long rep
     cJSON_AddNumberToObject(s, "temperature", r->samples ? r->temperature_sum / (double)r->samples : 0.0);
     cJSON_AddNumberToObject(s, "sigma_x", sqrt(ms));
     cJSON_AddNumberToObject(s, "kurtosis_x", kurt);
+    if (replicas > 1) cJSON_AddNumberToObject(s, "kurtosis_x_err", kurtosis_err);
     cJSON_AddNumberToObject(s, "a2", kurt / 3.0 - 1.0);
     cJSON_AddNumberToObject(s, "alpha_equivalent", grains_stretched_alpha_of_kurtosis(kurt));
     /* the exact steady values (maxwell kernel, H > 0, eta < 1; docs/model.md), only where exact */
@@ -406,6 +419,7 @@ int grains_cmd_model(int argc, char **argv)
     uint64_t *series_u64 = NULL;
     double *series_energy = NULL;
     double extra_collisions = 0.0;
+    double kurtosis_err = NAN;
     if (replicas == 1) {
         size_t cap = (size_t)grains_model_sample_count(&p);
         series_u64 = malloc((3 * cap + 1) * sizeof(uint64_t));
@@ -427,14 +441,14 @@ int grains_cmd_model(int argc, char **argv)
             goto done;
         }
     } else if (run_replicas(&p, replicas, jobs, show, &res, &series_u64, &series_energy,
-                            &extra_collisions) != 0) {
+                            &extra_collisions, &kurtosis_err) != 0) {
         free(series_u64);
         free(series_energy);
         goto done;
     }
     double wall = now_seconds() - t0;
     if (write_data(out, &p, replicas, &res, err, sizeof err) != 0 ||
-        write_summary(out, &p, replicas, &res, wall, (double)res.collisions_all + extra_collisions,
+        write_summary(out, &p, replicas, &res, kurtosis_err, wall, (double)res.collisions_all + extra_collisions,
                       err, sizeof err) != 0) {
         fprintf(stderr, "grains model: %s\n", err);
     } else {

@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/analysis.h"
+#include "grains/model.h"
 #include "grains/output.h"
 
 static cJSON *run_ok(const char *dir, const char *args)
@@ -180,6 +182,51 @@ static void test_outputs_and_long_run_energy_account(void **state)
     ts_rmtree(dir);
 }
 
+/* summary.json carries the exact steady values beside the measured ones where
+ * they are exact (maxwell kernel, H > 0, eta < 1) and nothing where not; they
+ * equal the library's grains_model_moments_exact. With replicas the kurtosis
+ * has an error from their spread. */
+static void test_summary_exact_fields(void **state)
+{
+    (void)state;
+    const char *dir = ts_tmpdir("model-exact");
+    cJSON *s = run_ok(dir, "--set n=50 --set eta=0.4 --set q=0.5 --set measure=2000 --set equilibrate=20 "
+                           "--replicas 4 --jobs 2");
+    grains_model_params p;
+    char err[GRAINS_ERR_LEN];
+    assert_int_equal(grains_params_apply_defaults(grains_model_param_table, &p, err, sizeof err), 0);
+    p.n = 50;
+    p.eta = 0.4;
+    p.q = 0.5;
+    assert_int_equal(grains_model_resolve(&p, err, sizeof err), 0);
+    grains_model_moments m;
+    assert_int_equal(grains_model_moments_exact(&p, &m), 0);
+    /* (cJSON prints 15 digits when they read back within one ulp-ish) */
+    assert_true(fabs(ts_json_number(s, "kurtosis_x_exact") - m.kurtosis_x) < 1e-14 * m.kurtosis_x);
+    assert_true(fabs(ts_json_number(s, "temperature_exact") - m.temperature) < 1e-14 * m.temperature);
+    assert_true(fabs(ts_json_number(s, "a2_exact") - (m.kurtosis_x / 3 - 1)) < 1e-15);
+    assert_true(fabs(grains_stretched_kurtosis(ts_json_number(s, "alpha_equivalent_exact")) - m.kurtosis_x) <
+                1e-9);
+    assert_true(fabs(grains_stretched_kurtosis(ts_json_number(s, "alpha_equivalent")) -
+                     ts_json_number(s, "kurtosis_x")) < 1e-9);
+    double k = ts_json_number(s, "kurtosis_x"), ke = ts_json_number(s, "kurtosis_x_err");
+    print_message("kurtosis %.4f +- %.4f, exact %.4f\n", k, ke, m.kurtosis_x);
+    assert_true(ke > 0 && ke < 0.05 * k);
+    assert_true(fabs(k - m.kurtosis_x) < 5 * ke);
+    cJSON_Delete(s);
+    const char *none[] = {"--set kernel=hard-disk", "--set eta=1", "--set H=0 --set C=1"};
+    for (int c = 0; c < 3; ++c) {
+        char args[256];
+        snprintf(args, sizeof args, "--set n=50 --set measure=20 --set equilibrate=2 %s", none[c]);
+        s = run_ok(dir, args);
+        assert_null(cJSON_GetObjectItemCaseSensitive(s, "kurtosis_x_exact"));
+        assert_null(cJSON_GetObjectItemCaseSensitive(s, "temperature_exact"));
+        assert_null(cJSON_GetObjectItemCaseSensitive(s, "kurtosis_x_err")); /* one replica */
+        cJSON_Delete(s);
+    }
+    ts_rmtree(dir);
+}
+
 /* The contract: `grains analyze` reads the model's data.h5 unchanged. */
 static void test_analyze_reads_model_output(void **state)
 {
@@ -255,6 +302,7 @@ int main(void)
         cmocka_unit_test(test_same_seed_is_bit_identical),
         cmocka_unit_test(test_outputs_and_long_run_energy_account),
         cmocka_unit_test(test_bad_input_exits_2_naming_the_parameter),
+        cmocka_unit_test(test_summary_exact_fields),
         cmocka_unit_test(test_analyze_reads_model_output),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
