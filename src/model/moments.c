@@ -10,7 +10,8 @@
  * collision rate does not depend on the relative speed, and sum z = 0 reduces
  * every pair sum to these. One step of the model (C collisions, then H
  * heatings, then the sample) is P = L_heat^H L_coll^C, and the steady moments
- * at the sampling times are the fixed point x = P x with x_0 = 1. */
+ * at the sampling times are the fixed point x = P x with x_0 = 1 (computed in
+ * changes P - I, which keep their digits when N is large). */
 #include "grains/model.h"
 
 #include <math.h>
@@ -22,49 +23,52 @@
 
 enum { X_ONE, X_S2, X_S4, X_Q, X_S2SQ, X_TT, X_T2, X_DIM };
 
-/* Expected x after one collision of a uniformly chosen distinct pair with
- * s = b/2R uniform on (-1, 1) (docs/model.md, step 3). */
-static void collision_map(double n, double eta, gsl_matrix *L)
+/* The maps are stored as A = L - I, the change per event: with N large the
+ * entries of L are 1 - O(1/N), and 1 - L would lose their digits.
+ *
+ * Expected change of x in one collision of a uniformly chosen distinct pair
+ * with s = b/2R uniform on (-1, 1) (docs/model.md, step 5). */
+static void collision_change(double n, double eta, gsl_matrix *L)
 {
     const double e = eta, e2 = eta * eta, e3 = e2 * eta, e4 = e2 * e2;
     const double d = n - 1.0, nd = n * (n - 1.0);
     const double p2 = (1.0 + e) * (1.0 + e); /* (1 + eta)^2 */
     const double w = 1.0 - e2;               /* 1 - eta^2 */
-    gsl_matrix_set_identity(L);
-    gsl_matrix_set(L, X_S2, X_S2, 1.0 - 2.0 * w / (3.0 * d));
+    gsl_matrix_set_zero(L);
+    gsl_matrix_set(L, X_S2, X_S2, -2.0 * w / (3.0 * d));
 
-    gsl_matrix_set(L, X_S4, X_S4, 1.0 - (20.0 + 4.0 * e - 14.0 * e2 - 2.0 * e4) / (15.0 * d));
+    gsl_matrix_set(L, X_S4, X_S4, -(20.0 + 4.0 * e - 14.0 * e2 - 2.0 * e4) / (15.0 * d));
     gsl_matrix_set(L, X_S4, X_S2SQ, 4.0 * p2 * (e2 - 2.0 * e + 2.0) / (15.0 * nd));
     gsl_matrix_set(L, X_S4, X_TT, 2.0 * e * (e - 2.0) * p2 / (15.0 * nd));
 
-    gsl_matrix_set(L, X_Q, X_Q, 1.0 + (10.0 * e4 - 32.0 * e3 + 222.0 * e2 - 260.0 * e - 524.0) / (315.0 * d));
+    gsl_matrix_set(L, X_Q, X_Q, (10.0 * e4 - 32.0 * e3 + 222.0 * e2 - 260.0 * e - 524.0) / (315.0 * d));
     gsl_matrix_set(L, X_Q, X_T2, 2.0 * (e - 2.0) * p2 * (5.0 * e - 16.0) / (105.0 * nd));
 
-    gsl_matrix_set(L, X_S2SQ, X_S2SQ, 1.0 - (20.0 * n * w - 8.0 * w * w) / (15.0 * nd));
+    gsl_matrix_set(L, X_S2SQ, X_S2SQ, -(20.0 * n * w - 8.0 * w * w) / (15.0 * nd));
     gsl_matrix_set(L, X_S2SQ, X_S4, 4.0 * w * w / (15.0 * d));
     gsl_matrix_set(L, X_S2SQ, X_TT, 4.0 * w * w / (15.0 * nd));
 
     gsl_matrix_set(L, X_TT, X_TT,
-                   1.0 + (12.0 * n * e2 - 16.0 * n * e - 28.0 * n + 4.0 * e4 - 4.0 * e2 + 8.0 * e + 8.0) / (15.0 * nd));
+                   (12.0 * n * e2 - 16.0 * n * e - 28.0 * n + 4.0 * e4 - 4.0 * e2 + 8.0 * e + 8.0) / (15.0 * nd));
     gsl_matrix_set(L, X_TT, X_S4, 4.0 * p2 * (e2 - 2.0 * e + 2.0) / (15.0 * d));
     gsl_matrix_set(L, X_TT, X_S2SQ, 8.0 * p2 * (e2 - 2.0 * e + 2.0) / (15.0 * nd));
 
     gsl_matrix_set(L, X_T2, X_T2,
-                   1.0 + (84.0 * n * e2 - 112.0 * n * e - 196.0 * n + 20.0 * e4 - 64.0 * e3 - 60.0 * e2 + 152.0 * e
+                   (84.0 * n * e2 - 112.0 * n * e - 196.0 * n + 20.0 * e4 - 64.0 * e3 - 60.0 * e2 + 152.0 * e
                           + 128.0) / (105.0 * nd));
     gsl_matrix_set(L, X_T2, X_Q, 4.0 * (e - 2.0) * p2 * (5.0 * e - 16.0) / (315.0 * d));
 }
 
-/* Expected x after one heating: a uniformly chosen particle gets the kick
+/* Expected change of x in one heating: a uniformly chosen particle gets the kick
  * kappa = sqrt(h dt)(f_x + i f_y), f uniform on [-1/2, 1/2]^2, and the CM
- * velocity is removed (docs/model.md, step 4). Kick moments:
+ * velocity is removed (docs/model.md, step 6). Kick moments:
  * <|kappa|^2> = hdt/6, <|kappa|^4> = 7 hdt^2/180, <kappa^4> = -hdt^2/60. */
-static void heating_map(double n, double hdt, gsl_matrix *L)
+static void heating_change(double n, double hdt, gsl_matrix *L)
 {
     const double k2 = hdt / 6.0, k4 = 7.0 * hdt * hdt / 180.0, k4a = -hdt * hdt / 60.0;
     const double c1 = (n - 1.0) / n;                                     /* sum_l e_l^2 */
     const double c4 = (n - 1.0) * (n * n - 3.0 * n + 3.0) / (n * n * n); /* sum_l e_l^4 */
-    gsl_matrix_set_identity(L);
+    gsl_matrix_set_zero(L);
     gsl_matrix_set(L, X_S2, X_ONE, k2 * c1);
     gsl_matrix_set(L, X_S4, X_S2, 4.0 * k2 * (n - 1.0) / (n * n));
     gsl_matrix_set(L, X_S4, X_ONE, k4 * c4);
@@ -76,20 +80,24 @@ static void heating_map(double n, double hdt, gsl_matrix *L)
     gsl_matrix_set(L, X_T2, X_ONE, k4a * c1 * c1);
 }
 
-/* out = A^p by repeated squaring (A is overwritten). */
-static void matrix_power(gsl_matrix *A, uint64_t p, gsl_matrix *out, gsl_matrix *tmp)
+/* a <- (I + a)(I + b) - I = a + b + a b */
+static void compose_changes(gsl_matrix *a, const gsl_matrix *b, gsl_matrix *tmp)
 {
-    gsl_matrix_set_identity(out);
+    gsl_matrix_memcpy(tmp, a);
+    gsl_matrix_add(tmp, b);
+    gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, a, b, 1.0, tmp);
+    gsl_matrix_memcpy(a, tmp);
+}
+
+/* out = (I + A)^p - I by repeated squaring, in changes so that no digits are
+ * lost to the identity (A is overwritten). */
+static void change_power(gsl_matrix *A, uint64_t p, gsl_matrix *out, gsl_matrix *tmp)
+{
+    gsl_matrix_set_zero(out);
     while (p) {
-        if (p & 1) {
-            gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, out, A, 0.0, tmp);
-            gsl_matrix_memcpy(out, tmp);
-        }
+        if (p & 1) compose_changes(out, A, tmp);
         p >>= 1;
-        if (p) {
-            gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, A, A, 0.0, tmp);
-            gsl_matrix_memcpy(A, tmp);
-        }
+        if (p) compose_changes(A, A, tmp);
     }
 }
 
@@ -118,16 +126,19 @@ int grains_model_moments_exact(const grains_model_params *p, grains_model_moment
     if (!lc || !lh || !pc || !ph || !step || !tmp || !a || !b || !x || !perm) goto done;
     /* the kurtosis does not depend on h dt (every degree-k moment scales as
      * (h dt)^(k/2)); h dt = 1 keeps the numbers of order 1, rescaled below */
-    collision_map(n, p->eta, lc);
-    heating_map(n, 1.0, lh);
-    matrix_power(lc, (uint64_t)p->collisions, pc, tmp);
-    matrix_power(lh, (uint64_t)p->heatings, ph, tmp);
-    gsl_blas_dgemm(CblasNoTrans, CblasNoTrans, 1.0, ph, pc, 0.0, step); /* heat after collide */
-    /* (I - P') x' = P'_{.,0}: P' the block acting on (S2 ... T2) */
+    collision_change(n, p->eta, lc);
+    heating_change(n, 1.0, lh);
+    change_power(lc, (uint64_t)p->collisions, pc, tmp);
+    change_power(lh, (uint64_t)p->heatings, ph, tmp);
+    /* the step's change: (I + ph)(I + pc) - I, heatings after collisions */
+    gsl_matrix_memcpy(step, ph);
+    compose_changes(step, pc, tmp);
+    /* the fixed point x = x + step x with x_0 = 1: -step' x' = step_{.,0}, step'
+     * the block acting on (S2 ... T2) */
     for (int i = 1; i < X_DIM; ++i) {
         gsl_vector_set(b, (size_t)i - 1, gsl_matrix_get(step, (size_t)i, X_ONE));
         for (int j = 1; j < X_DIM; ++j)
-            gsl_matrix_set(a, (size_t)i - 1, (size_t)j - 1, (i == j) - gsl_matrix_get(step, (size_t)i, (size_t)j));
+            gsl_matrix_set(a, (size_t)i - 1, (size_t)j - 1, -gsl_matrix_get(step, (size_t)i, (size_t)j));
     }
     int sign;
     if (gsl_linalg_LU_decomp(a, perm, &sign)) goto done;

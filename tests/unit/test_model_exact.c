@@ -152,6 +152,29 @@ static void test_scaling_and_mean_balance(void **state)
     assert_true(fabs(m2.temperature - balance) < 2e-3 * balance);
 }
 
+/* Round-off: the same maps (docs/model.md, steps 5-7) evaluated independently
+ * in 40-digit arithmetic (sympy, from the symbolic derivation) give these
+ * kurtoses; double precision must keep 13 digits up to N = 1e8, where the
+ * per-event changes are 1e-8 of the moments (the code works with L - I, not L,
+ * for that reason). */
+static void test_precision_against_40_digits(void **state)
+{
+    (void)state;
+    const struct { int64_t n, h, c; double kurtosis; } ref[] = {
+        {500, 100, 1, 3.4430823245502575043},
+        {1000000, 20000, 1, 3.4385381543789979544},
+        {100000000, 1, 1, 3.9002479238814971969},
+        {500, 1, 1000, 447.00737281143323545},
+    };
+    for (size_t k = 0; k < sizeof ref / sizeof *ref; ++k) {
+        grains_model_params p = params(ref[k].n, 0.4, ref[k].h, ref[k].c);
+        double got = grains_model_kurtosis_exact(&p);
+        print_message("N %lld H %lld C %lld: %.17g (40 digits: %.17g)\n", (long long)ref[k].n, (long long)ref[k].h,
+                      (long long)ref[k].c, got, ref[k].kurtosis);
+        assert_true(fabs(got - ref[k].kurtosis) < 1e-13 * ref[k].kurtosis);
+    }
+}
+
 /* One replica run; its kurtosis_x and temperature (sum2, sum4 of the pooled histogram). */
 static void run_replica(const grains_model_params *p, uint64_t seed, double *kurtosis, double *temperature)
 {
@@ -239,6 +262,7 @@ int main(void)
         cmocka_unit_test(test_white_noise_limit),
         cmocka_unit_test(test_elastic_limit_and_no_steady_state),
         cmocka_unit_test(test_scaling_and_mean_balance),
+        cmocka_unit_test(test_precision_against_40_digits),
         cmocka_unit_test(test_model_against_closure),
         cmocka_unit_test(test_stretched_kurtosis),
     };
