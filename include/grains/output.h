@@ -8,6 +8,7 @@
 #define GRAINS_OUTPUT_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <cjson/cJSON.h>
 #include <hdf5.h>
@@ -26,6 +27,34 @@ typedef struct grains_atomic_file {
     char tmp_path[4096];
 } grains_atomic_file;
 
+/* ---- every output file goes through one writer ----
+ * A file is built in memory (an open_memstream FILE for text, HDF5's core driver
+ * for data.h5 and checkpoints) and only then written to DIR/.NAME.tmp.<pid> with
+ * every write(2), fsync(2) and close(2) checked, and renamed to DIR/NAME. A failure
+ * (disk full, an unwritable directory) removes the temporary file and leaves a
+ * one-line message "cannot write 'DIR/NAME': CAUSE"; nothing that looks complete.
+ *
+ * Fault injection for the tests: with GRAINS_TEST_FAIL_WRITE=PATTERN in the
+ * environment, writing any file whose final name (the last path component)
+ * matches the fnmatch(3) PATTERN fails with ENOSPC after half its bytes. */
+int grains_write_file_atomic(const char *final_path, const void *data, size_t len, char *err, size_t errlen);
+
+/* A text output built in memory: fprintf into o->f, then grains_out_commit. */
+typedef struct grains_out {
+    FILE *f;
+    char *buf;
+    size_t len;
+    char final_path[4096];
+} grains_out;
+/* Open an in-memory stream for DIR/NAME; 0, or -1 with a message. */
+int grains_out_open(grains_out *o, const char *dir, const char *name, char *err, size_t errlen);
+/* The same for a whole path. */
+int grains_out_open_path(grains_out *o, const char *final_path, char *err, size_t errlen);
+/* Finish the stream and write it atomically; frees it either way. 0 or -1 with a message. */
+int grains_out_commit(grains_out *o, char *err, size_t errlen);
+/* Drop the stream, writing nothing. */
+void grains_out_discard(grains_out *o);
+
 /* Choose DIR/.NAME.tmp.<pid> as the temporary name of DIR/NAME. */
 int grains_atomic_begin(grains_atomic_file *f, const char *dir, const char *name);
 /* Rename the temporary file into place. */
@@ -40,9 +69,16 @@ cJSON *grains_summary_new(const char *command, const grains_param_spec *table, c
 /* Write DIR/summary.json atomically. */
 int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_t errlen);
 
-/* Create (truncate) an HDF5 file with no timestamps in it, so the same run gives
- * the same bytes. */
-hid_t grains_h5_create(const char *path);
+/* An HDF5 file for FINAL_PATH built in memory (core driver, no backing store) with no
+ * timestamps in it, so the same run gives the same bytes; -1 if HDF5 fails. */
+hid_t grains_h5_create(const char *final_path);
+/* Close a file from grains_h5_create and, if ok is nonzero, write its image atomically
+ * to final_path (grains_write_file_atomic). The handle is closed exactly once either
+ * way. 0, or -1 with a message naming the file. */
+int grains_h5_commit(hid_t file, int ok, const char *final_path, char *err, size_t errlen);
+/* Silence HDF5's automatic error-stack printing (every caller reports failures itself
+ * in one line). */
+void grains_h5_quiet(void);
 
 /* HDF5 helpers. Paths may contain groups ("velocity/histogram"); missing
  * groups are created. All return 0 or -1. */

@@ -216,30 +216,28 @@ static void free_velocity(velocity_analysis *va)
 /* ---- output --------------------------------------------------------------- */
 
 typedef struct table {
-    grains_atomic_file af;
-    FILE *f;
+    grains_out out;
+    int opened;
+    char err[GRAINS_ERR_LEN];
 } table;
 
 static FILE *table_open(table *t, const char *dir, const char *name, const char *header)
 {
-    t->f = NULL;
-    if (grains_atomic_begin(&t->af, dir, name) != 0) return NULL;
-    t->f = fopen(t->af.tmp_path, "w");
-    if (t->f) fprintf(t->f, "%s\n", header);
-    return t->f;
+    t->opened = grains_out_open(&t->out, dir, name, t->err, sizeof t->err) == 0;
+    if (!t->opened) return NULL;
+    fprintf(t->out.f, "%s\n", header);
+    return t->out.f;
 }
 
 static int table_close(table *t, cJSON *files, char *err, size_t errlen)
 {
-    int ok = t->f && !ferror(t->f);
-    if (t->f && fclose(t->f) != 0) ok = 0;
-    if (!ok || grains_atomic_commit(&t->af) != 0) {
-        snprintf(err, errlen, "cannot write '%.400s': %s", t->af.final_path, strerror(errno));
-        grains_atomic_abort(&t->af);
+    if (!t->opened) {
+        snprintf(err, errlen, "%s", t->err);
         return -1;
     }
-    const char *slash = strrchr(t->af.final_path, '/');
-    cJSON_AddItemToArray(files, cJSON_CreateString(slash ? slash + 1 : t->af.final_path));
+    if (grains_out_commit(&t->out, err, errlen) != 0) return -1;
+    const char *slash = strrchr(t->out.final_path, '/');
+    cJSON_AddItemToArray(files, cJSON_CreateString(slash ? slash + 1 : t->out.final_path));
     return 0;
 }
 
@@ -470,22 +468,17 @@ static int write_n6r_table(const grains_histogram *h, const char *dir, cJSON *fi
 
 static int write_json(const cJSON *root, const char *dir, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, dir, "analysis.json") != 0) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
+    grains_out out;
+    if (grains_out_open(&out, dir, "analysis.json", err, errlen) != 0) return -1;
     char *text = cJSON_Print(root);
-    FILE *f = text ? fopen(af.tmp_path, "w") : NULL;
-    int ok = f && fputs(text, f) >= 0 && fputc('\n', f) != EOF;
-    if (f && fclose(f) != 0) ok = 0;
-    free(text);
-    if (!ok || grains_atomic_commit(&af) != 0) {
-        snprintf(err, errlen, "cannot write '%.400s': %s", af.final_path, strerror(errno));
-        grains_atomic_abort(&af);
+    if (!text) {
+        grains_out_discard(&out);
+        snprintf(err, errlen, "cannot write '%.400s/analysis.json': out of memory", dir);
         return -1;
     }
-    return 0;
+    fprintf(out.f, "%s\n", text);
+    free(text);
+    return grains_out_commit(&out, err, errlen);
 }
 
 /* ---- the command ---------------------------------------------------------- */

@@ -250,14 +250,11 @@ static int run_replicas(const grains_model_params *p, long replicas, long jobs, 
 static int write_data(const char *dir, const grains_model_params *p, long replicas,
                       const grains_model_result *r, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, dir, "data.h5") != 0) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
-    hid_t file = H5Fcreate(af.tmp_path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    hid_t file = grains_h5_create(path);
     if (file < 0) {
-        snprintf(err, errlen, "cannot create a temporary file for data.h5 in '%.400s'", dir);
+        snprintf(err, errlen, "cannot write '%.400s': HDF5 cannot create it", path);
         return -1;
     }
     hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
@@ -271,13 +268,7 @@ static int write_data(const char *dir, const grains_model_params *p, long replic
     rc |= grains_h5_write_doubles(file, "timeseries/energy", r->series_energy, r->series_len);
     rc |= grains_h5_write_u64s(file, "timeseries/collisions", r->series_collisions, r->series_len);
     rc |= grains_h5_write_u64s(file, "timeseries/heatings", r->series_heatings, r->series_len);
-    if (H5Fclose(file) < 0) rc = -1;
-    if (rc != 0 || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write '%.400s/data.h5'", dir);
-        return -1;
-    }
-    return 0;
+    return grains_h5_commit(file, rc == 0, path, err, errlen);
 }
 
 static int write_summary(const char *dir, const grains_model_params *p, long replicas,

@@ -43,6 +43,7 @@ int main(int argc, char **argv)
         printf("grains %s (%s)\n", grains_version(), grains_git_revision());
         return 0;
     }
+    grains_h5_quiet(); /* every failure is reported in one line of ours */
     for (const command *c = commands; c->name; ++c)
         if (!strcmp(argv[1], c->name)) return c->main(argc - 1, argv + 1);
     fprintf(stderr, "grains: unknown command '%s'\n", argv[1]);

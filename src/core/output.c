@@ -1,6 +1,8 @@
 #include "grains/output.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <fnmatch.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,6 +47,128 @@ int grains_output_make_dir(const char *dir, char *err, size_t errlen)
     return 0;
 }
 
+/* The test-only fault: GRAINS_TEST_FAIL_WRITE=PATTERN fails the write of every file
+ * whose name matches PATTERN, after half of its bytes (a disk that fills up midway). */
+static int injected_failure(const char *final_path)
+{
+    const char *pattern = getenv("GRAINS_TEST_FAIL_WRITE");
+    if (!pattern || !*pattern) return 0;
+    const char *name = strrchr(final_path, '/');
+    name = name ? name + 1 : final_path;
+    return fnmatch(pattern, name, 0) == 0;
+}
+
+static int write_all(int fd, const char *data, size_t len)
+{
+    while (len > 0) {
+        ssize_t w = write(fd, data, len);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            if (w == 0) errno = EIO;
+            return -1;
+        }
+        data += w;
+        len -= (size_t)w;
+    }
+    return 0;
+}
+
+int grains_write_file_atomic(const char *final_path, const void *data, size_t len, char *err, size_t errlen)
+{
+    char tmp[4200];
+    const char *slash = strrchr(final_path, '/');
+    int dirlen = slash ? (int)(slash - final_path) : 0;
+    const char *name = slash ? slash + 1 : final_path;
+    int k = slash ? snprintf(tmp, sizeof tmp, "%.*s/.%s.tmp.%ld", dirlen, final_path, name, (long)getpid())
+                  : snprintf(tmp, sizeof tmp, ".%s.tmp.%ld", name, (long)getpid());
+    if (k < 0 || (size_t)k >= sizeof tmp) {
+        snprintf(err, errlen, "cannot write '%s': path too long", final_path);
+        return -1;
+    }
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        snprintf(err, errlen, "cannot write '%s': %s", final_path, strerror(errno));
+        return -1;
+    }
+    int failed = 0, cause = 0;
+    if (injected_failure(final_path)) {
+        (void)write_all(fd, data, len / 2);
+        failed = 1;
+        cause = ENOSPC;
+    } else if (write_all(fd, data, len) != 0 || fsync(fd) != 0) {
+        failed = 1;
+        cause = errno;
+    }
+    if (close(fd) != 0 && !failed) {
+        failed = 1;
+        cause = errno;
+    }
+    if (!failed && rename(tmp, final_path) != 0) {
+        failed = 1;
+        cause = errno;
+    }
+    if (failed) {
+        unlink(tmp);
+        snprintf(err, errlen, "cannot write '%s': %s", final_path, strerror(cause));
+        return -1;
+    }
+    return 0;
+}
+
+int grains_out_open_path(grains_out *o, const char *final_path, char *err, size_t errlen)
+{
+    o->buf = NULL;
+    o->len = 0;
+    o->f = NULL;
+    if (strlen(final_path) >= sizeof o->final_path) {
+        snprintf(err, errlen, "cannot write '%.400s': path too long", final_path);
+        return -1;
+    }
+    strcpy(o->final_path, final_path);
+    o->f = open_memstream(&o->buf, &o->len);
+    if (!o->f) {
+        snprintf(err, errlen, "cannot write '%s': %s", o->final_path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+int grains_out_open(grains_out *o, const char *dir, const char *name, char *err, size_t errlen)
+{
+    char path[sizeof o->final_path];
+    int k = snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (k < 0 || (size_t)k >= sizeof path) {
+        snprintf(err, errlen, "cannot write '%.400s/%s': path too long", dir, name);
+        o->f = NULL;
+        o->buf = NULL;
+        return -1;
+    }
+    return grains_out_open_path(o, path, err, errlen);
+}
+
+int grains_out_commit(grains_out *o, char *err, size_t errlen)
+{
+    int bad = ferror(o->f);
+    if (fclose(o->f) != 0) bad = 1;
+    o->f = NULL;
+    int rc = 0;
+    if (bad || !o->buf) {
+        snprintf(err, errlen, "cannot write '%s': out of memory", o->final_path);
+        rc = -1;
+    } else rc = grains_write_file_atomic(o->final_path, o->buf, o->len, err, errlen);
+    free(o->buf);
+    o->buf = NULL;
+    return rc;
+}
+
+void grains_out_discard(grains_out *o)
+{
+    if (o->f) fclose(o->f);
+    o->f = NULL;
+    free(o->buf);
+    o->buf = NULL;
+}
+
 int grains_atomic_begin(grains_atomic_file *f, const char *dir, const char *name)
 {
     int a = snprintf(f->final_path, sizeof f->final_path, "%s/%s", dir, name);
@@ -85,26 +209,22 @@ cJSON *grains_summary_new(const char *command, const grains_param_spec *table, c
 
 int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, dir, "summary.json") != 0) {
+    char path[4200];
+    int k = snprintf(path, sizeof path, "%s/summary.json", dir);
+    if (k < 0 || (size_t)k >= sizeof path) {
         snprintf(err, errlen, "output path too long");
         return -1;
     }
     char *text = cJSON_Print(summary);
     if (!text) {
-        snprintf(err, errlen, "out of memory formatting summary.json");
+        snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return -1;
     }
-    FILE *f = fopen(af.tmp_path, "w");
-    int ok = f && fputs(text, f) >= 0 && fputc('\n', f) != EOF;
-    if (f && fclose(f) != 0) ok = 0;
+    size_t len = strlen(text);
+    text[len] = '\n'; /* the terminating NUL becomes the final newline */
+    int rc = grains_write_file_atomic(path, text, len + 1, err, errlen);
     free(text);
-    if (!ok || grains_atomic_commit(&af) != 0) {
-        snprintf(err, errlen, "cannot write '%s': %s", af.final_path, strerror(errno));
-        grains_atomic_abort(&af);
-        return -1;
-    }
-    return 0;
+    return rc;
 }
 
 /* ---- HDF5 ---- */
@@ -195,14 +315,43 @@ int grains_h5_write_u64s(hid_t file, const char *path, const uint64_t *x, size_t
     return write_array(file, path, H5T_NATIVE_UINT64, x, n);
 }
 
-hid_t grains_h5_create(const char *path)
+hid_t grains_h5_create(const char *final_path)
 {
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    H5Pset_obj_track_times(fcpl, 0);
-    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-    H5Pclose(fcpl);
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE), fapl = H5Pcreate(H5P_FILE_ACCESS);
+    hid_t f = -1;
+    /* in memory (grown 1 MiB at a time, never written by HDF5): the disk is touched
+     * only by grains_h5_commit, whose every write is checked */
+    if (fcpl >= 0 && fapl >= 0 && H5Pset_obj_track_times(fcpl, 0) >= 0 &&
+        H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
+        f = H5Fcreate(final_path, H5F_ACC_TRUNC, fcpl, fapl);
+    if (fcpl >= 0) H5Pclose(fcpl);
+    if (fapl >= 0) H5Pclose(fapl);
     return f;
 }
+
+int grains_h5_commit(hid_t file, int ok, const char *final_path, char *err, size_t errlen)
+{
+    void *image = NULL;
+    ssize_t size = -1;
+    if (ok && H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0) size = H5Fget_file_image(file, NULL, 0);
+    if (size > 0 && (image = malloc((size_t)size)) != NULL && H5Fget_file_image(file, image, (size_t)size) != size) {
+        free(image);
+        image = NULL;
+    }
+    int closed = H5Fclose(file) >= 0;
+    int rc = 0;
+    if (!ok) {
+        snprintf(err, errlen, "cannot write '%s': HDF5 could not store the data", final_path);
+        rc = -1;
+    } else if (!image || !closed) {
+        snprintf(err, errlen, "cannot write '%s': HDF5 could not build the file image (out of memory?)", final_path);
+        rc = -1;
+    } else rc = grains_write_file_atomic(final_path, image, (size_t)size, err, errlen);
+    free(image);
+    return rc;
+}
+
+void grains_h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
 
 int grains_h5_set_attr_double(hid_t loc, const char *name, double value)
 {

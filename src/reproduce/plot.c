@@ -74,7 +74,8 @@ static int copy_table(const char *from, const char *to, int positive_col, double
 {
     FILE *in = fopen(from, "r");
     if (!in) return -1;
-    FILE *out = fopen(to, "w");
+    grains_out o;
+    FILE *out = rp_out_open(&o, to);
     if (!out) { fclose(in); return -1; }
     char line[4096];
     int rows = 0;
@@ -91,8 +92,7 @@ static int copy_table(const char *from, const char *to, int positive_col, double
         ++rows;
     }
     fclose(in);
-    fclose(out);
-    return rows;
+    return rp_out_close(&o) == 0 ? rows : -1;
 }
 
 static void add_problem(rp_figure *fig, const char *fmt, const char *what)
@@ -192,7 +192,8 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
     char from[RP_PATH + 64], to[RP_PATH + 64];
     snprintf(from, sizeof from, "%s/snapshot.xyz", r->dir);
     snprintf(to, sizeof to, "%s/data/snapshot.tsv", figdir);
-    FILE *in = fopen(from, "r"), *out = in ? fopen(to, "w") : NULL;
+    grains_out o;
+    FILE *in = fopen(from, "r"), *out = in ? rp_out_open(&o, to) : NULL;
     if (!in || !out) {
         if (in) fclose(in);
         add_problem(fig, "%s", "no snapshot.xyz; ");
@@ -211,7 +212,10 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
         }
     }
     fclose(in);
-    fclose(out);
+    if (rp_out_close(&o) != 0) {
+        add_problem(fig, "%s", "cannot write data/snapshot.tsv; ");
+        return;
+    }
     /* arrows: the rms speed drawn as 0.1 R */
     double scale = n && sum_v2 > 0 ? 0.1 / sqrt(sum_v2 / n) : 1.0;
     const char *size = rp_param_get(r->params, r->nparams, "size");
@@ -234,7 +238,8 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     }
     char to[RP_PATH + 64];
     snprintf(to, sizeof to, "%s/data/q_law.tsv", figdir);
-    FILE *out = fopen(to, "w");
+    grains_out o;
+    FILE *out = rp_out_open(&o, to);
     if (!out) return;
     fprintf(out, "# N\tphi\tN*phi\tq\tq_err (counting lower bound)\n");
     /* one block per N (blank-line separated, gnuplot index) */
@@ -265,7 +270,7 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
             ++written;
         }
     }
-    fclose(out);
+    if (rp_out_close(&o) != 0) written = 0;
     double b, b_err, a;
     int used = rp_fit_q_law(ctx, runs, n, &b, &b_err, &a);
     plot_add(pl, "set logscale xy\nset format y '10^{%%L}'\nset format x '10^{%%L}'\n");
@@ -284,11 +289,15 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
     rp_group *g = rp_find_group(fig, p->groups[0]);
     const char *files[3] = {"phase_gas.tsv", "phase_cluster.tsv", "phase_failed.tsv"};
     FILE *out[3];
+    grains_out o[3];
     for (int k = 0; k < 3; ++k) {
         char to[RP_PATH + 64];
         snprintf(to, sizeof to, "%s/data/%s", figdir, files[k]);
-        out[k] = fopen(to, "w");
-        if (!out[k]) return;
+        out[k] = rp_out_open(&o[k], to);
+        if (!out[k]) {
+            for (int j = 0; j < k; ++j) grains_out_discard(&o[j]);
+            return;
+        }
         fprintf(out[k], "# phi\teta\tbimodality_coefficient\tcluster_fraction\tn6r_mean\n");
     }
     int count[3] = {0};
@@ -308,7 +317,12 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
         fprintf(out[k], "%g\t%g\t%.4g\t%.4g\t%.4g\n", phi, eta, b, cf, mean);
         ++count[k];
     }
-    for (int k = 0; k < 3; ++k) fclose(out[k]);
+    int lost = 0;
+    for (int k = 0; k < 3; ++k) lost |= rp_out_close(&o[k]) != 0;
+    if (lost) {
+        add_problem(fig, "%s", "cannot write the phase tables; ");
+        return;
+    }
     plot_add(pl, "set cbrange [0:1]\nset cblabel 'fraction of disks with N_{6r} ≥ 16'\n"
                  "set palette defined (0 '#2166ac', 0.5 '#f7f7f7', 1 '#b2182b')\n");
     const char *sep = "plot ";
@@ -431,13 +445,14 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
     plot_add(pl, "\nunset multiplot\n");
     char path[RP_PATH + 128];
     snprintf(path, sizeof path, "%s/%s_plot.gp", figdir, fig->name);
-    FILE *f = fopen(path, "w");
+    grains_out o;
+    FILE *f = rp_out_open(&o, path);
     if (!f) { free(pl); return -1; }
     fputs(pl->text, f);
-    fclose(f);
     free(pl);
+    if (rp_out_close(&o) != 0) return -1;
     snprintf(path, sizeof path, "%s/%s.gp", figdir, fig->name);
-    f = fopen(path, "w");
+    f = rp_out_open(&o, path);
     if (!f) return -1;
     int width = cols * 640, height = rows * 520;
     fprintf(f, "# Run from this folder: gnuplot %s.gp  (writes %s.png and %s.pdf)\n"
@@ -446,7 +461,7 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
                "set output\n",
             fig->name, fig->name, fig->name, width, height, fig->name, fig->name, width / 160.0, height / 160.0,
             fig->name, fig->name);
-    fclose(f);
+    if (rp_out_close(&o) != 0) return -1;
     char script[128], msg[RP_PATH + 64];
     snprintf(script, sizeof script, "%s.gp", fig->name);
     msg[0] = '\0';

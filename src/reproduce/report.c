@@ -278,13 +278,13 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
         snprintf(err, errlen, "cannot read %s", path);
         return 1;
     }
-    snprintf(tmp, sizeof tmp, "%s/index.html.tmp", dir);
-    FILE *f = fopen(tmp, "w");
+    snprintf(tmp, sizeof tmp, "%s/index.html", dir);
+    grains_out html, values;
+    FILE *f = rp_out_open(&html, tmp);
     snprintf(path, sizeof path, "%s/values.tsv", dir);
-    FILE *tsv = fopen(path, "w");
+    FILE *tsv = f ? rp_out_open(&values, path) : NULL;
     if (!f || !tsv) {
-        if (f) fclose(f);
-        if (tsv) fclose(tsv);
+        if (f) grains_out_discard(&html);
         free(table);
         snprintf(err, errlen, "cannot write the report in %s", dir);
         return 1;
@@ -400,14 +400,10 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                 fig->name, fig->name, fig->name);
     }
     fprintf(f, "</body></html>\n");
-    fclose(tsv);
-    if (fclose(f)) {
-        snprintf(err, errlen, "cannot write the report");
-        return 1;
-    }
-    snprintf(path, sizeof path, "%s/index.html", dir);
-    if (rename(tmp, path)) {
-        snprintf(err, errlen, "cannot write %s", path);
+    int lost = rp_out_close(&values) != 0;
+    lost |= rp_out_close(&html) != 0;
+    if (lost) {
+        snprintf(err, errlen, "cannot write the report in %s", dir);
         return 1;
     }
     return 0;

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <cjson/cJSON.h>
 
+#include "grains/output.h"
 #include "grains/reproduce.h"
 
 #define RP_PATH 4096
@@ -115,6 +116,11 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen);
 /* util */
 int rp_mkdirs(const char *path);
 int rp_copy_file(const char *from, const char *to);
+/* An output file built in memory and put in place atomically when closed (grains_out):
+ * NULL if it cannot be started; rp_out_close prints a one-line message and returns -1
+ * when the file cannot be written (nothing is left under its name then). */
+FILE *rp_out_open(grains_out *o, const char *path);
+int rp_out_close(grains_out *o);
 char *rp_read_text(const char *path);
 
 #endif

@@ -53,19 +53,38 @@ char *rp_read_text(const char *path)
     return buf;
 }
 
+FILE *rp_out_open(grains_out *o, const char *path)
+{
+    char err[GRAINS_ERR_LEN];
+    if (grains_out_open_path(o, path, err, sizeof err) == 0) return o->f;
+    fprintf(stderr, "grains reproduce: %s\n", err);
+    return NULL;
+}
+
+int rp_out_close(grains_out *o)
+{
+    char err[GRAINS_ERR_LEN];
+    if (grains_out_commit(o, err, sizeof err) == 0) return 0;
+    fprintf(stderr, "grains reproduce: %s\n", err);
+    return -1;
+}
+
 int rp_copy_file(const char *from, const char *to)
 {
     FILE *in = fopen(from, "rb");
     if (!in) return -1;
-    FILE *out = fopen(to, "wb");
+    grains_out o;
+    FILE *out = rp_out_open(&o, to);
     if (!out) { fclose(in); return -1; }
     char buf[1 << 15];
     size_t n;
     int rc = 0;
     while ((n = fread(buf, 1, sizeof buf, in)) > 0)
         if (fwrite(buf, 1, n, out) != n) rc = -1;
+    if (ferror(in)) rc = -1;
     fclose(in);
-    if (fclose(out)) rc = -1;
+    if (rc) grains_out_discard(&o);
+    else rc = rp_out_close(&o);
     return rc;
 }
 

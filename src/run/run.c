@@ -180,13 +180,9 @@ typedef struct run_observers {
 static int write_xyz(const char *dir, const char *name, const grains_sim *sim, const grains_snapshot_obs *o,
                      size_t first, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, dir, name) != 0) return -1;
-    FILE *f = fopen(af.tmp_path, "w");
-    if (!f) {
-        snprintf(err, errlen, "cannot write '%s'", af.final_path);
-        return -1;
-    }
+    grains_out out;
+    if (grains_out_open(&out, dir, name, err, errlen) != 0) return -1;
+    FILE *f = out.f;
     double L = sim->box == GRAINS_BOX_PERIODIC ? sim->size : 2.0 * sim->size;
     for (size_t k = first; k < o->frames; ++k) {
         const double *frame = o->state + k * 4 * (size_t)o->n;
@@ -198,13 +194,7 @@ static int write_xyz(const char *dir, const char *name, const grains_sim *sim, c
             fprintf(f, "D %.17g %.17g 0 %.17g %.17g 0 %.17g\n", frame[i], frame[sim->n + i], frame[2 * sim->n + i],
                     frame[3 * sim->n + i], sim->radius);
     }
-    int ok = fclose(f) == 0;
-    if (!ok || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write '%s'", af.final_path);
-        return -1;
-    }
-    return 0;
+    return grains_out_commit(&out, err, errlen);
 }
 
 static int write_data_h5(const char *dir, const grains_run_params *p, const run_observers *obs,
@@ -212,14 +202,11 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
 {
     const grains_velocity_obs *vel = &obs->vel;
     const grains_timeseries_obs *ts = &obs->ts;
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, dir, "data.h5") != 0) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
-    hid_t f = grains_h5_create(af.tmp_path);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    hid_t f = grains_h5_create(path);
     if (f < 0) {
-        snprintf(err, errlen, "cannot create '%s'", af.tmp_path);
+        snprintf(err, errlen, "cannot write '%.400s': HDF5 cannot create it", path);
         return -1;
     }
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
@@ -279,13 +266,7 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
             H5Dclose(ds);
         }
     }
-    if (H5Fclose(f) < 0) rc = -1;
-    if (rc || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write '%s'", af.final_path);
-        return -1;
-    }
-    return 0;
+    return grains_h5_commit(f, rc == 0, path, err, errlen);
 }
 
 static grains_sim_config sim_config_of(const grains_run_params *p)
@@ -402,14 +383,11 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     char name[64];
     uint64_t seq = c->b.checkpoint_sequence + 1;
     snprintf(name, sizeof name, "checkpoint-%d.h5", (int)(seq % 2));
-    grains_atomic_file af;
-    if (grains_atomic_begin(&af, c->dir, name) != 0) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
-    hid_t f = grains_h5_create(af.tmp_path);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", c->dir, name);
+    hid_t f = grains_h5_create(path);
     if (f < 0) {
-        snprintf(err, errlen, "cannot create '%s'", af.tmp_path);
+        snprintf(err, errlen, "cannot write checkpoint '%.400s': HDF5 cannot create it", path);
         return -1;
     }
     run_baseline b = c->b;
@@ -449,12 +427,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_write_blob(f, "observers/snapshot_state", o->snapshots.state,
                                    frames * 4 * (size_t)o->snapshots.n * sizeof(double));
     }
-    if (H5Fclose(f) < 0) rc = -1;
-    if (rc || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write checkpoint '%s'", af.final_path);
-        return -1;
-    }
+    if (grains_h5_commit(f, rc == 0, path, err, errlen) != 0) return -1;
     c->b.checkpoint_sequence = seq;
     c->last_checkpoint_wall = now_seconds();
     return 0;
@@ -632,12 +605,22 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     }
     cJSON_AddNumberToObject(s, "cell_crossings", (double)(sim->cell_crossings - b->crossings0));
 
-    int rc = 0;
-    if (write_data_h5(c->dir, p, obs, sim, err, errlen) != 0 ||
-        write_xyz(c->dir, "snapshots.xyz", sim, &obs->snapshots, 0, err, errlen) != 0 ||
-        write_xyz(c->dir, "snapshot.xyz", sim, &obs->snapshots, obs->snapshots.frames - 1, err, errlen) != 0 ||
-        grains_summary_write(s, c->dir, err, errlen) != 0)
+    /* summary.json last: it marks the run complete. A failure removes what this run
+     * wrote before it, so no half set of results is left (the checkpoints stay, to
+     * resume once the disk has room). */
+    static const char *const written[] = {"data.h5", "snapshots.xyz", "snapshot.xyz"};
+    int nwritten = 0, rc = 0;
+    if (write_data_h5(c->dir, p, obs, sim, err, errlen) != 0 || (++nwritten,
+        write_xyz(c->dir, "snapshots.xyz", sim, &obs->snapshots, 0, err, errlen) != 0) || (++nwritten,
+        write_xyz(c->dir, "snapshot.xyz", sim, &obs->snapshots, obs->snapshots.frames - 1, err, errlen) != 0) ||
+        (++nwritten, grains_summary_write(s, c->dir, err, errlen) != 0)) {
         rc = 1;
+        for (int k = 0; k < nwritten; ++k) {
+            char path[4200];
+            snprintf(path, sizeof path, "%s/%s", c->dir, written[k]);
+            unlink(path);
+        }
+    }
     cJSON_Delete(s);
     if (!rc) {
         /* complete: the checkpoints are no longer needed */

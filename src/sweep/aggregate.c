@@ -148,12 +148,9 @@ static int is_point_key(const char *key) { return strcmp(key, "replica") != 0 &&
 static int write_results(const grains_sweep_spec *spec, const run_row *rows, const columns *params,
                          const columns *cols, const char *dir, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    FILE *f = NULL;
-    if (grains_atomic_begin(&af, dir, "results.tsv") != 0 || !(f = fopen(af.tmp_path, "w"))) {
-        snprintf(err, errlen, "cannot write '%s/results.tsv'", dir);
-        return -1;
-    }
+    grains_out out;
+    if (grains_out_open(&out, dir, "results.tsv", err, errlen) != 0) return -1;
+    FILE *f = out.f;
     fputs("id\tpoint\treplica", f);
     for (size_t c = 0; c < params->n; ++c) fprintf(f, "\t%s", params->name[c]);
     for (size_t c = 0; c < cols->n; ++c) fprintf(f, "\t%s", cols->name[c]);
@@ -173,12 +170,7 @@ static int write_results(const grains_sweep_spec *spec, const run_row *rows, con
         }
         fputc('\n', f);
     }
-    if (fclose(f) != 0 || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write '%s/results.tsv'", dir);
-        return -1;
-    }
-    return 0;
+    return grains_out_commit(&out, err, errlen);
 }
 
 /* Mean and standard error of the mean (sample standard deviation / sqrt(n))
@@ -206,14 +198,17 @@ static void mean_and_error(const run_row *rows, const size_t *members, size_t n,
 static int write_summary(const grains_sweep_spec *spec, const run_row *rows, const columns *params,
                          const columns *cols, const char *dir, char *err, size_t errlen)
 {
-    grains_atomic_file af;
-    FILE *f = NULL;
+    grains_out out;
     size_t *members = malloc(((size_t)grains_sweep_spec_replicas(spec) + 1) * sizeof *members);
-    if (!members || grains_atomic_begin(&af, dir, "summary.tsv") != 0 || !(f = fopen(af.tmp_path, "w"))) {
-        free(members);
-        snprintf(err, errlen, "cannot write '%s/summary.tsv'", dir);
+    if (!members) {
+        snprintf(err, errlen, "cannot write '%s/summary.tsv': out of memory", dir);
         return -1;
     }
+    if (grains_out_open(&out, dir, "summary.tsv", err, errlen) != 0) {
+        free(members);
+        return -1;
+    }
+    FILE *f = out.f;
     fputs("point", f);
     for (size_t c = 0; c < params->n; ++c)
         if (is_point_key(params->name[c])) fprintf(f, "\t%s", params->name[c]);
@@ -244,12 +239,7 @@ static int write_summary(const grains_sweep_spec *spec, const run_row *rows, con
         fputc('\n', f);
     }
     free(members);
-    if (fclose(f) != 0 || grains_atomic_commit(&af) != 0) {
-        grains_atomic_abort(&af);
-        snprintf(err, errlen, "cannot write '%s/summary.tsv'", dir);
-        return -1;
-    }
-    return 0;
+    return grains_out_commit(&out, err, errlen);
 }
 
 int grains_sweep_aggregate(const grains_sweep_spec *spec, const char *dir, char *err, size_t errlen)

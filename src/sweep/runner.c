@@ -76,13 +76,10 @@ static int remove_tree(const char *path)
     return unlink(path);
 }
 
-static int write_text_file(const char *path, const char *text)
+/* Atomically (grains_write_file_atomic); 0, or -1 with the message in err. */
+static int write_text_file(const char *path, const char *text, char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "w");
-    if (!f) return -1;
-    int ok = fputs(text, f) >= 0;
-    ok &= fclose(f) == 0;
-    return ok ? 0 : -1;
+    return grains_write_file_atomic(path, text, strlen(text), err, errlen);
 }
 
 static char *read_text_file(const char *path)
@@ -247,13 +244,10 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
     if (logfd >= 0) close(logfd);
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/statepoint.json", tmp);
-        int ok = write_text_file(path, job->statepoint) == 0;
+        int ok = write_text_file(path, job->statepoint, why, sizeof why) == 0;
         snprintf(path, sizeof path, "%s/signac_statepoint.json", tmp);
-        ok &= write_text_file(path, job->statepoint) == 0;
-        if (!ok) {
-            snprintf(why, sizeof why, "cannot write the statepoint files");
-            rc = -1;
-        }
+        ok = ok && write_text_file(path, job->statepoint, why, sizeof why) == 0;
+        if (!ok) rc = -1;
     }
     if (rc != 0) {
         char tail[GRAINS_ERR_LEN];
@@ -335,12 +329,7 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
     char config[PATH_LEN + 32];
     snprintf(config, sizeof config, "%s/config", signac_dir);
     if (access(config, F_OK) != 0) {
-        grains_atomic_file af;
-        if (grains_atomic_begin(&af, signac_dir, "config") != 0 || write_text_file(af.tmp_path, "schema_version = 2\n") != 0 ||
-            grains_atomic_commit(&af) != 0) {
-            snprintf(err, errlen, "cannot write '%s'", config);
-            return -1;
-        }
+        if (write_text_file(config, "schema_version = 2\n", err, errlen) != 0) return -1;
     }
     DIR *d = opendir(s->paths.tmp);
     if (d) {
