@@ -19,6 +19,12 @@
 const char *grains_version(void);
 const char *grains_git_revision(void);
 
+/* Is DIR usable as an output directory, before anything is written? It must be a
+ * non-empty path; if it exists (required when must_exist) it must be a writable
+ * directory, else its nearest existing ancestor must be one (not a regular file,
+ * not read-only). 0, or -1 with a message "'DIR': why" (the caller names the option). */
+int grains_output_check_dir(const char *dir, int must_exist, char *err, size_t errlen);
+
 /* mkdir -p DIR. Returns 0 or -1 with a message. */
 int grains_output_make_dir(const char *dir, char *err, size_t errlen);
 

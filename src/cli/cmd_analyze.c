@@ -491,8 +491,9 @@ int grains_cmd_analyze(int argc, char **argv)
     if (prc != 0) return 2;
 
     struct stat st;
-    if (stat(o.dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "grains analyze: '%s' is not a directory\n", o.dir);
+    char err0[GRAINS_ERR_LEN];
+    if (grains_output_check_dir(o.dir, 1, err0, sizeof err0) != 0) {
+        fprintf(stderr, "grains analyze: %s\n", err0);
         return 2;
     }
     char path[4096];

@@ -396,13 +396,17 @@ int grains_cmd_model(int argc, char **argv)
         fprintf(stderr, "grains model: --out DIR is required\n");
         goto done;
     }
-    if (jobs > replicas) jobs = replicas;
-
-    rc = FAILURE;
-    if (grains_output_make_dir(out, err, sizeof err) != 0) {
-        fprintf(stderr, "grains model: %s\n", err);
+    if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
+        fprintf(stderr, "grains model: --out %s\n", err);
         goto done;
     }
+    if (jobs > replicas) jobs = replicas;
+
+    if (grains_output_make_dir(out, err, sizeof err) != 0) {
+        fprintf(stderr, "grains model: --out: %s\n", err);
+        goto done;
+    }
+    rc = FAILURE;
     int show = !quiet && isatty(STDERR_FILENO);
     double t0 = now_seconds();
     grains_model_result res;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "grains/output.h"
 #include "grains/reproduce.h"
 
 static void usage(FILE *f)
@@ -109,6 +110,10 @@ int grains_cmd_reproduce(int argc, char **argv)
     }
     if (!opt.out_dir) {
         fprintf(stderr, "grains reproduce: --out DIR is required\n");
+        return 2;
+    }
+    if (grains_output_check_dir(opt.out_dir, 0, err, sizeof err) != 0) {
+        fprintf(stderr, "grains reproduce: --out %s\n", err);
         return 2;
     }
     ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "grains/output.h"
 #include "grains/run.h"
 
 static void run_usage(FILE *f)
@@ -80,6 +81,10 @@ int grains_cmd_run(int argc, char **argv)
         fprintf(stderr, "grains run: --out DIR is required\n");
         return 2;
     }
+    if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
+        fprintf(stderr, "grains run: --out %s\n", err);
+        return 2;
+    }
     if (grains_run_params_resolve(&p, err, sizeof err) != 0) {
         fprintf(stderr, "grains run: %s\n", err);
         return 2;
@@ -122,6 +127,10 @@ int grains_cmd_resume(int argc, char **argv)
         return 2;
     }
     char err[GRAINS_ERR_LEN];
+    if (grains_output_check_dir(dir, 1, err, sizeof err) != 0) {
+        fprintf(stderr, "grains resume: %s\n", err);
+        return 2;
+    }
     int rc = grains_run_resume(dir, &opt, err, sizeof err);
     if (rc != 0) fprintf(stderr, "grains resume: %s\n", err);
     return rc;

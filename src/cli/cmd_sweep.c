@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "grains/config.h"
+#include "grains/output.h"
 #include "grains/sweep.h"
 
 static void usage(FILE *f)
@@ -96,6 +97,11 @@ int grains_cmd_sweep(int argc, char **argv)
     }
     if (!out) {
         fprintf(stderr, "grains sweep: --out DIR is required\n");
+        grains_sweep_spec_free(spec);
+        return 2;
+    }
+    if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
+        fprintf(stderr, "grains sweep: --out %s\n", err);
         grains_sweep_spec_free(spec);
         return 2;
     }

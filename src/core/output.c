@@ -19,6 +19,50 @@
 const char *grains_version(void) { return GRAINS_VERSION_STRING; }
 const char *grains_git_revision(void) { return GRAINS_GIT_REVISION; }
 
+int grains_output_check_dir(const char *dir, int must_exist, char *err, size_t errlen)
+{
+    char path[4096];
+    if (*dir == '\0') {
+        snprintf(err, errlen, "'': an empty path");
+        return -1;
+    }
+    if (strlen(dir) >= sizeof path) {
+        snprintf(err, errlen, "'%.100s...': path too long", dir);
+        return -1;
+    }
+    strcpy(path, dir);
+    struct stat st;
+    /* the nearest existing ancestor (the directory itself if it exists) */
+    for (;;) {
+        size_t len = strlen(path);
+        while (len > 1 && path[len - 1] == '/') path[--len] = '\0';
+        if (stat(path, &st) == 0) break;
+        if (errno == ENOTDIR) {
+            /* a component is a regular file: cut back to it */
+        } else if (errno != ENOENT) {
+            snprintf(err, errlen, "'%.400s': %s", path, strerror(errno));
+            return -1;
+        } else if (must_exist) {
+            snprintf(err, errlen, "'%.400s': no such directory", dir);
+            return -1;
+        }
+        char *slash = strrchr(path, '/');
+        if (!slash) { strcpy(path, "."); continue; }
+        if (slash == path) slash[1] = '\0';
+        else *slash = '\0';
+    }
+    if (!S_ISDIR(st.st_mode)) {
+        if (strcmp(path, dir) == 0) snprintf(err, errlen, "'%.400s' is not a directory", dir);
+        else snprintf(err, errlen, "'%.400s': '%.400s' is not a directory", dir, path);
+        return -1;
+    }
+    if (access(path, W_OK | X_OK) != 0) {
+        snprintf(err, errlen, "'%.400s': cannot write in '%.400s' (%s)", dir, path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
 int grains_output_make_dir(const char *dir, char *err, size_t errlen)
 {
     char path[4096];

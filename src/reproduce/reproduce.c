@@ -1,5 +1,6 @@
 /* grains reproduce: load the presets, run what is missing, make the figures and
  * the report. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -98,8 +99,8 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
     }
     double start = now_seconds();
     if (!rc && rp_mkdirs(opt->out_dir)) {
-        snprintf(err, errlen, "cannot create %s", opt->out_dir);
-        rc = 1;
+        snprintf(err, errlen, "--out '%s': cannot create it (%s)", opt->out_dir, strerror(errno));
+        rc = 2;
     }
     if (!rc) rc = run_all(&ctx, err, errlen);
     for (int i = 0; i < ctx.nfigures && !rc; ++i) {

@@ -760,7 +760,7 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     /* the directory exists from here on (checkpoints live in it); results appear in it
      * only when complete */
     int created = access(dir, F_OK) != 0;
-    int rc = grains_output_make_dir(dir, err, errlen) != 0 ? 1 : run_with_signals(c, err, errlen);
+    int rc = grains_output_make_dir(dir, err, errlen) != 0 ? 2 : run_with_signals(c, err, errlen);
     if (rc == 1 && created) rmdir(dir); /* removes it only if nothing was written */
     context_free(c);
     free(c);

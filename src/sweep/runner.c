@@ -316,8 +316,8 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
     if (make_paths(&s->paths, dir, err, errlen) != 0) return -1;
     char signac_dir[PATH_LEN + 16], lock[PATH_LEN + 16];
     snprintf(signac_dir, sizeof signac_dir, "%s/.signac", dir);
-    if (grains_output_make_dir(s->paths.workspace, err, errlen) != 0 ||
-        grains_output_make_dir(s->paths.tmp, err, errlen) != 0 ||
+    if (grains_output_make_dir(s->paths.workspace, err, errlen) != 0) return -2; /* an unusable --out */
+    if (grains_output_make_dir(s->paths.tmp, err, errlen) != 0 ||
         grains_output_make_dir(signac_dir, err, errlen) != 0)
         return -1;
     snprintf(lock, sizeof lock, "%s/lock", s->paths.control);
@@ -389,9 +389,10 @@ static int sweep_local(const grains_sweep_spec *spec, const char *dir, const gra
 {
     sweep_state s;
     memset(&s, 0, sizeof s);
-    if (prepare(&s, spec, dir, opt, err, errlen) != 0) {
+    int prc = prepare(&s, spec, dir, opt, err, errlen);
+    if (prc != 0) {
         release(&s);
-        return 1;
+        return prc == -2 ? 2 : 1;
     }
     long workers = opt->jobs > 0 ? opt->jobs : sysconf(_SC_NPROCESSORS_ONLN);
     if (workers < 1) workers = 1;

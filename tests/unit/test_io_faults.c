@@ -200,6 +200,64 @@ static void real_full_disk(void **state)
     assert_false(left);
 }
 
+/* An unusable output path is bad input: exit 2, one line, nothing written. */
+static void unusable_output_paths_refused(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("bad-out");
+    char file[1100], spec[1100], ro[1100], cmd[8192], err[4096];
+    snprintf(file, sizeof file, "%s/a-file", base);
+    snprintf(spec, sizeof spec, "%s/spec", base);
+    snprintf(ro, sizeof ro, "%s/read-only", base);
+    FILE *f = fopen(file, "w");
+    assert_non_null(f);
+    fclose(f);
+    f = fopen(spec, "w");
+    assert_non_null(f);
+    fputs("analyze = no\nn = 50\nmeasure = 2\nequilibrate = 0\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "mkdir '%.1000s' && chmod 0555 '%.1000s'", ro, ro);
+    assert_int_equal(system(cmd), 0);
+    /* root ignores permissions: a read-only mount instead, if allowed */
+    int have_ro = geteuid() != 0 || mount("tmpfs", ro, "tmpfs", MS_RDONLY, "size=64k") == 0;
+    if (!have_ro) print_message("note: cannot mount a read-only tmpfs as root: unwritable case skipped\n");
+    char under_file[1200], in_ro[1200];
+    snprintf(under_file, sizeof under_file, "%s/x", file);
+    snprintf(in_ro, sizeof in_ro, "%s/x", ro);
+    const char *paths[] = {"", under_file, in_ro};
+    char commands[6][1200];
+    snprintf(commands[0], sizeof commands[0], "run --quiet --set n=50 --out");
+    snprintf(commands[1], sizeof commands[1], "model --quiet --set n=20 --out");
+    snprintf(commands[2], sizeof commands[2], "sweep '%s' --quiet --out", spec);
+    snprintf(commands[3], sizeof commands[3], "reproduce --quick --quiet --out");
+    snprintf(commands[4], sizeof commands[4], "analyze --quiet");
+    snprintf(commands[5], sizeof commands[5], "resume --quiet");
+    for (size_t p = 0; p < 3; ++p) {
+        if (p == 2 && !have_ro) continue;
+        for (size_t c = 0; c < 6; ++c) {
+            /* analyze and resume take an existing DIR: the read-only directory itself */
+            const char *path = p == 2 && c >= 4 ? ro : paths[p];
+            snprintf(cmd, sizeof cmd, "%.1200s '%.1200s'", commands[c], path);
+            int rc = ts_run_cli(cmd, err, sizeof err);
+            if (rc != 2) fail_msg("grains %s: exit %d (expected 2): %s", cmd, rc, err);
+            const char *nl = strchr(err, '\n');
+            if (!nl || nl[1] != '\0') fail_msg("grains %s: expected one line, got: %s", cmd, err);
+        }
+    }
+    if (geteuid() == 0 && have_ro) umount(ro);
+    /* nothing was written: the file is still empty, the read-only folder still empty */
+    size_t len = 1;
+    char *text = ts_read_file(file, &len);
+    assert_non_null(text);
+    assert_int_equal(len, 0);
+    free(text);
+    assert_false(ts_exists(in_ro));
+    assert_false(ts_exists("workspace") || ts_exists(".sweep"));
+    snprintf(cmd, sizeof cmd, "chmod 0755 '%s'", ro);
+    assert_int_equal(system(cmd), 0);
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -208,6 +266,7 @@ int main(void)
         cmocka_unit_test(model_and_analyze_fail_cleanly),
         cmocka_unit_test(sweep_fails_cleanly),
         cmocka_unit_test(real_full_disk),
+        cmocka_unit_test(unusable_output_paths_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
