@@ -78,6 +78,15 @@ int grains_model_resolve(grains_model_params *p, char *err, size_t errlen)
         if (p->collisions < 0) p->collisions = 1;
     }
     p->q = (double)p->heatings / (2.0 * (double)p->collisions);
+    /* step counts are 64-bit integers: m N / (2 C) must fit, with room to add them */
+    const char *lengths[] = {"equilibrate", "measure", "sample_every"};
+    const double values[] = {p->equilibrate, p->measure, p->sample_every};
+    for (int k = 0; k < 3; ++k)
+        if (values[k] * (double)p->n / (2.0 * (double)p->collisions) > 0x1p62) {
+            snprintf(err, errlen, "parameter '%s': %g collisions per particle of %lld particles is more than "
+                     "2^62 steps", lengths[k], values[k], (long long)p->n);
+            return -1;
+        }
     /* the time series keeps every sample: bound its size (32 bytes a sample) */
     if ((double)grains_model_sample_count(p) > 1e8) {
         snprintf(err, errlen, "parameter 'sample_every': %g gives more than 1e8 samples over measure = %g;"

@@ -105,6 +105,20 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
         snprintf(err, errlen, "parameter 'h': drive '%s' needs h > 0", grains_drive_names[p->drive]);
         return -1;
     }
+    /* collision counts are 64-bit integers: n x length / 2 must fit, with room to add them */
+    if (p->equilibrate * (double)p->n / 2.0 > 0x1p62 || p->measure * (double)p->n / 2.0 > 0x1p62) {
+        snprintf(err, errlen, "parameter '%s': %g collisions per particle of %lld disks is more than 2^62 collisions",
+                 p->equilibrate > p->measure ? "equilibrate" : "measure", fmax(p->equilibrate, p->measure),
+                 (long long)p->n);
+        return -1;
+    }
+    /* snapshots are kept in memory until the end: (max_snapshots + 1) frames of 4 n doubles */
+    if (p->snapshot_every > 0.0 && ((double)p->max_snapshots + 1.0) * (double)p->n * 32.0 > 0x1p32) {
+        snprintf(err, errlen, "parameter 'max_snapshots': %lld snapshots of %lld disks need %.3g GB of memory, "
+                 "more than 4.3 GB", (long long)p->max_snapshots, (long long)p->n,
+                 ((double)p->max_snapshots + 1.0) * (double)p->n * 32.0 / 1e9);
+        return -1;
+    }
     geometry g = geometry_of(p);
     if (p->box == GRAINS_BOX_CIRCLE && g.radius >= p->size) {
         snprintf(err, errlen, "parameter 'phi': disks larger than the box");
@@ -330,7 +344,8 @@ static int observers_init(run_context *c)
         grains_timeseries_obs_init(&o->ts, 1u << 16) != 0 ||
         grains_spatial_obs_init(&o->spatial, &c->sim, c->b.sigma, 40.0, 0.01, 100) != 0 ||
         grains_neighbour_obs_init(&o->neighbours, 1) != 0 ||
-        grains_snapshot_obs_init(&o->snapshots, &c->sim, c->p.snapshot_every, (size_t)c->p.max_snapshots) != 0)
+        grains_snapshot_obs_init(&o->snapshots, &c->sim, c->p.snapshot_every,
+                                 c->p.snapshot_every > 0.0 ? (size_t)c->p.max_snapshots : 0) != 0)
         return -1;
     return 0;
 }

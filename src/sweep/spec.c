@@ -14,6 +14,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -304,16 +305,21 @@ static int expand_range(const char *item, strings *out, const char *where, const
     long long i0, i1, istep;
     if (parse_full_int(part[0], &i0) == 0 && parse_full_int(part[1], &i1) == 0 &&
         parse_full_int(part[2], &istep) == 0) {
-        if (istep == 0 || (i1 - i0) / istep < 0 || (i1 != i0 && (i1 - i0 > 0) != (istep > 0))) {
+        /* stop - start and (stop - start) / step checked: both can overflow a long long
+         * (LLONG_MIN / -1 raises SIGFPE) */
+        long long diff;
+        int too_wide = __builtin_sub_overflow(i1, i0, &diff) || (diff == LLONG_MIN && istep == -1);
+        if (!too_wide && (istep == 0 || (diff != 0 && (diff > 0) != (istep > 0)))) {
             snprintf(err, errlen, "%s: parameter '%s': range '%s' is empty or its step is 0", where, name, item);
             return -1;
         }
-        long long count = (i1 - i0) / istep + 1;
-        if (count > MAX_RUNS) {
+        long long count = too_wide ? LLONG_MAX : diff / istep;
+        if (count >= MAX_RUNS) {
             snprintf(err, errlen, "%s: parameter '%s': range '%s' has more than %d values", where, name, item,
                      MAX_RUNS);
             return -1;
         }
+        ++count; /* stop included; every start + k step lies between start and stop */
         for (long long k = 0; k < count; ++k) {
             char v[32];
             snprintf(v, sizeof v, "%lld", i0 + k * istep);
@@ -729,30 +735,32 @@ static int build_jobs(parsed_text *t, grains_sweep_spec *s, char *err, size_t er
     json_field *fields = calloc(256, sizeof *fields);
     int rc = -1;
     if (!param || !index || !params || !fields) goto oom;
-    double product = 1.0;
+    /* the number of runs, a product of user counts: every step checked for overflow */
+    size_t product = 1, nlines = t->nlines ? t->nlines : 1, njobs = 0;
+    int too_many = 0;
     for (size_t k = 0; k < t->nentries; ++k)
         if (!is_sweep_key(t->entry[k].name)) {
             param[nparams++] = &t->entry[k];
-            product *= (double)t->entry[k].values.n;
+            too_many |= __builtin_mul_overflow(product, t->entry[k].values.n, &product) || product > MAX_RUNS;
         }
-    size_t nlines = t->nlines ? t->nlines : 1;
     if (t->has_points_section && t->nlines == 0) {
         snprintf(err, errlen, "%s: the [points] section lists no point", t->name);
         goto done;
     }
-    if (product * (double)nlines * (double)s->replicas > MAX_RUNS) {
-        snprintf(err, errlen, "%s: the sweep has %.0f runs, more than %d", t->name, product * (double)nlines * (double)s->replicas,
-                 MAX_RUNS);
+    too_many |= __builtin_mul_overflow(product, nlines, &njobs) ||
+                __builtin_mul_overflow(njobs, (size_t)s->replicas, &njobs) || njobs > MAX_RUNS;
+    if (too_many) {
+        snprintf(err, errlen, "%s: the sweep has more than %d runs (points x replicas)", t->name, MAX_RUNS);
         goto done;
     }
-    s->npoints = (size_t)product * nlines;
-    s->njobs = s->npoints * (size_t)s->replicas;
+    s->npoints = product * nlines;
+    s->njobs = njobs;
     s->jobs = calloc(s->njobs, sizeof *s->jobs);
     if (!s->jobs) goto oom;
     size_t point = 0, job = 0;
     for (size_t l = 0; l < nlines; ++l) {
         memset(index, 0, (nparams + 1) * sizeof *index);
-        for (size_t combo = 0; combo < (size_t)product; ++combo, ++point) {
+        for (size_t combo = 0; combo < product; ++combo, ++point) {
             /* the point's assignments: base and varied values, then the point line's */
             strings names = {0}, values = {0};
             int ok = 1;
