@@ -68,6 +68,17 @@ int grains_atomic_commit(grains_atomic_file *f);
 /* Remove the temporary file. */
 void grains_atomic_abort(grains_atomic_file *f);
 
+/* JSON numbers written exactly. cJSON stores numbers as doubles and prints 15
+ * significant digits when they compare equal within a relative epsilon (0.30000000000000004
+ * became 0.3, a seed of 9007199254740993 became 9.00719925474099e+15):
+ * grains_json_int is an integer printed in full, grains_json_print prints every
+ * other number with the fewest digits that read back as the same double (up to 17),
+ * and non-finite ones as null. */
+cJSON *grains_json_int(int64_t x);
+cJSON *grains_json_uint(uint64_t x);
+/* cJSON_Print with exact numbers; malloc'ed text, NULL if out of memory. */
+char *grains_json_print(const cJSON *root);
+
 /* A summary object with "command", "grains_version", "git_revision", "seed"
  * and "parameters" (every resolved parameter of the table). */
 cJSON *grains_summary_new(const char *command, const grains_param_spec *table, const void *params,

@@ -470,7 +470,7 @@ static int write_json(const cJSON *root, const char *dir, char *err, size_t errl
 {
     grains_out out;
     if (grains_out_open(&out, dir, "analysis.json", err, errlen) != 0) return -1;
-    char *text = cJSON_Print(root);
+    char *text = grains_json_print(root);
     if (!text) {
         grains_out_discard(&out);
         snprintf(err, errlen, "cannot write '%.400s/analysis.json': out of memory", dir);

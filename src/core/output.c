@@ -1,6 +1,7 @@
 #include "grains/output.h"
 
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <fnmatch.h>
 #include <stdio.h>
@@ -228,11 +229,67 @@ int grains_atomic_commit(grains_atomic_file *f)
 
 void grains_atomic_abort(grains_atomic_file *f) { unlink(f->tmp_path); }
 
+cJSON *grains_json_int(int64_t x)
+{
+    char text[32];
+    snprintf(text, sizeof text, "%lld", (long long)x);
+    return cJSON_CreateRaw(text);
+}
+
+cJSON *grains_json_uint(uint64_t x)
+{
+    char text[32];
+    snprintf(text, sizeof text, "%llu", (unsigned long long)x);
+    return cJSON_CreateRaw(text);
+}
+
+/* Integers below 1e16 in full; else the first of %.15g, %.16g, %.17g that strtod
+ * reads back as x (%.17g always does). */
+static void format_double_exact(double x, char *text, size_t len)
+{
+    if (x == floor(x) && fabs(x) < 1e16) {
+        snprintf(text, len, "%.0f", x);
+        return;
+    }
+    for (int digits = 15; digits <= 17; ++digits) {
+        snprintf(text, len, "%.*g", digits, x);
+        if (strtod(text, NULL) == x) return;
+    }
+}
+
+/* Turn every number item under item, in place, into a raw item with its exact text
+ * (names and order kept). */
+static int exact_numbers(cJSON *item)
+{
+    for (cJSON *child = item->child; child; child = child->next) {
+        if (cJSON_IsNumber(child)) {
+            if (isfinite(child->valuedouble)) {
+                char text[40];
+                format_double_exact(child->valuedouble, text, sizeof text);
+                char *copy = malloc(strlen(text) + 1);
+                if (!copy) return -1;
+                strcpy(copy, text);
+                child->valuestring = copy; /* freed by cJSON_Delete, as for every raw item */
+                child->type = cJSON_Raw;
+            } else child->type = cJSON_NULL;
+        } else if (exact_numbers(child) != 0) return -1;
+    }
+    return 0;
+}
+
+char *grains_json_print(const cJSON *root)
+{
+    cJSON *copy = cJSON_Duplicate(root, 1);
+    char *text = copy && exact_numbers(copy) == 0 ? cJSON_Print(copy) : NULL;
+    cJSON_Delete(copy);
+    return text;
+}
+
 static void add_param_json(cJSON *obj, const grains_param_spec *spec, const void *params)
 {
     const char *p = (const char *)params + spec->offset;
     switch (spec->type) {
-    case GRAINS_PARAM_INT: cJSON_AddNumberToObject(obj, spec->name, (double)*(const int64_t *)p); break;
+    case GRAINS_PARAM_INT: cJSON_AddItemToObject(obj, spec->name, grains_json_int(*(const int64_t *)p)); break;
     case GRAINS_PARAM_DOUBLE: cJSON_AddNumberToObject(obj, spec->name, *(const double *)p); break;
     case GRAINS_PARAM_CHOICE: cJSON_AddStringToObject(obj, spec->name, spec->choices[*(const int *)p]); break;
     }
@@ -245,7 +302,7 @@ cJSON *grains_summary_new(const char *command, const grains_param_spec *table, c
     cJSON_AddStringToObject(s, "command", command);
     cJSON_AddStringToObject(s, "grains_version", grains_version());
     cJSON_AddStringToObject(s, "git_revision", grains_git_revision());
-    cJSON_AddNumberToObject(s, "seed", (double)seed);
+    cJSON_AddItemToObject(s, "seed", grains_json_uint(seed));
     cJSON *p = cJSON_AddObjectToObject(s, "parameters");
     for (; table->name; ++table) add_param_json(p, table, params);
     return s;
@@ -259,7 +316,7 @@ int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_
         snprintf(err, errlen, "output path too long");
         return -1;
     }
-    char *text = cJSON_Print(summary);
+    char *text = grains_json_print(summary);
     if (!text) {
         snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return -1;
