@@ -505,6 +505,11 @@ int grains_cmd_analyze(int argc, char **argv)
         fprintf(stderr, "grains analyze: no data.h5 in '%s'\n", o.dir);
         return 2;
     }
+    if (!S_ISREG(st.st_mode)) {
+        /* a FIFO or a device would block or never end: refused before opening */
+        fprintf(stderr, "grains analyze: '%s' is not a regular file\n", path);
+        return 2;
+    }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* our own one-line messages instead of HDF5's stack */
     if (H5Fis_hdf5(path) <= 0) {
         fprintf(stderr, "grains analyze: '%s' is not a readable HDF5 file\n", path);

@@ -529,7 +529,9 @@ static int collapse_detected(grains_sim *sim)
     return moved < 1e-6 * sim->diameter;
 }
 
-/* One event of any kind. Returns 1 for a collision, 2 for a wall contact, 0 otherwise. */
+/* One event of any kind. Returns 1 for a collision, 2 for a wall contact, 3 for a
+ * heating step or a sample (no disk moved: the collapse guard does not count them),
+ * 0 for another disk event, -1 when nothing will ever happen. */
 static int process_next_event(grains_sim *sim, int32_t *ei, int32_t *ej)
 {
     int32_t i = grains_calendar_next(&sim->calendar);
@@ -547,13 +549,16 @@ static int process_next_event(grains_sim *sim, int32_t *ei, int32_t *ej)
     double t_sample = sim->next_sample_time;
     if (t_driver <= t_particle && t_driver <= t_sample && t_driver < INFINITY) {
         process_driver_event(sim);
-        return 0;
+        return 3;
     }
     if (t_sample <= t_particle && t_sample < INFINITY) {
         sim->time = t_sample;
         sample(sim);
         sim->next_sample_time += sim->sample_dt;
-        return 0;
+        /* sample_dt below the spacing of doubles at this time: the next sample at the
+         * next representable time, never the same one again */
+        if (sim->next_sample_time <= sim->time) sim->next_sample_time = nextafter(sim->time, INFINITY);
+        return 3;
     }
     if (t_particle == INFINITY) return -1; /* nothing will ever happen */
     sim->time = t_particle;
@@ -602,8 +607,9 @@ grains_status grains_sim_advance(grains_sim *sim, uint64_t collision_target, dou
             sim->time = time_limit;
             return GRAINS_DONE;
         }
-        if (process_next_event(sim, &i, &j) < 0) return GRAINS_DONE;
-        if (collapse_detected(sim)) return GRAINS_COLLAPSE;
+        int r = process_next_event(sim, &i, &j);
+        if (r < 0) return GRAINS_DONE;
+        if (r != 3 && collapse_detected(sim)) return GRAINS_COLLAPSE;
         if (sim->progress && progress_due(sim) && sim->progress(sim->progress_ctx, sim))
             return GRAINS_STOPPED;
     }
@@ -615,6 +621,7 @@ grains_status grains_sim_step_physical(grains_sim *sim, int32_t *i, int32_t *j)
     for (;;) {
         int r = process_next_event(sim, i, j);
         if (r < 0) { *i = *j = -1; return GRAINS_DONE; }
+        if (r == 3) continue;
         if (collapse_detected(sim)) return GRAINS_COLLAPSE;
         if (r > 0) return GRAINS_RUNNING;
     }

@@ -44,7 +44,12 @@ static void snapshot_on_sample(void *self, const grains_sim *sim)
 {
     grains_snapshot_obs *o = self;
     if (sim->time < o->next) return;
-    while (o->next <= sim->time) o->next += o->every;
+    /* the next multiple of every after now, in one step (a loop of next += every
+     * never ended when every was far below the time between samples, or below the
+     * spacing of doubles at this time) */
+    double k = floor((sim->time - o->next) / o->every) + 1.0;
+    o->next += k * o->every;
+    if (o->next <= sim->time) o->next = nextafter(sim->time, INFINITY);
     if (o->frames >= o->max_frames) {
         o->skipped++;
         return;

@@ -34,6 +34,8 @@ int rp_mkdirs(const char *path)
 
 char *rp_read_text(const char *path)
 {
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return NULL; /* a FIFO would block */
     FILE *f = fopen(path, "rb");
     if (!f) return NULL;
     size_t cap = 1 << 16, len = 0;

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -86,6 +87,32 @@ static geometry geometry_of(const grains_run_params *p)
     return g;
 }
 
+/* Samples (and heating steps, at which uniform and central-disc sample) cost O(N)
+ * each: a run may take at most this many per collision per disk, checked when a run
+ * starts (estimated) and while it runs. The estimate at resolve uses the Enskog
+ * collision rate at init_temperature; a cooling gas collides ever more slowly, so it
+ * is a lower bound of the samples of a free-cooling run. */
+#define GRAINS_MAX_SAMPLES_PER_COLLISION 1000.0
+#define GRAINS_SAMPLES_FREE 100000.0 /* a run may always take this many */
+
+static int check_sampling_can_finish(const grains_run_params *p, geometry g, char *err, size_t errlen)
+{
+    int at_steps = p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_CENTRAL_DISC;
+    const char *name = at_steps ? "dt" : "sample_dt";
+    double interval = at_steps ? p->dt : p->sample_dt;
+    if (isnan(interval)) return 0; /* dt auto: half a collision in the system per step */
+    double mean_free_time = 1.0 / enskog_rate(g.density, 2.0 * g.radius, p->phi, p->init_temperature);
+    double per_collision = mean_free_time / interval;
+    double samples = (p->equilibrate + p->measure) * per_collision;
+    if (per_collision > GRAINS_MAX_SAMPLES_PER_COLLISION && samples > GRAINS_SAMPLES_FREE) {
+        snprintf(err, errlen, "parameter '%s': %g gives about %.3g samples per collision per disk (the mean free "
+                 "time at init_temperature is %.3g), more than %g: the run would hardly advance; raise %s",
+                 name, interval, per_collision, mean_free_time, GRAINS_MAX_SAMPLES_PER_COLLISION, name);
+        return -1;
+    }
+    return 0;
+}
+
 int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
 {
     if (isnan(p->size)) p->size = p->box == GRAINS_BOX_PERIODIC ? 2.0 : 1.0;
@@ -136,6 +163,7 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
         snprintf(err, errlen, "parameter 'heat_radius': %g is larger than half the box side", p->heat_radius);
         return -1;
     }
+    if (check_sampling_can_finish(p, g, err, errlen) != 0) return -1;
     if (isnan(p->dt)) {
         /* Expected steady temperature of uniform heating: power in per disk h/12
          * (<f^2> = 1/6, (1 - 1/N) neglected) balances the Haff loss (1 - eta^2) omega T / 2. */
@@ -145,6 +173,25 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
             T = pow(p->h / (6.0 * (1.0 - p->eta * p->eta) * w1), 2.0 / 3.0);
         }
         p->dt = 1.0 / ((double)p->n * enskog_rate(g.density, s, p->phi, T));
+        /* a heating far too weak for the initial temperature: the first step would
+         * come long after the whole run (estimated at init_temperature) is over */
+        double run_time = (p->equilibrate + p->measure) / enskog_rate(g.density, s, p->phi, p->init_temperature);
+        if (needs_periodic && !(p->dt < 1e3 * run_time)) {
+            snprintf(err, errlen, "parameter 'h': %g is too weak for init_temperature = %g: the automatic heating "
+                     "step dt = %.3g is longer than the whole run (about %.3g); raise h or set dt", p->h,
+                     p->init_temperature, p->dt, run_time);
+            return -1;
+        }
+    }
+    if (p->drive == GRAINS_DRIVE_NONE && p->eta == 1.0) {
+        /* elastic, undriven: the temperature stays init_temperature, so the length of
+         * the measurement is known (measure mean free times) */
+        double run_time = p->measure / enskog_rate(g.density, s, p->phi, p->init_temperature);
+        if (p->sample_dt > 10.0 * run_time) {
+            snprintf(err, errlen, "parameter 'sample_dt': %g is longer than the whole measurement (about %.3g at "
+                     "eta = 1): no sample would be taken; lower sample_dt or raise measure", p->sample_dt, run_time);
+            return -1;
+        }
     }
     return 0;
 }
@@ -317,6 +364,7 @@ typedef struct run_context {
     progress_state ps;
     int show;
     double last_checkpoint_wall, session_wall0;
+    char limit[GRAINS_ERR_LEN]; /* set when a bound on the run was reached */
 } run_context;
 
 /* The one piece of process-global state: set by the SIGINT/SIGTERM handler, read at
@@ -324,10 +372,30 @@ typedef struct run_context {
 static volatile sig_atomic_t stop_signal = 0;
 static void on_stop_signal(int sig) { stop_signal = sig; }
 
+/* The bound on samples: at most GRAINS_MAX_SAMPLES_PER_COLLISION per collision per
+ * disk beyond the first GRAINS_SAMPLES_FREE. A fixed sample_dt in a cooling gas
+ * otherwise makes the run exponentially slower (the collision rate falls as sqrt(T)
+ * while the samples keep coming). */
+static int sampling_bound_reached(run_context *c, const grains_sim *sim)
+{
+    double samples = (double)sim->samples, per_disk = 2.0 * (double)sim->collisions / (double)sim->n;
+    if (samples <= GRAINS_SAMPLES_FREE || samples <= GRAINS_MAX_SAMPLES_PER_COLLISION * (per_disk + 1.0)) return 0;
+    int at_steps = sim->driver.ops && sim->driver.ops->samples_at_events;
+    snprintf(c->limit, sizeof c->limit,
+             "sample count bound reached at t = %.6g: %.0f samples for %.3g collisions per disk (more than %g per "
+             "collision), T = %.3g; %s", sim->time, samples, per_disk, GRAINS_MAX_SAMPLES_PER_COLLISION,
+             sim->kinetic_energy / sim->n,
+             at_steps ? "heating steps of dt come far more often than collisions: raise 'dt'"
+                      : "the gas has cooled and collides ever more slowly while 'sample_dt' stays fixed: raise "
+                        "sample_dt or shorten measure");
+    return 1;
+}
+
 static int run_progress(void *ctx, const grains_sim *sim)
 {
     run_context *rc = ctx;
     if (rc->show) print_progress(&rc->ps, sim);
+    if (sampling_bound_reached(rc, sim)) return 1;
     if (stop_signal) return 1;
     if (rc->opt.stop_after_events && sim->events >= rc->opt.stop_after_events) return 1;
     if (rc->opt.checkpoint_every > 0.0 && now_seconds() - rc->last_checkpoint_wall >= rc->opt.checkpoint_every)
@@ -456,7 +524,8 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     for (int k = 0; k < 2; ++k) {
         char path[4200];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
-        if (access(path, R_OK) != 0) continue;
+        struct stat st;
+        if (access(path, R_OK) != 0 || stat(path, &st) != 0 || !S_ISREG(st.st_mode)) continue; /* a FIFO would block */
         hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
         if (f < 0) continue;
         double seq;
@@ -673,6 +742,11 @@ static int run_loop(run_context *c, char *err, size_t errlen)
         c->ps.target_collisions = target;
         grains_status st = grains_sim_advance(sim, target, INFINITY);
         if (st == GRAINS_STOPPED) {
+            if (c->limit[0]) {
+                if (c->show) fprintf(stderr, "\n");
+                snprintf(err, errlen, "%s", c->limit);
+                return 1;
+            }
             if (save_checkpoint(c, err, errlen) != 0) return 1;
             if (c->opt.stop_after_events && sim->events >= c->opt.stop_after_events) {
                 snprintf(err, errlen, "stopped after %llu events as asked (--stop-after-events); checkpoint "
@@ -689,6 +763,18 @@ static int run_loop(run_context *c, char *err, size_t errlen)
         }
         if (st == GRAINS_COLLAPSE) {
             if (c->show) fprintf(stderr, "\n");
+            double T = grains_sim_kinetic_energy_exact(sim) / sim->n;
+            if (!(T > 1e-300 * c->p.init_temperature) || !(sim->time > 0.0) ||
+                sim->time + sim->diameter * 1e-6 / sqrt(2.0 * T) == sim->time) {
+                /* not a collapse: nothing can move measurably, or the clock cannot advance */
+                snprintf(err, errlen, "the run cannot advance at t = %.6g after %llu collisions: %s", sim->time,
+                         (unsigned long long)sim->collisions,
+                         !(T > 1e-300 * c->p.init_temperature)
+                             ? "the disks have no kinetic energy left (T = 0); check eta, h and init_temperature"
+                             : "time steps underflow at this time (the disks move less than the spacing of "
+                               "doubles); check the time scales (h, init_temperature, size)");
+                return 1;
+            }
             collapse_message(c, "the event rate diverged (many events with the disks moving less than 1e-6 "
                              "diameters)", err, errlen);
             return 1;
@@ -707,9 +793,20 @@ static int run_loop(run_context *c, char *err, size_t errlen)
     }
     if (c->show) fprintf(stderr, "\n");
     if (sim->samples == c->b.samples0 && sim->collisions > c->b.c0) {
-        /* all the measured collisions happened between two samples: a finite-time
-         * collision sequence, faster than the guard's window */
-        collapse_message(c, "every measured collision happened before the next sample", err, errlen);
+        /* no sample in the measurement. A collapse (a finite-time collision sequence,
+         * faster than the guard's window) if the disks hardly moved while colliding many
+         * times each; otherwise the measurement was simply shorter than one sample interval */
+        double span = sim->time - c->b.t0, per_disk = 2.0 * (double)(sim->collisions - c->b.c0) / sim->n;
+        double moved = sqrt(2.0 * c->b.energy_start / sim->n) * span;
+        if (per_disk > 10.0 && moved < 1e-3 * sim->diameter) {
+            collapse_message(c, "every measured collision happened before the next sample", err, errlen);
+            return 1;
+        }
+        int at_steps = sim->driver.ops && sim->driver.ops->samples_at_events;
+        snprintf(err, errlen, "no sample in the measurement: it lasted t = %.6g (measure = %g collisions per disk), "
+                 "shorter than %s = %.6g; lower %s or raise measure", span, c->p.measure,
+                 at_steps ? "the heating step dt" : "sample_dt", at_steps ? c->p.dt : c->p.sample_dt,
+                 at_steps ? "dt" : "sample_dt");
         return 1;
     }
     if (sim->collisions < c->b.c0 + 1 || sim->samples == c->b.samples0) {

@@ -69,11 +69,92 @@ static void run_lengths_beyond_64_bit_counts(void **state)
     assert_false(ts_exists("/tmp/never"));
 }
 
+/* Exit 1 (found while running) with a message that names what happened and does not
+ * blame an inelastic collapse. */
+static void expect_failure_not_collapse(const char *args, const char *what)
+{
+    char err[4096];
+    int rc = ts_run_cli(args, err, sizeof err);
+    if (rc != 1) fail_msg("grains %s: exit %d (expected 1): %s", args, rc, err);
+    if (!strstr(err, what)) fail_msg("grains %s: expected '%s' in: %s", args, what, err);
+    if (strstr(err, "collapse") || strstr(err, "tc=")) fail_msg("grains %s: misdiagnosed as a collapse: %s", args, err);
+}
+
+static void short_runs_and_odd_intervals_are_diagnosed_right(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("diag");
+    char out[1100], cmd[2048];
+    snprintf(out, sizeof out, "%s/out", base);
+    /* a measurement shorter than one sample interval, elastic or not */
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set measure=1e-9 --out '%s'", out);
+    expect_failure_not_collapse(cmd, "no sample in the measurement");
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set eta=0.99 --set measure=0.01 --out '%s'", out);
+    expect_failure_not_collapse(cmd, "sample_dt");
+    /* elastic: the length is known in advance, refused before running */
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set eta=1 --set measure=0.01 --out '%s'", out);
+    expect_refused(cmd, "sample_dt");
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set eta=0.9 --set sample_dt=1e12 --out '%s'", out);
+    expect_failure_not_collapse(cmd, "sample_dt");
+    assert_false(ts_exists(out));
+    /* settings that cannot work, refused at resolve time */
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set eta=1 --set sample_dt=1e-12 --out '%s'", out);
+    expect_refused(cmd, "sample_dt");
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set eta=1 --set sample_dt=1e12 --out '%s'", out);
+    expect_refused(cmd, "sample_dt");
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set drive=uniform --set dt=1e-12 --out '%s'", out);
+    expect_refused(cmd, "'dt'");
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set drive=uniform --set h=1e-300 --out '%s'", out);
+    expect_refused(cmd, "'h'");
+    assert_false(ts_exists(out));
+    /* and a real collapse is still one: nearly sticky dense disks, no TC model */
+    char err[4096];
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=200 --set phi=0.4 --set eta=0.05 --set measure=1000 --out '%s'", out);
+    int rc = ts_run_cli(cmd, err, sizeof err);
+    assert_int_equal(rc, 1);
+    if (!strstr(err, "inelastic collapse") || !strstr(err, "tc=")) fail_msg("expected a collapse: %s", err);
+    ts_rmtree(base);
+}
+
+/* Loops user input could stretch without end: each finishes in seconds now (the
+ * ctest TIMEOUT of this test is 120 s; before the fix the first never ended and
+ * ignored SIGTERM, the second took hours, the third blocked on the FIFO). */
+static void loops_user_input_stretches_are_bounded(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("bounded");
+    char out[1100], cmd[2048], err[4096];
+    snprintf(out, sizeof out, "%s/snap", base);
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=50 --set eta=1 --set measure=30 --set snapshot_every=1e-12 --out '%s'",
+             out);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    cJSON *s = ts_read_json(out, "summary.json");
+    assert_non_null(s);
+    /* at most one snapshot per sample, plus the final state */
+    assert_true(ts_json_number(s, "snapshots") <= ts_json_number(s, "samples") + 1);
+    assert_true(ts_json_number(s, "snapshots") >= 2);
+    cJSON_Delete(s);
+    /* free cooling with a fixed sample_dt: the samples per collision grow exponentially */
+    snprintf(out, sizeof out, "%s/cool", base);
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=20 --set measure=400 --out '%s'", out);
+    expect_failure_not_collapse(cmd, "sample count bound reached");
+    assert_false(ts_exists(out));
+    /* analyze of a data.h5 that is a FIFO: refused before opening */
+    snprintf(out, sizeof out, "%s/fifo", base);
+    snprintf(cmd, sizeof cmd, "mkdir '%.1000s' && mkfifo '%.1000s/data.h5'", out, out);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "analyze --quiet '%s'", out);
+    expect_refused(cmd, "not a regular file");
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sweep_ranges_with_extreme_integers),
         cmocka_unit_test(run_lengths_beyond_64_bit_counts),
+        cmocka_unit_test(short_runs_and_odd_intervals_are_diagnosed_right),
+        cmocka_unit_test(loops_user_input_stretches_are_bounded),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
