@@ -3,6 +3,7 @@
  * (docs/analysis.md describes every file and field). */
 #include <errno.h>
 #include <math.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -609,6 +610,11 @@ int grains_cmd_analyze(int argc, char **argv)
     cJSON *files = cJSON_CreateArray();
 
     status = 1; /* from here on a failure is a failure to write */
+    /* analysis.json, written last, marks the analysis complete: an older one must not
+     * stand beside tables of this analysis if it fails midway */
+    char old_json[4200];
+    snprintf(old_json, sizeof old_json, "%s/analysis.json", o.dir);
+    unlink(old_json);
     if (whole.present) {
         analyse_velocity(&whole, &o);
         if (whole.usable) {
@@ -688,6 +694,15 @@ int grains_cmd_analyze(int argc, char **argv)
 
 write_failed:
     fprintf(stderr, "grains analyze: %s\n", err);
+    {
+        /* remove the tables this analysis wrote: no half set of results */
+        const cJSON *written = files ? files : cJSON_GetObjectItemCaseSensitive(root, "files"), *name;
+        cJSON_ArrayForEach(name, written) {
+            char table_path[4200];
+            snprintf(table_path, sizeof table_path, "%s/%s", o.dir, name->valuestring);
+            unlink(table_path);
+        }
+    }
     cJSON_Delete(files);
 out:
     if (file >= 0) H5Fclose(file);

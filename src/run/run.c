@@ -92,7 +92,7 @@ static geometry geometry_of(const grains_run_params *p)
  * starts (estimated) and while it runs. The estimate at resolve uses the Enskog
  * collision rate at init_temperature; a cooling gas collides ever more slowly, so it
  * is a lower bound of the samples of a free-cooling run. */
-#define GRAINS_MAX_SAMPLES_PER_COLLISION 1000.0
+#define GRAINS_MAX_SAMPLES_PER_COLLISION 3000.0
 #define GRAINS_SAMPLES_FREE 100000.0 /* a run may always take this many */
 
 static int check_sampling_can_finish(const grains_run_params *p, geometry g, char *err, size_t errlen)

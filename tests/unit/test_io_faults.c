@@ -16,18 +16,21 @@
 
 #define SMALL_RUN "--quiet --set n=50 --set measure=2 --set equilibrate=0"
 
-/* 1 if dir holds a file whose name contains ".tmp" (a temporary left behind). */
-static int has_temporary(const char *dir)
+/* 1 if dir holds a file whose name contains part. */
+static int has_file_with(const char *dir, const char *part)
 {
     DIR *d = opendir(dir);
     if (!d) return 0;
     struct dirent *e;
     int found = 0;
     while ((e = readdir(d)))
-        if (strstr(e->d_name, ".tmp")) found = 1;
+        if (strstr(e->d_name, part)) found = 1;
     closedir(d);
     return found;
 }
+
+/* 1 if dir holds a temporary file left behind. */
+static int has_temporary(const char *dir) { return has_file_with(dir, ".tmp"); }
 
 static int exists_in(const char *dir, const char *name)
 {
@@ -119,6 +122,7 @@ static void model_and_analyze_fail_cleanly(void **state)
         assert_int_equal(rc, 1);
         assert_one_line_naming(err, k ? ".tsv" : "analysis.json", "No space left on device");
         assert_false(exists_in(out, "analysis.json"));
+        assert_false(has_file_with(out, ".tsv")); /* the tables written before are removed */
         assert_false(has_temporary(out));
     }
     ts_rmtree(base);
