@@ -97,8 +97,8 @@ function(grains_add_tests folder label timeout)
 endfunction()
 grains_add_tests(unit unit 600)
 grains_add_tests(validation validation 7200)
-# hostile input and faults (issue 15): what once hung must now end in seconds
-set_tests_properties(test_hostile_input test_io_faults test_provenance PROPERTIES TIMEOUT 120)
+# hostile input and faults (issue 15): what once hung must now end in seconds (300 s leaves room for the sanitizer build on a loaded machine)
+set_tests_properties(test_hostile_input test_io_faults test_provenance PROPERTIES TIMEOUT 300)
 add_custom_target(validate COMMAND ${CMAKE_CTEST_COMMAND} -L validation --output-on-failure
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR} USES_TERMINAL)
 

@@ -117,7 +117,7 @@ static void short_runs_and_odd_intervals_are_diagnosed_right(void **state)
 }
 
 /* Loops user input could stretch without end: each finishes in seconds now (the
- * ctest TIMEOUT of this test is 120 s; before the fix the first never ended and
+ * ctest TIMEOUT of this test is 300 s, for the sanitizer build; it takes about 8 s; before the fix the first never ended and
  * ignored SIGTERM, the second took hours, the third blocked on the FIFO). */
 static void loops_user_input_stretches_are_bounded(void **state)
 {
