@@ -44,10 +44,11 @@ const grains_param_spec *grains_param_find(const grains_param_spec *table, const
 /* Apply defaults of every entry of the table. Returns 0 or -1 (a bug in the table). */
 int grains_params_apply_defaults(const grains_param_spec *table, void *params, char *err, size_t errlen);
 
-/* Read `name = value` lines from a file: '#' starts a comment, blank lines and
- * `[section]` headers are ignored. Each assignment is applied through the table.
- * Unknown names, malformed lines and bad values are errors naming file, line and
- * parameter. Returns 0 or -1. */
+/* Read `name = value` lines from a file with the shared reader (grains/keyvalue.h):
+ * '#' starts a comment, blank lines and `[section]` headers are ignored. Each
+ * assignment is applied through the table. Unknown names, a name given twice,
+ * malformed lines, bad bytes, non-regular files and bad values are errors naming
+ * file, line and parameter. Returns 0 or -1. */
 int grains_params_load_file(const grains_param_spec *table, void *params, const char *path,
                             char *err, size_t errlen);
 

@@ -20,6 +20,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "grains/keyvalue.h"
+
 /* One run of a sweep: a parameter point and a replica. */
 typedef struct grains_sweep_job {
     size_t point;          /* index of the parameter point (spec order) */
@@ -36,6 +38,10 @@ typedef struct grains_sweep_spec grains_sweep_spec;
 /* Parse a SPEC from a file or from text (name is used in messages, e.g.
  * "preset fig3"). Returns 0, or -1 with a one-line message naming the
  * line and parameter (bad input: the caller exits 2). */
+/* The SPEC syntax as options of the shared reader (sections [sweep] and
+ * [points], the latter kept line by line); presets read their specs with it. */
+extern const grains_kv_options grains_sweep_spec_syntax;
+
 int grains_sweep_spec_parse_file(const char *path, grains_sweep_spec **spec, char *err, size_t errlen);
 int grains_sweep_spec_parse_string(const char *text, const char *name, grains_sweep_spec **spec,
                                    char *err, size_t errlen);

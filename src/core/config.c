@@ -1,5 +1,7 @@
 #include "grains/config.h"
 
+#include "grains/keyvalue.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -83,26 +85,9 @@ int grains_params_apply_defaults(const grains_param_spec *table, void *params, c
     return 0;
 }
 
-static char *trim(char *s)
+static int apply_pair(const grains_param_spec *table, void *params, const char *name, const char *value,
+                      const char *where, char *err, size_t errlen)
 {
-    while (isspace((unsigned char)*s)) ++s;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1])) --e;
-    *e = '\0';
-    return s;
-}
-
-static int apply_assignment(const grains_param_spec *table, void *params, char *line,
-                            const char *where, char *err, size_t errlen)
-{
-    char *eq = strchr(line, '=');
-    if (!eq) {
-        snprintf(err, errlen, "%s: expected 'name = value', got '%s'", where, line);
-        return -1;
-    }
-    *eq = '\0';
-    char *name = trim(line);
-    char *value = trim(eq + 1);
     if (*name == '\0') {
         snprintf(err, errlen, "%s: missing parameter name before '='", where);
         return -1;
@@ -123,46 +108,39 @@ static int apply_assignment(const grains_param_spec *table, void *params, char *
 int grains_params_load_file(const grains_param_spec *table, void *params, const char *path,
                             char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "cannot open parameter file '%s': %s", path, strerror(errno));
-        return -1;
-    }
-    char buf[4096];
-    int lineno = 0;
+    /* the shared reader (grains/keyvalue.h): any [section] header, no key twice */
+    grains_kv_doc doc;
+    if (grains_kv_read_file(path, NULL, &doc, err, errlen) != 0) return -1;
     int rc = 0;
-    while (fgets(buf, sizeof buf, f)) {
-        ++lineno;
-        char *hash = strchr(buf, '#');
-        if (hash) *hash = '\0';
-        char *line = trim(buf);
-        if (*line == '\0') continue;
-        if (*line == '[') {
-            if (line[strlen(line) - 1] != ']') {
-                snprintf(err, errlen, "%s:%d: malformed section header '%s'", path, lineno, line);
-                rc = -1;
-                break;
-            }
-            continue;
-        }
+    for (size_t k = 0; k < doc.n && rc == 0; ++k) {
+        const grains_kv_entry *e = &doc.entry[k];
+        if (e->kind != GRAINS_KV_PAIR) continue;
         char where[1024];
-        snprintf(where, sizeof where, "%s:%d", path, lineno);
-        if (apply_assignment(table, params, line, where, err, errlen) != 0) { rc = -1; break; }
+        snprintf(where, sizeof where, "%s:%d", path, e->line);
+        rc = apply_pair(table, params, e->key, e->value, where, err, errlen);
     }
-    fclose(f);
+    grains_kv_free(&doc);
     return rc;
 }
 
 int grains_params_set(const grains_param_spec *table, void *params, const char *assignment,
                       char *err, size_t errlen)
 {
-    char buf[4096];
-    if (strlen(assignment) >= sizeof buf) {
-        snprintf(err, errlen, "--set: assignment too long");
+    const char *eq = strchr(assignment, '=');
+    if (!eq) {
+        snprintf(err, errlen, "--set: expected 'name = value', got '%.200s'", assignment);
         return -1;
     }
-    strcpy(buf, assignment);
-    return apply_assignment(table, params, buf, "--set", err, errlen);
+    char *copy = strdup(assignment);
+    if (!copy) {
+        snprintf(err, errlen, "--set: out of memory");
+        return -1;
+    }
+    copy[eq - assignment] = '\0';
+    int rc = apply_pair(table, params, grains_kv_trim(copy), grains_kv_trim(copy + (eq - assignment) + 1), "--set",
+                        err, errlen);
+    free(copy);
+    return rc;
 }
 
 void grains_param_format(const grains_param_spec *spec, const void *params, char *buf, size_t len)

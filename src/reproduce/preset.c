@@ -10,17 +10,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/keyvalue.h"
 #include "grains/sweep.h"
 #include "reproduce_internal.h"
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s)) ++s;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1])) *--e = '\0';
-    return s;
-}
-
+static char *trim(char *s) { return grains_kv_trim(s); }
 
 const char *rp_param_get(const rp_param *params, int n, const char *name)
 {
@@ -31,61 +25,67 @@ const char *rp_param_get(const rp_param *params, int n, const char *name)
 
 /* The group's SPEC is the sweep's syntax (docs/sweep.md) plus one addition:
  * "quick.name = value" replaces "name = value" under --quick. --scale multiplies
- * the measure (tests run tiny). The result is parsed by the sweep's parser. */
-static char *preprocess_spec(const char *path, int quick, double scale, char *err, size_t errlen)
+ * the measure (tests run tiny). The file is read by the shared reader with the
+ * SPEC's rules, and written back line for line (dropped lines stay as blank
+ * lines, so the sweep parser's messages name the lines of the file); the result
+ * is parsed by the sweep's parser. command receives the spec's command. */
+static char *preprocess_spec(const char *path, int quick, double scale, char *command, size_t command_len,
+                             char *err, size_t errlen)
 {
-    char *text = rp_read_text(path);
-    if (!text) {
-        snprintf(err, errlen, "cannot read preset %s", path);
+    grains_kv_doc doc;
+    if (grains_kv_read_file(path, &grains_sweep_spec_syntax, &doc, err, errlen)) return NULL;
+    size_t cap = 64;
+    for (size_t k = 0; k < doc.n; ++k)
+        cap += (doc.entry[k].key ? strlen(doc.entry[k].key) : 0) + (doc.entry[k].value ? strlen(doc.entry[k].value) : 0) +
+               64 + (size_t)doc.entry[k].line - (k ? (size_t)doc.entry[k - 1].line : 0);
+    char *out = malloc(cap);
+    if (!out) {
+        grains_kv_free(&doc);
+        snprintf(err, errlen, "%s: out of memory", path);
         return NULL;
     }
-    char quick_names[32][32];
-    int nquick = 0;
-    for (char *line = text; line && *line;) {
-        char *next = strchr(line, '\n');
-        if (!strncmp(line, "quick.", 6) && nquick < 32) {
-            size_t len = strcspn(line + 6, " \t=");
-            snprintf(quick_names[nquick++], 32, "%.*s", (int)len, line + 6);
-        }
-        line = next ? next + 1 : NULL;
-    }
-    size_t cap = strlen(text) + 4096;
-    char *out = malloc(cap);
-    if (!out) { free(text); return NULL; }
     size_t used = 0;
-    out[0] = '\0';
-    for (char *line = text; line && *line;) {
-        char *next = strchr(line, '\n');
-        if (next) *next = '\0';
-        char buf[2048];
-        snprintf(buf, sizeof buf, "%s", line);
-        int drop = 0;
-        if (!strncmp(buf, "quick.", 6)) {
-            if (quick) memmove(buf, buf + 6, strlen(buf + 6) + 1);
-            else drop = 1;
+    int line = 1;
+    snprintf(command, command_len, "run");
+    for (size_t k = 0; k < doc.n; ++k) {
+        const grains_kv_entry *e = &doc.entry[k];
+        for (; line < e->line; ++line) out[used++] = '\n';
+        if (e->kind == GRAINS_KV_SECTION) {
+            used += (size_t)snprintf(out + used, cap - used, "[%s]", e->key);
+            continue;
+        }
+        if (e->kind == GRAINS_KV_TEXT) {
+            used += (size_t)snprintf(out + used, cap - used, "%s", e->value);
+            continue;
+        }
+        const char *key = e->key;
+        if (!strncmp(key, "quick.", 6)) {
+            if (!quick) continue;
+            key += 6;
         } else if (quick) {
-            size_t len = strcspn(buf, " \t=");
-            for (int k = 0; k < nquick; ++k)
-                if (strlen(quick_names[k]) == len && !strncmp(buf, quick_names[k], len)) drop = 1;
+            char quick_key[256];
+            snprintf(quick_key, sizeof quick_key, "quick.%.240s", key);
+            if (grains_kv_find(&doc, quick_key)) continue;
         }
-        if (!drop && scale != 1.0 && !strncmp(buf, "measure", 7) && strchr(buf, '=')) {
-            double m = strtod(strchr(buf, '=') + 1, NULL) * scale;
-            snprintf(buf, sizeof buf, "measure = %.6g", m);
-        }
-        if (!drop && used + strlen(buf) + 2 < cap) used += (size_t)snprintf(out + used, cap - used, "%s\n", buf);
-        line = next ? next + 1 : NULL;
+        if (!strcmp(key, "command")) snprintf(command, command_len, "%s", e->value);
+        if (scale != 1.0 && !strcmp(key, "measure"))
+            used += (size_t)snprintf(out + used, cap - used, "measure = %.6g", strtod(e->value, NULL) * scale);
+        else
+            used += (size_t)snprintf(out + used, cap - used, "%s = %s", key, e->value);
     }
-    free(text);
+    out[used++] = '\n';
+    out[used] = '\0';
+    grains_kv_free(&doc);
     return out;
 }
 
 static int load_spec(const char *path, int quick, double scale, rp_group *g, char *err, size_t errlen)
 {
-    g->spec_text = preprocess_spec(path, quick, scale, err, errlen);
+    char command[64];
+    g->spec_text = preprocess_spec(path, quick, scale, command, sizeof command, err, errlen);
     if (!g->spec_text) return -1;
     g->has_references = strchr(g->spec_text, '@') != NULL;
-    const char *cmd = strstr(g->spec_text, "command");
-    snprintf(g->command, sizeof g->command, "%s", cmd && strstr(cmd, "model") && strstr(cmd, "model") < strchr(cmd, '\n') ? "model" : "run");
+    snprintf(g->command, sizeof g->command, "%s", !strcmp(command, "model") ? "model" : "run");
     if (!g->has_references) {
         /* bad presets are bad input: find out before anything runs */
         char why[512];
@@ -111,14 +111,15 @@ static int parse_panel(char *spec, rp_panel *p)
 {
     memset(p, 0, sizeof *p);
     p->ring = -1;
-    char *tok = strtok(spec, " \t");
+    char *save_tok = NULL;
+    char *tok = strtok_r(spec, " \t", &save_tok);
     if (!tok) return -1;
     snprintf(p->kind, sizeof p->kind, "%s", tok);
     static const char *const kinds[] = {"pdf", "transform", "n6r", "density", "v2", "snapshot", "qlaw", "phase", NULL};
     int known = 0;
     for (int i = 0; kinds[i]; ++i) known |= !strcmp(kinds[i], p->kind);
     if (!known) return -1;
-    while ((tok = strtok(NULL, " \t"))) {
+    while ((tok = strtok_r(NULL, " \t", &save_tok))) {
         char *eq = strchr(tok, '=');
         if (!eq) return -1;
         *eq = '\0';
@@ -164,34 +165,48 @@ int rp_load_figure(const char *presets_dir, const char *name, int quick, double 
     snprintf(fig->layout, sizeof fig->layout, "1,2");
     char path[RP_PATH];
     snprintf(path, sizeof path, "%s/%s/figure.conf", presets_dir, name);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "cannot read preset %s", path);
-        return -1;
-    }
-    char line[4096];
-    int lineno = 0;
-    while (fgets(line, sizeof line, f)) {
-        ++lineno;
-        if (line[0] == '#') continue;
-        char *s = trim(line);
-        if (!*s) continue;
-        char *eq = strchr(s, '=');
-        if (!eq) goto bad;
-        *eq = '\0';
-        char *key = trim(s), *value = trim(eq + 1);
-        if (!strcmp(key, "label")) snprintf(fig->paper_label, sizeof fig->paper_label, "%s", value);
-        else if (!strcmp(key, "title")) snprintf(fig->title, sizeof fig->title, "%s", value);
-        else if (!strcmp(key, "caption")) snprintf(fig->caption, sizeof fig->caption, "%s", value);
-        else if (!strcmp(key, "choices")) snprintf(fig->choices, sizeof fig->choices, "%s", value);
-        else if (!strcmp(key, "layout")) snprintf(fig->layout, sizeof fig->layout, "%s", value);
-        else if (!strcmp(key, "panel")) {
-            if (fig->npanels >= RP_MAX_PANELS || parse_panel(value, &fig->panels[fig->npanels])) goto bad;
+    /* the shared reader: no sections, only `panel` may repeat, '#' is a comment
+     * only at the start of a line (titles and captions may hold '#') */
+    static const char *const no_sections[] = {NULL};
+    static const char *const repeatable[] = {"panel", NULL};
+    static const grains_kv_options figure_syntax = {no_sections, NULL, repeatable, 1};
+    grains_kv_doc doc;
+    if (grains_kv_read_file(path, &figure_syntax, &doc, err, errlen)) return -1;
+    for (size_t k = 0; k < doc.n; ++k) {
+        const grains_kv_entry *e = &doc.entry[k];
+        const char *key = e->key, *value = e->value;
+        size_t room = 0;
+        char *field = NULL;
+        if (!strcmp(key, "label")) { field = fig->paper_label; room = sizeof fig->paper_label; }
+        else if (!strcmp(key, "title")) { field = fig->title; room = sizeof fig->title; }
+        else if (!strcmp(key, "caption")) { field = fig->caption; room = sizeof fig->caption; }
+        else if (!strcmp(key, "choices")) { field = fig->choices; room = sizeof fig->choices; }
+        else if (!strcmp(key, "layout")) { field = fig->layout; room = sizeof fig->layout; }
+        if (field) {
+            if (strlen(value) >= room) {
+                snprintf(err, errlen, "%s:%d: '%s' is longer than %zu bytes", path, e->line, key, room - 1);
+                grains_kv_free(&doc);
+                return -1;
+            }
+            snprintf(field, room, "%s", value);
+        } else if (!strcmp(key, "panel")) {
+            char *copy = strdup(value);
+            int bad = !copy || fig->npanels >= RP_MAX_PANELS || parse_panel(copy, &fig->panels[fig->npanels]);
+            free(copy);
+            if (bad) {
+                snprintf(err, errlen, "%s:%d: panel '%.200s' not understood (docs/reproduce.md)", path, e->line,
+                         value);
+                grains_kv_free(&doc);
+                return -1;
+            }
             ++fig->npanels;
-        } else goto bad;
+        } else {
+            snprintf(err, errlen, "%s:%d: unknown key '%s' (docs/reproduce.md)", path, e->line, key);
+            grains_kv_free(&doc);
+            return -1;
+        }
     }
-    fclose(f);
-    f = NULL;
+    grains_kv_free(&doc);
     /* every *.spec of the folder is a group named after the file */
     snprintf(path, sizeof path, "%s/%s", presets_dir, name);
     DIR *d = opendir(path);
@@ -229,10 +244,6 @@ int rp_load_figure(const char *presets_dir, const char *name, int quick, double 
         return -1;
     }
     return 0;
-bad:
-    if (f) fclose(f);
-    snprintf(err, errlen, "preset %s/figure.conf line %d: not understood", name, lineno);
-    return -1;
 }
 
 rp_group *rp_find_group(rp_figure *fig, const char *name)

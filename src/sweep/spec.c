@@ -20,13 +20,13 @@
 #include <string.h>
 
 #include "grains/config.h"
+#include "grains/keyvalue.h"
 #include "grains/model.h"
 #include "grains/rng.h"
 #include "grains/run.h"
 
 #define MAX_RUNS 1000000
 #define MAX_REPLICAS 100000
-#define MAX_LINE 4096
 
 /* ---- the commands a sweep can run ------------------------------------------ */
 
@@ -56,15 +56,6 @@ struct grains_sweep_spec {
 };
 
 /* ---- small text helpers ------------------------------------------------------ */
-
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s)) ++s;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1])) --e;
-    *e = '\0';
-    return s;
-}
 
 static char *dup_string(const char *s)
 {
@@ -278,11 +269,26 @@ static int parse_full_int(const char *text, long long *x)
  * Reals are start + k step, rounded to the decimal places written in start
  * and step (0.1:0.3:0.1 is 0.1, 0.2, 0.3, not 0.30000000000000004); stop is
  * included when it lies within 1e-9 steps of a grid point. */
+static int expand_range_parts(char *buf, const char *item, strings *out, const char *where, const char *name,
+                              char *err, size_t errlen);
+
 static int expand_range(const char *item, strings *out, const char *where, const char *name, char *err,
                         size_t errlen)
 {
-    char buf[MAX_LINE];
-    snprintf(buf, sizeof buf, "%s", item);
+    char *buf = dup_string(item);
+    if (!buf) goto oom;
+    int rc = expand_range_parts(buf, item, out, where, name, err, errlen);
+    free(buf);
+    return rc;
+oom:
+    snprintf(err, errlen, "out of memory");
+    return -1;
+}
+
+/* expand_range on buf, a writable copy of item */
+static int expand_range_parts(char *buf, const char *item, strings *out, const char *where, const char *name,
+                              char *err, size_t errlen)
+{
     char *part[3];
     char *p = buf;
     for (int k = 0; k < 3; ++k) {
@@ -299,7 +305,7 @@ static int expand_range(const char *item, strings *out, const char *where, const
             snprintf(err, errlen, "%s: parameter '%s': range '%s' is not start:stop:step", where, name, item);
             return -1;
         }
-        part[k] = trim(part[k]);
+        part[k] = grains_kv_trim(part[k]);
     }
     long long i0, i1, istep;
     if (parse_full_int(part[0], &i0) == 0 && parse_full_int(part[1], &i1) == 0 &&
@@ -365,23 +371,28 @@ oom:
 static int expand_value(const char *value, strings *out, const char *where, const char *name, char *err,
                         size_t errlen)
 {
-    char buf[MAX_LINE];
-    snprintf(buf, sizeof buf, "%s", value);
+    char *buf = dup_string(value);
+    if (!buf) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
     char *save = NULL;
     size_t items = 0;
     for (char *p = buf;; p = NULL) {
         char *item = strtok_r(p, ",", &save);
         if (!item) break;
-        item = trim(item);
+        item = grains_kv_trim(item);
         ++items;
         if (*item == '\0') break;
         if (strchr(item, ':')) {
-            if (expand_range(item, out, where, name, err, errlen) != 0) return -1;
+            if (expand_range(item, out, where, name, err, errlen) != 0) { free(buf); return -1; }
         } else if (strings_push(out, item) != 0) {
+            free(buf);
             snprintf(err, errlen, "out of memory");
             return -1;
         }
     }
+    free(buf);
     /* strtok_r skips empty fields, so count commas to catch "0.1,,0.2" and "0.1," */
     size_t commas = 0;
     for (const char *p = value; *p; ++p) commas += *p == ',';
@@ -452,8 +463,8 @@ static int split_assignment(char *text, char **name, char **value, const char *w
         return -1;
     }
     *eq = '\0';
-    *name = trim(text);
-    *value = trim(eq + 1);
+    *name = grains_kv_trim(text);
+    *value = grains_kv_trim(eq + 1);
     if (**name == '\0') {
         snprintf(err, errlen, "%s: missing parameter name before '='", where);
         return -1;
@@ -465,12 +476,15 @@ static int split_assignment(char *text, char **name, char **value, const char *w
     return 0;
 }
 
-static int add_main_entry(parsed_text *t, char *text, const char *where, char *err, size_t errlen)
+static int add_main_entry(parsed_text *t, const char *name, const char *value, const char *where, char *err,
+                          size_t errlen)
 {
-    char *name, *value;
-    if (split_assignment(text, &name, &value, where, err, errlen) != 0) return -1;
+    if (*value == '\0') {
+        snprintf(err, errlen, "%s: parameter '%s': empty value", where, name);
+        return -1;
+    }
     spec_entry *prev = find_entry(t, name);
-    if (prev) {
+    if (prev) { /* the reader refuses repeated keys; kept as a guard */
         snprintf(err, errlen, "%s: parameter '%s' is already set at %s", where, name, prev->where);
         return -1;
     }
@@ -504,6 +518,7 @@ oom:
 /* `name = value, name = value`: one explicit point. */
 static int add_points_line(parsed_text *t, char *text, const char *where, char *err, size_t errlen)
 {
+    /* text is the reader's copy of the line (its storage is ours to split) */
     if (t->nlines == t->cap_lines) {
         size_t cap = t->cap_lines ? 2 * t->cap_lines : 16;
         points_line *l = realloc(t->line, cap * sizeof *l);
@@ -550,44 +565,31 @@ oom:
     return -1;
 }
 
-static int parse_text(const char *text, const char *name, parsed_text *t, char *err, size_t errlen)
+/* The SPEC's lines through the shared reader (grains/keyvalue.h): sections
+ * [sweep] (the default) and [points] (one point per line, kept whole). */
+static const char *const spec_sections[] = {"sweep", "points", NULL};
+static const char *const spec_text_sections[] = {"points", NULL};
+const grains_kv_options grains_sweep_spec_syntax = {spec_sections, spec_text_sections, NULL, 0};
+
+static int parse_text(const char *text, size_t len, const char *name, parsed_text *t, char *err, size_t errlen)
 {
-    int in_points = 0, lineno = 0;
-    const char *p = text;
-    while (*p) {
-        const char *nl = strchr(p, '\n');
-        size_t len = nl ? (size_t)(nl - p) : strlen(p);
-        ++lineno;
+    grains_kv_doc doc;
+    if (grains_kv_parse(text, len, name, &grains_sweep_spec_syntax, &doc, err, errlen) != 0) return -1;
+    int rc = 0;
+    for (size_t k = 0; k < doc.n && rc == 0; ++k) {
+        const grains_kv_entry *e = &doc.entry[k];
         char where[300];
-        snprintf(where, sizeof where, "%.240s:%d", name, lineno);
-        if (len >= MAX_LINE) {
-            snprintf(err, errlen, "%s: line longer than %d characters", where, MAX_LINE - 1);
-            return -1;
+        snprintf(where, sizeof where, "%.240s:%d", name, e->line);
+        if (e->kind == GRAINS_KV_SECTION) {
+            if (!strcmp(e->key, "points")) t->has_points_section = 1;
+        } else if (e->kind == GRAINS_KV_TEXT) {
+            rc = add_points_line(t, (char *)e->value, where, err, errlen);
+        } else {
+            rc = add_main_entry(t, e->key, e->value, where, err, errlen);
         }
-        char buf[MAX_LINE];
-        memcpy(buf, p, len);
-        buf[len] = '\0';
-        p += len + (nl ? 1 : 0);
-        char *hash = strchr(buf, '#');
-        if (hash) *hash = '\0';
-        char *line = trim(buf);
-        if (*line == '\0') continue;
-        if (*line == '[') {
-            if (!strcmp(line, "[points]")) {
-                in_points = 1;
-                t->has_points_section = 1;
-            } else if (!strcmp(line, "[sweep]")) {
-                in_points = 0;
-            } else {
-                snprintf(err, errlen, "%s: unknown section '%s' (a SPEC has [sweep] and [points])", where, line);
-                return -1;
-            }
-            continue;
-        }
-        int rc = in_points ? add_points_line(t, line, where, err, errlen) : add_main_entry(t, line, where, err, errlen);
-        if (rc != 0) return -1;
     }
-    return 0;
+    grains_kv_free(&doc);
+    return rc;
 }
 
 /* ---- from the parsed text to runs -------------------------------------------- */
@@ -877,7 +879,7 @@ int grains_sweep_spec_parse_string(const char *text, const char *name, grains_sw
         goto done;
     }
     snprintf(t.name, sizeof t.name, "%s", name ? name : "SPEC");
-    if (parse_text(text, t.name, &t, err, errlen) != 0) goto done;
+    if (parse_text(text, strlen(text), t.name, &t, err, errlen) != 0) goto done;
     if (sweep_settings(&t, s, err, errlen) != 0) goto done;
     if (!(scratch = calloc(1, s->command->params_size))) {
         snprintf(err, errlen, "out of memory");
@@ -898,34 +900,17 @@ done:
 int grains_sweep_spec_parse_file(const char *path, grains_sweep_spec **out, char *err, size_t errlen)
 {
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(err, errlen, "cannot open SPEC '%s': %s", path, strerror(errno));
+    char *text;
+    size_t len;
+    char why[GRAINS_ERR_LEN];
+    if (grains_kv_read_bytes(path, &text, &len, why, sizeof why) != 0) {
+        snprintf(err, errlen, "SPEC: %s", why);
         return -1;
     }
-    size_t cap = 4096, len = 0;
-    char *text = malloc(cap);
-    size_t got;
-    while (text && (got = fread(text + len, 1, cap - len - 1, f)) > 0) {
-        len += got;
-        if (cap - len - 1 == 0) {
-            char *bigger = realloc(text, 2 * cap);
-            if (!bigger) { free(text); text = NULL; break; }
-            text = bigger;
-            cap *= 2;
-        }
-    }
-    int read_error = ferror(f);
-    fclose(f);
-    if (!text || read_error) {
+    /* a NUL byte would end the text early: the reader names its line */
+    grains_kv_doc doc;
+    if (strlen(text) != len && grains_kv_parse(text, len, path, &grains_sweep_spec_syntax, &doc, err, errlen) != 0) {
         free(text);
-        snprintf(err, errlen, "cannot read SPEC '%s'", path);
-        return -1;
-    }
-    text[len] = '\0';
-    if (strlen(text) != len) {
-        free(text);
-        snprintf(err, errlen, "SPEC '%s' is not a text file (it holds a NUL byte)", path);
         return -1;
     }
     int rc = grains_sweep_spec_parse_string(text, path, out, err, errlen);

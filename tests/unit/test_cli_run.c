@@ -2,6 +2,8 @@
  * input (exit 2, a message naming the problem, no output directory). */
 #include "test_support.h"
 
+#include <sys/stat.h>
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -82,6 +84,24 @@ static void bad_input_is_rejected_cleanly(void **state)
     f = fopen(cfg_value, "w");
     fprintf(f, "n = 100\nphi 0.1\n");
     fclose(f);
+    /* the shared reader's rules (grains/keyvalue.h): no key twice, no NUL byte,
+     * only regular files (a FIFO without a writer must not hang) */
+    char cfg_twice[600], cfg_nul[600], cfg_fifo[600];
+    snprintf(cfg_twice, sizeof cfg_twice, "%s/twice.conf", base);
+    snprintf(cfg_nul, sizeof cfg_nul, "%s/nul.conf", base);
+    snprintf(cfg_fifo, sizeof cfg_fifo, "%s/fifo.conf", base);
+    f = fopen(cfg_twice, "w");
+    fprintf(f, "n = 100\n[more]\nn = 200\n");
+    fclose(f);
+    f = fopen(cfg_nul, "w");
+    fwrite("n = 100\nphi = 0.1\0\nn = 3\n", 1, 26, f);
+    fclose(f);
+    assert_int_equal(mkfifo(cfg_fifo, 0600), 0);
+    char a4[700], a5[700], a6[700], a7[700];
+    snprintf(a4, sizeof a4, "'%s'", cfg_twice);
+    snprintf(a5, sizeof a5, "'%s'", cfg_nul);
+    snprintf(a6, sizeof a6, "'%s'", cfg_fifo);
+    snprintf(a7, sizeof a7, "'%s'", base);
     char a1[700], a2[700], a3[700];
     snprintf(a1, sizeof a1, "'%s'", cfg_unknown);
     snprintf(a2, sizeof a2, "'%s'", cfg_section);
@@ -118,6 +138,11 @@ static void bad_input_is_rejected_cleanly(void **state)
         {a2, "malformed section header"},
         {a3, "expected 'name = value'"},
         {"/nonexistent/grains.conf", "cannot open"},
+        {a4, "twice.conf:3: 'n' is already set at line 1"},
+        {a5, "nul.conf:2: NUL byte"},
+        {a6, "is a FIFO, not a regular file"},
+        {a7, "is a directory, not a regular file"},
+        {"/dev/zero", "is a character device, not a regular file"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; ++k) {
         char dir[700], cmd[2048], err[4096];
