@@ -33,6 +33,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
@@ -56,7 +57,7 @@ set_target_properties(grains_lib PROPERTIES OUTPUT_NAME grains)
 target_include_directories(grains_lib PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(grains_lib PRIVATE
   GRAINS_VERSION_STRING="${PROJECT_VERSION}" GRAINS_GIT_REVISION="${GRAINS_GIT_REVISION}")
-target_link_libraries(grains_lib PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON ${MATH_LIBRARY})
+target_link_libraries(grains_lib PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON PkgConfig::ZLIB ${MATH_LIBRARY})
 
 # ---- MPI (optional): `mpirun grains sweep` hands runs out to the ranks -------
 # Without Open MPI the sweep runner still has its local process pool.

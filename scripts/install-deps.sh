@@ -9,6 +9,7 @@ PKGS=(
   libhdf5-dev          # data files
   librandom123-dev     # counter-based random streams (Philox)
   libcjson-dev         # summary.json writing and reading
+  zlib1g-dev           # CRC-32 of checkpoints
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
 )

@@ -42,10 +42,13 @@ typedef struct grains_run_options {
     double checkpoint_every;/* wall-clock seconds between checkpoints (0: only on SIGINT/SIGTERM) */
     uint64_t stop_after_events; /* testing: behave as if interrupted at the first progress tick
                                    (every 65536 events) after this many events (0: never) */
+    int force;              /* replace the run a directory holds (else such a directory is refused) */
 } grains_run_options;
 
 /* Run and write DIR/summary.json, DIR/data.h5 and the snapshots. The directory is
  * created only once the state has been built; the results appear in it when complete.
+ * A directory that holds another run is refused (2) unless opt->force; forced, its
+ * outputs are removed first (grains/rundir.h). DIR/run_identity.json records the run.
  * Checkpoints (DIR/checkpoint-0.h5 and -1.h5, in turn, each written atomically) every
  * opt->checkpoint_every wall seconds and on SIGINT/SIGTERM; removed on completion.
  * Returns 0; 2 bad input (nothing written); 1 a failure while running; 3 interrupted by
@@ -53,9 +56,11 @@ typedef struct grains_run_options {
 int grains_run_execute(const grains_run_params *p, const char *dir, const grains_run_options *opt,
                        char *err, size_t errlen);
 
-/* Continue the run in DIR from its newest checkpoint. The result is bit-identical to
- * an uninterrupted run with the same parameters (wall-clock fields aside). Returns as
- * grains_run_execute; 2 if there is no usable checkpoint. */
+/* Continue the run in DIR from its newest usable checkpoint: one whose CRC-32 matches
+ * its contents and whose identity is that of DIR/run_identity.json (a damaged or
+ * foreign checkpoint is refused, said on stderr, and the other one used). The result
+ * is bit-identical to an uninterrupted run with the same parameters (wall-clock fields
+ * aside). Returns as grains_run_execute; 2 if there is no usable checkpoint. */
 int grains_run_resume(const char *dir, const grains_run_options *opt, char *err, size_t errlen);
 
 #endif

@@ -22,6 +22,7 @@
 #include "grains/analysis.h"
 #include "grains/model.h"
 #include "grains/output.h"
+#include "grains/rundir.h"
 
 #define BAD_INPUT 2
 #define FAILURE 1
@@ -29,13 +30,14 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: grains model [FILE] [--set name=value ...] --out DIR [--quiet]\n"
+            "usage: grains model [FILE] [--set name=value ...] --out DIR [--force] [--quiet]\n"
             "                    [--replicas K] [--jobs J]\n"
             "The mean-field model of van Zon & MacKintosh: C random collisions and H random\n"
             "heatings per step, centre-of-mass velocity removed (q = H/2C).\n"
             "  FILE          'name = value' lines\n"
             "  --set n=v     override one parameter (repeatable)\n"
             "  --out DIR     write DIR/summary.json and DIR/data.h5\n"
+            "  --force       replace the run DIR holds (without it, such a DIR is refused, status 2)\n"
             "  --replicas K  independent replicas, histograms summed (default 1)\n"
             "  --jobs J      processes running replicas at once (default: online cores)\n"
             "  --quiet       no progress line\n"
@@ -344,7 +346,7 @@ int grains_cmd_model(int argc, char **argv)
     const char **sets = calloc((size_t)argc + 1, sizeof *sets);
     if (!sets) return FAILURE;
     size_t nsets = 0;
-    int quiet = 0;
+    int quiet = 0, force = 0;
     long replicas = 1, jobs = sysconf(_SC_NPROCESSORS_ONLN);
     if (jobs < 1) jobs = 1;
     int rc = BAD_INPUT;
@@ -357,6 +359,8 @@ int grains_cmd_model(int argc, char **argv)
             return 0;
         } else if (!strcmp(arg, "--quiet") || !strcmp(arg, "-q")) {
             quiet = 1;
+        } else if (!strcmp(arg, "--force")) {
+            force = 1;
         } else if (!strncmp(arg, "--set", 5) || !strncmp(arg, "--out", 5) ||
                    !strncmp(arg, "--replicas", 10) || !strncmp(arg, "--jobs", 6)) {
             const char *eq = strchr(arg, '=');
@@ -406,12 +410,20 @@ int grains_cmd_model(int argc, char **argv)
         goto done;
     }
     if (jobs > replicas) jobs = replicas;
-
-    rc = FAILURE;
-    if (grains_output_make_dir(out, err, sizeof err) != 0) {
+    /* a directory holding another run is bad input unless --force (grains/rundir.h) */
+    if (grains_rundir_check(out, force, err, sizeof err) != 0) {
         fprintf(stderr, "grains model: %s\n", err);
         goto done;
     }
+
+    rc = FAILURE;
+    char *identity = grains_run_identity("model", grains_model_param_table, &p);
+    if (!identity || grains_rundir_claim(out, "model", identity, err, sizeof err) != 0) {
+        fprintf(stderr, "grains model: %s\n", identity ? err : "out of memory");
+        free(identity);
+        goto done;
+    }
+    free(identity);
     int show = !quiet && isatty(STDERR_FILENO);
     double t0 = now_seconds();
     grains_model_result res;

@@ -8,12 +8,14 @@
 
 static void run_usage(FILE *f)
 {
-    fprintf(f, "usage: grains run [FILE] [--set name=value ...] --out DIR [--quiet] [--checkpoint-every T]\n"
+    fprintf(f, "usage: grains run [FILE] [--set name=value ...] --out DIR [--force] [--quiet] [--checkpoint-every T]\n"
                "FILE holds 'name = value' lines ('#' comments, [section] headers ignored);\n"
                "--set overrides. Writes DIR/summary.json and DIR/data.h5.\n"
                "--checkpoint-every T: a checkpoint every T wall-clock seconds (DIR/checkpoint-0.h5 and -1.h5\n"
                "in turn); SIGINT or SIGTERM always writes one and exits with status 3. Continue with\n"
-               "'grains resume DIR'.\nparameters:\n");
+               "'grains resume DIR'.\n"
+               "--force: replace the run DIR holds (without it, such a DIR is refused with status 2).\n"
+               "parameters:\n");
     grains_params_print_help(grains_run_param_table, f);
 }
 
@@ -42,7 +44,7 @@ int grains_cmd_run(int argc, char **argv)
         if (!strcmp(argv[k], "--set") || !strcmp(argv[k], "--out") || !strcmp(argv[k], "--checkpoint-every") ||
             !strcmp(argv[k], "--stop-after-events")) { ++k; continue; }
         if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) { run_usage(stdout); return 0; }
-        if (!strcmp(argv[k], "--quiet")) continue;
+        if (!strcmp(argv[k], "--quiet") || !strcmp(argv[k], "--force")) continue;
         if (argv[k][0] == '-') {
             fprintf(stderr, "grains run: unknown option '%s'\n", argv[k]);
             return 2;
@@ -59,6 +61,7 @@ int grains_cmd_run(int argc, char **argv)
     }
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--quiet")) { opt.quiet = 1; continue; }
+        if (!strcmp(argv[k], "--force")) { opt.force = 1; continue; }
         if (!strcmp(argv[k], "--set") || !strcmp(argv[k], "--out") || !strcmp(argv[k], "--checkpoint-every") ||
             !strcmp(argv[k], "--stop-after-events")) {
             if (k + 1 >= argc) {
@@ -98,7 +101,8 @@ int grains_cmd_resume(int argc, char **argv)
         if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) {
             printf("usage: grains resume DIR [--quiet] [--checkpoint-every T]\n"
                    "Continues the run in DIR from its newest checkpoint; the result is bit-identical\n"
-                   "to an uninterrupted run (wall-clock fields aside).\n");
+                   "to an uninterrupted run (wall-clock fields aside). Only checkpoints of the run that\n"
+                   "owns DIR (DIR/run_identity.json) whose CRC-32 matches are used.\n");
             return 0;
         }
         if (!strcmp(argv[k], "--quiet")) { opt.quiet = 1; continue; }

@@ -15,6 +15,7 @@
 #include "grains/drivers.h"
 #include "grains/observers.h"
 #include "grains/output.h"
+#include "grains/rundir.h"
 #include "grains/sim.h"
 
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
@@ -22,6 +23,9 @@ const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gauss
                                           "two-point", NULL};
 
 #define P(field) offsetof(grains_run_params, field)
+
+/* the root attribute of a checkpoint holding the CRC-32 of everything else in it */
+#define CHECKPOINT_CRC_ATTR "state_crc32"
 const grains_param_spec grains_run_param_table[] = {
     {"n", GRAINS_PARAM_INT, P(n), "350", 2, 1e8, NULL, "", "number of disks", 0},
     {"phi", GRAINS_PARAM_DOUBLE, P(phi), "0.02", 1e-9, 0.9, NULL, "", "area fraction N pi r^2 / A (sets the radius r)", 0},
@@ -419,7 +423,11 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, &c->p, (uint64_t)c->p.seed);
     rc |= grains_h5_set_attr_double(root, "sequence", (double)seq);
-    H5Gclose(root);
+    /* the run this checkpoint belongs to (grains/rundir.h): resume uses only the
+     * checkpoints of the run that owns the directory */
+    char *identity = grains_run_identity("run", grains_run_param_table, &c->p);
+    rc |= identity ? grains_h5_set_attr_string(root, "run_identity", identity) : -1;
+    free(identity);
     rc |= grains_h5_write_blob(f, "run/params", &c->p, sizeof c->p);
     rc |= grains_h5_write_blob(f, "run/baseline", &b, sizeof b);
     rc |= grains_sim_save(f, "engine", &c->sim);
@@ -449,6 +457,14 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_write_blob(f, "observers/snapshot_state", o->snapshots.state,
                                    frames * 4 * (size_t)o->snapshots.n * sizeof(double));
     }
+    /* last: a CRC-32 over every byte written above (engine, drive, observers,
+     * parameters, identity), checked before a resume uses the file */
+    uint32_t crc = 0;
+    if (!rc && grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) == 0)
+        rc |= grains_h5_set_attr_double(root, CHECKPOINT_CRC_ATTR, (double)crc);
+    else
+        rc = -1;
+    H5Gclose(root);
     if (H5Fclose(f) < 0) rc = -1;
     if (rc || grains_atomic_commit(&af) != 0) {
         grains_atomic_abort(&af);
@@ -460,28 +476,95 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     return 0;
 }
 
-/* Restore everything from the newest readable checkpoint in dir. */
+/* A root attribute holding a fixed-length string (malloc'ed), or NULL. */
+static char *read_root_string(hid_t f, const char *name)
+{
+    if (H5Aexists(f, name) <= 0) return NULL;
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
+    char *text = NULL;
+    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
+        size_t size = H5Tget_size(type);
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mem, size + 1);
+        text = size < ((size_t)1 << 24) ? calloc(size + 1, 1) : NULL;
+        if (text && H5Aread(a, mem, text) < 0) {
+            free(text);
+            text = NULL;
+        }
+        H5Tclose(mem);
+    }
+    if (type >= 0) H5Tclose(type);
+    if (a >= 0) H5Aclose(a);
+    return text;
+}
+
+/* Whether checkpoint path is usable: readable, intact (its CRC-32 matches every
+ * byte of its state) and of the run that owns the directory. 0 with its sequence
+ * number, else -1 with the reason in why. */
+static int check_checkpoint(const char *path, const char *identity, double *sequence, char *why, size_t whylen)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) {
+        snprintf(why, whylen, "not a readable HDF5 file");
+        return -1;
+    }
+    int rc = -1;
+    double stored = -1, seq = -1;
+    uint32_t crc = 0;
+    char *owner = NULL;
+    if (grains_h5_get_attr_double(f, "/", CHECKPOINT_CRC_ATTR, &stored) != 0)
+        snprintf(why, whylen, "it has no checksum (written by an older grains?)");
+    else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
+        snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
+    else if (!(owner = read_root_string(f, "run_identity")) || strcmp(owner, identity))
+        snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
+    else if (grains_h5_get_attr_double(f, "/", "sequence", &seq) != 0)
+        snprintf(why, whylen, "it has no sequence number");
+    else
+        rc = 0;
+    free(owner);
+    H5Fclose(f);
+    *sequence = seq;
+    return rc;
+}
+
+/* Restore everything from the newest usable checkpoint in dir: intact and of the
+ * run recorded in dir/run_identity.json. A refused checkpoint is reported on
+ * stderr when another one is used. */
 static int load_checkpoint(run_context *c, char *err, size_t errlen)
 {
     double best = -1;
-    char best_path[4200] = "";
+    char best_path[4200] = "", refused[2][GRAINS_ERR_LEN] = {"", ""};
+    int present = 0;
+    char *identity = grains_rundir_identity(c->dir, err, errlen);
+    if (!identity) return 2;
     for (int k = 0; k < 2; ++k) {
-        char path[4200];
+        char path[4200], why[256];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
-        if (access(path, R_OK) != 0) continue;
-        hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-        if (f < 0) continue;
+        if (access(path, F_OK) != 0) continue;
+        ++present;
         double seq;
-        if (grains_h5_get_attr_double(f, "/", "sequence", &seq) == 0 && seq > best) {
+        if (check_checkpoint(path, identity, &seq, why, sizeof why) != 0) {
+            snprintf(refused[k], sizeof refused[k], "checkpoint-%d.h5 refused: %s", k, why);
+            continue;
+        }
+        if (seq > best) {
             best = seq;
             snprintf(best_path, sizeof best_path, "%s", path);
         }
-        H5Fclose(f);
     }
+    free(identity);
     if (best < 0) {
-        snprintf(err, errlen, "no checkpoint in '%s' (grains run --checkpoint-every T, or an interrupted run, writes one)", c->dir);
+        if (!present)
+            snprintf(err, errlen, "no checkpoint in '%s' (grains run --checkpoint-every T, or an interrupted run, writes one)", c->dir);
+        else
+            snprintf(err, errlen, "no usable checkpoint in '%s': %s%s%s", c->dir, refused[0], *refused[0] && *refused[1] ? "; " : "",
+                     refused[1]);
         return 2;
     }
+    for (int k = 0; k < 2; ++k)
+        if (*refused[k]) fprintf(stderr, "grains resume: %s; using '%s'\n", refused[k], best_path);
     hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     int rc = 0;
     rc |= grains_h5_read_blob(f, "run/params", &c->p, sizeof c->p);
@@ -560,6 +643,18 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     return 0;
+}
+
+static int load_checkpoint_quietly(run_context *c, char *err, size_t errlen)
+{
+    H5E_auto2_t old_func;
+    void *old_data;
+    H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+    /* our own one-line messages instead of HDF5's error stack for a damaged file */
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    int rc = load_checkpoint(c, err, errlen);
+    H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
+    return rc;
 }
 
 static int write_outputs(run_context *c, char *err, size_t errlen)
@@ -758,6 +853,11 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     c->dir = dir;
     c->opt = *opt;
     c->show = !opt->quiet && isatty(STDERR_FILENO);
+    /* a directory holding another run is bad input unless --force (grains/rundir.h) */
+    if (grains_rundir_check(dir, opt->force, err, errlen) != 0) {
+        free(c);
+        return 2;
+    }
     grains_sim_config cfg = sim_config_of(p);
     if (grains_sim_init(&c->sim, &cfg, err, errlen) != 0) {
         free(c);
@@ -777,8 +877,22 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     /* the directory exists from here on (checkpoints live in it); results appear in it
      * only when complete */
     int created = access(dir, F_OK) != 0;
-    int rc = grains_output_make_dir(dir, err, errlen) != 0 ? 1 : run_with_signals(c, err, errlen);
-    if (rc == 1 && created) rmdir(dir); /* removes it only if nothing was written */
+    char *identity = grains_run_identity("run", grains_run_param_table, p);
+    int rc = !identity ? (snprintf(err, errlen, "out of memory"), 1)
+             : grains_rundir_claim(dir, "run", identity, err, errlen) != 0 ? 1
+                                                                            : run_with_signals(c, err, errlen);
+    free(identity);
+    if (rc == 1) {
+        /* nothing to resume: the directory is left as it was found (or removed) */
+        char path[4200];
+        snprintf(path, sizeof path, "%s/checkpoint-0.h5", dir);
+        int resumable = access(path, F_OK) == 0;
+        snprintf(path, sizeof path, "%s/checkpoint-1.h5", dir);
+        resumable |= access(path, F_OK) == 0;
+        snprintf(path, sizeof path, "%s/%s", dir, GRAINS_RUN_IDENTITY_FILE);
+        if (!resumable) unlink(path);
+        if (created) rmdir(dir); /* removes it only if nothing was written */
+    }
     context_free(c);
     free(c);
     return rc;
@@ -794,7 +908,7 @@ int grains_run_resume(const char *dir, const grains_run_options *opt, char *err,
     c->dir = dir;
     c->opt = *opt;
     c->show = !opt->quiet && isatty(STDERR_FILENO);
-    int rc = load_checkpoint(c, err, errlen);
+    int rc = load_checkpoint_quietly(c, err, errlen);
     if (rc == 0) rc = run_with_signals(c, err, errlen);
     context_free(c);
     free(c);
