@@ -57,6 +57,13 @@ int grains_sweep_spec_analyze(const grains_sweep_spec *spec);
 size_t grains_sweep_spec_size(const grains_sweep_spec *spec);
 const grains_sweep_job *grains_sweep_spec_job(const grains_sweep_spec *spec, size_t k);
 
+/* 1 if the finished run of job in run_dir is whole: summary.json is one complete
+ * JSON object of the spec's command recording its parameters, seed and temperature,
+ * data.h5 is there, and (when the sweep analyzes) analysis.json is a complete
+ * analysis. 0 with the reason in why otherwise. A sweep runs a damaged run again. */
+int grains_sweep_run_intact(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *run_dir,
+                            char *why, size_t whylen);
+
 typedef struct grains_sweep_options {
     int jobs;               /* local worker processes; <= 0: all online cores */
     int quiet;              /* no progress on stderr (failures are still reported) */

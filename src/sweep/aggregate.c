@@ -12,9 +12,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
+#include "grains/keyvalue.h"
 #include "grains/output.h"
 
 #define NAME_LEN 160
@@ -74,21 +76,22 @@ static int flatten(const cJSON *obj, const char *prefix, run_row *r)
     return 0;
 }
 
+/* The whole file as JSON (bounded, regular files only: grains/keyvalue.h), or NULL. */
 static cJSON *read_json(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *text = len >= 0 ? malloc((size_t)len + 1) : NULL;
-    cJSON *json = NULL;
-    if (text && fread(text, 1, (size_t)len, f) == (size_t)len) {
-        text[len] = '\0';
-        json = cJSON_Parse(text);
-    }
+    char *text;
+    size_t len;
+    char why[512];
+    if (grains_kv_read_bytes(path, &text, &len, why, sizeof why) != 0) return NULL;
+    const char *end = NULL;
+    cJSON *json = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    /* a truncated or padded file is damaged, not a shorter document */
+    for (const char *p = end; json && p < text + len; ++p)
+        if (*p != ' ' && *p != '\t' && *p != '\n' && *p != '\r') {
+            cJSON_Delete(json);
+            json = NULL;
+        }
     free(text);
-    fclose(f);
     return json;
 }
 
@@ -267,9 +270,16 @@ int grains_sweep_aggregate(const grains_sweep_spec *spec, const char *dir, char 
         char path[4400];
         snprintf(path, sizeof path, "%s/workspace/%s/summary.json", dir, job->id);
         cJSON *summary = read_json(path);
-        if (!summary) continue; /* not finished */
+        if (!summary) {
+            /* not finished, or (damaged since the sweep checked it) said, never silent */
+            if (access(path, F_OK) == 0)
+                fprintf(stderr, "grains sweep: run %s: summary.json is damaged; left out of the tables\n", job->id);
+            continue;
+        }
         snprintf(path, sizeof path, "%s/workspace/%s/analysis.json", dir, job->id);
         cJSON *analysis = read_json(path);
+        if (!analysis && access(path, F_OK) == 0)
+            fprintf(stderr, "grains sweep: run %s: analysis.json is damaged; its columns are nan\n", job->id);
         rows[k].present = 1;
         rows[k].statepoint = cJSON_Parse(job->statepoint);
         int ok = rows[k].statepoint != NULL && flatten(summary, "", &rows[k]) == 0 &&

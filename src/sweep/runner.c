@@ -139,19 +139,31 @@ static int make_paths(sweep_paths *p, const char *dir, char *err, size_t errlen)
     return 0;
 }
 
-/* 1: finished (its folder holds this statepoint), 0: not yet, -1: the folder
- * holds something else (message in err). */
-static int run_finished(const sweep_paths *p, const grains_sweep_job *job, char *err, size_t errlen)
+/* 1: finished (its folder holds this statepoint and is whole), 0: not yet (a
+ * damaged folder is removed, said on stderr, and the run done again), -1: the
+ * folder holds something else (message in err). */
+static int run_finished(const sweep_paths *p, const grains_sweep_spec *spec, const grains_sweep_job *job,
+                        char *err, size_t errlen)
 {
-    char path[PATH_LEN + 64];
-    snprintf(path, sizeof path, "%s/%s", p->workspace, job->id);
+    char path[PATH_LEN + 64], folder[PATH_LEN + 64];
+    snprintf(folder, sizeof folder, "%s/%s", p->workspace, job->id);
     struct stat st;
-    if (stat(path, &st) != 0) return 0;
+    if (stat(folder, &st) != 0) return 0;
     snprintf(path, sizeof path, "%s/%s/statepoint.json", p->workspace, job->id);
     char *text = read_text_file(path);
     int same = text && !strcmp(text, job->statepoint);
     free(text);
-    if (same) return 1;
+    if (same) {
+        char why[GRAINS_ERR_LEN];
+        if (grains_sweep_run_intact(spec, job, folder, why, sizeof why)) return 1;
+        fprintf(stderr, "grains sweep: run %s (point %zu, replica %ld) is damaged: %s; running it again\n", job->id,
+                job->point + 1, job->replica, why);
+        if (remove_tree(folder) != 0) {
+            snprintf(err, errlen, "cannot remove the damaged run '%s': %s", folder, strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
     snprintf(err, errlen, "'%s/%s' exists but does not hold the statepoint %s", p->workspace, job->id,
              job->statepoint);
     return -1;
@@ -361,7 +373,7 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
     }
     s->npending = 0;
     for (size_t k = 0; k < n; ++k) {
-        int f = run_finished(&s->paths, grains_sweep_spec_job(spec, k), err, errlen);
+        int f = run_finished(&s->paths, spec, grains_sweep_spec_job(spec, k), err, errlen);
         if (f < 0) return -1;
         if (!f) s->pending[s->npending++] = k;
     }

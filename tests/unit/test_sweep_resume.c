@@ -1,7 +1,9 @@
 /* Resuming a sweep: a worker killed with SIGKILL, and the whole sweep (its
  * process group) killed mid-way. The next invocation completes the sweep;
  * every run exists exactly once and the results equal those of an
- * uninterrupted sweep, bit for bit (wall-clock fields aside). */
+ * uninterrupted sweep, bit for bit (wall-clock fields aside). A finished run
+ * whose summary.json, analysis.json or data.h5 is damaged is run again, said on
+ * stderr. */
 #include "test_support.h"
 
 #include <dirent.h>
@@ -308,12 +310,88 @@ static void concurrent_sweeps_in_one_folder_are_refused(void **state)
     assert_complete_and_equal(fx->parsed, dir, fx->reference);
 }
 
+static void truncate_file(const char *path)
+{
+    size_t len;
+    char *text = ts_read_file(path, &len);
+    assert_non_null(text);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    fwrite(text, 1, len / 2, f);
+    fclose(f);
+    free(text);
+}
+
+/* Issue 15: a truncated summary.json or analysis.json of a finished run was counted
+ * as finished and dropped from results.tsv, or read as nan, without a word. */
+static void damaged_finished_runs_are_run_again(void **state)
+{
+    fixture *fx = *state;
+    char dir[700], cmd[2400], path[1200], msg[8192];
+    snprintf(dir, sizeof dir, "%s/damaged", fx->base);
+    snprintf(cmd, sizeof cmd, "cp -r '%s' '%s'", fx->reference, dir);
+    assert_int_equal(system(cmd), 0);
+    const grains_sweep_job *j0 = grains_sweep_spec_job(fx->parsed, 0), *j5 = grains_sweep_spec_job(fx->parsed, 5);
+    snprintf(path, sizeof path, "%s/workspace/%s/summary.json", dir, j0->id);
+    truncate_file(path);
+    snprintf(path, sizeof path, "%s/workspace/%s/data.h5", dir, j5->id);
+    assert_int_equal(unlink(path), 0);
+    rerun(fx, dir, msg, sizeof msg);
+    char expect[300];
+    snprintf(expect, sizeof expect, "run %s (point 1, replica 0) is damaged: summary.json is damaged", j0->id);
+    if (!strstr(msg, expect)) fail_msg("'%s' not said in:\n%s", expect, msg);
+    snprintf(expect, sizeof expect, "run %s (point 3, replica 1) is damaged: data.h5 is missing", j5->id);
+    if (!strstr(msg, expect)) fail_msg("'%s' not said in:\n%s", expect, msg);
+    assert_non_null(strstr(msg, "running it again"));
+    assert_non_null(strstr(msg, "6 of 8 runs already finished"));
+    assert_complete_and_equal(fx->parsed, dir, fx->reference);
+
+    /* with the analysis: a truncated analysis.json is redone too, not read as nan */
+    char spec[700], out[700];
+    snprintf(spec, sizeof spec, "%s/analyzed.spec", fx->base);
+    snprintf(out, sizeof out, "%s/analyzed", fx->base);
+    FILE *f = fopen(spec, "w");
+    fputs("seed = 3\nn = 100\nmeasure = 20\nequilibrate = 5\ndrive = uniform\neta = 0.7, 0.9\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "sweep '%s' --out '%s' --jobs 2 --quiet", spec, out);
+    assert_int_equal(ts_run_cli(cmd, msg, sizeof msg), 0);
+    grains_sweep_spec *parsed;
+    assert_int_equal(grains_sweep_spec_parse_file(spec, &parsed, msg, sizeof msg), 0);
+    const grains_sweep_job *j1 = grains_sweep_spec_job(parsed, 1);
+    char results[900];
+    snprintf(results, sizeof results, "%s/results.tsv", out);
+    char *before = ts_read_file(results, NULL);
+    snprintf(path, sizeof path, "%s/workspace/%s/analysis.json", out, j1->id);
+    truncate_file(path);
+    snprintf(cmd, sizeof cmd, "sweep '%s' --out '%s' --jobs 2", spec, out);
+    assert_int_equal(ts_run_cli(cmd, msg, sizeof msg), 0);
+    snprintf(expect, sizeof expect, "run %s (point 2, replica 0) is damaged: analysis.json is damaged", j1->id);
+    if (!strstr(msg, expect)) fail_msg("'%s' not said in:\n%s", expect, msg);
+    snprintf(cmd, sizeof cmd, "%s/workspace/%s", out, j1->id);
+    cJSON *a = ts_read_json(cmd, "analysis.json");
+    assert_non_null(a);
+    cJSON_Delete(a);
+    /* the same rows and columns as before the damage (no nan where there were numbers) */
+    char *after = ts_read_file(results, NULL);
+    size_t lines_before = 0, lines_after = 0, nan_before = 0, nan_after = 0;
+    for (const char *p = before; *p; ++p) lines_before += *p == '\n', nan_before += !strncmp(p, "nan", 3);
+    for (const char *p = after; *p; ++p) lines_after += *p == '\n', nan_after += !strncmp(p, "nan", 3);
+    assert_int_equal(lines_after, 3);
+    assert_int_equal(lines_before, lines_after);
+    assert_int_equal(nan_before, nan_after);
+    assert_int_equal(strcspn(before, "\n"), strcspn(after, "\n"));
+    free(before);
+    free(after);
+    grains_sweep_spec_free(parsed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(killed_worker_is_completed_by_the_next_sweep),
         cmocka_unit_test(interrupted_sweep_is_completed_by_the_next_sweep),
         cmocka_unit_test(concurrent_sweeps_in_one_folder_are_refused),
+        cmocka_unit_test(damaged_finished_runs_are_run_again),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -1,0 +1,90 @@
+/* Is a finished run of a sweep whole? (grains_sweep_run_intact, grains/sweep.h) */
+#include "grains/sweep.h"
+
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "grains/keyvalue.h"
+
+/* The whole file as one JSON object (nothing after it but blanks), or NULL with why. */
+static cJSON *read_whole_json(const char *path, const char *name, char *why, size_t whylen)
+{
+    char *bytes;
+    size_t len;
+    char inner[512];
+    if (grains_kv_read_bytes(path, &bytes, &len, inner, sizeof inner) != 0) {
+        snprintf(why, whylen, "%s cannot be read", name);
+        return NULL;
+    }
+    const char *end = NULL;
+    cJSON *j = cJSON_ParseWithLengthOpts(bytes, len, &end, 0);
+    int whole = j && cJSON_IsObject(j);
+    if (whole)
+        for (const char *p = end; p < bytes + len; ++p)
+            if (*p != ' ' && *p != '\t' && *p != '\n' && *p != '\r') whole = 0;
+    free(bytes);
+    if (!whole) {
+        cJSON_Delete(j);
+        snprintf(why, whylen, "%s is damaged (not one complete JSON object)", name);
+        return NULL;
+    }
+    return j;
+}
+
+static int has_number(const cJSON *j, const char *key)
+{
+    return cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(j, key));
+}
+
+int grains_sweep_run_intact(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *run_dir,
+                            char *why, size_t whylen)
+{
+    char path[4400];
+    snprintf(path, sizeof path, "%s/summary.json", run_dir);
+    cJSON *s = read_whole_json(path, "summary.json", why, whylen);
+    if (!s) return 0;
+    const cJSON *command = cJSON_GetObjectItemCaseSensitive(s, "command");
+    const cJSON *params = cJSON_GetObjectItemCaseSensitive(s, "parameters");
+    int ok = 0;
+    if (!cJSON_IsString(command) || strcmp(command->valuestring, grains_sweep_spec_command(spec)))
+        snprintf(why, whylen, "summary.json is not of a '%s' run", grains_sweep_spec_command(spec));
+    else if (!cJSON_IsObject(params) || !has_number(s, "seed") || !has_number(s, "temperature"))
+        snprintf(why, whylen, "summary.json lacks its parameters, seed or temperature");
+    else
+        ok = 1;
+    /* every parameter the sweep sets is recorded */
+    for (size_t k = 0; ok && k < job->nsets; ++k) {
+        const char *eq = strchr(job->sets[k], '=');
+        char name[128];
+        snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - job->sets[k]) : 0, job->sets[k]);
+        if (!cJSON_GetObjectItemCaseSensitive(params, name)) {
+            snprintf(why, whylen, "summary.json does not record the parameter '%s'", name);
+            ok = 0;
+        }
+    }
+    cJSON_Delete(s);
+    if (!ok) return 0;
+    struct stat st;
+    snprintf(path, sizeof path, "%s/data.h5", run_dir);
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size == 0) {
+        snprintf(why, whylen, "data.h5 is missing or empty");
+        return 0;
+    }
+    if (grains_sweep_spec_analyze(spec)) {
+        snprintf(path, sizeof path, "%s/analysis.json", run_dir);
+        cJSON *a = read_whole_json(path, "analysis.json", why, whylen);
+        if (!a) return 0;
+        const cJSON *ac = cJSON_GetObjectItemCaseSensitive(a, "command");
+        ok = cJSON_IsString(ac) && !strcmp(ac->valuestring, "analyze") &&
+             cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(a, "source"));
+        cJSON_Delete(a);
+        if (!ok) {
+            snprintf(why, whylen, "analysis.json is not a complete analysis");
+            return 0;
+        }
+    }
+    return 1;
+}
