@@ -377,6 +377,66 @@ static void reused_output_directory(void **state)
     ts_rmtree(base);
 }
 
+/* kill -9 at pseudo-random moments (before the first checkpoint, between
+ * checkpoints, during a checkpoint's write, in a resumed leg), then resume: the
+ * result is that of the uninterrupted run, and no leg leaves a summary.json. */
+static void killed_at_random_points_resumes_to_the_same_result(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("kill9");
+    const char *config = "--set n=150 --set drive=uniform --set measure=150";
+    char ref[600], d[600], cmd[2048], err[4096], p[900];
+    snprintf(ref, sizeof ref, "%s/ref", base);
+    snprintf(d, sizeof d, "%s/d", base);
+    snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s", ref, config);
+    run_cli_expect(cmd, 0, err, sizeof err);
+    snprintf(p, sizeof p, "%s/summary.json", d);
+    uint64_t x = 0x9E3779B97F4A7C15ull;
+    int legs = 0, resumed = 0, restarted = 0;
+    for (int leg = 0; leg < 6; ++leg) {
+        char ck0[900], ck1[900];
+        snprintf(ck0, sizeof ck0, "%s/checkpoint-0.h5", d);
+        snprintf(ck1, sizeof ck1, "%s/checkpoint-1.h5", d);
+        int have = ts_exists(ck0) || ts_exists(ck1);
+        if (have) {
+            snprintf(cmd, sizeof cmd, "resume --quiet '%s' --checkpoint-every 0.02", d);
+            ++resumed;
+        } else {
+            /* nothing to resume (killed before its first checkpoint): start again;
+             * an identity file alone does not make the directory another run's */
+            snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s --checkpoint-every 0.02", d, config);
+            ++restarted;
+        }
+        pid_t pid = spawn_cli(cmd);
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        usleep((useconds_t)(30000 + x % 400000)); /* 30 to 430 ms */
+        kill(pid, SIGKILL);
+        int status;
+        waitpid(pid, &status, 0);
+        ++legs;
+        if (WIFEXITED(status)) {
+            if (WEXITSTATUS(status) != 0) fail_msg("leg %d exited %d before the kill", leg, WEXITSTATUS(status));
+            break; /* finished before the kill */
+        }
+        assert_true(WIFSIGNALED(status));
+        if (ts_exists(p)) fail_msg("leg %d: summary.json written by a killed run", leg);
+    }
+    if (!ts_exists(p)) {
+        snprintf(cmd, sizeof cmd, "resume --quiet '%s'", d);
+        int rc = ts_run_cli(cmd, err, sizeof err);
+        if (rc == 2 && strstr(err, "no checkpoint")) {
+            snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s", d, config);
+            rc = ts_run_cli(cmd, err, sizeof err);
+        }
+        if (rc != 0) fail_msg("completing after the kills: exit %d: %s", rc, err);
+    }
+    print_message("%d legs killed at random moments (%d started afresh, %d resumed)\n", legs, restarted, resumed);
+    assert_true(same_result(ref, d));
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -384,6 +444,7 @@ int main(void)
         cmocka_unit_test(damaged_newest_checkpoint_falls_back),
         cmocka_unit_test(foreign_checkpoint_is_not_resumed),
         cmocka_unit_test(reused_output_directory),
+        cmocka_unit_test(killed_at_random_points_resumes_to_the_same_result),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

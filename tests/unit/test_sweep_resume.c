@@ -310,6 +310,32 @@ static void concurrent_sweeps_in_one_folder_are_refused(void **state)
     assert_complete_and_equal(fx->parsed, dir, fx->reference);
 }
 
+/* kill -9 of the whole sweep at pseudo-random moments, three invocations in a row
+ * (a kill may land while a run is renamed into place or the tables are written);
+ * the fourth completes it: every run once, equal to the uninterrupted sweep. */
+static void sweep_killed_at_random_moments(void **state)
+{
+    fixture *fx = *state;
+    char dir[700], errfile[700];
+    snprintf(dir, sizeof dir, "%s/random-kills", fx->base);
+    snprintf(errfile, sizeof errfile, "%s/random-kills.stderr", fx->base);
+    uint64_t x = 0x2545F4914F6CDD1Dull;
+    for (int k = 0; k < 3; ++k) {
+        pid_t sweep = start_sweep(fx->spec, dir, errfile);
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        sleep_ms(50 + (long)(x % 700));
+        kill(-sweep, SIGKILL);
+        int status = wait_status(sweep);
+        assert_true(WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 0));
+        for (int tries = 0; tries < 200 && processes_mentioning(dir); ++tries) sleep_ms(10);
+    }
+    char msg[8192];
+    rerun(fx, dir, msg, sizeof msg);
+    assert_complete_and_equal(fx->parsed, dir, fx->reference);
+}
+
 static void truncate_file(const char *path)
 {
     size_t len;
@@ -392,6 +418,7 @@ int main(void)
         cmocka_unit_test(interrupted_sweep_is_completed_by_the_next_sweep),
         cmocka_unit_test(concurrent_sweeps_in_one_folder_are_refused),
         cmocka_unit_test(damaged_finished_runs_are_run_again),
+        cmocka_unit_test(sweep_killed_at_random_moments),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
