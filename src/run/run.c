@@ -537,13 +537,21 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     double best = -1;
     char best_path[4200] = "", refused[2][GRAINS_ERR_LEN] = {"", ""};
     int present = 0;
+    for (int k = 0; k < 2; ++k) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
+        present += access(path, F_OK) == 0;
+    }
+    if (!present) {
+        snprintf(err, errlen, "no checkpoint in '%s' (grains run --checkpoint-every T, or an interrupted run, writes one)", c->dir);
+        return 2;
+    }
     char *identity = grains_rundir_identity(c->dir, err, errlen);
     if (!identity) return 2;
     for (int k = 0; k < 2; ++k) {
         char path[4200], why[256];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
         if (access(path, F_OK) != 0) continue;
-        ++present;
         double seq;
         if (check_checkpoint(path, identity, &seq, why, sizeof why) != 0) {
             snprintf(refused[k], sizeof refused[k], "checkpoint-%d.h5 refused: %s", k, why);
@@ -556,11 +564,8 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     }
     free(identity);
     if (best < 0) {
-        if (!present)
-            snprintf(err, errlen, "no checkpoint in '%s' (grains run --checkpoint-every T, or an interrupted run, writes one)", c->dir);
-        else
-            snprintf(err, errlen, "no usable checkpoint in '%s': %s%s%s", c->dir, refused[0], *refused[0] && *refused[1] ? "; " : "",
-                     refused[1]);
+        snprintf(err, errlen, "no usable checkpoint in '%s': %s%s%s", c->dir, refused[0],
+                 *refused[0] && *refused[1] ? "; " : "", refused[1]);
         return 2;
     }
     for (int k = 0; k < 2; ++k)

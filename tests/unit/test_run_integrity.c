@@ -407,11 +407,16 @@ static void killed_at_random_points_resumes_to_the_same_result(void **state)
             snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s --checkpoint-every 0.02", d, config);
             ++restarted;
         }
+        char id[900];
+        snprintf(id, sizeof id, "%s/run_identity.json", d);
+        if (!have) unlink(id);
         pid_t pid = spawn_cli(cmd);
         x ^= x << 13;
         x ^= x >> 7;
         x ^= x << 17;
-        usleep((useconds_t)(30000 + x % 400000)); /* 30 to 430 ms */
+        /* once the run has built its state (or at once, one leg in three) */
+        for (int k = 0; k < 1000 && x % 3 && !ts_exists(id); ++k) usleep(10000);
+        usleep((useconds_t)(x % 300000)); /* then 0 to 300 ms */
         kill(pid, SIGKILL);
         int status;
         waitpid(pid, &status, 0);
