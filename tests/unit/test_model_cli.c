@@ -15,7 +15,8 @@
 static cJSON *run_ok(const char *dir, const char *args)
 {
     char cmd[2048], err[4096];
-    snprintf(cmd, sizeof cmd, "model %s --out '%s' --quiet", args, dir);
+    /* --force: some tests run one model after another into the same folder */
+    snprintf(cmd, sizeof cmd, "model %s --out '%s' --force --quiet", args, dir);
     int rc = ts_run_cli(cmd, err, sizeof err);
     if (rc != 0) fail_msg("grains %s -> %d: %s", cmd, rc, err);
     cJSON *s = ts_read_json(dir, "summary.json");
