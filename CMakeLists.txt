@@ -5,6 +5,7 @@ project(grains VERSION 0.1.0 LANGUAGES C)
 option(GRAINS_WERROR "Treat warnings as errors" ON)
 option(GRAINS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRAINS_MPI "Build the MPI sweep runner when Open MPI is found" ON)
+option(GRAINS_FUZZ "Build the libFuzzer targets of fuzz/ (needs CMAKE_C_COMPILER=clang; docs/fuzzing.md)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -25,6 +26,16 @@ endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(GRAINS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# Fuzzing: everything instrumented for coverage and checked by ASan + UBSan, asserts live;
+# only the fuzz_* targets link libFuzzer's main.
+if(GRAINS_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRAINS_FUZZ needs clang (libFuzzer): cmake -DCMAKE_C_COMPILER=clang -DGRAINS_FUZZ=ON ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all -UNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -107,3 +118,19 @@ foreach(src ${GRAINS_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE grains_lib)
 endforeach()
+
+# ---- fuzz targets (fuzz/, GRAINS_FUZZ=ON; scripts/fuzz.sh runs them) ---------
+# One per reader of user input; docs/fuzzing.md lists what each one feeds.
+if(GRAINS_FUZZ)
+  set(GRAINS_FUZZ_TARGETS config spec preset checkpoint analyze aggregate values)
+  foreach(name ${GRAINS_FUZZ_TARGETS})
+    add_executable(fuzz_${name} fuzz/fuzz_${name}.c)
+    target_link_libraries(fuzz_${name} PRIVATE grains_lib)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    list(APPEND GRAINS_FUZZ_EXECUTABLES fuzz_${name})
+  endforeach()
+  target_sources(fuzz_analyze PRIVATE src/cli/cmd_analyze.c)  # the reader is the command itself
+  add_executable(fuzz_make_seeds fuzz/make_seeds.c)            # small data.h5 seeds
+  target_link_libraries(fuzz_make_seeds PRIVATE grains_lib)
+  add_custom_target(fuzz DEPENDS ${GRAINS_FUZZ_EXECUTABLES} fuzz_make_seeds)
+endif()

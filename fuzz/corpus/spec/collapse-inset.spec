@@ -1,0 +1,15 @@
+# collapse, group inset: sweep SPEC (docs/sweep.md); quick.X replaces X under --quick
+command = run
+box = circle
+drive = wall
+# TC model with tc = 1e-5 (well below 1e-3 mean free times here): dense, clustered
+# states of strongly inelastic disks can collapse (infinitely many collisions in finite
+# time), which stops a run; the collisions it makes elastic are counted in summary.json
+# (tc_elastic_collisions).
+tc = 1e-5
+equilibrate = 100
+measure = 3000
+quick.measure = 600
+eta = 0.8
+n = 100, 200, 400, 800
+phi = 0.001, 0.01, 0.05, 0.1

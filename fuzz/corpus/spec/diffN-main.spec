@@ -1,0 +1,15 @@
+# diffN, group main: sweep SPEC (docs/sweep.md); quick.X replaces X under --quick
+command = run
+box = circle
+drive = wall
+# TC model with tc = 1e-5 (well below 1e-3 mean free times): strongly inelastic disks
+# can collapse (infinitely many collisions in finite time; seen here at eta <= 0.5),
+# which stops a run; the collisions it makes elastic are counted in summary.json
+# (tc_elastic_collisions).
+tc = 1e-5
+equilibrate = 100
+measure = 30000
+quick.measure = 4000
+phi = 0.05
+eta = 0.8
+n = 100, 200, 500, 700, 1000

@@ -1,0 +1,16 @@
+# fcompare, group sim_twopoint: sweep SPEC (docs/sweep.md); quick.X replaces X under --quick
+command = run
+box = periodic
+drive = two-point
+# TC model with tc = 1e-5 (well below 1e-3 mean free times): strongly inelastic disks
+# can collapse (infinitely many collisions in finite time; seen here at eta <= 0.5),
+# which stops a run; the collisions it makes elastic are counted in summary.json
+# (tc_elastic_collisions).
+tc = 1e-5
+equilibrate = 20
+measure = 20000
+quick.measure = 1600
+n = 350
+phi = 0.02
+eta = 0.4
+dt = 1.0

@@ -1,0 +1,18 @@
+/* Fuzz target: data.h5 as `grains analyze DIR` reads it (the whole command,
+ * grains_cmd_analyze, on a folder holding the input as data.h5; it writes
+ * analysis.json and the tables beside it). */
+#include "fuzz_common.h"
+
+#include "../src/cli/cli.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    const char *dir = fuzz_scratch();
+    fuzz_write_file(dir, "data.h5", data, size);
+    char arg0[] = "analyze", arg2[] = "--quiet", dir_arg[4096];
+    snprintf(dir_arg, sizeof dir_arg, "%s", dir);
+    char *argv[] = {arg0, dir_arg, arg2, NULL};
+    int rc = grains_cmd_analyze(3, argv);
+    if (rc < 0 || rc > 2) abort();
+    return 0;
+}

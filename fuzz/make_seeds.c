@@ -1,0 +1,81 @@
+/* Writes small data.h5 seed files for fuzz_analyze (a real run's data.h5 is about
+ * 400 kB, mostly 2000-bin histograms; these have the same layout with few bins).
+ * Usage: make_seeds DIR (writes DIR/small.h5, DIR/n6r_only.h5, DIR/profiles_only.h5). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <hdf5.h>
+
+#include "grains/histogram.h"
+#include "grains/output.h"
+#include "grains/run.h"
+
+/* A histogram of a Gaussian of unit variance: each bin centre added exp(-x^2/2) * scale times. */
+static void gaussian(grains_histogram *h, double lo, double hi, int64_t nbins, double scale)
+{
+    if (grains_histogram_init(h, lo, hi, nbins) != 0) exit(1);
+    for (int64_t k = 0; k < nbins; ++k) {
+        double x = lo + (hi - lo) * ((double)k + 0.5) / (double)nbins;
+        long times = lround(scale * exp(-0.5 * x * x));
+        for (long t = 0; t < times; ++t) grains_histogram_add(h, x);
+    }
+}
+
+static void write_file(const char *dir, const char *name, int velocity, int profiles, int n6r)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    hid_t f = grains_h5_create(path);
+    if (f < 0) exit(1);
+    int rc = 0;
+    grains_run_params p;
+    grains_run_params_defaults(&p);
+    p.n = 20;
+    hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
+    rc |= grains_h5_write_params(root, "run", grains_run_param_table, &p, (uint64_t)p.seed);
+    H5Gclose(root);
+    grains_histogram h;
+    if (velocity) {
+        gaussian(&h, -6.0, 6.0, 48, 400.0);
+        rc |= grains_h5_write_histogram(f, "velocity/histogram", &h);
+        grains_histogram_free(&h);
+        for (int k = 0; k < 5; ++k) {
+            char ring[64];
+            snprintf(ring, sizeof ring, "velocity/rings/%d", k);
+            gaussian(&h, -6.0, 6.0, 24, 40.0 * (k + 1));
+            rc |= grains_h5_write_histogram(f, ring, &h);
+            grains_histogram_free(&h);
+        }
+    }
+    if (profiles) {
+        double edges[6], density[5], v2[5], obs[5];
+        for (int k = 0; k <= 5; ++k) edges[k] = 0.2 * k;
+        for (int k = 0; k < 5; ++k) { density[k] = 10.0 + k; v2[k] = 1.0 - 0.1 * k; obs[k] = 100.0 * (k + 1); }
+        rc |= grains_h5_write_doubles(f, "profiles/r_edges", edges, 6);
+        rc |= grains_h5_write_doubles(f, "profiles/density", density, 5);
+        rc |= grains_h5_write_doubles(f, "profiles/v2", v2, 5);
+        rc |= grains_h5_write_doubles(f, "profiles/counts", obs, 5);
+        rc |= grains_h5_write_doubles(f, "profiles/observations", obs, 5);
+    }
+    if (n6r) {
+        if (grains_histogram_init(&h, -0.5, 20.5, 21) != 0) exit(1);
+        for (int k = 0; k < 21; ++k)
+            for (int t = 0; t < 3 + (k % 5) * 4; ++t) grains_histogram_add(&h, k);
+        rc |= grains_h5_write_histogram(f, "neighbours/n6r", &h);
+        grains_histogram_free(&h);
+    }
+    if (H5Fclose(f) < 0 || rc) exit(1);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        fprintf(stderr, "usage: make_seeds DIR\n");
+        return 2;
+    }
+    write_file(argv[1], "small.h5", 1, 1, 1);
+    write_file(argv[1], "n6r_only.h5", 0, 0, 1);
+    write_file(argv[1], "profiles_only.h5", 0, 1, 0);
+    return 0;
+}

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Fuzz every reader of user input with libFuzzer (docs/fuzzing.md).
+#   bash scripts/fuzz.sh [SECONDS] [TARGET ...]
+# builds the fuzz targets in build-fuzz/ (clang, ASan + UBSan) and runs each TARGET
+# (default: all) for SECONDS (default 60), one after the other. The committed seeds
+# (fuzz/corpus/TARGET/) are only read; new corpus entries go to build-fuzz/corpus/TARGET/
+# (copy good ones into fuzz/corpus/ by hand), crashes to build-fuzz/artifacts/TARGET/,
+# logs to build-fuzz/logs/TARGET.log. Exit status 1 if any target crashed, leaked or hung.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+[ $# -gt 0 ] && shift
+all=(config spec preset checkpoint analyze aggregate values)
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2 ;; esac
+for t in "${targets[@]}"; do
+  [ -d "fuzz/corpus/$t" ] || { echo "fuzz.sh: unknown target '$t' (one of: ${all[*]})" >&2; exit 2; }
+done
+command -v clang >/dev/null || { echo "fuzz.sh: clang not found (bash scripts/install-deps.sh installs it)" >&2; exit 2; }
+
+dir=build-fuzz
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B "$dir" -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINS_FUZZ=ON -DGRAINS_MPI=OFF >/dev/null
+cmake --build "$dir" --target fuzz -j"$jobs" >/dev/null
+mkdir -p "$dir/tmp" "$dir/logs"
+
+failed=()
+printf '%-12s %10s %8s %s\n' target executions exec/s result
+for t in "${targets[@]}"; do
+  mkdir -p "$dir/corpus/$t" "$dir/artifacts/$t"
+  dict=()
+  [ -f "fuzz/dict/$t.dict" ] && dict=(-dict="fuzz/dict/$t.dict")
+  log="$dir/logs/$t.log"
+  rc=0
+  # -close_fd_mask=3: the readers' own messages are not wanted; libFuzzer and the
+  # sanitizers still report on a duplicate of stderr (into the log)
+  TMPDIR="$PWD/$dir/tmp" ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "$dir/fuzz_$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -close_fd_mask=3 \
+    -print_final_stats=1 -artifact_prefix="$dir/artifacts/$t/" "${dict[@]}" \
+    "$dir/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1 || rc=$?
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  if [ "$rc" -eq 0 ]; then result=ok; else result="FAILED (exit $rc; see $log, $dir/artifacts/$t/)"; failed+=("$t"); fi
+  printf '%-12s %10s %8s %s\n' "$t" "${execs:-?}" "${speed:-?}" "$result"
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz.sh: failures in: ${failed[*]}" >&2
+  for t in "${failed[@]}"; do grep -m3 -E 'ERROR|SUMMARY|runtime error|Test unit written' "$dir/logs/$t.log" >&2 || true; done
+  exit 1
+fi
