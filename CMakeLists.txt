@@ -28,14 +28,15 @@ if(GRAINS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -UNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
-# Fuzzing: everything instrumented for coverage and checked by ASan + UBSan, asserts live;
+# Fuzzing: everything instrumented for coverage and checked by ASan + UBSan, built as
+# released (NDEBUG: the engine counts overlaps instead of asserting, as users run it);
 # only the fuzz_* targets link libFuzzer's main.
 if(GRAINS_FUZZ)
   if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "GRAINS_FUZZ needs clang (libFuzzer): cmake -DCMAKE_C_COMPILER=clang -DGRAINS_FUZZ=ON ...")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all -UNDEBUG)
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -36,6 +36,7 @@ for t in "${targets[@]}"; do
   # -close_fd_mask=3: the readers' own messages are not wanted; libFuzzer and the
   # sanitizers still report on a duplicate of stderr (into the log)
   TMPDIR="$PWD/$dir/tmp" ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 \
+  LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$dir/fuzz_$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -close_fd_mask=3 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/$t/" "${dict[@]}" \

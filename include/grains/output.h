@@ -43,6 +43,10 @@ int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_
 /* Create (truncate) an HDF5 file with no timestamps in it, so the same run gives
  * the same bytes. */
 hid_t grains_h5_create(const char *path);
+/* 1 if path is an HDF5 file as grains_h5_create writes it: the signature at offset 0 and
+ * a superblock of version 2 or later (metadata with checksums); 0 otherwise. Read
+ * before HDF5 is let at a file that must be ours (checkpoints). */
+int grains_h5_has_checksums(const char *path);
 
 /* HDF5 helpers. Paths may contain groups ("velocity/histogram"); missing
  * groups are created. All return 0 or -1. */

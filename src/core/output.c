@@ -199,9 +199,27 @@ hid_t grains_h5_create(const char *path)
 {
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0);
-    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+    /* the 1.8 file format: its superblock, object headers and indices carry checksums,
+     * which HDF5 verifies on every read, so damaged metadata is refused instead of
+     * being walked (HDF5 1.10's parser of the unchecked format crashes on some damage) */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    H5Pclose(fapl);
     H5Pclose(fcpl);
     return f;
+}
+
+int grains_h5_has_checksums(const char *path)
+{
+    static const unsigned char signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    unsigned char head[9];
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t got = fread(head, 1, sizeof head, f);
+    fclose(f);
+    /* the superblock at offset 0 (grains writes no user block); version >= 2 is checksummed */
+    return got == sizeof head && !memcmp(head, signature, sizeof signature) && head[8] >= 2;
 }
 
 int grains_h5_set_attr_double(hid_t loc, const char *name, double value)

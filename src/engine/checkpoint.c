@@ -54,6 +54,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
         snprintf(err, errlen, "checkpoint: cannot read the engine state");
         return -1;
     }
+    if (grains_sim_check_scalars(sim, err, errlen) != 0) return -1;
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     /* the pointers saved with the struct are meaningless now */
     sim->p = grains_particles_alloc(sim->n);
@@ -82,13 +83,17 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
         rc |= grains_h5_read_blob(file, path, sim->cells, ncells * sizeof *sim->cells);
         join(path, sizeof path, group, "calendar_key");
         rc |= grains_h5_read_blob(file, path, sim->calendar.key, (size_t)sim->n * sizeof(double));
-        if (!rc) grains_calendar_rebuild(&sim->calendar);
     }
     if (rc) {
         grains_sim_free(sim);
         snprintf(err, errlen, "checkpoint: cannot read the engine state");
         return -1;
     }
+    if (grains_sim_check_state(sim, err, errlen) != 0) {
+        grains_sim_free(sim);
+        return -1;
+    }
+    grains_calendar_rebuild(&sim->calendar);
     return 0;
 }
 

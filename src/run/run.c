@@ -460,6 +460,30 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     return 0;
 }
 
+/* A checkpoint's parameters are raw bytes: each must lie in its table's range (a
+ * choice a valid index; NaN only where "auto" is allowed), as a run leaves them. */
+static int params_in_range(const grains_run_params *p)
+{
+    for (const grains_param_spec *s = grains_run_param_table; s->name; ++s) {
+        const char *field = (const char *)p + s->offset;
+        if (s->type == GRAINS_PARAM_INT) {
+            int64_t v;
+            memcpy(&v, field, sizeof v);
+            if (!((double)v >= s->min && (double)v <= s->max)) return 0;
+        } else if (s->type == GRAINS_PARAM_DOUBLE) {
+            double v;
+            memcpy(&v, field, sizeof v);
+            if (!(v >= s->min && v <= s->max) && !(isnan(v) && s->allow_auto)) return 0;
+        } else {
+            int v, count = 0;
+            memcpy(&v, field, sizeof v);
+            while (s->choices[count]) ++count;
+            if (v < 0 || v >= count) return 0;
+        }
+    }
+    return 1;
+}
+
 /* Restore everything from the newest readable checkpoint in dir. */
 static int load_checkpoint(run_context *c, char *err, size_t errlen)
 {
@@ -468,7 +492,8 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     for (int k = 0; k < 2; ++k) {
         char path[4200];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
-        if (access(path, R_OK) != 0) continue;
+        /* only files as grains writes them (checksummed metadata) reach HDF5's parser */
+        if (access(path, R_OK) != 0 || !grains_h5_has_checksums(path)) continue;
         hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
         if (f < 0) continue;
         double seq;
@@ -486,7 +511,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     int rc = 0;
     rc |= grains_h5_read_blob(f, "run/params", &c->p, sizeof c->p);
     rc |= grains_h5_read_blob(f, "run/baseline", &c->b, sizeof c->b);
-    if (rc) {
+    if (rc || !params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s' is unreadable or from another build of grains", best_path);
         return 2;
@@ -496,8 +521,14 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_sim = 1;
+    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box) {
+        H5Fclose(f);
+        snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
+        return 2;
+    }
     grains_drive_state saved;
     if (grains_h5_read_blob(f, "drive/state", &saved, sizeof saved) != 0 ||
+        (int)saved.kind != c->p.drive ||
         grains_drive_init(&c->drive, saved.kind, saved.h, saved.dt, saved.heat_radius, 0, c->sim.n) != 0) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint: cannot restore the drive");
@@ -514,7 +545,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_histogram_load(f, "observers/velocity", &o->vel.hist);
         grains_timeseries_obs ts;
         rc |= grains_h5_read_blob(f, "observers/timeseries", &ts, sizeof ts);
-        if (!rc && ts.cap == o->ts.cap) {
+        if (!rc && ts.cap == o->ts.cap && ts.len <= ts.cap && ts.stride >= 1) {
             o->ts.len = ts.len;
             o->ts.stride = ts.stride;
             o->ts.seen = ts.seen;
@@ -540,11 +571,13 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_read_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
         grains_neighbour_obs nbo;
         rc |= grains_h5_read_blob(f, "observers/neighbours", &nbo, sizeof nbo);
+        if (!rc && nbo.every < 1) rc = -1;
         if (!rc) { o->neighbours.every = nbo.every; o->neighbours.seen = nbo.seen; }
         rc |= grains_histogram_load(f, "observers/n6r", &o->neighbours.hist);
         grains_snapshot_obs so;
         rc |= grains_h5_read_blob(f, "observers/snapshots", &so, sizeof so);
-        if (!rc && so.max_frames == o->snapshots.max_frames) {
+        if (!rc && so.max_frames == o->snapshots.max_frames && so.frames <= so.max_frames &&
+            so.n == o->snapshots.n) {
             o->snapshots.next = so.next;
             o->snapshots.frames = so.frames;
             o->snapshots.skipped = so.skipped;
