@@ -11,6 +11,7 @@ PKGS=(
   libcjson-dev         # summary.json writing and reading
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
+  clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
 )
 missing=()
 for p in "${PKGS[@]}"; do
