@@ -2,7 +2,8 @@
  * grains_cmd_analyze, on a folder holding the input as data.h5; it writes
  * analysis.json and the tables beside it). Only inputs in the checksummed format
  * grains writes are run: HDF5's parser of the old unchecked format is not ours to
- * fix and crashes on some damage (docs/fuzzing.md). */
+ * fix and crashes on some damage (docs/fuzzing.md); GRAINS_FUZZ_ANY_HDF5=1 in the
+ * environment runs every input, to look for those crashes. */
 #include "fuzz_common.h"
 
 #include "grains/output.h"
@@ -15,7 +16,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fuzz_write_file(dir, "data.h5", data, size);
     char path[4200];
     snprintf(path, sizeof path, "%s/data.h5", dir);
-    if (!grains_h5_has_checksums(path)) return 0;
+    static int any = -1;
+    if (any < 0) any = getenv("GRAINS_FUZZ_ANY_HDF5") && !strcmp(getenv("GRAINS_FUZZ_ANY_HDF5"), "1");
+    if (!any && !grains_h5_has_checksums(path)) return 0;
     char arg0[] = "analyze", arg2[] = "--quiet", dir_arg[4096];
     snprintf(dir_arg, sizeof dir_arg, "%s", dir);
     char *argv[] = {arg0, dir_arg, arg2, NULL};
