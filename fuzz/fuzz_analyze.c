@@ -1,24 +1,109 @@
 /* Fuzz target: data.h5 as `grains analyze DIR` reads it (the whole command,
- * grains_cmd_analyze, on a folder holding the input as data.h5; it writes
- * analysis.json and the tables beside it). Only inputs in the checksummed format
- * grains writes are run: HDF5's parser of the old unchecked format is not ours to
- * fix and crashes on some damage (docs/fuzzing.md); GRAINS_FUZZ_ANY_HDF5=1 in the
- * environment runs every input, to look for those crashes. */
+ * grains_cmd_analyze, on a folder holding data.h5; it writes analysis.json and the
+ * tables beside it). Two kinds of input:
+ *  - an HDF5 file (it starts with the HDF5 signature), written as it is. Only the
+ *    checksummed format grains writes is run: HDF5's parser of the old unchecked
+ *    format is not ours to fix and crashes on some damage (docs/fuzzing.md);
+ *    GRAINS_FUZZ_ANY_HDF5=1 in the environment runs every input, to look for those.
+ *  - anything else: a recipe for a well-formed file whose contents are the input's
+ *    bytes (histogram sizes, attributes, counts, profile arrays), since HDF5's checksums
+ *    keep raw mutation away from the attributes. */
 #include "fuzz_common.h"
 
-#include "grains/output.h"
+#include <math.h>
 
+#include "grains/output.h"
 #include "../src/cli/cli.h"
+
+typedef struct recipe {
+    const uint8_t *data;
+    size_t size, at;
+} recipe;
+
+static uint8_t take_byte(recipe *r) { return r->at < r->size ? r->data[r->at++] : 0; }
+
+static void take(recipe *r, void *out, size_t bytes)
+{
+    memset(out, 0, bytes);
+    size_t n = r->size - r->at < bytes ? r->size - r->at : bytes;
+    memcpy(out, r->data + r->at, n);
+    r->at += n;
+}
+
+/* A histogram dataset with every attribute grains_h5_read_histogram reads, each a
+ * double from the input (NaN, infinities, negatives and all). */
+static void write_histogram(hid_t f, const char *path, recipe *r)
+{
+    size_t nbins = take_byte(r);
+    uint64_t *counts = calloc(nbins ? nbins : 1, sizeof *counts);
+    if (!counts) abort();
+    for (size_t k = 0; k < nbins; ++k) take(r, &counts[k], take_byte(r) & 1 ? 8 : 2);
+    grains_h5_write_u64s(f, path, counts, nbins);
+    free(counts);
+    hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
+    if (ds < 0) return;
+    static const char *const attrs[] = {"lo", "hi", "underflow", "overflow", "n", "sum1", "sum2", "sum4"};
+    for (size_t a = 0; a < sizeof attrs / sizeof *attrs; ++a) {
+        double v;
+        take(r, &v, sizeof v);
+        grains_h5_set_attr_double(ds, attrs[a], v);
+    }
+    H5Dclose(ds);
+}
+
+static void write_doubles(hid_t f, const char *path, recipe *r)
+{
+    size_t n = take_byte(r);
+    double *x = calloc(n ? n : 1, sizeof *x);
+    if (!x) abort();
+    for (size_t k = 0; k < n; ++k) take(r, &x[k], sizeof x[k]);
+    grains_h5_write_doubles(f, path, x, n);
+    free(x);
+}
+
+static void write_recipe(const char *path, const uint8_t *data, size_t size)
+{
+    recipe r = {data, size, 0};
+    hid_t f = grains_h5_create(path);
+    if (f < 0) abort();
+    uint8_t present = take_byte(&r);
+    if (present & 1) write_histogram(f, "velocity/histogram", &r);
+    for (int k = 0; k < 5; ++k)
+        if (present & (2 << k)) {
+            char ring[32];
+            snprintf(ring, sizeof ring, "velocity/rings/%d", k);
+            write_histogram(f, ring, &r);
+        }
+    if (present & 64) {
+        write_doubles(f, "profiles/r_edges", &r);
+        write_doubles(f, "profiles/density", &r);
+        write_doubles(f, "profiles/v2", &r);
+        write_doubles(f, "profiles/observations", &r);
+    }
+    if (present & 128) write_histogram(f, "neighbours/n6r", &r);
+    hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
+    double v;
+    take(&r, &v, sizeof v);
+    grains_h5_set_attr_double(root, "size", v); /* read back into analysis.json's "source" */
+    take(&r, &v, sizeof v);
+    grains_h5_set_attr_double(root, "n", v);
+    H5Gclose(root);
+    if (H5Fclose(f) < 0) abort();
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     const char *dir = fuzz_scratch();
-    fuzz_write_file(dir, "data.h5", data, size);
     char path[4200];
     snprintf(path, sizeof path, "%s/data.h5", dir);
-    static int any = -1;
-    if (any < 0) any = getenv("GRAINS_FUZZ_ANY_HDF5") && !strcmp(getenv("GRAINS_FUZZ_ANY_HDF5"), "1");
-    if (!any && !grains_h5_has_checksums(path)) return 0;
+    if (size >= 4 && !memcmp(data, "\x89HDF", 4)) {
+        fuzz_write_file(dir, "data.h5", data, size);
+        static int any = -1;
+        if (any < 0) any = getenv("GRAINS_FUZZ_ANY_HDF5") && !strcmp(getenv("GRAINS_FUZZ_ANY_HDF5"), "1");
+        if (!any && !grains_h5_has_checksums(path)) return 0;
+    } else {
+        write_recipe(path, data, size);
+    }
     char arg0[] = "analyze", arg2[] = "--quiet", dir_arg[4096];
     snprintf(dir_arg, sizeof dir_arg, "%s", dir);
     char *argv[] = {arg0, dir_arg, arg2, NULL};

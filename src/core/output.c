@@ -1,6 +1,7 @@
 #include "grains/output.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -326,6 +327,15 @@ int grains_h5_read_u64s(hid_t file, const char *path, uint64_t **x, size_t *n)
     return read_array(file, path, H5T_NATIVE_UINT64, sizeof(uint64_t), (void **)x, n);
 }
 
+/* A count stored as a double: finite, whole, in [0, 2^64) (else not a count; the cast
+ * of anything else to uint64_t is undefined, found by fuzz/fuzz_analyze.c). */
+static int count_from_double(double v, uint64_t *out)
+{
+    if (!(v >= 0.0 && v < 18446744073709551616.0) || v != floor(v)) return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
 int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
 {
     memset(h, 0, sizeof *h);
@@ -336,9 +346,10 @@ int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
     h->nbins = (int64_t)n;
     rc |= grains_h5_get_attr_double(file, path, "lo", &h->lo);
     rc |= grains_h5_get_attr_double(file, path, "hi", &h->hi);
-    rc |= grains_h5_get_attr_double(file, path, "underflow", &v); h->underflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "overflow", &v); h->overflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "n", &v); h->n = (uint64_t)v;
+    rc |= grains_h5_get_attr_double(file, path, "underflow", &v) || count_from_double(v, &h->underflow);
+    rc |= grains_h5_get_attr_double(file, path, "overflow", &v) || count_from_double(v, &h->overflow);
+    rc |= grains_h5_get_attr_double(file, path, "n", &v) || count_from_double(v, &h->n);
+    if (!isfinite(h->lo) || !isfinite(h->hi)) rc = -1;
     rc |= grains_h5_get_attr_double(file, path, "sum1", &h->sum1);
     rc |= grains_h5_get_attr_double(file, path, "sum2", &h->sum2);
     rc |= grains_h5_get_attr_double(file, path, "sum4", &h->sum4);
