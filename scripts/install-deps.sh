@@ -12,6 +12,7 @@ PKGS=(
   zlib1g-dev           # CRC-32 of checkpoints
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
+  clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
 )
 missing=()
 for p in "${PKGS[@]}"; do

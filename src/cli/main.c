@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <hdf5.h>
+
 #include "cli.h"
 #include "grains/output.h"
 
@@ -31,6 +33,10 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
+    /* Every file is closed explicitly before exit. HDF5 1.10's own shutdown at exit
+     * can loop after it has read a damaged file (seen with a flipped bit in a
+     * checkpoint's metadata) and then prints a screen of internal state: skip it. */
+    H5dont_atexit();
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -1,6 +1,7 @@
 #include "grains/output.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -199,9 +200,27 @@ hid_t grains_h5_create(const char *path)
 {
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0);
-    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+    /* the 1.8 file format: its superblock, object headers and indices carry checksums,
+     * which HDF5 verifies on every read, so damaged metadata is refused instead of
+     * being walked (HDF5 1.10's parser of the unchecked format crashes on some damage) */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    H5Pclose(fapl);
     H5Pclose(fcpl);
     return f;
+}
+
+int grains_h5_has_checksums(const char *path)
+{
+    static const unsigned char signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    unsigned char head[9];
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t got = fread(head, 1, sizeof head, f);
+    fclose(f);
+    /* the superblock at offset 0 (grains writes no user block); version >= 2 is checksummed */
+    return got == sizeof head && !memcmp(head, signature, sizeof signature) && head[8] >= 2;
 }
 
 int grains_h5_set_attr_double(hid_t loc, const char *name, double value)
@@ -308,6 +327,15 @@ int grains_h5_read_u64s(hid_t file, const char *path, uint64_t **x, size_t *n)
     return read_array(file, path, H5T_NATIVE_UINT64, sizeof(uint64_t), (void **)x, n);
 }
 
+/* A count stored as a double: finite, whole, in [0, 2^64) (else not a count; the cast
+ * of anything else to uint64_t is undefined, found by fuzz/fuzz_analyze.c). */
+static int count_from_double(double v, uint64_t *out)
+{
+    if (!(v >= 0.0 && v < 18446744073709551616.0) || v != floor(v)) return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
 int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
 {
     memset(h, 0, sizeof *h);
@@ -318,9 +346,10 @@ int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
     h->nbins = (int64_t)n;
     rc |= grains_h5_get_attr_double(file, path, "lo", &h->lo);
     rc |= grains_h5_get_attr_double(file, path, "hi", &h->hi);
-    rc |= grains_h5_get_attr_double(file, path, "underflow", &v); h->underflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "overflow", &v); h->overflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "n", &v); h->n = (uint64_t)v;
+    rc |= grains_h5_get_attr_double(file, path, "underflow", &v) || count_from_double(v, &h->underflow);
+    rc |= grains_h5_get_attr_double(file, path, "overflow", &v) || count_from_double(v, &h->overflow);
+    rc |= grains_h5_get_attr_double(file, path, "n", &v) || count_from_double(v, &h->n);
+    if (!isfinite(h->lo) || !isfinite(h->hi)) rc = -1;
     rc |= grains_h5_get_attr_double(file, path, "sum1", &h->sum1);
     rc |= grains_h5_get_attr_double(file, path, "sum2", &h->sum2);
     rc |= grains_h5_get_attr_double(file, path, "sum4", &h->sum4);

@@ -504,7 +504,17 @@ static char *read_root_string(hid_t f, const char *name)
  * number, else -1 with the reason in why. */
 static int check_checkpoint(const char *path, const char *identity, double *sequence, char *why, size_t whylen)
 {
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    /* only files as grains writes them (checksummed metadata) reach HDF5's parser */
+    if (!grains_h5_has_checksums(path)) {
+        snprintf(why, whylen, "not an HDF5 file as grains writes it (no checksummed metadata)");
+        return -1;
+    }
+    /* strong close: a damaged file can leave objects open midway through the CRC
+     * walk; closing the file must close them too (else HDF5 loops at exit) */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, fapl);
+    H5Pclose(fapl);
     if (f < 0) {
         snprintf(why, whylen, "not a readable HDF5 file");
         return -1;
@@ -527,6 +537,30 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
     H5Fclose(f);
     *sequence = seq;
     return rc;
+}
+
+/* A checkpoint's parameters are raw bytes: each must lie in its table's range (a
+ * choice a valid index; NaN only where "auto" is allowed), as a run leaves them. */
+static int params_in_range(const grains_run_params *p)
+{
+    for (const grains_param_spec *s = grains_run_param_table; s->name; ++s) {
+        const char *field = (const char *)p + s->offset;
+        if (s->type == GRAINS_PARAM_INT) {
+            int64_t v;
+            memcpy(&v, field, sizeof v);
+            if (!((double)v >= s->min && (double)v <= s->max)) return 0;
+        } else if (s->type == GRAINS_PARAM_DOUBLE) {
+            double v;
+            memcpy(&v, field, sizeof v);
+            if (!(v >= s->min && v <= s->max) && !(isnan(v) && s->allow_auto)) return 0;
+        } else {
+            int v, count = 0;
+            memcpy(&v, field, sizeof v);
+            while (s->choices[count]) ++count;
+            if (v < 0 || v >= count) return 0;
+        }
+    }
+    return 1;
 }
 
 /* Restore everything from the newest usable checkpoint in dir: intact and of the
@@ -574,7 +608,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     int rc = 0;
     rc |= grains_h5_read_blob(f, "run/params", &c->p, sizeof c->p);
     rc |= grains_h5_read_blob(f, "run/baseline", &c->b, sizeof c->b);
-    if (rc) {
+    if (rc || !params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s' is unreadable or from another build of grains", best_path);
         return 2;
@@ -584,8 +618,14 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_sim = 1;
+    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box) {
+        H5Fclose(f);
+        snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
+        return 2;
+    }
     grains_drive_state saved;
     if (grains_h5_read_blob(f, "drive/state", &saved, sizeof saved) != 0 ||
+        (int)saved.kind != c->p.drive ||
         grains_drive_init(&c->drive, saved.kind, saved.h, saved.dt, saved.heat_radius, 0, c->sim.n) != 0) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint: cannot restore the drive");
@@ -602,7 +642,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_histogram_load(f, "observers/velocity", &o->vel.hist);
         grains_timeseries_obs ts;
         rc |= grains_h5_read_blob(f, "observers/timeseries", &ts, sizeof ts);
-        if (!rc && ts.cap == o->ts.cap) {
+        if (!rc && ts.cap == o->ts.cap && ts.len <= ts.cap && ts.stride >= 1) {
             o->ts.len = ts.len;
             o->ts.stride = ts.stride;
             o->ts.seen = ts.seen;
@@ -628,11 +668,13 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_read_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
         grains_neighbour_obs nbo;
         rc |= grains_h5_read_blob(f, "observers/neighbours", &nbo, sizeof nbo);
+        if (!rc && nbo.every < 1) rc = -1;
         if (!rc) { o->neighbours.every = nbo.every; o->neighbours.seen = nbo.seen; }
         rc |= grains_histogram_load(f, "observers/n6r", &o->neighbours.hist);
         grains_snapshot_obs so;
         rc |= grains_h5_read_blob(f, "observers/snapshots", &so, sizeof so);
-        if (!rc && so.max_frames == o->snapshots.max_frames) {
+        if (!rc && so.max_frames == o->snapshots.max_frames && so.frames <= so.max_frames &&
+            so.n == o->snapshots.n) {
             o->snapshots.next = so.next;
             o->snapshots.frames = so.frames;
             o->snapshots.skipped = so.skipped;
