@@ -45,5 +45,8 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
 void grains_drive_free(grains_drive_state *d);
 /* The driver to plug into a simulation ({NULL, NULL} for none). */
 grains_driver grains_drive_driver(grains_drive_state *d);
+/* The same drive with every prediction rebuilt at every heating step (central-disc: the
+ * unkicked disks too): the simple reference the incremental step is tested against. */
+grains_driver grains_drive_driver_full_rebuild(grains_drive_state *d);
 
 #endif

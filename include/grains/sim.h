@@ -152,6 +152,7 @@ typedef struct grains_sim {
     int32_t *dirty;       /* particles whose velocity a driver changed, to re-predict */
     uint8_t *is_dirty;
     int32_t n_dirty;
+    int galilean_shift;   /* the driver's apply shifted every other disk (grains_sim_shift_velocity) */
 
     /* counters since the start */
     uint64_t events, collisions, wall_contacts, cell_crossings, stale_events, driver_events, samples;
@@ -219,6 +220,16 @@ static inline grains_vec2 grains_sim_velocity(const grains_sim *sim, int32_t i)
  * date, the energy change is added to energy_in, and it is re-predicted after the
  * driver's apply returns. */
 void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
+
+/* For drivers whose event ends with a Galilean shift (the removal of the centre-of-mass
+ * velocity): disk i, not otherwise changed by this event, gets v - u, where u is the same
+ * for every disk of this event that is not given a velocity by grains_sim_set_velocity.
+ * Every disk must get one of the two calls. Energies are counted as by
+ * grains_sim_set_velocity, but the disk's pair predictions stay valid: a pair's contact
+ * time depends only on the relative position and velocity, which a common shift leaves
+ * unchanged (argument at process_driver_event); only its local event (cell crossing,
+ * wall) is re-predicted. */
+void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
 /* Exact sums over all disks. */
 double grains_sim_kinetic_energy_exact(const grains_sim *sim);

@@ -41,23 +41,28 @@ static double no_timed_events(void *self, const grains_sim *sim)
     return INFINITY;
 }
 
+static int in_heated_disc(const grains_drive_state *d, const grains_sim *sim, int32_t i)
+{
+    if (d->kind != GRAINS_DRIVE_CENTRAL_DISC) return 1;
+    grains_vec2 x = grains_sim_position(sim, i);
+    double dx = x.x - 0.5 * sim->size, dy = x.y - 0.5 * sim->size;
+    return dx * dx + dy * dy < d->heat_radius * d->heat_radius;
+}
+
 /* uniform and central-disc: kick (all or the disks in the disc), then remove the
- * centre-of-mass velocity of the whole system. Each disk's velocity is set once. */
+ * centre-of-mass velocity of the whole system. Each disk's velocity is set once. With
+ * changes_all = 0 (central-disc) a disk not kicked only gets the common shift -mean,
+ * through grains_sim_shift_velocity: its pair predictions stay (a Galilean shift), so
+ * the step costs full predictions of the kicked disks only. The velocities are the
+ * same bits either way: an unkicked disk's (vx + 0.0) - mean is vx - mean. */
 static void heat_step(void *self, grains_sim *sim)
 {
     grains_drive_state *d = self;
     double amp = sqrt(d->h * d->dt);
-    double cx = 0.5 * sim->size, cy = 0.5 * sim->size, r2 = d->heat_radius * d->heat_radius;
     grains_vec2 mean = vec2(0.0, 0.0);
     for (int32_t i = 0; i < sim->n; ++i) {
         double kx = 0.0, ky = 0.0;
-        int heated = 1;
-        if (d->kind == GRAINS_DRIVE_CENTRAL_DISC) {
-            grains_vec2 x = grains_sim_position(sim, i);
-            double dx = x.x - cx, dy = x.y - cy;
-            heated = dx * dx + dy * dy < r2;
-        }
-        if (heated) {
+        if (in_heated_disc(d, sim, i)) {
             kx = amp * grains_rng_centered(&d->rng);
             ky = amp * grains_rng_centered(&d->rng);
             sim->heatings++;
@@ -69,8 +74,12 @@ static void heat_step(void *self, grains_sim *sim)
     }
     mean.x /= sim->n;
     mean.y /= sim->n;
-    for (int32_t i = 0; i < sim->n; ++i)
-        grains_sim_set_velocity(sim, i, vec2(d->kick[2 * i] - mean.x, d->kick[2 * i + 1] - mean.y));
+    int shift = !sim->driver.ops->changes_all;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        grains_vec2 v = vec2(d->kick[2 * i] - mean.x, d->kick[2 * i + 1] - mean.y);
+        if (shift && !in_heated_disc(d, sim, i)) grains_sim_shift_velocity(sim, i, v);
+        else grains_sim_set_velocity(sim, i, v);
+    }
     d->steps++;
 }
 
@@ -111,12 +120,15 @@ static void wall_thermal(void *self, grains_sim *sim, int32_t i, grains_vec2 n, 
     sim->heatings++;
 }
 
-grains_driver grains_drive_driver(grains_drive_state *d)
+static grains_driver drive_driver(grains_drive_state *d, int full_rebuild)
 {
     static const grains_driver_ops uniform_ops = {
         .name = "uniform", .next_time = periodic_next_time, .apply = heat_step,
         .changes_all = 1, .samples_at_events = 1};
     static const grains_driver_ops central_ops = {
+        .name = "central-disc", .next_time = periodic_next_time, .apply = heat_step,
+        .changes_all = 0, .samples_at_events = 1};
+    static const grains_driver_ops central_full_ops = {
         .name = "central-disc", .next_time = periodic_next_time, .apply = heat_step,
         .changes_all = 1, .samples_at_events = 1};
     static const grains_driver_ops two_point_ops = {
@@ -128,7 +140,7 @@ grains_driver grains_drive_driver(grains_drive_state *d)
     grains_driver drv = {NULL, NULL};
     switch (d->kind) {
     case GRAINS_DRIVE_UNIFORM: drv.ops = &uniform_ops; break;
-    case GRAINS_DRIVE_CENTRAL_DISC: drv.ops = &central_ops; break;
+    case GRAINS_DRIVE_CENTRAL_DISC: drv.ops = full_rebuild ? &central_full_ops : &central_ops; break;
     case GRAINS_DRIVE_TWO_POINT: drv.ops = &two_point_ops; break;
     case GRAINS_DRIVE_WALL: drv.ops = &wall_ops; break;
     case GRAINS_DRIVE_WALL_GAUSSIAN: drv.ops = &wall_gaussian_ops; break;
@@ -137,3 +149,6 @@ grains_driver grains_drive_driver(grains_drive_state *d)
     drv.self = d;
     return drv;
 }
+
+grains_driver grains_drive_driver(grains_drive_state *d) { return drive_driver(d, 0); }
+grains_driver grains_drive_driver_full_rebuild(grains_drive_state *d) { return drive_driver(d, 1); }

@@ -482,6 +482,55 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     }
 }
 
+void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
+{
+    grains_particle *p = &sim->p[i];
+    advance_particle(sim, p);
+    double old_v2 = p->vx * p->vx + p->vy * p->vy;
+    p->vx = v.x;
+    p->vy = v.y;
+    /* the same sums, in the same order, as grains_sim_set_velocity (same bits); no count++ */
+    sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
+    sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
+    sim->galilean_shift = 1;
+}
+
+/* After a Galilean shift (every disk not in the dirty list got v - u, the same u; the
+ * dirty ones got new velocities). Why the shifted disks' pair predictions stay valid:
+ * the contact time of a pair solves |dr + dv s| = d with dr, dv the relative position
+ * and velocity; v -> v - u for both disks leaves dv unchanged, and dr(t) is unchanged
+ * for all t (both positions move by -u (t - t_shift)), so a pair prediction made before
+ * the shift is still its contact time (exactly in real arithmetic; computed again after
+ * the shift it would differ at round-off level only), and a pair predicted to miss
+ * still misses. In the periodic box the minimum image is a function of dr alone, so the
+ * same holds across images. What does change: a disk's motion relative to the fixed
+ * grid of cells and to the circle box's wall, so every shifted disk's local event
+ * (cell crossing, wall contact) is predicted again from its new velocity. The scan
+ * invariant (scan_cells: for the earliest future collision of a and b at T the calendar
+ * holds a key <= T) is kept: the cell list still records where every disk is, a disk
+ * entering another's 3x3 block still scans it at its (re-predicted) crossing, and a
+ * dirty disk scans its whole block now. Predictions with a dirty partner are stale (its
+ * counter moved) and are recomputed when they reach the top of the calendar. The
+ * predictions kept must not have been cut at a horizon: drivers using the shift have
+ * changes_all = 0, so sim->horizon stays infinite. */
+static void repredict_after_shift(grains_sim *sim)
+{
+    for (int32_t i = 0; i < sim->n; ++i) {
+        int32_t cx, cy;
+        cell_xy(sim, sim->loc[i].cell, &cx, &cy);
+        if (sim->is_dirty[i]) {
+            grains_particle *p = &sim->p[i];
+            p->pair_time = INFINITY;
+            p->partner = -1;
+            scan_cells(sim, i, -1, cx, cy, -1, 1, -1, 1);
+        }
+        predict_local(sim, i, cx, cy);
+        sim->calendar.key[i] = particle_key(sim, i);
+    }
+    grains_calendar_rebuild(&sim->calendar);
+    for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+}
+
 static void sample(grains_sim *sim)
 {
     sim->samples++;
@@ -496,6 +545,7 @@ static void process_driver_event(grains_sim *sim)
     if (ops->changes_all)
         for (int32_t i = 0; i < sim->n; ++i) advance_particle(sim, &sim->p[i]);
     sim->n_dirty = 0;
+    sim->galilean_shift = 0;
     ops->apply(sim->driver.self, sim);
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
@@ -503,6 +553,10 @@ static void process_driver_event(grains_sim *sim)
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
+    } else if (sim->galilean_shift) {
+        assert(sim->horizon == INFINITY);
+        repredict_after_shift(sim);
+        sim->galilean_shift = 0;
     } else {
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
