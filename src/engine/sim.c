@@ -314,6 +314,45 @@ static void scan_half(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
     scan_finish(sim, &ps, &sc);
 }
 
+/* scan_half where most cells are empty (mean occupancy below one half, as the heating
+ * drivers' 0.3): the gather for the four-lane kernel costs per cell (slot copies, image
+ * shifts, padding) whether the cell holds a disk or not, so here the non-empty cells'
+ * disks are tested one by one with the scalar form, which gives the same bits. The same
+ * pairs are tested; only their order differs, which changes nothing but exact ties. */
+static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
+{
+    pair_scan ps = scan_start(sim, i, -1, 1);
+    static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    int32_t own = cx + cy * sim->cells_per_side, cur;
+    if (sim->cells[own].count > 1)
+        for (int32_t j = grains_cell_first(sim, own, &cur); j >= 0; j = grains_cell_next(sim, own, j, &cur))
+            if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, 0.0, 0.0));
+    const int32_t m = sim->cells_per_side;
+    if (cx > 0 && cx + 1 < m && cy + 1 < m) {
+        /* an inner cell: the forward cells need no wrap and no image shift */
+        const int32_t next[4] = {own + 1, own + m - 1, own + m, own + m + 1};
+        for (int k = 0; k < 4; ++k) {
+            int32_t c = next[k];
+            if (sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, 0.0, 0.0));
+        }
+    } else
+        for (int k = 0; k < 4; ++k) {
+            double sx, sy;
+            int32_t c = wrap_cell(sim, cx + forward[k][0], cy + forward[k][1], &sx, &sy);
+            if (c < 0 || sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, sx, sy));
+        }
+    if (ps.best_j >= 0) {
+        grains_particle *a = &sim->p[i];
+        a->pair_time = ps.best;
+        a->partner = ps.best_j;
+        a->partner_count = ps.best_count;
+    }
+}
+
 /* Full prediction of disk i: pair events with every disk in the 3x3 cells around it
  * (except `exclude`, its partner of a collision just processed, which is receding) and
  * its local event. */
@@ -333,6 +372,8 @@ static void predict_full(grains_sim *sim, int32_t i, int32_t exclude)
  * disks keep the result); else every disk scans its 3x3 cells in turn (the reference). */
 static void repredict_all(grains_sim *sim, int each_pair_once)
 {
+    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    int sparse = 2 * (size_t)sim->n < ncells;
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_particle *p = &sim->p[i];
         p->pair_time = INFINITY;
@@ -341,7 +382,8 @@ static void repredict_all(grains_sim *sim, int each_pair_once)
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
-        if (each_pair_once) scan_half(sim, i, cx, cy);
+        if (each_pair_once && sparse) scan_half_sparse(sim, i, cx, cy);
+        else if (each_pair_once) scan_half(sim, i, cx, cy);
         else scan_cells(sim, i, -1, cx, cy, -1, 1, -1, 1);
     }
     /* keys only now: with each_pair_once a disk's prediction is final after all scans */

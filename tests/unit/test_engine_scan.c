@@ -97,6 +97,9 @@ static void repredict_dense_scalar(void **state) { (void)state; compare_repredic
 static void repredict_circle(void **state) { (void)state; compare_repredictions(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.0, INFINITY, 9, 0); }
 static void repredict_crowded(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 1000, 0.2, 9.0, INFINITY, 10, 0); }
 static void repredict_small_box(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 40, 0.3, 0.0, INFINITY, 11, 0); }
+/* sparse cells (occupancy 0.3, the heating drivers' default): scan_half_sparse */
+static void repredict_sparse_periodic(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 2000, 0.05, 0.3, INFINITY, 13, 0); }
+static void repredict_sparse_circle(void **state) { (void)state; compare_repredictions(GRAINS_BOX_CIRCLE, 1000, 0.1, 0.3, INFINITY, 14, 0); }
 static void repredict_horizon(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 2000, 0.1, 0.3, 0.2, 12, 0); }
 
 int main(void)
@@ -108,6 +111,8 @@ int main(void)
         cmocka_unit_test(crowded_cells),
         cmocka_unit_test(with_horizon),
         cmocka_unit_test(repredict_periodic),
+        cmocka_unit_test(repredict_sparse_periodic),
+        cmocka_unit_test(repredict_sparse_circle),
         cmocka_unit_test(repredict_dense_scalar),
         cmocka_unit_test(repredict_circle),
         cmocka_unit_test(repredict_crowded),
