@@ -39,6 +39,27 @@ static inline double scan_pair_time(const grains_sim *sim, const pair_scan *ps, 
     return skip ? INFINITY : t;
 }
 
+/* scan_pair_time with a branch past the square root and the division when the pair
+ * recedes or misses: for the sparse scans, whose few candidates per disk leave the
+ * latency of those two exposed, while most pairs miss (the branch is mostly not taken).
+ * A hit computes the same expressions as pair_contact_time_branchless: the same bits. */
+static inline double scan_pair_time_early(const grains_sim *sim, const pair_scan *ps, int32_t j, double sx, double sy)
+{
+    const grains_particle *b = &sim->p[j];
+    double dtb = ps->now - b->t;
+    grains_vec2 dr = vec2((ps->ax - (b->x + b->vx * dtb)) + sx, (ps->ay - (b->y + b->vy * dtb)) + sy);
+    grains_vec2 dv = vec2(ps->avx - b->vx, ps->avy - b->vy);
+    double bb = dr.x * dv.x + dr.y * dv.y;
+    double r2 = dr.x * dr.x + dr.y * dr.y;
+    double c = r2 - ps->s * ps->s;
+    double v2 = dv.x * dv.x + dv.y * dv.y;
+    double d = bb * bb - v2 * c;
+    if (!((bb < 0.0) & ((c <= 0.0) | (d > 0.0))) | (j == ps->i) | (j == ps->exclude)) return INFINITY;
+    double t = c / (-bb + sqrt(d));
+    t = ps->now + (c <= 0.0 ? 0.0 : t);
+    return t <= ps->horizon ? t : INFINITY;
+}
+
 /* A contact at time t with j: keep it if it is a's earliest so far (and, in a
  * symmetric scan, j's). */
 static inline void scan_pair_apply(grains_sim *sim, pair_scan *ps, int32_t j, double t)

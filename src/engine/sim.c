@@ -326,24 +326,33 @@ static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
     int32_t own = cx + cy * sim->cells_per_side, cur;
     if (sim->cells[own].count > 1)
         for (int32_t j = grains_cell_first(sim, own, &cur); j >= 0; j = grains_cell_next(sim, own, j, &cur))
-            if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, 0.0, 0.0));
+            if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
     const int32_t m = sim->cells_per_side;
     if (cx > 0 && cx + 1 < m && cy + 1 < m) {
         /* an inner cell: the forward cells need no wrap and no image shift */
+        /* slots gathered without a branch per cell (an empty cell's count is 0: a
+         * branch on it is mispredicted a third of the time at occupancy 0.3) */
         const int32_t next[4] = {own + 1, own + m - 1, own + m, own + m + 1};
+        int32_t cand[4 * GRAINS_CELL_SLOTS];
+        int nc = 0, crowded = 0;
         for (int k = 0; k < 4; ++k) {
-            int32_t c = next[k];
-            if (sim->cells[c].count == 0) continue;
-            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, 0.0, 0.0));
+            const grains_cell *cell = &sim->cells[next[k]];
+            memcpy(cand + nc, cell->slot, sizeof cell->slot);
+            nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+            crowded |= cell->overflow >= 0;
         }
+        for (int q = 0; q < nc; ++q) scan_pair_apply(sim, &ps, cand[q], scan_pair_time_early(sim, &ps, cand[q], 0.0, 0.0));
+        if (crowded)
+            for (int k = 0; k < 4; ++k)
+                for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = sim->p[j].cell_next)
+                    scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
     } else
         for (int k = 0; k < 4; ++k) {
             double sx, sy;
             int32_t c = wrap_cell(sim, cx + forward[k][0], cy + forward[k][1], &sx, &sy);
             if (c < 0 || sim->cells[c].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, sx, sy));
+                scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
         }
     if (ps.best_j >= 0) {
         grains_particle *a = &sim->p[i];
