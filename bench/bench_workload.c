@@ -16,7 +16,8 @@
  * comparable between builds.
  * Reported: collisions/s, heating steps/s (timed driver events), events per collision
  * and bytes per disk, as a table and to a TSV file.
- * usage: bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X]
+ * usage: bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] [--occupancy=X]
+ *   (--occupancy overrides the run default cell_occupancy)
  *   (default output bench_workload.tsv; --case runs one case, for bench/compare.sh) */
 #include <math.h>
 #include <stdio.h>
@@ -73,7 +74,7 @@ __attribute__((noinline)) void measured_part(grains_sim *sim, uint64_t target)
     grains_sim_advance(sim, target, INFINITY);
 }
 
-static int run_case(const workload *w, int quick, double equilibrate, FILE *f)
+static int run_case(const workload *w, int quick, double equilibrate, double occupancy, FILE *f)
 {
     grains_run_params p;
     grains_run_params_defaults(&p);
@@ -84,6 +85,7 @@ static int run_case(const workload *w, int quick, double equilibrate, FILE *f)
     p.tc = w->tc;
     p.drive = w->drive;
     if (!isnan(w->dt)) p.dt = w->dt;
+    if (occupancy > 0.0) p.cell_occupancy = occupancy;
     char err[512];
     if (grains_run_params_resolve(&p, err, sizeof err) != 0) { fprintf(stderr, "%s: %s\n", w->name, err); return 1; }
     grains_sim_config cfg = {.n = (int32_t)p.n, .phi = p.phi, .eta = p.eta, .box = (grains_box_kind)p.box,
@@ -116,12 +118,13 @@ int main(int argc, char **argv)
 {
     const char *out = "bench_workload.tsv", *only = NULL;
     int quick = 0, big = 0;
-    double equilibrate = 20.0;
+    double equilibrate = 20.0, occupancy = 0.0;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--quick")) quick = 1;
         else if (!strcmp(argv[k], "--big")) big = 1;
         else if (!strncmp(argv[k], "--case=", 7)) only = argv[k] + 7;
         else if (!strncmp(argv[k], "--equilibrate=", 14)) equilibrate = atof(argv[k] + 14);
+        else if (!strncmp(argv[k], "--occupancy=", 12)) occupancy = atof(argv[k] + 12);
         else out = argv[k];
     }
     size_t nw = sizeof workloads / sizeof workloads[0];
@@ -138,7 +141,7 @@ int main(int argc, char **argv)
     int rc = 0;
     for (size_t k = 0; k < nw && !rc; ++k) {
         if (only ? strcmp(workloads[k].name, only) != 0 : (workloads[k].big && !big)) continue;
-        rc = run_case(&workloads[k], quick, equilibrate, f);
+        rc = run_case(&workloads[k], quick, equilibrate, occupancy, f);
     }
     fclose(f);
     if (!rc) printf("written to %s\n", out);
