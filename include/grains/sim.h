@@ -58,7 +58,9 @@ typedef struct grains_driver_ops {
      * unit normal. NULL: elastic reflection. */
     void (*wall)(void *self, struct grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v);
     /* 1 if apply changes every velocity: the engine then rebuilds all predictions at once and
-     * predicts no further than the next event (all later predictions would be thrown away). */
+     * predicts no further than the next event (all later predictions would be thrown away).
+     * 0 for drivers that change some velocities and shift the rest (grains_sim_shift_velocity):
+     * the shifted disks keep their predictions, so none may be cut at a horizon. */
     int changes_all;
     /* 1 if samples are taken at the driver's events (after apply) instead of every sample_dt. */
     int samples_at_events;
@@ -227,8 +229,8 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
  * Every disk must get one of the two calls. Energies are counted as by
  * grains_sim_set_velocity, but the disk's pair predictions stay valid: a pair's contact
  * time depends only on the relative position and velocity, which a common shift leaves
- * unchanged (argument at process_driver_event); only its local event (cell crossing,
- * wall) is re-predicted. */
+ * unchanged (the argument: repredict_after_shift in src/engine/sim.c); only its local
+ * event (cell crossing, wall) is re-predicted. */
 void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
 /* Exact sums over all disks. */

@@ -605,8 +605,14 @@ static void process_driver_event(grains_sim *sim)
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
     } else if (sim->galilean_shift) {
-        assert(sim->horizon == INFINITY);
-        repredict_after_shift(sim);
+        if (sim->horizon < INFINITY) {
+            /* predictions cut at a horizon (a state from a changes_all driver, e.g. a
+             * checkpoint of an older build): none can be kept, rebuild them all once */
+            sim->horizon = INFINITY;
+            for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+            grains_sim_repredict_all(sim);
+        } else
+            repredict_after_shift(sim);
         sim->galilean_shift = 0;
     } else {
         for (int32_t k = 0; k < sim->n_dirty; ++k) {

@@ -32,7 +32,13 @@ static void matches_brute_force_finder(void **state)
     (void)state;
     grains_sim sim;
     grains_drive_state d;
-    init_central(&sim, &d, GRAINS_BOX_PERIODIC, 0, 7);
+    /* the first 100 steps with the full rebuild (predictions cut at the next step), then
+     * the incremental driver swapped in as a resumed run does: its first step must
+     * rebuild what was cut */
+    init_central(&sim, &d, GRAINS_BOX_PERIODIC, 1, 7);
+    grains_sim_advance(&sim, UINT64_MAX, 100.5 * d.dt);
+    assert_true(sim.horizon < INFINITY);
+    sim.driver = grains_drive_driver(&d);
     assert_false(sim.driver.ops->changes_all);
     int checked = 0;
     while (sim.driver_events < 2000) {
@@ -53,6 +59,7 @@ static void matches_brute_force_finder(void **state)
     printf("incremental central-disc: %d events checked against the brute-force finder over %llu heating steps "
            "(%llu stale events)\n", checked, (unsigned long long)sim.driver_events, (unsigned long long)sim.stale_events);
     assert_true(checked > 500);
+    assert_true(sim.horizon == INFINITY);
     assert_true(sim.heatings > 0);
     assert_int_equal(grains_sim_count_overlaps(&sim), 0);
     grains_drive_free(&d);
