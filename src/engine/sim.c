@@ -314,6 +314,54 @@ static void scan_half(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
     scan_finish(sim, &ps, &sc);
 }
 
+/* scan_half where most cells are empty (mean occupancy below one half, as the heating
+ * drivers' 0.3): the gather for the four-lane kernel costs per cell (slot copies, image
+ * shifts, padding) whether the cell holds a disk or not, so here the non-empty cells'
+ * disks are tested one by one with the scalar form, which gives the same bits. The same
+ * pairs are tested; only their order differs, which changes nothing but exact ties. */
+static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
+{
+    pair_scan ps = scan_start(sim, i, -1, 1);
+    static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    int32_t own = cx + cy * sim->cells_per_side, cur;
+    if (sim->cells[own].count > 1)
+        for (int32_t j = grains_cell_first(sim, own, &cur); j >= 0; j = grains_cell_next(sim, own, j, &cur))
+            if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
+    const int32_t m = sim->cells_per_side;
+    if (cx > 0 && cx + 1 < m && cy + 1 < m) {
+        /* an inner cell: the forward cells need no wrap and no image shift */
+        /* slots gathered without a branch per cell (an empty cell's count is 0: a
+         * branch on it is mispredicted a third of the time at occupancy 0.3) */
+        const int32_t next[4] = {own + 1, own + m - 1, own + m, own + m + 1};
+        int32_t cand[4 * GRAINS_CELL_SLOTS];
+        int nc = 0, crowded = 0;
+        for (int k = 0; k < 4; ++k) {
+            const grains_cell *cell = &sim->cells[next[k]];
+            memcpy(cand + nc, cell->slot, sizeof cell->slot);
+            nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+            crowded |= cell->overflow >= 0;
+        }
+        for (int q = 0; q < nc; ++q) scan_pair_apply(sim, &ps, cand[q], scan_pair_time_early(sim, &ps, cand[q], 0.0, 0.0));
+        if (crowded)
+            for (int k = 0; k < 4; ++k)
+                for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = sim->p[j].cell_next)
+                    scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
+    } else
+        for (int k = 0; k < 4; ++k) {
+            double sx, sy;
+            int32_t c = wrap_cell(sim, cx + forward[k][0], cy + forward[k][1], &sx, &sy);
+            if (c < 0 || sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
+        }
+    if (ps.best_j >= 0) {
+        grains_particle *a = &sim->p[i];
+        a->pair_time = ps.best;
+        a->partner = ps.best_j;
+        a->partner_count = ps.best_count;
+    }
+}
+
 /* Full prediction of disk i: pair events with every disk in the 3x3 cells around it
  * (except `exclude`, its partner of a collision just processed, which is receding) and
  * its local event. */
@@ -333,6 +381,8 @@ static void predict_full(grains_sim *sim, int32_t i, int32_t exclude)
  * disks keep the result); else every disk scans its 3x3 cells in turn (the reference). */
 static void repredict_all(grains_sim *sim, int each_pair_once)
 {
+    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    int sparse = 2 * (size_t)sim->n < ncells;
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_particle *p = &sim->p[i];
         p->pair_time = INFINITY;
@@ -341,7 +391,8 @@ static void repredict_all(grains_sim *sim, int each_pair_once)
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
-        if (each_pair_once) scan_half(sim, i, cx, cy);
+        if (each_pair_once && sparse) scan_half_sparse(sim, i, cx, cy);
+        else if (each_pair_once) scan_half(sim, i, cx, cy);
         else scan_cells(sim, i, -1, cx, cy, -1, 1, -1, 1);
     }
     /* keys only now: with each_pair_once a disk's prediction is final after all scans */
@@ -482,6 +533,55 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     }
 }
 
+void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
+{
+    grains_particle *p = &sim->p[i];
+    advance_particle(sim, p);
+    double old_v2 = p->vx * p->vx + p->vy * p->vy;
+    p->vx = v.x;
+    p->vy = v.y;
+    /* the same sums, in the same order, as grains_sim_set_velocity (same bits); no count++ */
+    sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
+    sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
+    sim->galilean_shift = 1;
+}
+
+/* After a Galilean shift (every disk not in the dirty list got v - u, the same u; the
+ * dirty ones got new velocities). Why the shifted disks' pair predictions stay valid:
+ * the contact time of a pair solves |dr + dv s| = d with dr, dv the relative position
+ * and velocity; v -> v - u for both disks leaves dv unchanged, and dr(t) is unchanged
+ * for all t (both positions move by -u (t - t_shift)), so a pair prediction made before
+ * the shift is still its contact time (exactly in real arithmetic; computed again after
+ * the shift it would differ at round-off level only), and a pair predicted to miss
+ * still misses. In the periodic box the minimum image is a function of dr alone, so the
+ * same holds across images. What does change: a disk's motion relative to the fixed
+ * grid of cells and to the circle box's wall, so every shifted disk's local event
+ * (cell crossing, wall contact) is predicted again from its new velocity. The scan
+ * invariant (scan_cells: for the earliest future collision of a and b at T the calendar
+ * holds a key <= T) is kept: the cell list still records where every disk is, a disk
+ * entering another's 3x3 block still scans it at its (re-predicted) crossing, and a
+ * dirty disk scans its whole block now. Predictions with a dirty partner are stale (its
+ * counter moved) and are recomputed when they reach the top of the calendar. The
+ * predictions kept must not have been cut at a horizon: drivers using the shift have
+ * changes_all = 0, so sim->horizon stays infinite. */
+static void repredict_after_shift(grains_sim *sim)
+{
+    for (int32_t i = 0; i < sim->n; ++i) {
+        int32_t cx, cy;
+        cell_xy(sim, sim->loc[i].cell, &cx, &cy);
+        if (sim->is_dirty[i]) {
+            grains_particle *p = &sim->p[i];
+            p->pair_time = INFINITY;
+            p->partner = -1;
+            scan_cells(sim, i, -1, cx, cy, -1, 1, -1, 1);
+        }
+        predict_local(sim, i, cx, cy);
+        sim->calendar.key[i] = particle_key(sim, i);
+    }
+    grains_calendar_rebuild(&sim->calendar);
+    for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+}
+
 static void sample(grains_sim *sim)
 {
     sim->samples++;
@@ -496,6 +596,7 @@ static void process_driver_event(grains_sim *sim)
     if (ops->changes_all)
         for (int32_t i = 0; i < sim->n; ++i) advance_particle(sim, &sim->p[i]);
     sim->n_dirty = 0;
+    sim->galilean_shift = 0;
     ops->apply(sim->driver.self, sim);
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
@@ -503,6 +604,16 @@ static void process_driver_event(grains_sim *sim)
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
+    } else if (sim->galilean_shift) {
+        if (sim->horizon < INFINITY) {
+            /* predictions cut at a horizon (a state from a changes_all driver, e.g. a
+             * checkpoint of an older build): none can be kept, rebuild them all once */
+            sim->horizon = INFINITY;
+            for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+            grains_sim_repredict_all(sim);
+        } else
+            repredict_after_shift(sim);
+        sim->galilean_shift = 0;
     } else {
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
