@@ -24,11 +24,13 @@ typedef struct grains_run_params {
     double snapshot_every;    /* time between snapshots (0: final state only) */
     int64_t max_snapshots;
     double cell_occupancy;
+    int wall_kick;        /* index into grains_wall_kick_names (grains_wall_kick, drivers.h) */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];
 extern const char *const grains_box_names[];
 extern const char *const grains_drive_names[];
+extern const char *const grains_wall_kick_names[];
 
 /* Defaults of every parameter. */
 void grains_run_params_defaults(grains_run_params *p);

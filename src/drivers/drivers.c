@@ -9,6 +9,7 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
                       double heat_radius, uint64_t seed, int32_t n)
 {
     d->kind = kind;
+    d->wall_kick = GRAINS_WALL_KICK_NORMAL;
     d->h = h;
     d->dt = dt;
     d->heat_radius = heat_radius;
@@ -20,6 +21,11 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
         if (!d->kick) return -1;
     }
     return 0;
+}
+
+void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick)
+{
+    d->wall_kick = kick;
 }
 
 void grains_drive_free(grains_drive_state *d)
@@ -88,14 +94,65 @@ static void two_point_step(void *self, grains_sim *sim)
     d->steps++;
 }
 
+static double dot(grains_vec2 a, grains_vec2 b) { return a.x * b.x + a.y * b.y; }
+
+/* The readings of the paper's wall kick (drivers.h gives each rule). */
+int grains_drive_wall_kick(grains_drive_state *d, grains_vec2 n, grains_vec2 *v)
+{
+    double s = sqrt(d->h);
+    grains_vec2 out = reflect_velocity(*v, n);
+    int kicks = 1;
+    switch (d->wall_kick) {
+    case GRAINS_WALL_KICK_NORMAL: {
+        double push = s * grains_rng_uniform(&d->rng);
+        out = vec2(out.x - push * n.x, out.y - push * n.y);
+        break;
+    }
+    case GRAINS_WALL_KICK_VECTOR_ABS: {
+        grains_vec2 f = vec2(grains_rng_centered(&d->rng), grains_rng_centered(&d->rng));
+        double fn = dot(f, n);
+        if (fn > 0.0) f = vec2(f.x - 2.0 * fn * n.x, f.y - 2.0 * fn * n.y);
+        out = vec2(out.x + s * f.x, out.y + s * f.y);
+        break;
+    }
+    case GRAINS_WALL_KICK_VECTOR_REHEAT: {
+        for (;;) {
+            grains_vec2 f = vec2(grains_rng_centered(&d->rng), grains_rng_centered(&d->rng));
+            out = vec2(out.x + s * f.x, out.y + s * f.y);
+            double on = dot(out, n);
+            if (on < 0.0) break;
+            if (kicks == 64) { /* probability <= 2^-64: take the normal part inward */
+                out = vec2(out.x - 2.0 * on * n.x, out.y - 2.0 * on * n.y);
+                break;
+            }
+            out = reflect_velocity(out, n); /* it meets the wall again at once */
+            kicks++;
+        }
+        break;
+    }
+    case GRAINS_WALL_KICK_NORMAL_BEFORE: {
+        double vn = dot(*v, n);
+        double kicked = vn + s * grains_rng_centered(&d->rng);
+        double shift = -fabs(kicked) - vn; /* normal part vn -> -|vn + s f_n| */
+        out = vec2(v->x + shift * n.x, v->y + shift * n.y);
+        break;
+    }
+    case GRAINS_WALL_KICK_VECTOR_BEFORE: {
+        grains_vec2 w = vec2(v->x + s * grains_rng_centered(&d->rng), v->y + s * grains_rng_centered(&d->rng));
+        double wn = dot(w, n);
+        double shift = -fabs(wn) - wn; /* normal part wn -> -|wn|, tangential part kept */
+        out = vec2(w.x + shift * n.x, w.y + shift * n.y);
+        break;
+    }
+    }
+    *v = out;
+    return kicks;
+}
+
 static void wall_push(void *self, grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v)
 {
     (void)i;
-    grains_drive_state *d = self;
-    grains_vec2 out = reflect_velocity(*v, n);
-    double push = sqrt(d->h) * grains_rng_uniform(&d->rng);
-    *v = vec2(out.x - push * n.x, out.y - push * n.y);
-    sim->heatings++;
+    sim->heatings += (uint64_t)grains_drive_wall_kick(self, n, v);
 }
 
 static void wall_thermal(void *self, grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v)

@@ -21,6 +21,9 @@
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gaussian", "central-disc",
                                           "two-point", NULL};
+/* the order of grains_wall_kick (drivers.h) */
+const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
+                                              "vector-before", NULL};
 
 #define P(field) offsetof(grains_run_params, field)
 
@@ -40,6 +43,7 @@ const grains_param_spec grains_run_param_table[] = {
     {"tc", GRAINS_PARAM_DOUBLE, P(tc), "0", 0, 1e12, NULL, "time", "TC model: a collision is elastic if either disk collided less than tc ago (0 = off)", 0},
     {"h", GRAINS_PARAM_DOUBLE, P(h), "1", 0, 1e12, NULL, "velocity^2 / time (wall: velocity^2)", "heating strength", 0},
     {"dt", GRAINS_PARAM_DOUBLE, P(dt), "auto", 1e-12, 1e12, NULL, "time", "heating interval of uniform, central-disc and two-point (auto: about half a collision in the whole system per step, from the Enskog rate at the expected steady temperature)", 1},
+    {"wall_kick", GRAINS_PARAM_CHOICE, P(wall_kick), "normal", 0, 0, grains_wall_kick_names, "", "wall: the reading of the paper's kick v' = v - 2 v_perp + sqrt(h) f (normal: inward normal push sqrt(h) u, u in [0,1); vector-abs: + sqrt(h) f, f's outward normal part turned inward; vector-reheat: + sqrt(h) f, an outward result is reflected and kicked again, each kick a heating; normal-before: sqrt(h) f_n added to the incoming normal part, then reflected; vector-before: sqrt(h) f added to the incoming velocity, then reflected; exact rules in docs/reproduce.md)", 0},
     {"heat_radius", GRAINS_PARAM_DOUBLE, P(heat_radius), "auto", 1e-9, 1e9, NULL, "length", "central-disc: radius of the heated disc (auto = L/4)", 1},
     {"init_temperature", GRAINS_PARAM_DOUBLE, P(init_temperature), "1", 1e-300, 1e300, NULL, "velocity^2", "initial <v^2>/2", 0},
     {"snapshot_every", GRAINS_PARAM_DOUBLE, P(snapshot_every), "0", 0, 1e300, NULL, "time", "snapshots of positions and velocities every this much time of the measurement (0: only the final state)", 0},
@@ -103,6 +107,11 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (needs_periodic && p->box != GRAINS_BOX_PERIODIC) {
         snprintf(err, errlen, "parameter 'drive': '%s' needs box = periodic", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->drive != GRAINS_DRIVE_WALL) {
+        snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall, not of drive = %s",
+                 grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive]);
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -592,6 +601,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, saved.wall_kick);
     c->drive.steps = saved.steps;
     c->drive.rng = saved.rng;
     /* re-plug the driver without re-predicting: the saved predictions are the state */
@@ -877,6 +887,7 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
         return 1;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
     grains_sim_set_driver(&c->sim, grains_drive_driver(&c->drive));
     c->b.eq_target = (uint64_t)ceil(p->equilibrate * (double)p->n / 2.0);
     /* the directory exists from here on (checkpoints live in it); results appear in it

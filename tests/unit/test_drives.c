@@ -179,6 +179,173 @@ static void dense_inelastic_wall_heating_completes(void **state)
     ts_rmtree(dir);
 }
 
+/* ---- The readings of the wall kick (drivers.h): single contacts, no engine. ---- */
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Kolmogorov-Smirnov distance of the samples x[0..m) from the uniform law on [lo, hi]. */
+static double ks_uniform(double *x, int m, double lo, double hi)
+{
+    qsort(x, (size_t)m, sizeof *x, cmp_double);
+    double dmax = 0.0;
+    for (int k = 0; k < m; ++k) {
+        double F = (x[k] - lo) / (hi - lo);
+        F = F < 0.0 ? 0.0 : F > 1.0 ? 1.0 : F;
+        dmax = fmax(dmax, fmax(fabs(F - (double)k / m), fabs(F - (double)(k + 1) / m)));
+    }
+    return dmax;
+}
+
+/* 1.95 / sqrt(m) is the KS distance exceeded with probability 0.001 (asymptotic
+ * Kolmogorov law); the seed is fixed, so the test is deterministic. */
+#define KICKS 20000
+#define KS_LIMIT (1.95 / sqrt((double)KICKS))
+
+typedef struct kick_samples {
+    double dt[KICKS], dn[KICKS]; /* tangential change, outgoing normal part + incoming normal speed */
+    double kicks_mean, kicks_one; /* mean kicks per contact, fraction with one kick */
+} kick_samples;
+
+/* KICKS contacts of velocity v = vn_in n + vt_in t at the wall with outward normal n at
+ * angle theta, h = 4 (s = 2); every outgoing velocity must point inward. */
+static void sample_kicks(grains_wall_kick kick, double theta, double vn_in, double vt_in, kick_samples *ks)
+{
+    grains_drive_state d;
+    assert_int_equal(grains_drive_init(&d, GRAINS_DRIVE_WALL, 4.0, 1.0, 0.0, 77, 2), 0);
+    grains_drive_set_wall_kick(&d, kick);
+    grains_vec2 n = vec2(cos(theta), sin(theta)), t = vec2(-n.y, n.x);
+    double total = 0.0, ones = 0.0;
+    for (int k = 0; k < KICKS; ++k) {
+        grains_vec2 v = vec2(vn_in * n.x + vt_in * t.x, vn_in * n.y + vt_in * t.y);
+        int m = grains_drive_wall_kick(&d, n, &v);
+        double on = v.x * n.x + v.y * n.y, ot = v.x * t.x + v.y * t.y;
+        if (!(on < 0.0)) fail_msg("reading %d: outgoing normal part %g is not inward", (int)kick, on);
+        assert_true(m >= 1);
+        ks->dt[k] = ot - vt_in;
+        ks->dn[k] = on + vn_in; /* 0 for a bare elastic reflection */
+        total += m;
+        ones += m == 1;
+    }
+    ks->kicks_mean = total / KICKS;
+    ks->kicks_one = ones / KICKS;
+    grains_drive_free(&d);
+}
+
+static double variance(const double *x, int m)
+{
+    double mean = 0.0, v = 0.0;
+    for (int k = 0; k < m; ++k) mean += x[k] / m;
+    for (int k = 0; k < m; ++k) v += (x[k] - mean) * (x[k] - mean) / m;
+    return v;
+}
+
+/* normal and normal-before leave the tangential part alone; the vector readings add
+ * s f.t, uniform on [-s/2, s/2] when n is along an axis (s = 2: on [-1, 1]); for an
+ * oblique n, f.t = (-f_x sin + f_y cos) has variance 1/12 (f_x, f_y independent, each
+ * variance 1/12), so s^2/12 = 1/3. The variance estimate of a uniform law has relative
+ * error sqrt(7.2 / m) (fourth moment a^4/5 against a^4/9 squared), 1.9% at m = 2e4. */
+static void wall_kick_tangential_change(void **state)
+{
+    (void)state;
+    static kick_samples ks;
+    const grains_wall_kick none[] = {GRAINS_WALL_KICK_NORMAL, GRAINS_WALL_KICK_NORMAL_BEFORE};
+    for (int r = 0; r < 2; ++r) {
+        sample_kicks(none[r], 0.7, 3.0, 0.4, &ks);
+        for (int k = 0; k < KICKS; ++k) assert_true(fabs(ks.dt[k]) < 1e-12);
+    }
+    const grains_wall_kick vector[] = {GRAINS_WALL_KICK_VECTOR_ABS, GRAINS_WALL_KICK_VECTOR_REHEAT,
+                                       GRAINS_WALL_KICK_VECTOR_BEFORE};
+    for (int r = 0; r < 3; ++r) {
+        /* incoming 3 s: vector-reheat never re-heats (-6 + 2 f.n < 0), vector-before always reflects */
+        sample_kicks(vector[r], 0.0, 6.0, 0.4, &ks);
+        double D = ks_uniform(ks.dt, KICKS, -1.0, 1.0);
+        printf("reading %d: KS distance of the tangential change from U[-1,1]: %.4f (limit %.4f)\n", (int)vector[r], D,
+               KS_LIMIT);
+        assert_true(D < KS_LIMIT);
+        assert_true(ks.kicks_one == 1.0);
+        sample_kicks(vector[r], 0.7, 6.0, 0.4, &ks);
+        double var = variance(ks.dt, KICKS);
+        assert_true(fabs(var / (1.0 / 3.0) - 1.0) < 5.0 * sqrt(7.2 / KICKS));
+    }
+}
+
+/* The normal part: with s = 2 and incoming normal speed 3 (n along x):
+ *   normal         out + in = -s u,            uniform on [-2, 0];
+ *   vector-abs     out + in = -s |f_n|,        uniform on [-1, 0];
+ *   vector-reheat  out + in = s f_n (no re-heat at this speed), uniform on [-1, 1];
+ *   normal-before  out = -|3 + s f_n|, so out + in uniform on [-1, 1] too (3 - 1 > 0);
+ *   vector-before  likewise. */
+static void wall_kick_normal_change(void **state)
+{
+    (void)state;
+    static kick_samples ks;
+    const struct {
+        grains_wall_kick kick;
+        double lo, hi;
+    } cases[] = {{GRAINS_WALL_KICK_NORMAL, -2.0, 0.0},        {GRAINS_WALL_KICK_VECTOR_ABS, -1.0, 0.0},
+                 {GRAINS_WALL_KICK_VECTOR_REHEAT, -1.0, 1.0}, {GRAINS_WALL_KICK_NORMAL_BEFORE, -1.0, 1.0},
+                 {GRAINS_WALL_KICK_VECTOR_BEFORE, -1.0, 1.0}};
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; ++c) {
+        sample_kicks(cases[c].kick, 0.0, 3.0, 0.0, &ks);
+        double D = ks_uniform(ks.dn, KICKS, cases[c].lo, cases[c].hi);
+        if (!(D < KS_LIMIT)) fail_msg("reading %d: normal change not uniform on [%g, %g] (KS %.4f)", (int)cases[c].kick,
+                                      cases[c].lo, cases[c].hi, D);
+    }
+    /* a slow disk (incoming normal speed 0.1 s): normal-before leaves with |0.2 + 2 f_n|,
+     * which folds the uniform law on [-0.8, 1.2] at 0; its outgoing normal speed is then
+     * uniform on [0, 0.8] with probability 0.8 and on [0.8, 1.2] with density 1/2 */
+    sample_kicks(GRAINS_WALL_KICK_NORMAL_BEFORE, 0.3, 0.2, 0.0, &ks);
+    double below = 0.0;
+    for (int k = 0; k < KICKS; ++k) below += (ks.dn[k] - 0.2) > -0.8; /* outgoing speed < 0.8 */
+    below /= KICKS;
+    assert_true(fabs(below - 0.8) < 5.0 * sqrt(0.8 * 0.2 / KICKS));
+}
+
+/* vector-reheat: a disk grazing the wall (incoming normal speed 0) leaves after the first
+ * kick only if s f.n < 0, probability 1/2 (n along x: f.n = f_x), and otherwise is kicked
+ * again; each pass counts one heating. The other readings kick once. */
+static void wall_kick_reheat_counts(void **state)
+{
+    (void)state;
+    static kick_samples ks;
+    sample_kicks(GRAINS_WALL_KICK_VECTOR_REHEAT, 0.0, 1e-9, 0.0, &ks);
+    printf("vector-reheat at zero normal speed: %.4f kicks per contact, one kick in %.4f\n", ks.kicks_mean, ks.kicks_one);
+    assert_true(fabs(ks.kicks_one - 0.5) < 5.0 * sqrt(0.25 / KICKS));
+    assert_true(ks.kicks_mean > 1.4);
+    const grains_wall_kick once[] = {GRAINS_WALL_KICK_NORMAL, GRAINS_WALL_KICK_VECTOR_ABS,
+                                     GRAINS_WALL_KICK_NORMAL_BEFORE, GRAINS_WALL_KICK_VECTOR_BEFORE};
+    for (int r = 0; r < 4; ++r) {
+        sample_kicks(once[r], 0.0, 1e-9, 0.0, &ks);
+        assert_true(ks.kicks_one == 1.0);
+    }
+}
+
+/* Whole runs under every reading: exact energy bookkeeping and steady state (check_drive),
+ * and heatings = wall contacts except for vector-reheat, which counts its re-heats. */
+static void wall_every_reading(void **state)
+{
+    (void)state;
+    const char *kicks[] = {"normal", "vector-abs", "vector-reheat", "normal-before", "vector-before"};
+    for (int r = 0; r < 5; ++r) {
+        char set[64];
+        snprintf(set, sizeof set, "wall_kick=%s", kicks[r]);
+        const char *sets[] = {"box=circle", "drive=wall", set, "n=100", "phi=0.02", "eta=0.8", "equilibrate=50",
+                              "measure=300", "init_temperature=0.3", NULL};
+        check_drive(sets, kicks[r]);
+        const char *dir;
+        cJSON *s = ts_run_engine(sets, "drives", &dir);
+        double heatings = ts_json_number(s, "heatings"), contacts = ts_json_number(s, "wall_collisions");
+        if (r == 2) assert_true(heatings > 1.02 * contacts);
+        else assert_true(heatings == contacts);
+        cJSON_Delete(s);
+        ts_rmtree(dir);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -190,6 +357,10 @@ int main(void)
         cmocka_unit_test(momentum_under_heating),
         cmocka_unit_test(white_noise_limit_matches_sonine),
         cmocka_unit_test(dense_inelastic_wall_heating_completes),
+        cmocka_unit_test(wall_kick_tangential_change),
+        cmocka_unit_test(wall_kick_normal_change),
+        cmocka_unit_test(wall_kick_reheat_counts),
+        cmocka_unit_test(wall_every_reading),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
