@@ -706,6 +706,19 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
         cJSON_AddNumberToObject(s, "pressure", pressure);
         cJSON_AddNumberToObject(s, "compressibility", pressure * g.area / ((double)p->n * T));
     }
+    if (p->box == GRAINS_BOX_CIRCLE) {
+        /* angular momentum about the centre, L = sum x v_y - y v_x (mass 1), and the energy
+         * of the rigid rotation carrying it, L^2 / (2 I), I = sum |x|^2: collisions and
+         * specular reflections conserve L, only tangential wall kicks change it */
+        double L = 0.0, inertia = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            grains_vec2 x = grains_sim_position(sim, i), v = grains_sim_velocity(sim, i);
+            L += x.x * v.y - x.y * v.x;
+            inertia += x.x * x.x + x.y * x.y;
+        }
+        cJSON_AddNumberToObject(s, "angular_momentum_end", L);
+        cJSON_AddNumberToObject(s, "rotation_energy_end", inertia > 0 ? L * L / (2.0 * inertia) : 0.0);
+    }
     cJSON_AddNumberToObject(s, "heatings", (double)heatings);
     cJSON_AddNumberToObject(s, "q", collisions ? (double)heatings / (2.0 * (double)collisions) : 0.0);
     cJSON_AddNumberToObject(s, "power_in", (sim->energy_in - b->ein0) / time);

@@ -346,6 +346,51 @@ static void wall_every_reading(void **state)
     }
 }
 
+static double angular_momentum(const grains_sim *sim)
+{
+    double L = 0.0;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        grains_vec2 x = grains_sim_position(sim, i), v = grains_sim_velocity(sim, i);
+        L += x.x * v.y - x.y * v.x;
+    }
+    return L;
+}
+
+/* Angular momentum about the centre of the circle box: collisions (central impulses) and
+ * specular reflections conserve it, and so do the radial kicks of normal and
+ * normal-before, to round-off. The vector readings' tangential kicks change it by
+ * R s f.t each (variance h R^2 / 12 per kick), a random walk: after K kicks its change
+ * has standard deviation sqrt(K h / 12) R, far above round-off. */
+static void wall_kick_angular_momentum(void **state)
+{
+    (void)state;
+    const grains_wall_kick kicks[] = {GRAINS_WALL_KICK_NORMAL, GRAINS_WALL_KICK_NORMAL_BEFORE,
+                                      GRAINS_WALL_KICK_VECTOR_ABS, GRAINS_WALL_KICK_VECTOR_REHEAT,
+                                      GRAINS_WALL_KICK_VECTOR_BEFORE};
+    for (int k = 0; k < 5; ++k) {
+        grains_sim_config c = {.n = 200, .phi = 0.02, .eta = 0.8, .box = GRAINS_BOX_CIRCLE, .size = 1.0,
+                               .init_temperature = 1.0, .sample_dt = 0.0, .seed = 5};
+        grains_sim sim;
+        char err[256];
+        assert_int_equal(grains_sim_init(&sim, &c, err, sizeof err), 0);
+        grains_drive_state d;
+        assert_int_equal(grains_drive_init(&d, GRAINS_DRIVE_WALL, 1.0, 1.0, 0.0, 5, sim.n), 0);
+        grains_drive_set_wall_kick(&d, kicks[k]);
+        grains_sim_set_driver(&sim, grains_drive_driver(&d));
+        double L0 = angular_momentum(&sim);
+        assert_int_equal(grains_sim_advance(&sim, 40000, INFINITY), GRAINS_DONE);
+        double L1 = angular_momentum(&sim), kicks_made = (double)sim.heatings;
+        double sd = sqrt(kicks_made / 12.0) * (1.0 - sim.radius);
+        printf("reading %d: L %.6g -> %.6g after %.0f kicks (random-walk sd %.3g)\n", (int)kicks[k], L0, L1, kicks_made,
+               sd);
+        assert_true(kicks_made > 1000);
+        if (k < 2) assert_true(fabs(L1 - L0) < 1e-9 * (1.0 + fabs(L0)));
+        else assert_true(fabs(L1 - L0) > 1e-3 * sd);
+        grains_drive_free(&d);
+        grains_sim_free(&sim);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -361,6 +406,7 @@ int main(void)
         cmocka_unit_test(wall_kick_normal_change),
         cmocka_unit_test(wall_kick_reheat_counts),
         cmocka_unit_test(wall_every_reading),
+        cmocka_unit_test(wall_kick_angular_momentum),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
