@@ -25,12 +25,14 @@ typedef struct grains_run_params {
     int64_t max_snapshots;
     double cell_occupancy;
     int wall_kick;        /* index into grains_wall_kick_names (grains_wall_kick, drivers.h) */
+    int init_angular_momentum; /* index into grains_init_angular_momentum_names: random, zero */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];
 extern const char *const grains_box_names[];
 extern const char *const grains_drive_names[];
 extern const char *const grains_wall_kick_names[];
+extern const char *const grains_init_angular_momentum_names[];
 
 /* Defaults of every parameter. */
 void grains_run_params_defaults(grains_run_params *p);

@@ -42,6 +42,8 @@ typedef struct grains_sim_config {
     double sample_dt;        /* time between samples (ignored when the driver samples at its events) */
     uint64_t seed;
     double cell_occupancy;   /* target mean number of disks per cell (0: default) */
+    int zero_angular_momentum; /* circle box: remove the rigid rotation of the initial
+                                  velocities (angular momentum about the centre 0) */
 } grains_sim_config;
 
 struct grains_sim;

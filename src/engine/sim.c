@@ -786,12 +786,27 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
         mean.x += sim->p[i].vx / sim->n;
         mean.y += sim->p[i].vy / sim->n;
     }
-    double v2 = 0.0;
     for (int32_t i = 0; i < sim->n; ++i) {
         sim->p[i].vx -= mean.x;
         sim->p[i].vy -= mean.y;
-        v2 += sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
     }
+    if (cfg->zero_angular_momentum && cfg->box == GRAINS_BOX_CIRCLE) {
+        /* remove the rigid rotation omega = L / I, L = sum x v_y - y v_x, I = sum |x|^2,
+         * about the centre: v -= omega (-y, x) leaves L = 0 */
+        double L = 0.0, inertia = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            const grains_particle *p = &sim->p[i];
+            L += p->x * p->vy - p->y * p->vx;
+            inertia += p->x * p->x + p->y * p->y;
+        }
+        double omega = inertia > 0.0 ? L / inertia : 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            sim->p[i].vx += omega * sim->p[i].y;
+            sim->p[i].vy -= omega * sim->p[i].x;
+        }
+    }
+    double v2 = 0.0;
+    for (int32_t i = 0; i < sim->n; ++i) v2 += sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
     double scale = sqrt(2.0 * cfg->init_temperature * sim->n / v2);
     for (int32_t i = 0; i < sim->n; ++i) {
         sim->p[i].vx *= scale;

@@ -24,6 +24,7 @@ const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gauss
 /* the order of grains_wall_kick (drivers.h) */
 const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
                                               "vector-before", NULL};
+const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
 
 #define P(field) offsetof(grains_run_params, field)
 
@@ -46,6 +47,7 @@ const grains_param_spec grains_run_param_table[] = {
     {"wall_kick", GRAINS_PARAM_CHOICE, P(wall_kick), "normal", 0, 0, grains_wall_kick_names, "", "wall: the reading of the paper's kick v' = v - 2 v_perp + sqrt(h) f (normal: inward normal push sqrt(h) u, u in [0,1); vector-abs: + sqrt(h) f, f's outward normal part turned inward; vector-reheat: + sqrt(h) f, an outward result is reflected and kicked again, each kick a heating; normal-before: sqrt(h) f_n added to the incoming normal part, then reflected; vector-before: sqrt(h) f added to the incoming velocity, then reflected; exact rules in docs/reproduce.md)", 0},
     {"heat_radius", GRAINS_PARAM_DOUBLE, P(heat_radius), "auto", 1e-9, 1e9, NULL, "length", "central-disc: radius of the heated disc (auto = L/4)", 1},
     {"init_temperature", GRAINS_PARAM_DOUBLE, P(init_temperature), "1", 1e-300, 1e300, NULL, "velocity^2", "initial <v^2>/2", 0},
+    {"init_angular_momentum", GRAINS_PARAM_CHOICE, P(init_angular_momentum), "random", 0, 0, grains_init_angular_momentum_names, "", "circle box: random keeps the angular momentum about the centre that the random initial velocities carry; zero removes their rigid rotation (L = 0) before scaling to init_temperature. Collisions, walls and radial wall kicks conserve L", 0},
     {"snapshot_every", GRAINS_PARAM_DOUBLE, P(snapshot_every), "0", 0, 1e300, NULL, "time", "snapshots of positions and velocities every this much time of the measurement (0: only the final state)", 0},
     {"max_snapshots", GRAINS_PARAM_INT, P(max_snapshots), "100", 0, 1e6, NULL, "", "at most this many snapshots besides the final one", 0},
     {"cell_occupancy", GRAINS_PARAM_DOUBLE, P(cell_occupancy), "auto", 0.01, 100, NULL, "disks per cell", "target mean occupancy of the cell list, speed only: trajectories differ at round-off level, statistics do not (auto: 0.3 for uniform and central-disc, whose every heating step rebuilds all predictions, else 1)", 1},
@@ -112,6 +114,10 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->drive != GRAINS_DRIVE_WALL) {
         snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall, not of drive = %s",
                  grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
+        snprintf(err, errlen, "parameter 'init_angular_momentum': 'zero' needs box = circle");
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -306,7 +312,8 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
     grains_sim_config c = {
         .n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = (grains_box_kind)p->box, .size = p->size,
         .tc = p->tc, .init_temperature = p->init_temperature, .sample_dt = p->sample_dt,
-        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy};
+        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
+        .zero_angular_momentum = p->init_angular_momentum == 1};
     return c;
 }
 

@@ -131,6 +131,7 @@ static void bad_input_is_rejected_cleanly(void **state)
         {"--set tc=-1", "'tc'"},
         {"--set wall_kick=sideways --set box=circle --set drive=wall", "'wall_kick'"},
         {"--set wall_kick=vector-abs --set drive=uniform", "'wall_kick'"},
+        {"--set init_angular_momentum=zero", "'init_angular_momentum'"},
         {"--set seed=-5", "'seed'"},
         {"--set n=3 --set phi=0.5", "box too small"},
         {"--set n=40 --set phi=0.9 --set box=circle", "'phi'"},

@@ -391,6 +391,37 @@ static void wall_kick_angular_momentum(void **state)
     }
 }
 
+/* init_angular_momentum = zero (zero_angular_momentum): the initial velocities carry no
+ * rigid rotation, still have <v^2>/2 = init_temperature, and under the radial kick L
+ * stays 0 to round-off; a random start carries L of order sqrt(N <r^2> <v^2> / 2). */
+static void zero_initial_angular_momentum(void **state)
+{
+    (void)state;
+    for (int zero = 0; zero < 2; ++zero) {
+        grains_sim_config c = {.n = 300, .phi = 0.02, .eta = 0.6, .box = GRAINS_BOX_CIRCLE, .size = 1.0,
+                               .init_temperature = 2.0, .sample_dt = 0.0, .seed = 9, .zero_angular_momentum = zero};
+        grains_sim sim;
+        char err[256];
+        assert_int_equal(grains_sim_init(&sim, &c, err, sizeof err), 0);
+        double L0 = angular_momentum(&sim);
+        assert_true(fabs(grains_sim_kinetic_energy_exact(&sim) / sim.n - 2.0) < 1e-12);
+        grains_drive_state d;
+        assert_int_equal(grains_drive_init(&d, GRAINS_DRIVE_WALL, 1.0, 1.0, 0.0, 9, sim.n), 0);
+        grains_sim_set_driver(&sim, grains_drive_driver(&d));
+        assert_int_equal(grains_sim_advance(&sim, 20000, INFINITY), GRAINS_DONE);
+        double L1 = angular_momentum(&sim);
+        printf("zero_angular_momentum %d: L %.3g -> %.3g\n", zero, L0, L1);
+        if (zero) {
+            assert_true(fabs(L0) < 1e-12);
+            assert_true(fabs(L1) < 1e-9);
+        } else {
+            assert_true(fabs(L0) > 0.5); /* expected size sqrt(300 x 0.5 x 4 / 2) ~ 12 */
+        }
+        grains_drive_free(&d);
+        grains_sim_free(&sim);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -407,6 +438,7 @@ int main(void)
         cmocka_unit_test(wall_kick_reheat_counts),
         cmocka_unit_test(wall_every_reading),
         cmocka_unit_test(wall_kick_angular_momentum),
+        cmocka_unit_test(zero_initial_angular_momentum),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
