@@ -2,6 +2,19 @@
 command = run
 box = circle
 drive = wall
+# The wall kick. The paper: "Heating occurs by adding a random amount of velocity to
+# v_perp. Then after collision with the boundary one has: v' = v - 2 v_perp + sqrt(h) f(t)"
+# (f as in uniform heating: components uniform on [-1/2, 1/2]). The text and the
+# equation admit several readings (wall_kick; docs/reproduce.md has each rule and its q).
+# normal-before (sqrt(h) f_n added to v_perp, then the reflection) is, of those with a
+# steady state, the one closest to the paper's three quoted q; the vector readings'
+# tangential kicks random-walk the angular momentum, so they have none.
+wall_kick = normal-before
+# The paper: "we give each particle a small, uniformly distributed velocity to enable
+# particles to reach the boundary". Small, so the gas starts without the rotation that
+# random velocities carry and that collisions, the wall and the radial kick conserve;
+# we keep <v^2>/2 = 1 (sample_dt's auto value depends on it) and remove that rotation.
+init_angular_momentum = zero
 # TC model with tc = 1e-5 (well below 1e-3 mean free times): strongly inelastic disks
 # can collapse (infinitely many collisions in finite time; seen here at eta <= 0.5),
 # which stops a run; the collisions it makes elastic are counted in summary.json

@@ -2,6 +2,12 @@
 command = run
 box = periodic
 drive = two-point
+# h: the paper does not give it, and at a fixed dt it sets q: two kicks per dt put in
+# power h/6 whatever dt, the steady temperature follows from that balance and the
+# collision rate grows as sqrt(T), so q(dt = 1) ~ h^-0.29 (measured, docs/reproduce.md;
+# 0.023 at h = 1). h = 9.4 gives the paper's "For two-point heating with Delta t = 1.0
+# we found q = 0.012", as the uniform dt is chosen from its q = 120.
+h = 9.4
 # TC model with tc = 1e-5 (well below 1e-3 mean free times): strongly inelastic disks
 # can collapse (infinitely many collisions in finite time; seen here at eta <= 0.5),
 # which stops a run; the collisions it makes elastic are counted in summary.json
