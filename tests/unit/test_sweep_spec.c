@@ -196,8 +196,8 @@ static void statepoint_is_pythons_canonical_json(void **state)
     }
     const char *first = grains_sweep_spec_job(spec, 0)->statepoint;
     assert_non_null(strstr(first, "\"init_temperature\": 1e-05, "));
-    assert_non_null(strstr(first, "\"tc\": 0.1}"));
-    assert_non_null(strstr(grains_sweep_spec_job(spec, 2)->statepoint, "\"tc\": 0.3}"));
+    assert_non_null(strstr(first, "\"tc\": 0.1, ")); /* wall_kick sorts after it */
+    assert_non_null(strstr(grains_sweep_spec_job(spec, 2)->statepoint, "\"tc\": 0.3, "));
     assert_non_null(strstr(grains_sweep_spec_job(spec, 6)->statepoint, "\"init_temperature\": 1e+16, "));
     assert_non_null(strstr(grains_sweep_spec_job(spec, 9)->statepoint, "\"init_temperature\": 1000000000000000.0, "));
     if (system("python3 -c 'import json' >/dev/null 2>&1") != 0) {
