@@ -33,7 +33,11 @@
  *                   else v' = w (the kick turned the disk back before the wall): normal
  *                   part -|w.n|, tangential part w.t. The equation with the kick taken
  *                   before the reflection, like normal-before with f's both components.
- *                 Every reading leaves the disk moving inward (v'.n < 0).
+ *                 Every reading leaves the disk moving inward (v'.n < 0). normal and
+ *                 normal-before kick along n: with the central collisions and the
+ *                 specular wall they conserve the angular momentum about the centre. The
+ *                 vector readings' tangential part random-walks it, without bound: the gas
+ *                 spins up and has no steady state (measured: docs/reproduce.md).
  *   wall-gaussian circle box: a thermal wall at temperature h: the disk leaves with a
  *                 Gaussian tangential component (variance h) and an inward normal
  *                 component from the flux-weighted (Rayleigh) law p(v) ~ v exp(-v^2/2h).
