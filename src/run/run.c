@@ -21,6 +21,10 @@
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gaussian", "central-disc",
                                           "two-point", NULL};
+/* the order of grains_wall_kick (drivers.h) */
+const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
+                                              "vector-before", NULL};
+const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
 
 #define P(field) offsetof(grains_run_params, field)
 
@@ -40,8 +44,10 @@ const grains_param_spec grains_run_param_table[] = {
     {"tc", GRAINS_PARAM_DOUBLE, P(tc), "0", 0, 1e12, NULL, "time", "TC model: a collision is elastic if either disk collided less than tc ago (0 = off)", 0},
     {"h", GRAINS_PARAM_DOUBLE, P(h), "1", 0, 1e12, NULL, "velocity^2 / time (wall: velocity^2)", "heating strength", 0},
     {"dt", GRAINS_PARAM_DOUBLE, P(dt), "auto", 1e-12, 1e12, NULL, "time", "heating interval of uniform, central-disc and two-point (auto: about half a collision in the whole system per step, from the Enskog rate at the expected steady temperature)", 1},
+    {"wall_kick", GRAINS_PARAM_CHOICE, P(wall_kick), "normal", 0, 0, grains_wall_kick_names, "", "wall: the reading of the paper's kick v' = v - 2 v_perp + sqrt(h) f (normal: inward normal push sqrt(h) u, u in [0,1); vector-abs: + sqrt(h) f, f's outward normal part turned inward; vector-reheat: + sqrt(h) f, an outward result is reflected and kicked again, each kick a heating; normal-before: sqrt(h) f_n added to the incoming normal part, then reflected; vector-before: sqrt(h) f added to the incoming velocity, then reflected; exact rules in docs/reproduce.md)", 0},
     {"heat_radius", GRAINS_PARAM_DOUBLE, P(heat_radius), "auto", 1e-9, 1e9, NULL, "length", "central-disc: radius of the heated disc (auto = L/4)", 1},
     {"init_temperature", GRAINS_PARAM_DOUBLE, P(init_temperature), "1", 1e-300, 1e300, NULL, "velocity^2", "initial <v^2>/2", 0},
+    {"init_angular_momentum", GRAINS_PARAM_CHOICE, P(init_angular_momentum), "random", 0, 0, grains_init_angular_momentum_names, "", "circle box: random keeps the angular momentum about the centre that the random initial velocities carry; zero removes their rigid rotation (L = 0) before scaling to init_temperature. Collisions, walls and radial wall kicks conserve L", 0},
     {"snapshot_every", GRAINS_PARAM_DOUBLE, P(snapshot_every), "0", 0, 1e300, NULL, "time", "snapshots of positions and velocities every this much time of the measurement (0: only the final state)", 0},
     {"max_snapshots", GRAINS_PARAM_INT, P(max_snapshots), "100", 0, 1e6, NULL, "", "at most this many snapshots besides the final one", 0},
     {"cell_occupancy", GRAINS_PARAM_DOUBLE, P(cell_occupancy), "auto", 0.01, 100, NULL, "disks per cell", "target mean occupancy of the cell list, speed only: trajectories differ at round-off level, statistics do not (auto: 0.3 for uniform and central-disc, whose every heating step rebuilds all predictions, else 1)", 1},
@@ -103,6 +109,15 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (needs_periodic && p->box != GRAINS_BOX_PERIODIC) {
         snprintf(err, errlen, "parameter 'drive': '%s' needs box = periodic", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->drive != GRAINS_DRIVE_WALL) {
+        snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall, not of drive = %s",
+                 grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
+        snprintf(err, errlen, "parameter 'init_angular_momentum': 'zero' needs box = circle");
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -297,7 +312,8 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
     grains_sim_config c = {
         .n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = (grains_box_kind)p->box, .size = p->size,
         .tc = p->tc, .init_temperature = p->init_temperature, .sample_dt = p->sample_dt,
-        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy};
+        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
+        .zero_angular_momentum = p->init_angular_momentum == 1};
     return c;
 }
 
@@ -632,6 +648,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, saved.wall_kick);
     c->drive.steps = saved.steps;
     c->drive.rng = saved.rng;
     /* re-plug the driver without re-predicting: the saved predictions are the state */
@@ -737,6 +754,19 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
         cJSON_AddNumberToObject(s, "pressure", pressure);
         cJSON_AddNumberToObject(s, "compressibility", pressure * g.area / ((double)p->n * T));
+    }
+    if (p->box == GRAINS_BOX_CIRCLE) {
+        /* angular momentum about the centre, L = sum x v_y - y v_x (mass 1), and the energy
+         * of the rigid rotation carrying it, L^2 / (2 I), I = sum |x|^2: collisions and
+         * specular reflections conserve L, only tangential wall kicks change it */
+        double L = 0.0, inertia = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            grains_vec2 x = grains_sim_position(sim, i), v = grains_sim_velocity(sim, i);
+            L += x.x * v.y - x.y * v.x;
+            inertia += x.x * x.x + x.y * x.y;
+        }
+        cJSON_AddNumberToObject(s, "angular_momentum_end", L);
+        cJSON_AddNumberToObject(s, "rotation_energy_end", inertia > 0 ? L * L / (2.0 * inertia) : 0.0);
     }
     cJSON_AddNumberToObject(s, "heatings", (double)heatings);
     cJSON_AddNumberToObject(s, "q", collisions ? (double)heatings / (2.0 * (double)collisions) : 0.0);
@@ -919,6 +949,7 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
         return 1;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
     grains_sim_set_driver(&c->sim, grains_drive_driver(&c->drive));
     c->b.eq_target = (uint64_t)ceil(p->equilibrate * (double)p->n / 2.0);
     /* the directory exists from here on (checkpoints live in it); results appear in it
