@@ -5,6 +5,7 @@ project(grains VERSION 0.1.0 LANGUAGES C)
 option(GRAINS_WERROR "Treat warnings as errors" ON)
 option(GRAINS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRAINS_MPI "Build the MPI sweep runner when Open MPI is found" ON)
+option(GRAINS_FUZZ "Build the libFuzzer targets of fuzz/ (needs CMAKE_C_COMPILER=clang; docs/fuzzing.md)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -27,12 +28,24 @@ if(GRAINS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -UNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fuzzing: everything instrumented for coverage and checked by ASan + UBSan, built as
+# released (NDEBUG: the engine counts overlaps instead of asserting, as users run it);
+# only the fuzz_* targets link libFuzzer's main.
+if(GRAINS_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRAINS_FUZZ needs clang (libFuzzer): cmake -DCMAKE_C_COMPILER=clang -DGRAINS_FUZZ=ON ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- dependencies (Debian packages; scripts/install-deps.sh) --------------
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
@@ -56,7 +69,7 @@ set_target_properties(grains_lib PROPERTIES OUTPUT_NAME grains)
 target_include_directories(grains_lib PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(grains_lib PRIVATE
   GRAINS_VERSION_STRING="${PROJECT_VERSION}" GRAINS_GIT_REVISION="${GRAINS_GIT_REVISION}")
-target_link_libraries(grains_lib PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON ${MATH_LIBRARY})
+target_link_libraries(grains_lib PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON PkgConfig::ZLIB ${MATH_LIBRARY})
 
 # ---- MPI (optional): `mpirun grains sweep` hands runs out to the ranks -------
 # Without Open MPI the sweep runner still has its local process pool.
@@ -109,3 +122,19 @@ foreach(src ${GRAINS_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE grains_lib)
 endforeach()
+
+# ---- fuzz targets (fuzz/, GRAINS_FUZZ=ON; scripts/fuzz.sh runs them) ---------
+# One per reader of user input; docs/fuzzing.md lists what each one feeds.
+if(GRAINS_FUZZ)
+  set(GRAINS_FUZZ_TARGETS config spec preset checkpoint analyze aggregate values)
+  foreach(name ${GRAINS_FUZZ_TARGETS})
+    add_executable(fuzz_${name} fuzz/fuzz_${name}.c)
+    target_link_libraries(fuzz_${name} PRIVATE grains_lib)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    list(APPEND GRAINS_FUZZ_EXECUTABLES fuzz_${name})
+  endforeach()
+  target_sources(fuzz_analyze PRIVATE src/cli/cmd_analyze.c)  # the reader is the command itself
+  add_executable(fuzz_make_seeds fuzz/make_seeds.c)            # small data.h5 seeds
+  target_link_libraries(fuzz_make_seeds PRIVATE grains_lib)
+  add_custom_target(fuzz DEPENDS ${GRAINS_FUZZ_EXECUTABLES} fuzz_make_seeds)
+endif()

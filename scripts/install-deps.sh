@@ -9,8 +9,10 @@ PKGS=(
   libhdf5-dev          # data files
   librandom123-dev     # counter-based random streams (Philox)
   libcjson-dev         # summary.json writing and reading
+  zlib1g-dev           # CRC-32 of checkpoints
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
+  clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
 )
 missing=()
 for p in "${PKGS[@]}"; do

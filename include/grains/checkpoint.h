@@ -9,14 +9,28 @@
 #define GRAINS_CHECKPOINT_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <hdf5.h>
 
 #include "grains/histogram.h"
 #include "grains/sim.h"
 
+/* CRC-32 (zlib; it detects every single-bit error and every burst of up to 32
+ * bits) over everything an HDF5 file holds: each object's path, each attribute's
+ * name and bytes, each dataset's bytes, in name order, as stored (no type
+ * conversion). skip_attribute (a root attribute, or NULL) is left out: it holds the
+ * result. Returns 0, or -1 if the file cannot be walked (then it is damaged). */
+int grains_h5_state_crc32(hid_t file, const char *skip_attribute, uint32_t *crc);
+
 int grains_sim_save(hid_t file, const char *group, const grains_sim *sim);
 /* Rebuild a simulation from a checkpoint (allocates; driver and observers unset). */
 int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, size_t errlen);
+
+/* Checks of a state read from a checkpoint (state_check.c): the scalars (before its
+ * arrays are allocated) and the whole state (ranges, links, cell list, no overlaps).
+ * grains_sim_load applies both. Return 0, or -1 with a message. */
+int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen);
+int grains_sim_check_state(const grains_sim *sim, char *err, size_t errlen);
 
 /* Histograms (counts and moments). Load requires the same binning as at save. */
 int grains_histogram_save(hid_t file, const char *path, const grains_histogram *h);

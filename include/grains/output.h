@@ -96,6 +96,10 @@ int grains_h5_commit(hid_t file, int ok, const char *final_path, char *err, size
 /* Silence HDF5's automatic error-stack printing (every caller reports failures itself
  * in one line). */
 void grains_h5_quiet(void);
+/* 1 if path is an HDF5 file as grains_h5_create writes it: the signature at offset 0 and
+ * a superblock of version 2 or later (metadata with checksums); 0 otherwise. Read
+ * before HDF5 is let at a file that must be ours (checkpoints). */
+int grains_h5_has_checksums(const char *path);
 
 /* HDF5 helpers. Paths may contain groups ("velocity/histogram"); missing
  * groups are created. All return 0 or -1. */

@@ -20,6 +20,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "grains/keyvalue.h"
+
 /* One run of a sweep: a parameter point and a replica. */
 typedef struct grains_sweep_job {
     size_t point;          /* index of the parameter point (spec order) */
@@ -36,6 +38,10 @@ typedef struct grains_sweep_spec grains_sweep_spec;
 /* Parse a SPEC from a file or from text (name is used in messages, e.g.
  * "preset fig3"). Returns 0, or -1 with a one-line message naming the
  * line and parameter (bad input: the caller exits 2). */
+/* The SPEC syntax as options of the shared reader (sections [sweep] and
+ * [points], the latter kept line by line); presets read their specs with it. */
+extern const grains_kv_options grains_sweep_spec_syntax;
+
 int grains_sweep_spec_parse_file(const char *path, grains_sweep_spec **spec, char *err, size_t errlen);
 int grains_sweep_spec_parse_string(const char *text, const char *name, grains_sweep_spec **spec,
                                    char *err, size_t errlen);
@@ -50,6 +56,13 @@ int grains_sweep_spec_analyze(const grains_sweep_spec *spec);
 /* Runs in spec order (point-major, replica-minor): count and the k-th. */
 size_t grains_sweep_spec_size(const grains_sweep_spec *spec);
 const grains_sweep_job *grains_sweep_spec_job(const grains_sweep_spec *spec, size_t k);
+
+/* 1 if the finished run of job in run_dir is whole: summary.json is one complete
+ * JSON object of the spec's command recording its parameters, seed and temperature,
+ * data.h5 is there, and (when the sweep analyzes) analysis.json is a complete
+ * analysis. 0 with the reason in why otherwise. A sweep runs a damaged run again. */
+int grains_sweep_run_intact(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *run_dir,
+                            char *why, size_t whylen);
 
 typedef struct grains_sweep_options {
     int jobs;               /* local worker processes; <= 0: all online cores */

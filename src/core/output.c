@@ -421,13 +421,69 @@ hid_t grains_h5_create(const char *final_path)
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE), fapl = H5Pcreate(H5P_FILE_ACCESS);
     hid_t f = -1;
     /* in memory (grown 1 MiB at a time, never written by HDF5): the disk is touched
-     * only by grains_h5_commit, whose every write is checked */
+     * only by grains_h5_commit, whose every write is checked. The 1.8 file format: its
+     * superblock, object headers and indices carry checksums, which HDF5 verifies on
+     * every read, so damaged metadata is refused instead of being walked (HDF5 1.10's
+     * parser of the unchecked format crashes on some damage) */
     if (fcpl >= 0 && fapl >= 0 && H5Pset_obj_track_times(fcpl, 0) >= 0 &&
+        H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST) >= 0 &&
         H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
         f = H5Fcreate(final_path, H5F_ACC_TRUNC, fcpl, fapl);
     if (fcpl >= 0) H5Pclose(fcpl);
     if (fapl >= 0) H5Pclose(fapl);
     return f;
+}
+
+/* Bob Jenkins' lookup3 hashlittle (byte-wise), the checksum of HDF5's metadata (HDF5
+ * file format specification, "Metadata checksums"). */
+static uint32_t rotl32(uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
+
+static uint32_t lookup3(const unsigned char *k, size_t length)
+{
+    uint32_t a, b, c;
+    a = b = c = 0xdeadbeefu + (uint32_t)length;
+    while (length > 12) {
+        a += k[0] + ((uint32_t)k[1] << 8) + ((uint32_t)k[2] << 16) + ((uint32_t)k[3] << 24);
+        b += k[4] + ((uint32_t)k[5] << 8) + ((uint32_t)k[6] << 16) + ((uint32_t)k[7] << 24);
+        c += k[8] + ((uint32_t)k[9] << 8) + ((uint32_t)k[10] << 16) + ((uint32_t)k[11] << 24);
+        a -= c; a ^= rotl32(c, 4);  c += b;
+        b -= a; b ^= rotl32(a, 6);  a += c;
+        c -= b; c ^= rotl32(b, 8);  b += a;
+        a -= c; a ^= rotl32(c, 16); c += b;
+        b -= a; b ^= rotl32(a, 19); a += c;
+        c -= b; c ^= rotl32(b, 4);  b += a;
+        length -= 12;
+        k += 12;
+    }
+    if (length == 0) return c;
+    uint32_t tail[3] = {0, 0, 0};
+    for (size_t i = 0; i < length; ++i) tail[i / 4] += (uint32_t)k[i] << (8 * (i % 4));
+    a += tail[0];
+    b += tail[1];
+    c += tail[2];
+    c ^= b; c -= rotl32(b, 14);
+    a ^= c; a -= rotl32(c, 11);
+    b ^= a; b -= rotl32(a, 25);
+    c ^= b; c -= rotl32(b, 16);
+    a ^= c; a -= rotl32(c, 4);
+    b ^= a; b -= rotl32(a, 14);
+    c ^= b; c -= rotl32(b, 24);
+    return c;
+}
+
+/* H5Fget_file_image of HDF5 1.10 clears the superblock's status flags (set while the
+ * file is open for writing) in the image but keeps the checksum computed with them, so
+ * a checksummed superblock (version >= 2, grains_h5_create's format) would read back
+ * as damaged: restamp its checksum over the bytes as they are. The superblock is at
+ * offset 0: signature (8), version, sizes of offsets and lengths, flags, four
+ * addresses, checksum. */
+static void restamp_superblock(unsigned char *image, size_t size)
+{
+    if (size < 12 || image[8] < 2 || image[8] > 3) return;
+    size_t covered = 12 + 4 * (size_t)image[9];
+    if (covered + 4 > size) return;
+    uint32_t sum = lookup3(image, covered);
+    for (int i = 0; i < 4; ++i) image[covered + (size_t)i] = (unsigned char)(sum >> (8 * i));
 }
 
 int grains_h5_commit(hid_t file, int ok, const char *final_path, char *err, size_t errlen)
@@ -447,12 +503,27 @@ int grains_h5_commit(hid_t file, int ok, const char *final_path, char *err, size
     } else if (!image || !closed) {
         snprintf(err, errlen, "cannot write '%s': HDF5 could not build the file image (out of memory?)", final_path);
         rc = -1;
-    } else rc = grains_write_file_atomic(final_path, image, (size_t)size, err, errlen);
+    } else {
+        restamp_superblock(image, (size_t)size);
+        rc = grains_write_file_atomic(final_path, image, (size_t)size, err, errlen);
+    }
     free(image);
     return rc;
 }
 
 void grains_h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
+
+int grains_h5_has_checksums(const char *path)
+{
+    static const unsigned char signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    unsigned char head[9];
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t got = fread(head, 1, sizeof head, f);
+    fclose(f);
+    /* the superblock at offset 0 (grains writes no user block); version >= 2 is checksummed */
+    return got == sizeof head && !memcmp(head, signature, sizeof signature) && head[8] >= 2;
+}
 
 int grains_h5_set_attr_double(hid_t loc, const char *name, double value)
 {
@@ -558,6 +629,15 @@ int grains_h5_read_u64s(hid_t file, const char *path, uint64_t **x, size_t *n)
     return read_array(file, path, H5T_NATIVE_UINT64, sizeof(uint64_t), (void **)x, n);
 }
 
+/* A count stored as a double: finite, whole, in [0, 2^64) (else not a count; the cast
+ * of anything else to uint64_t is undefined, found by fuzz/fuzz_analyze.c). */
+static int count_from_double(double v, uint64_t *out)
+{
+    if (!(v >= 0.0 && v < 18446744073709551616.0) || v != floor(v)) return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
 int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
 {
     memset(h, 0, sizeof *h);
@@ -568,9 +648,10 @@ int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
     h->nbins = (int64_t)n;
     rc |= grains_h5_get_attr_double(file, path, "lo", &h->lo);
     rc |= grains_h5_get_attr_double(file, path, "hi", &h->hi);
-    rc |= grains_h5_get_attr_double(file, path, "underflow", &v); h->underflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "overflow", &v); h->overflow = (uint64_t)v;
-    rc |= grains_h5_get_attr_double(file, path, "n", &v); h->n = (uint64_t)v;
+    rc |= grains_h5_get_attr_double(file, path, "underflow", &v) || count_from_double(v, &h->underflow);
+    rc |= grains_h5_get_attr_double(file, path, "overflow", &v) || count_from_double(v, &h->overflow);
+    rc |= grains_h5_get_attr_double(file, path, "n", &v) || count_from_double(v, &h->n);
+    if (!isfinite(h->lo) || !isfinite(h->hi)) rc = -1;
     rc |= grains_h5_get_attr_double(file, path, "sum1", &h->sum1);
     rc |= grains_h5_get_attr_double(file, path, "sum2", &h->sum2);
     rc |= grains_h5_get_attr_double(file, path, "sum4", &h->sum4);

@@ -16,13 +16,21 @@
 #include "grains/drivers.h"
 #include "grains/observers.h"
 #include "grains/output.h"
+#include "grains/rundir.h"
 #include "grains/sim.h"
 
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gaussian", "central-disc",
                                           "two-point", NULL};
+/* the order of grains_wall_kick (drivers.h) */
+const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
+                                              "vector-before", NULL};
+const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
 
 #define P(field) offsetof(grains_run_params, field)
+
+/* the root attribute of a checkpoint holding the CRC-32 of everything else in it */
+#define CHECKPOINT_CRC_ATTR "state_crc32"
 const grains_param_spec grains_run_param_table[] = {
     {"n", GRAINS_PARAM_INT, P(n), "350", 2, 1e8, NULL, "", "number of disks", 0},
     {"phi", GRAINS_PARAM_DOUBLE, P(phi), "0.02", 1e-9, 0.9, NULL, "", "area fraction N pi r^2 / A (sets the radius r)", 0},
@@ -37,8 +45,10 @@ const grains_param_spec grains_run_param_table[] = {
     {"tc", GRAINS_PARAM_DOUBLE, P(tc), "0", 0, 1e12, NULL, "time", "TC model: a collision is elastic if either disk collided less than tc ago (0 = off)", 0},
     {"h", GRAINS_PARAM_DOUBLE, P(h), "1", 0, 1e12, NULL, "velocity^2 / time (wall: velocity^2)", "heating strength", 0},
     {"dt", GRAINS_PARAM_DOUBLE, P(dt), "auto", 1e-12, 1e12, NULL, "time", "heating interval of uniform, central-disc and two-point (auto: about half a collision in the whole system per step, from the Enskog rate at the expected steady temperature)", 1},
+    {"wall_kick", GRAINS_PARAM_CHOICE, P(wall_kick), "normal", 0, 0, grains_wall_kick_names, "", "wall: the reading of the paper's kick v' = v - 2 v_perp + sqrt(h) f (normal: inward normal push sqrt(h) u, u in [0,1); vector-abs: + sqrt(h) f, f's outward normal part turned inward; vector-reheat: + sqrt(h) f, an outward result is reflected and kicked again, each kick a heating; normal-before: sqrt(h) f_n added to the incoming normal part, then reflected; vector-before: sqrt(h) f added to the incoming velocity, then reflected; exact rules in docs/reproduce.md)", 0},
     {"heat_radius", GRAINS_PARAM_DOUBLE, P(heat_radius), "auto", 1e-9, 1e9, NULL, "length", "central-disc: radius of the heated disc (auto = L/4)", 1},
     {"init_temperature", GRAINS_PARAM_DOUBLE, P(init_temperature), "1", 1e-300, 1e300, NULL, "velocity^2", "initial <v^2>/2", 0},
+    {"init_angular_momentum", GRAINS_PARAM_CHOICE, P(init_angular_momentum), "random", 0, 0, grains_init_angular_momentum_names, "", "circle box: random keeps the angular momentum about the centre that the random initial velocities carry; zero removes their rigid rotation (L = 0) before scaling to init_temperature. Collisions, walls and radial wall kicks conserve L", 0},
     {"snapshot_every", GRAINS_PARAM_DOUBLE, P(snapshot_every), "0", 0, 1e300, NULL, "time", "snapshots of positions and velocities every this much time of the measurement (0: only the final state)", 0},
     {"max_snapshots", GRAINS_PARAM_INT, P(max_snapshots), "100", 0, 1e6, NULL, "", "at most this many snapshots besides the final one", 0},
     {"cell_occupancy", GRAINS_PARAM_DOUBLE, P(cell_occupancy), "auto", 0.01, 100, NULL, "disks per cell", "target mean occupancy of the cell list, speed only: trajectories differ at round-off level, statistics do not (auto: 0.3 for uniform and central-disc, whose every heating step rebuilds all predictions, else 1)", 1},
@@ -126,6 +136,15 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (needs_periodic && p->box != GRAINS_BOX_PERIODIC) {
         snprintf(err, errlen, "parameter 'drive': '%s' needs box = periodic", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->drive != GRAINS_DRIVE_WALL) {
+        snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall, not of drive = %s",
+                 grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
+        snprintf(err, errlen, "parameter 'init_angular_momentum': 'zero' needs box = circle");
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -335,7 +354,8 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
     grains_sim_config c = {
         .n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = (grains_box_kind)p->box, .size = p->size,
         .tc = p->tc, .init_temperature = p->init_temperature, .sample_dt = p->sample_dt,
-        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy};
+        .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
+        .zero_angular_momentum = p->init_angular_momentum == 1};
     return c;
 }
 
@@ -480,7 +500,11 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, &c->p, (uint64_t)c->p.seed);
     rc |= grains_h5_set_attr_double(root, "sequence", (double)seq);
-    H5Gclose(root);
+    /* the run this checkpoint belongs to (grains/rundir.h): resume uses only the
+     * checkpoints of the run that owns the directory */
+    char *identity = grains_run_identity("run", grains_run_param_table, &c->p);
+    rc |= identity ? grains_h5_set_attr_string(root, "run_identity", identity) : -1;
+    free(identity);
     rc |= grains_h5_write_blob(f, "run/params", &c->p, sizeof c->p);
     rc |= grains_h5_write_blob(f, "run/baseline", &b, sizeof b);
     rc |= grains_sim_save(f, "engine", &c->sim);
@@ -510,40 +534,162 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_write_blob(f, "observers/snapshot_state", o->snapshots.state,
                                    frames * 4 * (size_t)o->snapshots.n * sizeof(double));
     }
+    /* last: a CRC-32 over every byte written above (engine, drive, observers,
+     * parameters, identity), checked before a resume uses the file; computed and
+     * stamped on the in-memory file, before its image goes to disk */
+    uint32_t crc = 0;
+    if (!rc && grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) == 0)
+        rc |= grains_h5_set_attr_double(root, CHECKPOINT_CRC_ATTR, (double)crc);
+    else
+        rc = -1;
+    if (root >= 0) H5Gclose(root);
+    else rc = -1;
     if (grains_h5_commit(f, rc == 0, path, err, errlen) != 0) return -1;
     c->b.checkpoint_sequence = seq;
     c->last_checkpoint_wall = now_seconds();
     return 0;
 }
 
-/* Restore everything from the newest readable checkpoint in dir. */
+/* A root attribute holding a fixed-length string (malloc'ed), or NULL. */
+static char *read_root_string(hid_t f, const char *name)
+{
+    if (H5Aexists(f, name) <= 0) return NULL;
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
+    char *text = NULL;
+    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
+        size_t size = H5Tget_size(type);
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mem, size + 1);
+        text = size < ((size_t)1 << 24) ? calloc(size + 1, 1) : NULL;
+        if (text && H5Aread(a, mem, text) < 0) {
+            free(text);
+            text = NULL;
+        }
+        H5Tclose(mem);
+    }
+    if (type >= 0) H5Tclose(type);
+    if (a >= 0) H5Aclose(a);
+    return text;
+}
+
+/* Whether checkpoint path is usable: readable, intact (its CRC-32 matches every
+ * byte of its state) and of the run that owns the directory. 0 with its sequence
+ * number, else -1 with the reason in why. */
+static int check_checkpoint(const char *path, const char *identity, double *sequence, char *why, size_t whylen)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) { /* a FIFO would block */
+        snprintf(why, whylen, "not a regular file");
+        return -1;
+    }
+    /* only files as grains writes them (checksummed metadata) reach HDF5's parser */
+    if (!grains_h5_has_checksums(path)) {
+        snprintf(why, whylen, "not an HDF5 file as grains writes it (no checksummed metadata)");
+        return -1;
+    }
+    /* strong close: a damaged file can leave objects open midway through the CRC
+     * walk; closing the file must close them too (else HDF5 loops at exit) */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, fapl);
+    H5Pclose(fapl);
+    if (f < 0) {
+        snprintf(why, whylen, "not a readable HDF5 file");
+        return -1;
+    }
+    int rc = -1;
+    double stored = -1, seq = -1;
+    uint32_t crc = 0;
+    char *owner = NULL;
+    if (grains_h5_get_attr_double(f, "/", CHECKPOINT_CRC_ATTR, &stored) != 0)
+        snprintf(why, whylen, "it has no checksum (written by an older grains?)");
+    else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
+        snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
+    else if (!(owner = read_root_string(f, "run_identity")) || strcmp(owner, identity))
+        snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
+    else if (grains_h5_get_attr_double(f, "/", "sequence", &seq) != 0)
+        snprintf(why, whylen, "it has no sequence number");
+    else
+        rc = 0;
+    free(owner);
+    H5Fclose(f);
+    *sequence = seq;
+    return rc;
+}
+
+/* A checkpoint's parameters are raw bytes: each must lie in its table's range (a
+ * choice a valid index; NaN only where "auto" is allowed), as a run leaves them. */
+static int params_in_range(const grains_run_params *p)
+{
+    for (const grains_param_spec *s = grains_run_param_table; s->name; ++s) {
+        const char *field = (const char *)p + s->offset;
+        if (s->type == GRAINS_PARAM_INT) {
+            int64_t v;
+            memcpy(&v, field, sizeof v);
+            if (!((double)v >= s->min && (double)v <= s->max)) return 0;
+        } else if (s->type == GRAINS_PARAM_DOUBLE) {
+            double v;
+            memcpy(&v, field, sizeof v);
+            if (!(v >= s->min && v <= s->max) && !(isnan(v) && s->allow_auto)) return 0;
+        } else {
+            int v, count = 0;
+            memcpy(&v, field, sizeof v);
+            while (s->choices[count]) ++count;
+            if (v < 0 || v >= count) return 0;
+        }
+    }
+    return 1;
+}
+
+/* Restore everything from the newest usable checkpoint in dir: intact and of the
+ * run recorded in dir/run_identity.json. A refused checkpoint is reported on
+ * stderr when another one is used. */
 static int load_checkpoint(run_context *c, char *err, size_t errlen)
 {
     double best = -1;
-    char best_path[4200] = "";
+    char best_path[4200] = "", refused[2][GRAINS_ERR_LEN] = {"", ""};
+    int present = 0;
     for (int k = 0; k < 2; ++k) {
         char path[4200];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
         struct stat st;
-        if (access(path, R_OK) != 0 || stat(path, &st) != 0 || !S_ISREG(st.st_mode)) continue; /* a FIFO would block */
-        hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-        if (f < 0) continue;
-        double seq;
-        if (grains_h5_get_attr_double(f, "/", "sequence", &seq) == 0 && seq > best) {
-            best = seq;
-            snprintf(best_path, sizeof best_path, "%s", path);
-        }
-        H5Fclose(f);
+        if (stat(path, &st) != 0) continue;
+        present = 1;
     }
-    if (best < 0) {
+    if (!present) {
         snprintf(err, errlen, "no checkpoint in '%s' (grains run --checkpoint-every T, or an interrupted run, writes one)", c->dir);
         return 2;
     }
+    char *identity = grains_rundir_identity(c->dir, err, errlen);
+    if (!identity) return 2;
+    for (int k = 0; k < 2; ++k) {
+        char path[4200], why[256];
+        snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
+        if (access(path, F_OK) != 0) continue;
+        double seq;
+        if (check_checkpoint(path, identity, &seq, why, sizeof why) != 0) {
+            snprintf(refused[k], sizeof refused[k], "checkpoint-%d.h5 refused: %s", k, why);
+            continue;
+        }
+        if (seq > best) {
+            best = seq;
+            snprintf(best_path, sizeof best_path, "%s", path);
+        }
+    }
+    free(identity);
+    if (best < 0) {
+        snprintf(err, errlen, "no usable checkpoint in '%s': %s%s%s", c->dir, refused[0],
+                 *refused[0] && *refused[1] ? "; " : "", refused[1]);
+        return 2;
+    }
+    for (int k = 0; k < 2; ++k)
+        if (*refused[k]) fprintf(stderr, "grains resume: %s; using '%s'\n", refused[k], best_path);
     hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     int rc = 0;
     rc |= grains_h5_read_blob(f, "run/params", &c->p, sizeof c->p);
     rc |= grains_h5_read_blob(f, "run/baseline", &c->b, sizeof c->b);
-    if (rc) {
+    if (rc || !params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s' is unreadable or from another build of grains", best_path);
         return 2;
@@ -553,14 +699,21 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_sim = 1;
+    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box) {
+        H5Fclose(f);
+        snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
+        return 2;
+    }
     grains_drive_state saved;
     if (grains_h5_read_blob(f, "drive/state", &saved, sizeof saved) != 0 ||
+        (int)saved.kind != c->p.drive ||
         grains_drive_init(&c->drive, saved.kind, saved.h, saved.dt, saved.heat_radius, 0, c->sim.n) != 0) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint: cannot restore the drive");
         return 2;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, saved.wall_kick);
     c->drive.steps = saved.steps;
     c->drive.rng = saved.rng;
     /* re-plug the driver without re-predicting: the saved predictions are the state */
@@ -571,7 +724,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_histogram_load(f, "observers/velocity", &o->vel.hist);
         grains_timeseries_obs ts;
         rc |= grains_h5_read_blob(f, "observers/timeseries", &ts, sizeof ts);
-        if (!rc && ts.cap == o->ts.cap) {
+        if (!rc && ts.cap == o->ts.cap && ts.len <= ts.cap && ts.stride >= 1) {
             o->ts.len = ts.len;
             o->ts.stride = ts.stride;
             o->ts.seen = ts.seen;
@@ -597,11 +750,13 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_read_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
         grains_neighbour_obs nbo;
         rc |= grains_h5_read_blob(f, "observers/neighbours", &nbo, sizeof nbo);
+        if (!rc && nbo.every < 1) rc = -1;
         if (!rc) { o->neighbours.every = nbo.every; o->neighbours.seen = nbo.seen; }
         rc |= grains_histogram_load(f, "observers/n6r", &o->neighbours.hist);
         grains_snapshot_obs so;
         rc |= grains_h5_read_blob(f, "observers/snapshots", &so, sizeof so);
-        if (!rc && so.max_frames == o->snapshots.max_frames) {
+        if (!rc && so.max_frames == o->snapshots.max_frames && so.frames <= so.max_frames &&
+            so.n == o->snapshots.n) {
             o->snapshots.next = so.next;
             o->snapshots.frames = so.frames;
             o->snapshots.skipped = so.skipped;
@@ -617,6 +772,18 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     return 0;
+}
+
+static int load_checkpoint_quietly(run_context *c, char *err, size_t errlen)
+{
+    H5E_auto2_t old_func;
+    void *old_data;
+    H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+    /* our own one-line messages instead of HDF5's error stack for a damaged file */
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    int rc = load_checkpoint(c, err, errlen);
+    H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
+    return rc;
 }
 
 static int write_outputs(run_context *c, char *err, size_t errlen)
@@ -652,6 +819,19 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
         cJSON_AddNumberToObject(s, "pressure", pressure);
         cJSON_AddNumberToObject(s, "compressibility", pressure * g.area / ((double)p->n * T));
+    }
+    if (p->box == GRAINS_BOX_CIRCLE) {
+        /* angular momentum about the centre, L = sum x v_y - y v_x (mass 1), and the energy
+         * of the rigid rotation carrying it, L^2 / (2 I), I = sum |x|^2: collisions and
+         * specular reflections conserve L, only tangential wall kicks change it */
+        double L = 0.0, inertia = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            grains_vec2 x = grains_sim_position(sim, i), v = grains_sim_velocity(sim, i);
+            L += x.x * v.y - x.y * v.x;
+            inertia += x.x * x.x + x.y * x.y;
+        }
+        cJSON_AddNumberToObject(s, "angular_momentum_end", L);
+        cJSON_AddNumberToObject(s, "rotation_energy_end", inertia > 0 ? L * L / (2.0 * inertia) : 0.0);
     }
     cJSON_AddNumberToObject(s, "heatings", (double)heatings);
     cJSON_AddNumberToObject(s, "q", collisions ? (double)heatings / (2.0 * (double)collisions) : 0.0);
@@ -853,6 +1033,11 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     c->dir = dir;
     c->opt = *opt;
     c->show = !opt->quiet && isatty(STDERR_FILENO);
+    /* a directory holding another run is bad input unless --force (grains/rundir.h) */
+    if (grains_rundir_check(dir, opt->force, err, errlen) != 0) {
+        free(c);
+        return 2;
+    }
     grains_sim_config cfg = sim_config_of(p);
     if (grains_sim_init(&c->sim, &cfg, err, errlen) != 0) {
         free(c);
@@ -867,13 +1052,30 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
         return 1;
     }
     c->have_drive = 1;
+    grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
     grains_sim_set_driver(&c->sim, grains_drive_driver(&c->drive));
     c->b.eq_target = (uint64_t)ceil(p->equilibrate * (double)p->n / 2.0);
     /* the directory exists from here on (checkpoints live in it); results appear in it
      * only when complete */
     int created = access(dir, F_OK) != 0;
-    int rc = grains_output_make_dir(dir, err, errlen) != 0 ? 2 : run_with_signals(c, err, errlen);
-    if (rc == 1 && created) rmdir(dir); /* removes it only if nothing was written */
+    char *identity = grains_run_identity("run", grains_run_param_table, p);
+    /* an unusable --out is bad input (exit 2); a failure to claim it, a failure while running */
+    int rc = grains_output_make_dir(dir, err, errlen) != 0 ? 2
+             : !identity ? (snprintf(err, errlen, "out of memory"), 1)
+             : grains_rundir_claim(dir, "run", identity, err, errlen) != 0 ? 1
+                                                                            : run_with_signals(c, err, errlen);
+    free(identity);
+    if (rc == 1) {
+        /* nothing to resume: the directory is left as it was found (or removed) */
+        char path[4200];
+        snprintf(path, sizeof path, "%s/checkpoint-0.h5", dir);
+        int resumable = access(path, F_OK) == 0;
+        snprintf(path, sizeof path, "%s/checkpoint-1.h5", dir);
+        resumable |= access(path, F_OK) == 0;
+        snprintf(path, sizeof path, "%s/%s", dir, GRAINS_RUN_IDENTITY_FILE);
+        if (!resumable) unlink(path);
+        if (created) rmdir(dir); /* removes it only if nothing was written */
+    }
     context_free(c);
     free(c);
     return rc;
@@ -889,7 +1091,7 @@ int grains_run_resume(const char *dir, const grains_run_options *opt, char *err,
     c->dir = dir;
     c->opt = *opt;
     c->show = !opt->quiet && isatty(STDERR_FILENO);
-    int rc = load_checkpoint(c, err, errlen);
+    int rc = load_checkpoint_quietly(c, err, errlen);
     if (rc == 0) rc = run_with_signals(c, err, errlen);
     context_free(c);
     free(c);
