@@ -183,6 +183,22 @@ double grains_three_regime_fit_eval(const grains_three_regime_fit *fit, double x
 int grains_fit_transform(const grains_transformed *t, double fit_min, double fit_max,
                          grains_stretched_fit *one, grains_two_regime_fit *two, grains_three_regime_fit *three);
 
+/* Fit-range systematic: an exponent read off a straight line depends on the range
+ * fitted. The one- and two-regime fits are repeated with one end of the fitted range
+ * [u_lo, u_hi] (the range of the nominal fits, in u = v_x/sigma_x) moved at a time, to
+ * u (1 - shift) and u (1 + shift) (four neighbouring ranges); each field is the largest
+ * |change| of that quantity over the neighbouring ranges whose fit succeeded (0 when no
+ * neighbouring range selects different points, NAN when the nominal fit failed). */
+#define GRAINS_FIT_RANGE_SHIFT 0.15
+typedef struct grains_fit_range_sys {
+    int variants;                       /* neighbouring ranges that select other points */
+    double alpha, alpha_1, alpha_2, v_c; /* v_c in units of sigma_x, like the fit's */
+} grains_fit_range_sys;
+
+int grains_fit_range_systematic(const grains_transformed *t, double u_lo, double u_hi, double shift,
+                                const grains_stretched_fit *one, const grains_two_regime_fit *two,
+                                grains_fit_range_sys *sys);
+
 /* Two regimes against three, by the criteria of one against two (below): F-test with 2
  * extra parameters, F(2, n-6), the Akaike criterion, and |alpha_2 - alpha_3| >
  * GRAINS_REGIME_MIN_SIGMA sqrt(err_2^2 + err_3^2). */

@@ -231,6 +231,41 @@ int grains_fit_transform(const grains_transformed *t, double fit_min, double fit
     return 0;
 }
 
+int grains_fit_range_systematic(const grains_transformed *t, double u_lo, double u_hi, double shift,
+                                const grains_stretched_fit *one, const grains_two_regime_fit *two,
+                                grains_fit_range_sys *sys)
+{
+    sys->variants = 0;
+    sys->alpha = one->ok ? 0.0 : NAN;
+    sys->alpha_1 = sys->alpha_2 = sys->v_c = two->ok ? 0.0 : NAN;
+    if (!one->ok && !two->ok) return -1;
+    double *x, *y, *e;
+    size_t nominal = grains_transform_select(t, u_lo, u_hi, &x, &y, &e);
+    free(x); free(y); free(e);
+    for (int k = 0; k < 4; ++k) {
+        double factor = k % 2 ? 1.0 + shift : 1.0 - shift;
+        double lo = k < 2 ? u_lo * factor : u_lo, hi = k < 2 ? u_hi : u_hi * factor;
+        size_t n = grains_transform_select(t, lo, hi, &x, &y, &e);
+        /* a neighbouring range that selects the same points changes nothing; the
+         * selection only grows (lo down, hi up) or shrinks (lo up, hi down) */
+        if (n != nominal) {
+            ++sys->variants;
+            grains_stretched_fit one_v;
+            grains_two_regime_fit two_v;
+            grains_fit_stretched(x, y, e, n, &one_v);
+            grains_fit_two_regime(x, y, e, n, &two_v);
+            if (one->ok && one_v.ok) sys->alpha = fmax(sys->alpha, fabs(one_v.alpha - one->alpha));
+            if (two->ok && two_v.ok) {
+                sys->alpha_1 = fmax(sys->alpha_1, fabs(two_v.alpha_1 - two->alpha_1));
+                sys->alpha_2 = fmax(sys->alpha_2, fabs(two_v.alpha_2 - two->alpha_2));
+                sys->v_c = fmax(sys->v_c, fabs(two_v.v_c - two->v_c));
+            }
+        }
+        free(x); free(y); free(e);
+    }
+    return 0;
+}
+
 int grains_compare_regimes(const grains_stretched_fit *one, const grains_two_regime_fit *two,
                            double p_threshold, grains_regime_comparison *cmp)
 {

@@ -40,6 +40,7 @@ typedef struct velocity_analysis {
     grains_regime_comparison cmp;
     grains_three_regime_fit three;
     grains_three_regime_comparison cmp3;
+    grains_fit_range_sys sys;
 } velocity_analysis;
 
 typedef struct profiles_data {
@@ -200,6 +201,11 @@ static void analyse_velocity(velocity_analysis *va, const analyze_options *o)
     if (grains_local_exponent(&va->folded, &leo, &va->local) != 0) return;
     va->usable = 1;
     grains_fit_transform(&va->folded, o->fit_min, o->fit_max, &va->one, &va->two, &va->three);
+    if (va->one.ok)
+        grains_fit_range_systematic(&va->folded, exp(va->one.x_min), exp(va->one.x_max), GRAINS_FIT_RANGE_SHIFT,
+                                    &va->one, &va->two, &va->sys);
+    else
+        va->sys = (grains_fit_range_sys){0, NAN, NAN, NAN, NAN};
     grains_compare_regimes(&va->one, &va->two, o->p_threshold, &va->cmp);
     grains_compare_three_regimes(&va->two, &va->three, o->p_threshold, &va->cmp3);
 }
@@ -339,6 +345,12 @@ static void velocity_json(cJSON *obj, const velocity_analysis *va)
     add_number(obj, "v_c", two->ok ? two->v_c : NAN);
     add_number(obj, "v_c_err", two->ok ? two->v_c_err : NAN);
     add_number(obj, "v_c_raw", two->ok ? two->v_c * d->sigma_x : NAN);
+    /* the fit-range systematic (grains_fit_range_systematic) */
+    add_number(obj, "alpha_sys", one->ok ? va->sys.alpha : NAN);
+    add_number(obj, "alpha_1_sys", one->ok && two->ok ? va->sys.alpha_1 : NAN);
+    add_number(obj, "alpha_2_sys", one->ok && two->ok ? va->sys.alpha_2 : NAN);
+    add_number(obj, "v_c_sys", one->ok && two->ok ? va->sys.v_c : NAN);
+    cJSON_AddNumberToObject(obj, "fit_range_variants", (double)va->sys.variants);
     add_number(obj, "chi2_two", two->ok ? two->chi2 : NAN);
     add_number(obj, "dof_two", two->ok ? two->dof : NAN);
     const grains_regime_comparison *c = &va->cmp;
@@ -601,6 +613,7 @@ int grains_cmd_analyze(int argc, char **argv)
     cJSON_AddNumberToObject(opts, "p_threshold", o.p_threshold);
     cJSON_AddNumberToObject(opts, "min_difference_sigma", GRAINS_REGIME_MIN_SIGMA);
     cJSON_AddNumberToObject(opts, "peak_fraction", GRAINS_PEAK_FRACTION);
+    cJSON_AddNumberToObject(opts, "fit_range_shift", GRAINS_FIT_RANGE_SHIFT);
     grains_local_exponent_options leo = grains_local_exponent_defaults();
     cJSON_AddNumberToObject(opts, "local_max_rel_err", leo.max_rel_err);
     cJSON_AddNumberToObject(opts, "local_target_alpha_err", leo.target_alpha_err);

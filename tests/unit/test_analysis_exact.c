@@ -193,6 +193,65 @@ static void test_noiseless_two_regime(void **state)
     assert_true(cmp.one_exponent_enough);
 }
 
+/* The fit-range systematic. On noiseless Gaussian counts every neighbouring range gives
+ * alpha = 2 again (systematic ~ 0); on exact two-regime points (slopes 1.7 then 1.0)
+ * the single exponent depends on where the range ends, and the systematic is the
+ * largest change over the four neighbouring ranges, refitted here by hand, while the
+ * two-regime exponents stay put. */
+static void test_fit_range_systematic(void **state)
+{
+    (void)state;
+    grains_histogram h;
+    gaussian_counts(&h, 1e9, 6.0, 241);
+    grains_vdist d;
+    assert_int_equal(grains_vdist_from_histogram(&h, &d), 0);
+    grains_transformed t;
+    assert_int_equal(grains_transform(&d, GRAINS_SIDE_FOLDED, 10, &t), 0);
+    grains_stretched_fit one;
+    grains_two_regime_fit two;
+    assert_int_equal(grains_fit_transform(&t, 0.0, INFINITY, &one, &two, NULL), 0);
+    grains_fit_range_sys sys;
+    assert_int_equal(grains_fit_range_systematic(&t, exp(one.x_min), exp(one.x_max), 0.15, &one, &two, &sys), 0);
+    assert_true(sys.variants >= 2); /* at least the two ends moved inwards */
+    assert_true(sys.alpha < 2e-3);
+    grains_transform_free(&t);
+    grains_vdist_free(&d);
+    grains_histogram_free(&h);
+
+    /* exact two-regime points: y = c0 - 1.7 x below x_c = 0.4, slope 1.0 above */
+    enum { N = 80 };
+    double u[N], x[N], p[N];
+    uint64_t count[N];
+    int nsides[N], valid[N];
+    for (int i = 0; i < N; ++i) {
+        u[i] = 0.05 * (i + 1);
+        x[i] = log(u[i]);
+        double y = x[i] < 0.4 ? 0.3 - 1.7 * x[i] : 0.3 - 1.7 * 0.4 - 1.0 * (x[i] - 0.4);
+        p[i] = exp(-exp(-y));
+        count[i] = 100000000;
+        nsides[i] = 2;
+        valid[i] = 1;
+    }
+    grains_transformed tt = {.n = N, .bin_width_u = 0.05, .norm = 1, .u = u, .x = x, .count = count,
+                             .nsides = nsides, .p = p, .valid = valid, .nvalid = N};
+    assert_int_equal(grains_fit_transform(&tt, 0.0, INFINITY, &one, &two, NULL), 0);
+    assert_int_equal(grains_fit_range_systematic(&tt, u[0], u[N - 1], 0.15, &one, &two, &sys), 0);
+    assert_int_equal(sys.variants, 2); /* moving an end outwards adds no point */
+    double expect = 0;
+    double ranges[2][2] = {{u[0] * 1.15, u[N - 1]}, {u[0], u[N - 1] * 0.85}};
+    for (int k = 0; k < 2; ++k) {
+        double *xs, *ys, *es;
+        size_t n = grains_transform_select(&tt, ranges[k][0], ranges[k][1], &xs, &ys, &es);
+        grains_stretched_fit v;
+        assert_int_equal(grains_fit_stretched(xs, ys, es, n, &v), 0);
+        expect = fmax(expect, fabs(v.alpha - one.alpha));
+        free(xs); free(ys); free(es);
+    }
+    assert_true(expect > 0.02); /* the range matters for a single exponent here */
+    assert_float_equal(sys.alpha, expect, 1e-12);
+    assert_true(sys.alpha_1 < 0.01 && sys.alpha_2 < 0.01);
+}
+
 /* The three-regime fit on exact piecewise-linear points with the paper's outer-ring
  * shape (alpha 1.7, then 1.0, then 1.5): the slopes and both crossovers come back to
  * the refined grid's resolution, and the comparison asks for the second crossover;
@@ -331,6 +390,7 @@ int main(void)
         cmocka_unit_test(test_noiseless_gaussian),
         cmocka_unit_test(test_noiseless_two_regime),
         cmocka_unit_test(test_noiseless_three_regime),
+        cmocka_unit_test(test_fit_range_systematic),
         cmocka_unit_test(test_fit_error_closed_form),
         cmocka_unit_test(test_n6r_moments),
         cmocka_unit_test(test_n6r_bimodality),
