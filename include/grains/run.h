@@ -63,4 +63,9 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
  * aside). Returns as grains_run_execute; 2 if there is no usable checkpoint. */
 int grains_run_resume(const char *dir, const grains_run_options *opt, char *err, size_t errlen);
 
+/* Henderson's contact value of the pair correlation of hard disks at area fraction phi,
+ * g(sigma) = (1 - 7 phi/16)/(1 - phi)^2 (Henderson, Mol. Phys. 30, 971 (1975)): the
+ * Enskog factor of the collision rate. */
+double grains_henderson_contact_value(double phi);
+
 #endif

@@ -8,8 +8,13 @@ drive = two-point
 # (tc_elastic_collisions).
 tc = 1e-5
 equilibrate = 20
-measure = 20000
-quick.measure = 1600
+# replicas: each point is run as independent replicas (seeds derived from the point);
+# the report quotes the mean and the standard error over them. The measure of one
+# replica is the point's old measure / replicas, so the cost stays the same.
+replicas = 4
+quick.replicas = 2
+measure = 5000
+quick.measure = 800
 n = 350
 phi = 0.02
 eta = 0.4

@@ -8,8 +8,13 @@ drive = wall
 # (tc_elastic_collisions).
 tc = 1e-5
 equilibrate = 100
-measure = 5000
-quick.measure = 1000
+# replicas: each point is run as independent replicas (seeds derived from the point);
+# the report quotes the mean and the standard error over them. The measure of one
+# replica is the point's old measure / replicas, so the cost stays the same.
+replicas = 4
+quick.replicas = 2
+measure = 1250
+quick.measure = 500
 n = 350
 phi = 0.02, 0.05, 0.1, 0.2
 eta = 0.5, 0.6, 0.7, 0.8, 0.9

@@ -3,8 +3,13 @@ command = model
 n = 350
 equilibrate = 200
 sample_every = 1
-measure = 200000
-quick.measure = 20000
+# replicas: each point is run as independent replicas (seeds derived from the point);
+# the report quotes the mean and the standard error over them. The measure of one
+# replica is the point's old measure / replicas, so the cost stays the same.
+replicas = 4
+quick.replicas = 2
+measure = 50000
+quick.measure = 10000
 eta = 0.4
 [points]
 q = @sim_uniform{}:q

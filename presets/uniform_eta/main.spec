@@ -11,8 +11,13 @@ drive = uniform
 tc = 1e-5
 dt = 0.0044
 equilibrate = 20
-measure = 2000
-quick.measure = 300
+# replicas: each point is run as independent replicas (seeds derived from the point);
+# the report quotes the mean and the standard error over them. The measure of one
+# replica is the point's old measure / replicas, so the cost stays the same.
+replicas = 4
+quick.replicas = 2
+measure = 500
+quick.measure = 150
 n = 350
 eta = 0.2
 phi = 0.1, 0.05, 0.02, 0.01

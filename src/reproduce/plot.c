@@ -128,7 +128,8 @@ static void curve_style(char *out, size_t len, const char *style, int index)
         snprintf(out, len, "with points pt %d ps 0.8 lc %d", point_types[index % NPOINT_TYPES], 1 + index);
 }
 
-/* One curve per run (or per ring of each run) of the panel's groups. */
+/* One curve per point (or per ring of each point) of the panel's groups: the point's
+ * first replica (replica 0; the others give the report's error bars). */
 static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel *p, int panel_index,
                                 const char *figdir, plot_list *pl)
 {
@@ -145,6 +146,7 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
         if (p->ring == -2) { ring_lo = 0; ring_hi = 4; }
         for (int i = 0; i < g->nruns; ++i) {
             rp_run *r = &ctx->runs[g->runs[i]];
+            if (r->replica != 0) continue;
             for (int ring = ring_lo; ring <= ring_hi; ++ring) {
                 char label[256], from[RP_PATH + 64], name[256], to[RP_PATH + 512], style[128];
                 if (p->ring == -2 || (p->ring >= 0 && !strcmp(p->label, "ring")))
@@ -236,12 +238,15 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     snprintf(to, sizeof to, "%s/data/q_law.tsv", figdir);
     FILE *out = fopen(to, "w");
     if (!out) return;
-    fprintf(out, "# N\tphi\tN*phi\tq\tq_err (counting lower bound)\n");
-    /* one block per N (blank-line separated, gnuplot index) */
+    fprintf(out, "# N\tphi\tN*phi\tq (mean over replicas)\tq_err (s.e. over replicas; one replica: counting lower bound)\treplicas\n");
+    /* one block per N (blank-line separated, gnuplot index), one row per point */
+    int point_of[RP_MAX_RUNS], first[RP_MAX_RUNS];
+    int npoints = rp_group_points(ctx, runs, n, point_of, first);
     double ns[16];
     int nn = 0;
-    for (int i = 0; i < n; ++i) {
-        const char *v = rp_param_get(ctx->runs[runs[i]].params, ctx->runs[runs[i]].nparams, "n");
+    for (int k = 0; k < npoints; ++k) {
+        const rp_run *r = &ctx->runs[runs[first[k]]];
+        const char *v = rp_param_get(r->params, r->nparams, "n");
         double x = v ? strtod(v, NULL) : 350;
         int seen = 0;
         for (int j = 0; j < nn; ++j) seen |= ns[j] == x;
@@ -250,18 +255,25 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     int written = 0;
     for (int j = 0; j < nn; ++j) {
         if (j) fprintf(out, "\n\n");
-        int seen[RP_MAX_RUNS] = {0};
-        for (int i = 0; i < n; ++i) {
-            rp_run *r = &ctx->runs[runs[i]];
+        for (int k = 0; k < npoints; ++k) {
+            rp_run *r = &ctx->runs[runs[first[k]]];
             const char *v = rp_param_get(r->params, r->nparams, "n");
-            if ((v ? strtod(v, NULL) : 350) != ns[j] || r->state != RP_DONE) continue;
-            int dup = 0;
-            for (int k = 0; k < i; ++k) dup |= runs[k] == runs[i] && seen[k];
-            seen[i] = 1;
-            if (dup) continue;
+            if ((v ? strtod(v, NULL) : 350) != ns[j]) continue;
+            int reps[RP_MAX_RUNS];
+            int nrep = rp_replicas_of(ctx, runs, n, first[k], reps, RP_MAX_RUNS);
+            /* groups may share a run: count each once */
+            int unique = 0;
+            for (int a = 0; a < nrep; ++a) {
+                int dup = 0;
+                for (int c = 0; c < unique; ++c) dup |= reps[c] == reps[a];
+                if (!dup) reps[unique++] = reps[a];
+            }
+            double counting;
+            rp_stat q = rp_q_stat(ctx, reps, unique, &counting);
+            if (!q.n) continue;
             double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
-            double q_err, q = rp_run_q(r, &q_err);
-            fprintf(out, "%g\t%g\t%g\t%.6g\t%.3g\n", ns[j], phi, ns[j] * phi, q, q_err);
+            fprintf(out, "%g\t%g\t%g\t%.6g\t%.3g\t%d\n", ns[j], phi, ns[j] * phi, q.mean,
+                    q.n > 1 ? q.sem : counting, q.n);
             ++written;
         }
     }
@@ -294,6 +306,7 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
     int count[3] = {0};
     for (int i = 0; i < g->nruns; ++i) {
         rp_run *r = &ctx->runs[g->runs[i]];
+        if (r->replica != 0) continue; /* one square per point: its first replica */
         double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
         double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
         int k = 2;

@@ -281,7 +281,8 @@ int rp_select(const rp_context *ctx, const rp_group *g, const char *selector, in
     return n;
 }
 
-/* "@group{k=v,...}:field" -> the field of summary.json of the one matching finished run */
+/* "@group{k=v,...}:field" -> the field of summary.json of the one matching point,
+ * averaged over its finished replicas */
 static int resolve_reference(rp_context *ctx, rp_figure *fig, const char *ref, char *value, size_t len,
                              char *err, size_t errlen)
 {
@@ -293,19 +294,20 @@ static int resolve_reference(rp_context *ctx, rp_figure *fig, const char *ref, c
     snprintf(field, sizeof field, "%s", colon + 1);
     rp_group *g = rp_find_group(fig, group);
     if (!g || g->has_references) goto bad;
-    int found[2];
-    int n = rp_select(ctx, g, selector, found, 2);
-    if (n != 1) goto bad;
-    rp_run *r = &ctx->runs[found[0]];
-    double x = r->state == RP_DONE ? rp_json_number(r->summary, field) : NAN;
-    if (!isfinite(x)) {
+    int found[RP_MAX_GROUP_RUNS];
+    int n = rp_select(ctx, g, selector, found, RP_MAX_GROUP_RUNS);
+    if (n < 1) goto bad;
+    for (int i = 1; i < n; ++i)
+        if (!rp_same_point(&ctx->runs[found[0]], &ctx->runs[found[i]])) goto bad;
+    rp_stat st = rp_field_stat(ctx, found, n, "summary", field);
+    if (!isfinite(st.mean)) {
         snprintf(err, errlen, "%s: the run it names did not finish", ref);
         return -1;
     }
-    snprintf(value, len, "%.6g", x);
+    snprintf(value, len, "%.6g", st.mean);
     return 0;
 bad:
-    snprintf(err, errlen, "figure %s: reference %s does not name exactly one run of a plain group", fig->name, ref);
+    snprintf(err, errlen, "figure %s: reference %s does not name exactly one point of a plain group", fig->name, ref);
     return -1;
 }
 
@@ -359,6 +361,7 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
             memset(run, 0, sizeof *run);
             snprintf(run->command, sizeof run->command, "%s", g->command);
             snprintf(run->hash, sizeof run->hash, "%s", job->id);
+            run->replica = job->replica;
             snprintf(run->dir, sizeof run->dir, "%s/workspace/%s", ctx->opt->out_dir, job->id);
             for (size_t a = 0; a < job->nsets && run->nparams < RP_MAX_PARAMS; ++a) {
                 const char *eq = strchr(job->sets[a], '=');

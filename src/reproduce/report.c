@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/run.h"
 #include "reproduce_internal.h"
 
 static void html_text(FILE *f, const char *s)
@@ -64,8 +65,48 @@ static double run_value(const rp_run *r, const source_ref *ref, double *err)
     return rp_json_number(run_file(r, ref->file), ref->path);
 }
 
+/* One point's value over its finished replicas reps[0..n-1]: the mean, its statistical
+ * error (the s.e. over replicas; with a single replica the run's own error, a lower
+ * bound) and the fit-range systematic (<path>_sys of analysis.json, mean over replicas;
+ * 0 when the field has none). */
+typedef struct point_value {
+    double value, stat, sys;
+    int replicas;
+} point_value;
+
+static point_value point_value_of(const rp_context *ctx, const int *reps, int n, const source_ref *ref)
+{
+    double v[RP_MAX_GROUP_RUNS], sys[RP_MAX_GROUP_RUNS], e = NAN;
+    int m = 0;
+    char sys_path[160];
+    snprintf(sys_path, sizeof sys_path, "%s_sys", ref->path);
+    for (int i = 0; i < n && m < RP_MAX_GROUP_RUNS; ++i) {
+        const rp_run *r = &ctx->runs[reps[i]];
+        v[m] = run_value(r, ref, &e);
+        sys[m] = !strcmp(ref->file, "analysis") ? rp_json_number(r->analysis, sys_path) : NAN;
+        ++m;
+    }
+    rp_stat st = rp_stat_of(v, m), ss = rp_stat_of(sys, m);
+    point_value pv = {.value = st.mean, .stat = st.n > 1 ? st.sem : e, .sys = ss.n ? ss.mean : 0.0, .replicas = st.n};
+    return pv;
+}
+
+static void describe_method(const point_value *pv, char *out, size_t len)
+{
+    if (pv->replicas > 1) snprintf(out, len, "mean ± s.e. over %d replicas", pv->replicas);
+    else snprintf(out, len, "one run: its fit/counting error (a lower bound)");
+    if (pv->sys > 0) snprintf(out + strlen(out), len - strlen(out), "; fit-range systematic ± %.2g", pv->sys);
+}
+
+static void format_value(const point_value *pv, char *out, size_t len)
+{
+    if (isfinite(pv->stat) && pv->sys > 0) snprintf(out, len, "%.3g ± %.2g ± %.2g", pv->value, pv->stat, pv->sys);
+    else if (isfinite(pv->stat)) snprintf(out, len, "%.3g ± %.2g", pv->value, pv->stat);
+    else snprintf(out, len, "%.3g", pv->value);
+}
+
 typedef struct statement_result {
-    char ours[256], verdict[640];
+    char ours[256], verdict[640], method[256];
     int agrees; /* 1 agrees, 0 differs, -1 not evaluated */
 } statement_result;
 
@@ -73,6 +114,7 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
                      const char *source, const char *note, statement_result *res)
 {
     res->agrees = -1;
+    res->method[0] = '\0';
     snprintf(res->ours, sizeof res->ours, "—");
     if (!strcmp(kind, "none")) {
         snprintf(res->verdict, sizeof res->verdict, "not evaluated: %s", note);
@@ -94,15 +136,16 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         double b, b_err, a;
         int used = rp_fit_q_law(ctx, runs, n, &b, &b_err, &a);
         if (used < 3) {
-            snprintf(res->verdict, sizeof res->verdict, "not enough finished runs (%d)", used);
+            snprintf(res->verdict, sizeof res->verdict, "not enough finished points (%d)", used);
             return;
         }
         double want = strtod(paper, NULL);
-        snprintf(res->ours, sizeof res->ours, "%.3f ± %.3f (%d runs)", b, b_err, used);
+        snprintf(res->ours, sizeof res->ours, "%.3f ± %.3f (%d points)", b, b_err, used);
+        snprintf(res->method, sizeof res->method, "fit to the points' mean q; error from the scatter about the line");
         double comb = sqrt(b_err * b_err + paper_unc * paper_unc), diff = b - want;
         res->agrees = fabs(diff) <= 2 * comb;
         if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
-        else snprintf(res->verdict, sizeof res->verdict, "differs by %+.3g (%.1f σ)", diff, fabs(diff) / comb);
+        else snprintf(res->verdict, sizeof res->verdict, "by %+.3g (%.1f σ)", diff, fabs(diff) / comb);
         return;
     }
     source_ref ref;
@@ -117,20 +160,12 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         snprintf(res->verdict, sizeof res->verdict, "no run matches %s", source);
         return;
     }
-    for (int i = 0; i < n; ++i)
-        if (ctx->runs[runs[i]].state != RP_DONE) {
-            snprintf(res->verdict, sizeof res->verdict, "run failed: %s", ctx->runs[runs[i]].error);
-            return;
-        }
-    if (!strcmp(kind, "verdict")) {
-        const cJSON *v = rp_json_path(run_file(&ctx->runs[runs[0]], ref.file), ref.path);
-        const char *s = cJSON_IsString(v) ? v->valuestring : cJSON_IsBool(v) ? (cJSON_IsTrue(v) ? "true" : "false") : "null";
-        snprintf(res->ours, sizeof res->ours, "%s", s);
-        res->agrees = !strcmp(s, paper);
-        snprintf(res->verdict, sizeof res->verdict, res->agrees ? "agrees" : "differs (ours: %s)", s);
-        return;
-    }
     if (!strcmp(kind, "transition")) {
+        for (int i = 0; i < n; ++i)
+            if (ctx->runs[runs[i]].state != RP_DONE) {
+                snprintf(res->verdict, sizeof res->verdict, "run failed: %s", ctx->runs[runs[i]].error);
+                return;
+            }
         /* highest eta with a bimodal N_6r and the lowest eta above it without */
         double lo = -1, hi = 2;
         for (int i = 0; i < n; ++i) {
@@ -148,58 +183,239 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         if (lo < 0) {
             snprintf(res->ours, sizeof res->ours, "no clustered run (all uniform gas)");
             res->agrees = 0;
-            snprintf(res->verdict, sizeof res->verdict, "differs: no cluster down to the lowest eta");
+            snprintf(res->verdict, sizeof res->verdict, "no cluster down to the lowest eta");
             return;
         }
         if (hi > 1.5) {
             snprintf(res->ours, sizeof res->ours, "clustered at every eta (up to %.2f)", lo);
             res->agrees = 0;
-            snprintf(res->verdict, sizeof res->verdict, "differs: clustered at every eta");
+            snprintf(res->verdict, sizeof res->verdict, "clustered at every eta");
             return;
         }
         snprintf(res->ours, sizeof res->ours, "between eta = %.2f (bimodal) and %.2f (uniform)", lo, hi);
         res->agrees = lo < phi_ && hi > plo; /* the two intervals overlap */
         if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
-        else snprintf(res->verdict, sizeof res->verdict, "differs: transition %s the paper's range",
+        else snprintf(res->verdict, sizeof res->verdict, "transition %s the paper's range",
                       lo >= phi_ ? "above" : "below");
         return;
     }
-    double value, err;
-    if (!strcmp(kind, "spread")) {
-        double vmin = INFINITY, vmax = -INFINITY, emin = NAN, emax = NAN;
-        for (int i = 0; i < n; ++i) {
-            double e, v = run_value(&ctx->runs[runs[i]], &ref, &e);
-            if (!isfinite(v)) continue;
-            if (v < vmin) { vmin = v; emin = e; }
-            if (v > vmax) { vmax = v; emax = e; }
+    /* the finished replicas of the selected point (of every point, for a spread) */
+    int done[RP_MAX_GROUP_RUNS], ndone = 0, nfailed = 0;
+    const char *failure = "";
+    for (int i = 0; i < n; ++i) {
+        if (ctx->runs[runs[i]].state == RP_DONE) done[ndone++] = runs[i];
+        else {
+            ++nfailed;
+            failure = ctx->runs[runs[i]].error;
         }
-        value = vmax - vmin;
-        err = sqrt(emin * emin + emax * emax);
-    } else {
-        value = run_value(&ctx->runs[runs[0]], &ref, &err);
     }
-    if (!isfinite(value)) {
+    if (!ndone) {
+        snprintf(res->verdict, sizeof res->verdict, "run failed: %s", failure);
+        return;
+    }
+    if (strcmp(kind, "spread")) ndone = rp_replicas_of(ctx, done, ndone, 0, done, ndone);
+    if (nfailed) snprintf(res->method, sizeof res->method, "%d run%s failed; ", nfailed, nfailed > 1 ? "s" : "");
+    size_t mu = strlen(res->method);
+    if (!strcmp(kind, "verdict")) {
+        /* the majority of the replicas */
+        int match = 0;
+        char first[64] = "";
+        for (int i = 0; i < ndone; ++i) {
+            const cJSON *v = rp_json_path(run_file(&ctx->runs[done[i]], ref.file), ref.path);
+            const char *s = cJSON_IsString(v) ? v->valuestring : cJSON_IsBool(v) ? (cJSON_IsTrue(v) ? "true" : "false") : "null";
+            match += !strcmp(s, paper);
+            if (!i || (!strcmp(first, paper) && strcmp(s, paper))) snprintf(first, sizeof first, "%s", s);
+        }
+        res->agrees = 2 * match > ndone;
+        if (ndone == 1) snprintf(res->ours, sizeof res->ours, "%s", first);
+        else if (res->agrees) snprintf(res->ours, sizeof res->ours, "%s (%d of %d replicas)", paper, match, ndone);
+        else snprintf(res->ours, sizeof res->ours, "%s (%d of %d replicas)", first, ndone - match, ndone);
+        snprintf(res->method + mu, sizeof res->method - mu, "the majority of %d replica%s", ndone, ndone > 1 ? "s" : "");
+        snprintf(res->verdict, sizeof res->verdict, res->agrees ? "agrees" : "(ours: %s)", first);
+        return;
+    }
+    point_value pv;
+    if (!strcmp(kind, "spread")) {
+        /* max - min of the points' means */
+        int point_of[RP_MAX_GROUP_RUNS], firsts[RP_MAX_GROUP_RUNS];
+        int np = rp_group_points(ctx, done, ndone, point_of, firsts);
+        point_value lo = {.value = INFINITY}, hi = {.value = -INFINITY};
+        int reps[RP_MAX_GROUP_RUNS];
+        for (int k = 0; k < np; ++k) {
+            int nr = rp_replicas_of(ctx, done, ndone, firsts[k], reps, RP_MAX_GROUP_RUNS);
+            point_value p = point_value_of(ctx, reps, nr, &ref);
+            if (!isfinite(p.value)) continue;
+            if (p.value < lo.value) lo = p;
+            if (p.value > hi.value) hi = p;
+        }
+        pv.value = hi.value - lo.value;
+        pv.stat = hypot(lo.stat, hi.stat);
+        pv.sys = hypot(lo.sys, hi.sys);
+        pv.replicas = lo.replicas < hi.replicas ? lo.replicas : hi.replicas;
+    } else {
+        pv = point_value_of(ctx, done, ndone, &ref);
+    }
+    if (!isfinite(pv.value)) {
         snprintf(res->verdict, sizeof res->verdict, "our run gives no %s (e.g. too few points for the fit)", ref.path);
         return;
     }
+    describe_method(&pv, res->method + mu, sizeof res->method - mu);
+    format_value(&pv, res->ours, sizeof res->ours);
     double want = strtod(paper, NULL);
-    if (isfinite(err)) snprintf(res->ours, sizeof res->ours, "%.3g ± %.2g", value, err);
-    else snprintf(res->ours, sizeof res->ours, "%.3g", value);
+    double stat2 = isfinite(pv.stat) ? pv.stat * pv.stat : 0;
     if (!strcmp(kind, "below")) { /* the paper gives a bound: agrees unless 2 sigma above it */
-        double e = isfinite(err) ? err : 0.0;
-        res->agrees = value - 2.0 * e <= want;
+        double e = sqrt(stat2 + pv.sys * pv.sys);
+        res->agrees = pv.value - 2.0 * e <= want;
         if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees (below %g)", want);
-        else snprintf(res->verdict, sizeof res->verdict, "differs: %.3g is above %g (%.1f σ)", value, want,
-                      e > 0 ? (value - want) / e : INFINITY);
+        else snprintf(res->verdict, sizeof res->verdict, "%.3g is above %g (%.1f σ)", pv.value, want,
+                      e > 0 ? (pv.value - want) / e : INFINITY);
         return;
     }
-    double comb = sqrt((isfinite(err) ? err * err : 0) + paper_unc * paper_unc), diff = value - want;
+    /* the honest uncertainty: statistics (replicas), fit range, the paper's reading */
+    double comb = sqrt(stat2 + pv.sys * pv.sys + paper_unc * paper_unc), diff = pv.value - want;
     res->agrees = comb > 0 ? fabs(diff) <= 2 * comb : diff == 0;
     if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
     else if (want != 0)
-        snprintf(res->verdict, sizeof res->verdict, "differs by %+.3g (%+.0f%%, %.1f σ)", diff, 100 * diff / want,
+        snprintf(res->verdict, sizeof res->verdict, "by %+.3g (%+.0f%%, %.1f σ)", diff, 100 * diff / want,
                  comb > 0 ? fabs(diff) / comb : INFINITY);
-    else snprintf(res->verdict, sizeof res->verdict, "differs by %+.3g (%.1f σ)", diff, fabs(diff) / comb);
+    else snprintf(res->verdict, sizeof res->verdict, "by %+.3g (%.1f σ)", diff, fabs(diff) / comb);
+}
+
+/* ---- verdict classes ----------------------------------------------------------- */
+
+static const char *const cause_classes[] = {"reading", "unstated-parameter", "theory", "statistics", "defect", NULL};
+
+int rp_cause_is_known(const char *cause)
+{
+    for (int i = 0; cause && cause_classes[i]; ++i)
+        if (!strcmp(cause, cause_classes[i])) return 1;
+    return 0;
+}
+
+rp_verdict_class rp_classify(int agrees, const char *cause)
+{
+    if (agrees < 0) return RP_NOT_EVALUATED;
+    if (agrees) return RP_AGREES;
+    return rp_cause_is_known(cause) ? RP_EXPLAINED : RP_UNEXPLAINED;
+}
+
+const char *rp_verdict_class_name(rp_verdict_class c)
+{
+    static const char *const names[] = {"agrees", "differs, explained", "differs, unexplained", "not evaluated"};
+    return names[c];
+}
+
+int rp_parse_statement(char *line, rp_statement *st)
+{
+    memset(st, 0, sizeof *st);
+    char *fields[11] = {0};
+    int nf = 0;
+    for (char *p = line; nf < 11;) {
+        fields[nf++] = p;
+        char *tab = strchr(p, '\t');
+        if (!tab) break;
+        *tab = '\0';
+        p = tab + 1;
+    }
+    for (int i = 0; i < nf; ++i) fields[i][strcspn(fields[i], "\r")] = '\0';
+    if (nf < 7) return -1;
+    snprintf(st->id, sizeof st->id, "%s", fields[0]);
+    snprintf(st->figure, sizeof st->figure, "%s", fields[1]);
+    snprintf(st->statement, sizeof st->statement, "%s", fields[2]);
+    snprintf(st->paper, sizeof st->paper, "%s", fields[3]);
+    st->paper_unc = strtod(fields[4], NULL);
+    snprintf(st->kind, sizeof st->kind, "%s", fields[5]);
+    snprintf(st->source, sizeof st->source, "%s", fields[6]);
+    if (nf > 7) snprintf(st->note, sizeof st->note, "%s", fields[7]);
+    if (nf > 8) snprintf(st->cause, sizeof st->cause, "%s", fields[8]);
+    if (nf > 9) snprintf(st->reason, sizeof st->reason, "%s", fields[9]);
+    if (nf > 10) snprintf(st->evidence, sizeof st->evidence, "%s", fields[10]);
+    return 0;
+}
+
+void rp_compose_verdict(const rp_statement *st, const char *detail, char *out, size_t len)
+{
+    switch (st->cls) {
+    case RP_EXPLAINED:
+        snprintf(out, len, "differs, explained (%s): %s — %s", st->cause, st->reason[0] ? st->reason : "no reason given",
+                 detail);
+        break;
+    case RP_UNEXPLAINED:
+        snprintf(out, len, "differs, unexplained: %s — %s",
+                 st->reason[0] ? st->reason : "not yet investigated", detail);
+        break;
+    default:
+        snprintf(out, len, "%s", detail);
+    }
+}
+
+/* Panel (c) of the collapse figure: the paper puts N phi = 40 at phi = 0.4, 0.2, 0.1 and
+ * quotes one q = 0.013 for all three. Its mean-field argument (q ~ l_coll/l_heat) with
+ * the Enskog factor of the collision rate: a disk collides at 2 n s g(s) sqrt(pi T) and
+ * meets the wall at a rate ~ v/R, so q ~ 1/(n s R g(s)) = (pi/2)/(sqrt(N phi) g(s)); at
+ * equal N phi, q g(s) is constant and q itself falls as 1/g(s). */
+static void collapse_section(rp_context *ctx, FILE *f)
+{
+    rp_figure *fig = find_figure(ctx, "collapse");
+    if (!fig) return;
+    fprintf(f, "<h2 id=collapse-q>Collapse at equal N φ: what sets q</h2>\n<p>The paper's mean-field argument "
+               "q ~ l<sub>coll</sub>/l<sub>heat</sub> ~ (N φ)<sup>-1/2</sup> takes the mean free path as 1/φ. With "
+               "the Enskog factor of the collision rate (Henderson's contact value of hard disks, g(σ) = "
+               "(1 - 7φ/16)/(1 - φ)<sup>2</sup>, the one <code>grains run</code> uses for its collision rate), "
+               "l<sub>coll</sub> ~ 1/(φ g(σ)), so q ~ (π/2)/((N φ)<sup>1/2</sup> g(σ)): at equal N φ, q g(σ) "
+               "is the same and q falls as 1/g(σ). The panels' points, q as the mean ± s.e. over replicas:</p>\n"
+               "<table><tr><th>panel</th><th>N</th><th>φ</th><th>N φ</th><th>g(σ)</th><th>q (ours)</th>"
+               "<th>q g(σ)</th><th>q / q<sub>first</sub></th><th>g<sub>first</sub>/g (mean field)</th></tr>\n");
+    static const char *const groups[] = {"q1", "q2", "q3"};
+    double spread_q[3] = {NAN, NAN, NAN}, spread_g[3] = {NAN, NAN, NAN}, spread_qg[3] = {NAN, NAN, NAN};
+    for (int k = 0; k < 3; ++k) {
+        rp_group *g = rp_find_group(fig, groups[k]);
+        if (!g) continue;
+        int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
+        int np = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
+        double q0 = NAN, g0 = NAN, qmin = INFINITY, qmax = -INFINITY, gmin = INFINITY, gmax = -INFINITY;
+        double qgmin = INFINITY, qgmax = -INFINITY;
+        for (int p = 0; p < np; ++p) {
+            int reps[RP_MAX_GROUP_RUNS];
+            int nr = rp_replicas_of(ctx, g->runs, g->nruns, first[p], reps, RP_MAX_GROUP_RUNS);
+            const rp_run *r = &ctx->runs[g->runs[first[p]]];
+            double n = strtod(rp_param_get(r->params, r->nparams, "n"), NULL);
+            double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
+            double gs = grains_henderson_contact_value(phi), counting;
+            rp_stat q = rp_q_stat(ctx, reps, nr, &counting);
+            double qe = q.n > 1 ? q.sem : counting;
+            if (!isfinite(q0) && isfinite(q.mean)) { q0 = q.mean; g0 = gs; }
+            fprintf(f, "<tr><td>(%c)</td><td>%g</td><td>%g</td><td>%g</td><td>%.3f</td><td>%.3g ± %.2g</td>"
+                       "<td>%.3g</td><td>%.2f</td><td>%.2f</td></tr>\n",
+                    'a' + k, n, phi, n * phi, gs, q.mean, qe, q.mean * gs, q.mean / q0, g0 / gs);
+            if (!isfinite(q.mean)) continue;
+            qmin = fmin(qmin, q.mean); qmax = fmax(qmax, q.mean);
+            gmin = fmin(gmin, gs); gmax = fmax(gmax, gs);
+            qgmin = fmin(qgmin, q.mean * gs); qgmax = fmax(qgmax, q.mean * gs);
+        }
+        if (qmax > 0) {
+            spread_q[k] = qmax / qmin;
+            spread_g[k] = gmax / gmin;
+            spread_qg[k] = qgmax / qgmin;
+        }
+    }
+    fprintf(f, "</table>\n");
+    if (isfinite(spread_q[2]))
+        fprintf(f, "<p>Panel (c): our q varies by a factor %.2f over the three points; the contact value alone "
+                   "predicts %.2f (g(σ) from %.2f at φ = 0.1 to %.2f at φ = 0.4), and q g(σ) varies by %.2f. So at "
+                   "equal N φ the three systems do <i>not</i> share q: the density dependence of the collision rate "
+                   "moves q %s, and the paper's single q = 0.013 for the three cannot hold as written. A poor "
+                   "collapse of panel (c) therefore compares distributions at different q and does not by itself "
+                   "contradict the claim that q (with η) sets the distribution; a test of the claim needs runs at "
+                   "equal measured q (e.g. N adjusted at each φ so that (N φ)<sup>1/2</sup> g(σ) is the same). The "
+                   "strong spatial correlations at φ = 0.4 (the paper's remark) are a second, independent cause.</p>\n",
+                spread_q[2], spread_g[2], grains_henderson_contact_value(0.1), grains_henderson_contact_value(0.4),
+                spread_qg[2],
+                spread_qg[2] < spread_q[2] ? "much as the mean-field estimate with g(σ) predicts"
+                                           : "by more than the mean-field estimate with g(σ) predicts");
+    if (isfinite(spread_q[1]))
+        fprintf(f, "<p>Panels (a) and (b) for comparison: q varies by %.2f and %.2f, g(σ) by %.2f and %.2f.</p>\n",
+                spread_q[0], spread_q[1], spread_g[0], spread_g[1]);
 }
 
 /* "n=350, phi=0.02, eta ∈ {0.8, 0.6}" over the runs of a group */
@@ -299,7 +515,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
     fprintf(f, "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>grains reproduce: van Zon &amp; MacKintosh</title>\n"
                "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
                "table{border-collapse:collapse;font-size:90%%}td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top}"
-               ".ok{color:#176117}.bad{color:#a40000}.na{color:#777}figure{margin:2em 0}img{max-width:100%%}"
+               ".ok{color:#176117}.expl{color:#7a5200}.bad{color:#a40000}.na{color:#777}figure{margin:2em 0}img{max-width:100%%}"
                ".banner{background:#fff3cd;border:1px solid #e0c36c;padding:0.6em}</style></head><body>\n");
     fprintf(f, "<h1>Velocity distributions in dilute granular systems: reproduction</h1>\n");
     if (quick || ctx->opt->scale != 1.0)
@@ -315,55 +531,83 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                "the presets are in <code>presets/</code> of the repository.</p>\n",
             nruns_done, nreused, nruns_failed, ctx->wall_seconds);
 
-    /* the table of statements */
-    fprintf(f, "<h2>The paper's numbers beside ours</h2>\n<p>Paper values and the uncertainty we attribute to them "
-               "(half a unit of the last quoted digit unless stated) are data in <code>presets/paper_values.tsv</code>; "
-               "ours are read from the run outputs (analysis.json, summary.json) with the errors the analysis gives "
-               "(fit errors; the q errors count collisions and wall heatings as Poisson numbers, a lower bound). "
-               "Verdict: <i>agrees</i> when the difference is within twice the combined uncertainty.</p>\n"
-               "<table><tr><th>figure</th><th>statement</th><th>paper</th><th>ours</th><th>verdict</th></tr>\n");
-    fprintf(tsv, "# id\tfigure\tstatement\tpaper\tours\tverdict\n");
-    int agree = 0, differ = 0, na = 0;
+    /* the statements: evaluate every one first, so the counts can head the report */
+    rp_statement *st = calloc(RP_MAX_STATEMENTS, sizeof *st);
+    if (!st) {
+        fclose(f);
+        fclose(tsv);
+        free(table);
+        snprintf(err, errlen, "out of memory");
+        return 1;
+    }
+    int nst = 0, counts[RP_NCLASSES] = {0};
     char *save = NULL;
-    for (char *line = strtok_r(table, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+    for (char *line = strtok_r(table, "\n", &save); line && nst < RP_MAX_STATEMENTS;
+         line = strtok_r(NULL, "\n", &save)) {
         if (line[0] == '#' || !line[0]) continue;
-        char *fields[8] = {0};
-        int nf = 0;
-        for (char *p = line; nf < 8;) {
-            fields[nf++] = p;
-            char *tab = strchr(p, '\t');
-            if (!tab) break;
-            *tab = '\0';
-            p = tab + 1;
-        }
-        if (nf < 7) continue;
-        const char *id = fields[0], *figure = fields[1], *statement = fields[2], *paper = fields[3];
-        double paper_unc = strtod(fields[4], NULL);
-        const char *kind = fields[5], *source = fields[6], *note = nf > 7 ? fields[7] : "";
+        rp_statement *x = &st[nst];
+        if (rp_parse_statement(line, x)) continue;
         statement_result res;
-        evaluate(ctx, figure, paper, paper_unc, kind, source, note, &res);
-        agree += res.agrees == 1;
-        differ += res.agrees == 0;
-        na += res.agrees < 0;
-        fprintf(f, "<tr><td>%s</td><td>", figure);
-        html_text(f, statement);
+        evaluate(ctx, x->figure, x->paper, x->paper_unc, x->kind, x->source, x->note, &res);
+        x->cls = rp_classify(res.agrees, x->cause);
+        rp_compose_verdict(x, res.verdict, x->verdict, sizeof x->verdict);
+        snprintf(x->ours, sizeof x->ours, "%s", res.ours);
+        snprintf(x->method, sizeof x->method, "%s", res.method);
+        ++counts[x->cls];
+        ++nst;
+    }
+    fprintf(f, "<p class=counts id=counts><b>Summary of the paper's %d statements:</b> %d agree, %d differ (explained), "
+               "%d differ (unexplained), %d not evaluated.</p>\n",
+            nst, counts[RP_AGREES], counts[RP_EXPLAINED], counts[RP_UNEXPLAINED], counts[RP_NOT_EVALUATED]);
+    fprintf(f, "<h2 id=statements>The paper's numbers beside ours</h2>\n<p>Paper values and the uncertainty we "
+               "attribute to them are data in <code>presets/paper_values.tsv</code>; the rule: an exponent read off a "
+               "plotted slope of -ln(-ln P) over about one unit of ln v is known to ± 0.1, a q quoted with one or two "
+               "significant digits to ± 10%%, other numbers to half a unit of their last digit (docs/reproduce.md). "
+               "Ours are read from the run outputs (analysis.json, summary.json): every point is run as independent "
+               "replicas and the value is their mean ± the standard error over them (the method column says so; a "
+               "point with one replica gives the fit or counting error of that run, a lower bound), then ± the "
+               "fit-range systematic where the analysis gives one (<code>_sys</code>: the largest change of the "
+               "value when either end of the fitted range moves by ± 15%%). Verdict: <i>agrees</i> when the "
+               "difference is within twice the combined uncertainty (statistics, fit range and paper in "
+               "quadrature); otherwise <i>differs, explained</i> (the cause class and reason of paper_values.tsv, "
+               "with its evidence) or <i>differs, unexplained</i> (with what was tried).</p>\n"
+               "<table><tr><th>figure</th><th>statement</th><th>paper</th><th>ours</th><th>method</th>"
+               "<th>verdict</th></tr>\n");
+    fprintf(tsv, "# id\tfigure\tstatement\tpaper\tours\tverdict\tclass\tcause\tmethod\n");
+    for (int i = 0; i < nst; ++i) {
+        const rp_statement *x = &st[i];
+        fprintf(f, "<tr id=\"%s\"><td>%s</td><td>", x->id, x->figure);
+        html_text(f, x->statement);
         fprintf(f, "</td><td>");
-        html_text(f, paper);
-        if (paper_unc > 0 && strcmp(kind, "verdict") && strcmp(kind, "transition")) fprintf(f, " ± %g", paper_unc);
+        html_text(f, x->paper);
+        if (x->paper_unc > 0 && strcmp(x->kind, "verdict") && strcmp(x->kind, "transition"))
+            fprintf(f, " ± %g", x->paper_unc);
         fprintf(f, "</td><td>");
-        html_text(f, res.ours);
-        fprintf(f, "</td><td class=%s>", res.agrees == 1 ? "ok" : res.agrees == 0 ? "bad" : "na");
-        html_text(f, res.verdict);
-        if (note[0] && strcmp(kind, "none")) {
+        html_text(f, x->ours);
+        fprintf(f, "</td><td><small>");
+        html_text(f, x->method);
+        fprintf(f, "</small></td><td class=%s>", x->cls == RP_AGREES ? "ok" : x->cls == RP_EXPLAINED ? "expl"
+                                                 : x->cls == RP_UNEXPLAINED ? "bad" : "na");
+        html_text(f, x->verdict);
+        if (x->cls == RP_EXPLAINED && x->evidence[0]) {
+            fprintf(f, " <a href=\"");
+            html_text(f, x->evidence);
+            fprintf(f, "\">evidence</a>");
+        }
+        if (x->note[0] && strcmp(x->kind, "none")) {
             fprintf(f, "<br><small>");
-            html_text(f, note);
+            html_text(f, x->note);
             fprintf(f, "</small>");
         }
         fprintf(f, "</td></tr>\n");
-        fprintf(tsv, "%s\t%s\t%s\t%s\t%s\t%s\n", id, figure, statement, paper, res.ours, res.verdict);
+        fprintf(tsv, "%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", x->id, x->figure, x->statement, x->paper, x->ours,
+                x->verdict, rp_verdict_class_name(x->cls), x->cause, x->method);
     }
-    fprintf(f, "</table>\n<p>%d agree, %d differ, %d not evaluated.</p>\n", agree, differ, na);
+    fprintf(f, "</table>\n<p>%d agree, %d differ (explained), %d differ (unexplained), %d not evaluated.</p>\n",
+            counts[RP_AGREES], counts[RP_EXPLAINED], counts[RP_UNEXPLAINED], counts[RP_NOT_EVALUATED]);
+    free(st);
     free(table);
+    collapse_section(ctx, f);
 
     fprintf(f, "<h2>Figures</h2>\n");
     for (int i = 0; i < ctx->nfigures; ++i) {

@@ -29,6 +29,7 @@ typedef struct rp_run {
     rp_param params[RP_MAX_PARAMS];
     int nparams;
     char hash[33]; /* the sweep's run id (workspace/<id>) */
+    long replica;  /* 0 .. replicas-1: runs of one point differ only in seed and replica */
     char dir[RP_PATH];
     int state, reused;
     double seconds;
@@ -99,11 +100,33 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen);
 void rp_load_results(rp_context *ctx, rp_run *r);
 
 /* values.c: read numbers out of the run outputs */
+
+/* Replicas. A point is every parameter but the seed: runs of one point are independent
+ * replicas. rp_group_points sorts runs[] into points (in order of first appearance):
+ * point_of[i] is the point of runs[i], first[k] the index in runs[] of point k's first
+ * run. Returns the number of points. */
+int rp_same_point(const rp_run *a, const rp_run *b);
+int rp_group_points(const rp_context *ctx, const int *runs, int nruns, int *point_of, int *first);
+/* Mean and standard error of the mean, s/sqrt(n) with s the sample standard deviation
+ * (divisor n-1), over the finite values; sem is NAN when fewer than 2. */
+typedef struct rp_stat {
+    double mean, sd, sem;
+    int n;
+} rp_stat;
+rp_stat rp_stat_of(const double *values, int n);
+/* The runs of runs[] that are replicas of runs[k] and finished (out: indices into ctx->runs). */
+int rp_replicas_of(const rp_context *ctx, const int *runs, int nruns, int k, int *out, int max);
+/* A numeric field (rp_json_path syntax) of "summary" or "analysis" over finished runs. */
+rp_stat rp_field_stat(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path);
+/* q over replicas: the mean and the s.e. over replicas; with one run its counting error. */
+rp_stat rp_q_stat(const rp_context *ctx, const int *runs, int nruns, double *counting_err);
+
 const cJSON *rp_json_path(const cJSON *root, const char *path);
 double rp_json_number(const cJSON *root, const char *path);
 /* q and its counting-statistics error from summary.json. */
 double rp_run_q(const rp_run *r, double *err);
-/* Weighted fit ln q = a + b ln(N phi) over the runs; returns the number of runs used. */
+/* Fit ln q = a + b ln(N phi) over the points of the runs (q averaged over each
+ * point's replicas, equal weights); returns the number of points used. */
 int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a);
 
 /* plot.c */
@@ -111,6 +134,32 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig);
 
 /* report.c */
 int rp_write_report(rp_context *ctx, char *err, size_t errlen);
+/* The verdict of a statement: agrees (within twice the honest uncertainty: replica
+ * s.e., fit-range systematic and the paper's reading uncertainty, in quadrature), or
+ * differs, explained by a cause class of paper_values.tsv (reading, unstated-parameter,
+ * theory, statistics, defect), or differs, unexplained (no class, or "unexplained"),
+ * or not evaluated. */
+typedef enum rp_verdict_class { RP_AGREES, RP_EXPLAINED, RP_UNEXPLAINED, RP_NOT_EVALUATED, RP_NCLASSES } rp_verdict_class;
+int rp_cause_is_known(const char *cause);
+
+/* One row of presets/paper_values.tsv: id, figure, statement, paper value, its
+ * uncertainty, kind, source, note, then (optional, appended columns) cause class,
+ * reason (for an unexplained one: what was tried) and evidence (a link or anchor). */
+#define RP_MAX_STATEMENTS 256
+typedef struct rp_statement {
+    char id[64], figure[64], statement[512], paper[64], kind[16], source[256], note[512];
+    double paper_unc;
+    char cause[32], reason[512], evidence[256];
+    rp_verdict_class cls;
+    char ours[256], method[256], verdict[1400];
+} rp_statement;
+/* Parse one tab-separated line (modified in place). Returns 0, -1 if it has fewer than 7 fields. */
+int rp_parse_statement(char *line, rp_statement *st);
+/* The verdict text of st (st->cls set) from the comparison's detail ("by +0.3 (...)"). */
+void rp_compose_verdict(const rp_statement *st, const char *detail, char *out, size_t len);
+/* agrees: 1, 0 differs, -1 not evaluated */
+rp_verdict_class rp_classify(int agrees, const char *cause);
+const char *rp_verdict_class_name(rp_verdict_class c);
 
 /* util */
 int rp_mkdirs(const char *path);

@@ -45,23 +45,116 @@ double rp_run_q(const rp_run *r, double *err)
     return q;
 }
 
+/* ---- replicas --------------------------------------------------------------- */
+
+int rp_same_point(const rp_run *a, const rp_run *b)
+{
+    if (strcmp(a->command, b->command)) return 0;
+    int na = 0, nb = 0;
+    for (int i = 0; i < a->nparams; ++i) {
+        if (!strcmp(a->params[i].name, "seed")) continue;
+        ++na;
+        const char *v = rp_param_get(b->params, b->nparams, a->params[i].name);
+        if (!v || strcmp(v, a->params[i].value)) return 0;
+    }
+    for (int i = 0; i < b->nparams; ++i) nb += strcmp(b->params[i].name, "seed") != 0;
+    return na == nb;
+}
+
+int rp_group_points(const rp_context *ctx, const int *runs, int nruns, int *point_of, int *first)
+{
+    int npoints = 0;
+    for (int i = 0; i < nruns; ++i) {
+        point_of[i] = -1;
+        for (int k = 0; k < npoints && point_of[i] < 0; ++k)
+            if (rp_same_point(&ctx->runs[runs[first[k]]], &ctx->runs[runs[i]])) point_of[i] = k;
+        if (point_of[i] < 0) {
+            first[npoints] = i;
+            point_of[i] = npoints++;
+        }
+    }
+    return npoints;
+}
+
+rp_stat rp_stat_of(const double *values, int n)
+{
+    rp_stat st = {.mean = NAN, .sd = NAN, .sem = NAN, .n = 0};
+    double sum = 0;
+    for (int i = 0; i < n; ++i)
+        if (isfinite(values[i])) {
+            sum += values[i];
+            ++st.n;
+        }
+    if (!st.n) return st;
+    st.mean = sum / st.n;
+    if (st.n < 2) return st;
+    double ss = 0;
+    for (int i = 0; i < n; ++i)
+        if (isfinite(values[i])) ss += (values[i] - st.mean) * (values[i] - st.mean);
+    st.sd = sqrt(ss / (st.n - 1));
+    st.sem = st.sd / sqrt((double)st.n);
+    return st;
+}
+
+int rp_replicas_of(const rp_context *ctx, const int *runs, int nruns, int k, int *out, int max)
+{
+    int n = 0;
+    for (int i = 0; i < nruns && n < max; ++i) {
+        const rp_run *r = &ctx->runs[runs[i]];
+        if (r->state == RP_DONE && rp_same_point(&ctx->runs[runs[k]], r)) out[n++] = runs[i];
+    }
+    return n;
+}
+
+rp_stat rp_field_stat(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path)
+{
+    double v[RP_MAX_RUNS];
+    int n = 0;
+    for (int i = 0; i < nruns && n < RP_MAX_RUNS; ++i) {
+        const rp_run *r = &ctx->runs[runs[i]];
+        if (r->state != RP_DONE) continue;
+        v[n++] = rp_json_number(!strcmp(file, "summary") ? r->summary : r->analysis, path);
+    }
+    return rp_stat_of(v, n);
+}
+
+rp_stat rp_q_stat(const rp_context *ctx, const int *runs, int nruns, double *counting_err)
+{
+    double v[RP_MAX_RUNS], e = NAN;
+    int n = 0;
+    for (int i = 0; i < nruns && n < RP_MAX_RUNS; ++i) {
+        const rp_run *r = &ctx->runs[runs[i]];
+        if (r->state == RP_DONE) v[n++] = rp_run_q(r, &e);
+    }
+    if (counting_err) *counting_err = n == 1 ? e : NAN;
+    return rp_stat_of(v, n);
+}
+
 int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a)
 {
     double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     int used = 0;
+    int point_of[RP_MAX_RUNS], first[RP_MAX_RUNS];
     double xs[RP_MAX_RUNS], ys[RP_MAX_RUNS], ws[RP_MAX_RUNS];
-    for (int i = 0; i < nruns; ++i) {
-        const rp_run *r = &ctx->runs[runs[i]];
-        if (r->state != RP_DONE) continue;
-        double n = strtod(rp_param_get(r->params, r->nparams, "n") ? rp_param_get(r->params, r->nparams, "n") : "350", NULL);
+    /* runs may list a run twice (groups share runs): the points are distinct */
+    int npoints = rp_group_points(ctx, runs, nruns, point_of, first);
+    for (int k = 0; k < npoints; ++k) {
+        const rp_run *r = &ctx->runs[runs[first[k]]];
+        int reps[RP_MAX_RUNS], nrep = 0;
+        for (int i = 0; i < nruns; ++i)
+            if (point_of[i] == k) {
+                int dup = 0;
+                for (int j = 0; j < nrep; ++j) dup |= reps[j] == runs[i];
+                if (!dup) reps[nrep++] = runs[i];
+            }
+        rp_stat q = rp_q_stat(ctx, reps, nrep, NULL);
+        const char *n_s = rp_param_get(r->params, r->nparams, "n");
         const char *phi_s = rp_param_get(r->params, r->nparams, "phi");
-        double phi = phi_s ? strtod(phi_s, NULL) : 0.02;
-        double q_err, q = rp_run_q(r, &q_err);
-        if (!(q > 0) || !(n * phi > 0)) continue;
-        /* equal weights in ln q: the counting errors are lower bounds and would let
-         * the longest runs dominate; the scatter about the line sets the error */
+        double n = n_s ? strtod(n_s, NULL) : 350, phi = phi_s ? strtod(phi_s, NULL) : 0.02;
+        if (!(q.mean > 0) || !(n * phi > 0)) continue;
+        /* equal weights in ln q: the scatter about the line sets the error */
         xs[used] = log(n * phi);
-        ys[used] = log(q);
+        ys[used] = log(q.mean);
         ws[used] = 1.0;
         ++used;
     }

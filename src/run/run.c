@@ -61,7 +61,7 @@ void grains_run_params_defaults(grains_run_params *p)
 
 /* Henderson's equation of state for hard disks, g(s) = (1 - 7 phi/16) / (1 - phi)^2
  * (Henderson, Mol. Phys. 30, 971 (1975)). */
-static double henderson_contact_value(double phi)
+double grains_henderson_contact_value(double phi)
 {
     return (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
 }
@@ -69,7 +69,7 @@ static double henderson_contact_value(double phi)
 /* Enskog collision frequency per disk in 2D: omega = 2 n s g(s) sqrt(pi T), T = <v^2>/2. */
 static double enskog_rate(double number_density, double diameter, double phi, double T)
 {
-    return 2.0 * number_density * diameter * henderson_contact_value(phi) * sqrt(GRAINS_PI * T);
+    return 2.0 * number_density * diameter * grains_henderson_contact_value(phi) * sqrt(GRAINS_PI * T);
 }
 
 typedef struct geometry {

@@ -41,8 +41,8 @@ static const char *report_row(const char *out, const char *id)
     return found;
 }
 
-/* The workspace folder of the model run with H = 100 (q = 50). */
-static int find_run(const char *out, double H, char *dir, size_t len)
+/* The workspace folder of replica `replica` of the model run with H = 100 (q = 50). */
+static int find_run(const char *out, double H, int replica, char *dir, size_t len)
 {
     char ws[4096];
     snprintf(ws, sizeof ws, "%s/workspace", out);
@@ -55,7 +55,7 @@ static int find_run(const char *out, double H, char *dir, size_t len)
         char run[4352];
         snprintf(run, sizeof run, "%s/%s", ws, e->d_name);
         cJSON *sp = ts_read_json(run, "statepoint.json");
-        if (sp && ts_json_number(sp, "H") == H) {
+        if (sp && ts_json_number(sp, "H") == H && ts_json_number(sp, "replica") == replica) {
             snprintf(dir, len, "%.4000s", run);
             found = 0;
         }
@@ -63,6 +63,57 @@ static int find_run(const char *out, double H, char *dir, size_t len)
     }
     closedir(d);
     return found;
+}
+
+/* Overwrite numbers of a run's analysis.json. */
+static void edit_analysis(const char *run, double alpha, double alpha_err, double alpha_sys)
+{
+    cJSON *analysis = ts_read_json(run, "analysis.json");
+    assert_non_null(analysis);
+    cJSON_ReplaceItemInObject(analysis, "alpha", cJSON_CreateNumber(alpha));
+    cJSON_ReplaceItemInObject(analysis, "alpha_err", cJSON_CreateNumber(alpha_err));
+    cJSON_ReplaceItemInObject(analysis, "alpha_sys", cJSON_CreateNumber(alpha_sys));
+    char *text = cJSON_Print(analysis);
+    cJSON_Delete(analysis);
+    char path[4200];
+    snprintf(path, sizeof path, "%.4000s/analysis.json", run);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    free(text);
+}
+
+/* The summary counts at the top of index.html are the classes of values.tsv's rows. */
+static void check_counts(const char *out)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/report/index.html", out);
+    char *html = ts_read_file(path, NULL);
+    assert_non_null(html);
+    const char *summary = strstr(html, "statements:</b> ");
+    assert_non_null(summary);
+    int n[4] = {-1, -1, -1, -1};
+    assert_int_equal(sscanf(summary, "statements:</b> %d agree, %d differ (explained), %d differ (unexplained), %d not "
+                                     "evaluated", &n[0], &n[1], &n[2], &n[3]), 4);
+    /* before the table */
+    assert_true(summary < strstr(html, "<table>"));
+    free(html);
+    snprintf(path, sizeof path, "%s/report/values.tsv", out);
+    char *text = ts_read_file(path, NULL);
+    assert_non_null(text);
+    int rows[4] = {0};
+    const char *names[4] = {"\tagrees\t", "\tdiffers, explained\t", "\tdiffers, unexplained\t", "\tnot evaluated\t"};
+    for (char *line = strtok(text, "\n"); line; line = strtok(NULL, "\n")) {
+        if (line[0] == '#') continue;
+        int matched = 0;
+        for (int k = 0; k < 4; ++k)
+            if (strstr(line, names[k])) { ++rows[k]; ++matched; }
+        assert_int_equal(matched, 1);
+    }
+    free(text);
+    for (int k = 0; k < 4; ++k) assert_int_equal(rows[k], n[k]);
+    assert_true(n[0] + n[1] + n[2] + n[3] > 50); /* every statement of paper_values.tsv */
 }
 
 static void end_to_end_and_values_from_runs(void **state)
@@ -76,7 +127,7 @@ static void end_to_end_and_values_from_runs(void **state)
     char path[4096];
     const char *files[] = {"figures/diff_f/diff_f.png", "figures/diff_f/diff_f.pdf", "figures/diff_f/diff_f.gp",
                            "figures/diff_f/diff_f_plot.gp", "figures/diff_f/data/b_main_0.tsv",
-                           "figures/diff_f/data/a_main_6.tsv", "report/index.html", "report/values.tsv",
+                           "figures/diff_f/data/a_main_12.tsv", "report/index.html", "report/values.tsv",
                            /* each group's sweep tables, kept apart */
                            "figures/diff_f/runs/main.results.tsv", "figures/diff_f/runs/main.summary.tsv"};
     for (size_t k = 0; k < sizeof files / sizeof *files; ++k) {
@@ -97,6 +148,9 @@ static void end_to_end_and_values_from_runs(void **state)
     }
     assert_null(strstr(script, "= ?"));
     free(script);
+    /* the figure plots one replica per point: 7 curves, not 14 */
+    snprintf(path, sizeof path, "%s/figures/diff_f/data/b_main_1.tsv", out);
+    assert_false(ts_exists(path));
     /* no top-level table that would hold only the last group's runs */
     snprintf(path, sizeof path, "%s/results.tsv", out);
     assert_false(ts_exists(path));
@@ -107,45 +161,52 @@ static void end_to_end_and_values_from_runs(void **state)
     assert_non_null(strstr(html, "figures/diff_f/diff_f.png"));
     assert_non_null(strstr(html, "fig:diff_f"));
     free(html);
+    check_counts(out);
 
-    /* the report's alpha at q = 50 is the one in that run's analysis.json */
-    char run[4096];
-    assert_int_equal(find_run(out, 100, run, sizeof run), 0);
-    cJSON *analysis = ts_read_json(run, "analysis.json");
-    assert_non_null(analysis);
-    double alpha = ts_json_number(analysis, "alpha");
+    /* the report's alpha at q = 50 is the mean over that point's two replicas */
+    char run0[4096], run1[4096];
+    assert_int_equal(find_run(out, 100, 0, run0, sizeof run0), 0);
+    assert_int_equal(find_run(out, 100, 1, run1, sizeof run1), 0);
+    cJSON *a0 = ts_read_json(run0, "analysis.json"), *a1 = ts_read_json(run1, "analysis.json");
+    assert_non_null(a0);
+    assert_non_null(a1);
+    double alpha = 0.5 * (ts_json_number(a0, "alpha") + ts_json_number(a1, "alpha"));
+    cJSON_Delete(a0);
+    cJSON_Delete(a1);
     assert_true(isfinite(alpha));
     const char *row = report_row(out, "model_gaussian_q50");
     assert_non_null(row);
-    char expect[64];
+    char expect[128];
     snprintf(expect, sizeof expect, "\t%.3g ± ", alpha);
     if (!strstr(row, expect)) fprintf(stderr, "row '%s' lacks '%s'\n", row, expect);
     assert_non_null(strstr(row, expect));
+    assert_non_null(strstr(row, "mean ± s.e. over 2 replicas"));
 
-    /* edit the finished run; the rerun reuses it and the report follows */
-    cJSON_ReplaceItemInObject(analysis, "alpha", cJSON_CreateNumber(1.2345));
-    cJSON_ReplaceItemInObject(analysis, "alpha_err", cJSON_CreateNumber(0.01));
-    char *text = cJSON_Print(analysis);
-    cJSON_Delete(analysis);
-    snprintf(path, sizeof path, "%.4000s/analysis.json", run);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-    free(text);
+    /* edit the finished runs (alpha 1.2 and 1.3: mean 1.25, s.e. 0.05; no fit-range
+     * systematic); the rerun reuses them and the report follows */
+    edit_analysis(run0, 1.2, 0.01, 0.0);
+    edit_analysis(run1, 1.3, 0.01, 0.0);
     assert_int_equal(reproduce(out, "", err, sizeof err), 0);
     row = report_row(out, "model_gaussian_q50");
     assert_non_null(row);
-    assert_non_null(strstr(row, "\t1.23 ± 0.01\t"));
-    snprintf(expect, sizeof expect, "differs by %+.3g", 1.2345 - 2.0); /* the paper's 2.0 */
-    assert_non_null(strstr(row, expect));
-    cJSON *again = ts_read_json(run, "analysis.json");
-    assert_true(ts_json_number(again, "alpha") == 1.2345); /* reused, not rerun */
+    if (!strstr(row, "\t1.25 ± 0.05\t")) fprintf(stderr, "row '%s'\n", row);
+    assert_non_null(strstr(row, "\t1.25 ± 0.05\t"));
+    /* against the paper's 2.0 ± 0.1: 0.75 / sqrt(0.05^2 + 0.1^2) = 6.7 sigma */
+    assert_non_null(strstr(row, "differs, unexplained: not yet investigated — by -0.75 (-38%, 6.7 σ)"));
+    cJSON *again = ts_read_json(run0, "analysis.json");
+    assert_true(ts_json_number(again, "alpha") == 1.2); /* reused, not rerun */
     cJSON_Delete(again);
+    /* within twice the combined uncertainty it agrees: 1.85 +- 0.05 against 2.0 +- 0.1 */
+    edit_analysis(run0, 1.8, 0.01, 0.0);
+    edit_analysis(run1, 1.9, 0.01, 0.0);
+    assert_int_equal(reproduce(out, "", err, sizeof err), 0);
+    row = report_row(out, "model_gaussian_q50");
+    assert_non_null(strstr(row, "\t1.85 ± 0.05\tagrees\tagrees\t"));
     snprintf(path, sizeof path, "%s/report/index.html", out);
     html = ts_read_file(path, NULL);
-    assert_non_null(strstr(html, "7 reused"));
+    assert_non_null(strstr(html, "14 reused"));
     free(html);
+    check_counts(out);
     ts_rmtree(out);
 }
 

@@ -1,0 +1,185 @@
+/* The report's numbers over replicas and its verdict classes, on synthetic runs whose
+ * means and standard errors are known by hand: runs of one point (every parameter but
+ * the seed equal) are grouped, a field's mean and s.e. s/sqrt(n) are taken over the
+ * finished ones, the q law is fitted to the points' means (not to every replica), and a
+ * statement's class follows from the comparison and the cause column. */
+#include "test_support.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../src/reproduce/reproduce_internal.h"
+
+static void set_param(rp_run *r, const char *name, const char *value)
+{
+    rp_param *p = &r->params[r->nparams++];
+    snprintf(p->name, sizeof p->name, "%s", name);
+    snprintf(p->value, sizeof p->value, "%s", value);
+}
+
+/* A finished wall-heated run at (n, phi) with the given seed, alpha and q. */
+static void make_run(rp_run *r, const char *n, const char *phi, long seed, double alpha, double q)
+{
+    memset(r, 0, sizeof *r);
+    snprintf(r->command, sizeof r->command, "run");
+    set_param(r, "drive", "wall");
+    set_param(r, "n", n);
+    set_param(r, "phi", phi);
+    char s[32];
+    snprintf(s, sizeof s, "%ld", seed);
+    set_param(r, "seed", s);
+    r->state = RP_DONE;
+    r->summary = cJSON_CreateObject();
+    cJSON_AddNumberToObject(r->summary, "q", q);
+    cJSON_AddNumberToObject(r->summary, "collisions", 1e4);
+    cJSON_AddNumberToObject(r->summary, "heatings", 2e4 * q);
+    r->analysis = cJSON_CreateObject();
+    cJSON_AddNumberToObject(r->analysis, "alpha", alpha);
+}
+
+static void free_runs(rp_run *runs, int n)
+{
+    for (int i = 0; i < n; ++i) {
+        cJSON_Delete(runs[i].summary);
+        cJSON_Delete(runs[i].analysis);
+    }
+}
+
+/* Point A: four replicas with alpha 1.0, 1.2, 1.4, 1.6 (mean 1.3, s = sqrt(0.2/3),
+ * s.e. s/2 = 0.129099...), interleaved with point B's two replicas (alpha 2.0, 2.2:
+ * mean 2.1, s = 0.141421..., s.e. 0.1); a fifth replica of A that failed is not
+ * counted. */
+static void replicas_grouped_mean_and_sem(void **state)
+{
+    (void)state;
+    rp_run runs[7];
+    make_run(&runs[0], "100", "0.1", 11, 1.0, 0.1);
+    make_run(&runs[1], "200", "0.1", 21, 2.0, 0.2);
+    make_run(&runs[2], "100", "0.1", 12, 1.2, 0.1);
+    make_run(&runs[3], "100", "0.1", 13, 1.4, 0.1);
+    make_run(&runs[4], "200", "0.1", 22, 2.2, 0.2);
+    make_run(&runs[5], "100", "0.1", 14, 1.6, 0.1);
+    make_run(&runs[6], "100", "0.1", 15, 9.9, 0.1);
+    runs[6].state = RP_FAILED;
+    rp_context ctx = {.runs = runs, .nruns = 7};
+    int idx[7] = {0, 1, 2, 3, 4, 5, 6};
+
+    assert_true(rp_same_point(&runs[0], &runs[5]));  /* only the seed differs */
+    assert_false(rp_same_point(&runs[0], &runs[1])); /* n differs */
+    rp_run extra = runs[0];
+    set_param(&extra, "eta", "0.8"); /* one more parameter: another point */
+    assert_false(rp_same_point(&runs[0], &extra));
+    assert_false(rp_same_point(&extra, &runs[0]));
+
+    int point_of[7], first[7];
+    assert_int_equal(rp_group_points(&ctx, idx, 7, point_of, first), 2);
+    const int expect_point[7] = {0, 1, 0, 0, 1, 0, 0};
+    for (int i = 0; i < 7; ++i) assert_int_equal(point_of[i], expect_point[i]);
+    assert_int_equal(first[0], 0);
+    assert_int_equal(first[1], 1);
+
+    int reps[7];
+    int n = rp_replicas_of(&ctx, idx, 7, 3, reps, 7); /* the replicas of run 3: point A, finished */
+    assert_int_equal(n, 4);
+    rp_stat a = rp_field_stat(&ctx, reps, n, "analysis", "alpha");
+    assert_int_equal(a.n, 4);
+    assert_float_equal(a.mean, 1.3, 1e-12);
+    assert_float_equal(a.sd, sqrt(0.2 / 3.0), 1e-12);
+    assert_float_equal(a.sem, sqrt(0.2 / 3.0) / 2.0, 1e-12);
+    n = rp_replicas_of(&ctx, idx, 7, 1, reps, 7);
+    assert_int_equal(n, 2);
+    rp_stat b = rp_field_stat(&ctx, reps, n, "analysis", "alpha");
+    assert_float_equal(b.mean, 2.1, 1e-12);
+    assert_float_equal(b.sem, 0.1, 1e-12);
+
+    /* one replica: no s.e.; q then carries its counting error q sqrt(1/C + 1/H) */
+    double counting;
+    rp_stat q1 = rp_q_stat(&ctx, &idx[1], 1, &counting);
+    assert_int_equal(q1.n, 1);
+    assert_true(isnan(q1.sem));
+    assert_float_equal(counting, 0.2 * sqrt(1.0 / 1e4 + 1.0 / 4e3), 1e-12);
+    rp_stat q2 = rp_q_stat(&ctx, reps, n, &counting);
+    assert_int_equal(q2.n, 2);
+    assert_true(isnan(counting));
+    assert_float_equal(q2.sem, 0.0, 1e-15);
+
+    /* a missing field does not count: mean over the finite values only */
+    cJSON_DeleteItemFromObject(runs[0].analysis, "alpha");
+    n = rp_replicas_of(&ctx, idx, 7, 0, reps, 7);
+    a = rp_field_stat(&ctx, reps, n, "analysis", "alpha");
+    assert_int_equal(a.n, 3);
+    assert_float_equal(a.mean, 1.4, 1e-12);
+    free_runs(runs, 7);
+}
+
+/* The q law over points, not runs: three points at N phi = 1, 4, 16, each with two
+ * replicas at q (1 -+ 0.2) c (N phi)^(-1/2), so the points' means lie on the line with
+ * slope -1/2 exactly; fitting every replica instead would be the same line but count 6. */
+static void q_law_fits_point_means(void **state)
+{
+    (void)state;
+    rp_run runs[6];
+    const char *ns[3] = {"10", "40", "160"};
+    for (int k = 0; k < 3; ++k) {
+        double nphi = strtod(ns[k], NULL) * 0.1, q = 0.5 / sqrt(nphi);
+        make_run(&runs[2 * k], ns[k], "0.1", 2 * k, 1.5, q * 0.8);
+        make_run(&runs[2 * k + 1], ns[k], "0.1", 2 * k + 1, 1.5, q * 1.2);
+    }
+    rp_context ctx = {.runs = runs, .nruns = 6};
+    int idx[6] = {0, 1, 2, 3, 4, 5};
+    double b, b_err, a;
+    assert_int_equal(rp_fit_q_law(&ctx, idx, 6, &b, &b_err, &a), 3);
+    assert_float_equal(b, -0.5, 1e-12);
+    assert_float_equal(a, log(0.5), 1e-12);
+    assert_true(b_err < 1e-9);
+    free_runs(runs, 6);
+}
+
+/* agrees wins over any cause; a difference is explained only by a known class. */
+static void verdict_classes(void **state)
+{
+    (void)state;
+    assert_int_equal(rp_classify(1, ""), RP_AGREES);
+    assert_int_equal(rp_classify(1, "reading"), RP_AGREES);
+    const char *classes[] = {"reading", "unstated-parameter", "theory", "statistics", "defect"};
+    for (int i = 0; i < 5; ++i) assert_int_equal(rp_classify(0, classes[i]), RP_EXPLAINED);
+    assert_int_equal(rp_classify(0, "unexplained"), RP_UNEXPLAINED);
+    assert_int_equal(rp_classify(0, ""), RP_UNEXPLAINED);
+    assert_int_equal(rp_classify(0, "Reading"), RP_UNEXPLAINED); /* classes are exact words */
+    assert_int_equal(rp_classify(-1, "theory"), RP_NOT_EVALUATED);
+    assert_string_equal(rp_verdict_class_name(RP_EXPLAINED), "differs, explained");
+
+    char line[] = "q_wall\tfcompare\tq, wall\t0.08\t0.008\tvalue\tsim_wall@summary:q\tnote\treading\t"
+                  "the literal vector kick\tdocs/reproduce.md#readings";
+    rp_statement st;
+    assert_int_equal(rp_parse_statement(line, &st), 0);
+    assert_string_equal(st.id, "q_wall");
+    assert_float_equal(st.paper_unc, 0.008, 0);
+    assert_string_equal(st.cause, "reading");
+    assert_string_equal(st.evidence, "docs/reproduce.md#readings");
+    st.cls = rp_classify(0, st.cause);
+    char out[2048];
+    rp_compose_verdict(&st, "by +0.02 (+25%, 3.1 σ)", out, sizeof out);
+    assert_string_equal(out, "differs, explained (reading): the literal vector kick — by +0.02 (+25%, 3.1 σ)");
+
+    char old[] = "x\tfig\tstatement\t1.0\t0.1\tvalue\tmain@analysis:alpha"; /* the old 7 columns */
+    assert_int_equal(rp_parse_statement(old, &st), 0);
+    assert_string_equal(st.cause, "");
+    st.cls = rp_classify(0, st.cause);
+    rp_compose_verdict(&st, "by -0.5", out, sizeof out);
+    assert_string_equal(out, "differs, unexplained: not yet investigated — by -0.5");
+    char short_line[] = "x\tfig\tstatement";
+    assert_int_equal(rp_parse_statement(short_line, &st), -1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(replicas_grouped_mean_and_sem),
+        cmocka_unit_test(q_law_fits_point_means),
+        cmocka_unit_test(verdict_classes),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
