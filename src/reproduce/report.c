@@ -413,6 +413,20 @@ static void collapse_section(rp_context *ctx, FILE *f)
                 spread_qg[2],
                 spread_qg[2] < spread_q[2] ? "much as the mean-field estimate with g(σ) predicts"
                                            : "by more than the mean-field estimate with g(σ) predicts");
+    /* the q law with and without the contact value, over every point of the figure */
+    int all[RP_MAX_RUNS], nall = 0;
+    static const char *const law_groups[] = {"inset", "q1", "q2", "q3"};
+    for (int k = 0; k < 4; ++k) {
+        rp_group *g = rp_find_group(fig, law_groups[k]);
+        for (int i = 0; g && i < g->nruns && nall < RP_MAX_RUNS; ++i) all[nall++] = g->runs[i];
+    }
+    double b, b_err, a, bg, bg_err, ag;
+    int used = rp_fit_q_law(ctx, all, nall, &b, &b_err, &a);
+    int used_g = rp_fit_q_law_enskog(ctx, all, nall, &bg, &bg_err, &ag);
+    if (used >= 3 && used_g >= 3)
+        fprintf(f, "<p id=collapse-q-law>The q law over all %d points of the figure (inset and panels): ln q against "
+                   "ln(N φ) has slope %.3f ± %.3f; ln(q g(σ)) has slope %.3f ± %.3f (mean field: -0.5).</p>\n",
+                used, b, b_err, bg, bg_err);
     if (isfinite(spread_q[1]))
         fprintf(f, "<p>Panels (a) and (b) for comparison: q varies by %.2f and %.2f, g(σ) by %.2f and %.2f.</p>\n",
                 spread_q[0], spread_q[1], spread_g[0], spread_g[1]);

@@ -128,6 +128,9 @@ double rp_run_q(const rp_run *r, double *err);
 /* Fit ln q = a + b ln(N phi) over the points of the runs (q averaged over each
  * point's replicas, equal weights); returns the number of points used. */
 int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a);
+/* The same for ln(q g(sigma)), g Henderson's contact value at the point's phi: the
+ * mean-field law with the Enskog collision rate, q g(sigma) ~ (N phi)^b, b = -1/2. */
+int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a);
 
 /* plot.c */
 int rp_make_figure(rp_context *ctx, rp_figure *fig);

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/run.h"
 #include "reproduce_internal.h"
 
 /* "rings.2.alpha_1": object keys and array indices separated by dots */
@@ -130,7 +131,19 @@ rp_stat rp_q_stat(const rp_context *ctx, const int *runs, int nruns, double *cou
     return rp_stat_of(v, n);
 }
 
+static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double *b, double *b_err, double *a);
+
 int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a)
+{
+    return fit_q_law(ctx, runs, nruns, 0, b, b_err, a);
+}
+
+int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a)
+{
+    return fit_q_law(ctx, runs, nruns, 1, b, b_err, a);
+}
+
+static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double *b, double *b_err, double *a)
 {
     double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     int used = 0;
@@ -154,7 +167,7 @@ int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, d
         if (!(q.mean > 0) || !(n * phi > 0)) continue;
         /* equal weights in ln q: the scatter about the line sets the error */
         xs[used] = log(n * phi);
-        ys[used] = log(q.mean);
+        ys[used] = log(enskog ? q.mean * grains_henderson_contact_value(phi) : q.mean);
         ws[used] = 1.0;
         ++used;
     }

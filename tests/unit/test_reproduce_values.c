@@ -114,7 +114,7 @@ static void replicas_grouped_mean_and_sem(void **state)
     free_runs(runs, 7);
 }
 
-/* The q law over points, not runs: three points at N phi = 1, 4, 16, each with two
+/* The q law over points, not runs (and with the Enskog factor): three points at N phi = 1, 4, 16, each with two
  * replicas at q (1 -+ 0.2) c (N phi)^(-1/2), so the points' means lie on the line with
  * slope -1/2 exactly; fitting every replica instead would be the same line but count 6. */
 static void q_law_fits_point_means(void **state)
@@ -135,6 +135,21 @@ static void q_law_fits_point_means(void **state)
     assert_float_equal(a, log(0.5), 1e-12);
     assert_true(b_err < 1e-9);
     free_runs(runs, 6);
+
+    /* q = 0.5 (N phi)^(-1/2) / g(sigma) at phi = 0.1, 0.2, 0.4 (Henderson's g = 1.181,
+     * 1.426, 2.292): ln(q g) has slope -1/2 exactly, ln q does not */
+    const char *phis[3] = {"0.1", "0.2", "0.4"};
+    for (int k = 0; k < 3; ++k) {
+        double phi = strtod(phis[k], NULL), nphi = 100 * phi;
+        double g = (1 - 7 * phi / 16) / ((1 - phi) * (1 - phi));
+        make_run(&runs[k], "100", phis[k], k, 1.5, 0.5 / sqrt(nphi) / g);
+    }
+    ctx.nruns = 3;
+    assert_int_equal(rp_fit_q_law_enskog(&ctx, idx, 3, &b, &b_err, &a), 3);
+    assert_float_equal(b, -0.5, 1e-12);
+    assert_int_equal(rp_fit_q_law(&ctx, idx, 3, &b, &b_err, &a), 3);
+    assert_true(b < -0.8); /* g(sigma) steepens the plain law */
+    free_runs(runs, 3);
 }
 
 /* agrees wins over any cause; a difference is explained only by a known class. */
