@@ -476,7 +476,10 @@ static void figure_statistics(rp_context *ctx, const rp_figure *fig, FILE *f)
             double ws = rp_json_number(r->summary, "wall_seconds");
             if (isfinite(ws)) seconds += ws;
         }
-        fprintf(f, "<li><b>%s</b> (%d run%s", g->name, g->nruns, g->nruns == 1 ? "" : "s");
+        int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
+        int npoints = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
+        fprintf(f, "<li><b>%s</b> (%d run%s: %d point%s x replicas", g->name, g->nruns, g->nruns == 1 ? "" : "s",
+                npoints, npoints == 1 ? "" : "s");
         if (failed) fprintf(f, ", <span class=bad>%d failed</span>", failed);
         if (reused) fprintf(f, ", %d reused", reused);
         fprintf(f, "): ");
@@ -492,6 +495,38 @@ static void figure_statistics(rp_context *ctx, const rp_figure *fig, FILE *f)
         }
         fprintf(f, "</li>\n");
     }
+}
+
+/* The paper's mean N_6r = 3.6 at phi = 0.1 is 36 phi, the count of ideal points within
+ * 6 radii; hard disks give rp_n6r_hard_disks(phi). Set beside ours (densityhist). */
+static void n6r_section(rp_context *ctx, FILE *f)
+{
+    rp_figure *fig = find_figure(ctx, "densityhist");
+    rp_group *g = fig ? rp_find_group(fig, "main") : NULL;
+    if (!g) return;
+    fprintf(f, "<h2 id=n6r-theory>Mean N<sub>6r</sub> of a uniform gas</h2>\n<p>The paper's 3.6 at φ = 0.1 is 36 φ, "
+               "the number of <i>points</i> of an ideal gas within 6 radii. Hard disks exclude the core r &lt; σ "
+               "(-4 φ) and are correlated: with the pair correlation to second order in density, g(r) = 1 + n A(r) "
+               "(A the overlap area of two circles of radius σ at distance r), the mean is 32 φ + (12√3/π) φ² = "
+               "%.3f at φ = 0.1 (<code>rp_n6r_hard_disks</code>). Ours (wall heating, circular box: the density "
+               "varies with r and disks near the wall have part of their 6r circle outside, so this is a guide, "
+               "not an exact prediction):</p>\n<table><tr><th>η</th><th>mean N<sub>6r</sub></th>"
+               "<th>hard-disk gas</th><th>ideal points (paper)</th></tr>\n",
+            rp_n6r_hard_disks(0.1));
+    int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
+    int np = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
+    for (int p = 0; p < np; ++p) {
+        int reps[RP_MAX_GROUP_RUNS];
+        int nr = rp_replicas_of(ctx, g->runs, g->nruns, first[p], reps, RP_MAX_GROUP_RUNS);
+        const rp_run *r = &ctx->runs[g->runs[first[p]]];
+        const char *eta = rp_param_get(r->params, r->nparams, "eta");
+        const char *phi_s = rp_param_get(r->params, r->nparams, "phi");
+        double phi = phi_s ? strtod(phi_s, NULL) : NAN;
+        rp_stat m = rp_field_stat(ctx, reps, nr, "analysis", "n6r.mean");
+        fprintf(f, "<tr><td>%s</td><td>%.3g ± %.2g</td><td>%.3f</td><td>%.2f</td></tr>\n", eta ? eta : "?", m.mean,
+                m.n > 1 ? m.sem : NAN, rp_n6r_hard_disks(phi), 36 * phi);
+    }
+    fprintf(f, "</table>\n");
 }
 
 int rp_write_report(rp_context *ctx, char *err, size_t errlen)
@@ -622,6 +657,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
     free(st);
     free(table);
     collapse_section(ctx, f);
+    n6r_section(ctx, f);
 
     fprintf(f, "<h2>Figures</h2>\n");
     for (int i = 0; i < ctx->nfigures; ++i) {

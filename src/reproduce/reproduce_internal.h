@@ -132,6 +132,10 @@ int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, d
  * mean-field law with the Enskog collision rate, q g(sigma) ~ (N phi)^b, b = -1/2. */
 int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a);
 
+/* Mean N_6r of a uniform hard-disk gas at area fraction phi to O(phi^2):
+ * 32 phi + (12 sqrt(3)/pi) phi^2 (the ideal-gas 36 phi without the excluded core). */
+double rp_n6r_hard_disks(double phi);
+
 /* plot.c */
 int rp_make_figure(rp_context *ctx, rp_figure *fig);
 

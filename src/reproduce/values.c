@@ -193,3 +193,15 @@ static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int ensk
     *b_err = sqrt(chi2 / (used - 2) * sw / det);
     return used;
 }
+
+/* Mean N_6r (disks whose centres lie within 6 radii = 3 sigma) in a uniform gas of hard
+ * disks: n int_sigma^{3 sigma} g(r) 2 pi r dr. Ideal points would give n pi (3 sigma)^2 =
+ * 36 phi (phi = n pi sigma^2/4); hard disks exclude r < sigma (-4 phi), and to second
+ * order in density g(r) = 1 + n A(r) for sigma < r < 2 sigma, A the overlap area of two
+ * circles of radius sigma at distance r (the second virial term of g). With
+ * int_1^2 [2 acos(x/2) - (x/2) sqrt(4 - x^2)] x dx = 3 sqrt(3)/8 this gives
+ * 32 phi + (12 sqrt(3)/pi) phi^2 + O(phi^3) (3.266 at phi = 0.1). */
+double rp_n6r_hard_disks(double phi)
+{
+    return 32.0 * phi + 12.0 * sqrt(3.0) / 3.14159265358979323846 * phi * phi;
+}

@@ -189,12 +189,33 @@ static void verdict_classes(void **state)
     assert_int_equal(rp_parse_statement(short_line, &st), -1);
 }
 
+/* The hard-disk mean N_6r against its integral done here by the midpoint rule:
+ * n int_sigma^{3 sigma} (1 + n A(r)) 2 pi r dr with sigma = 1, n = 4 phi/pi. */
+static void n6r_hard_disks_integral(void **state)
+{
+    (void)state;
+    const double pi = 3.14159265358979323846;
+    for (double phi = 0.02; phi < 0.2; phi *= 2) {
+        double n = 4 * phi / pi, sum = 0;
+        const int steps = 200000;
+        const double h = 2.0 / steps;
+        for (int k = 0; k < steps; ++k) {
+            double r = 1 + (k + 0.5) * h;
+            double overlap = r < 2 ? 2 * acos(r / 2) - 0.5 * r * sqrt(4 - r * r) : 0;
+            sum += n * (1 + n * overlap) * 2 * pi * r * h;
+        }
+        assert_float_equal(rp_n6r_hard_disks(phi), sum, 1e-6);
+    }
+    assert_float_equal(rp_n6r_hard_disks(0.1), 3.2662, 1e-4); /* not the paper's 36 phi = 3.6 */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(replicas_grouped_mean_and_sem),
         cmocka_unit_test(q_law_fits_point_means),
         cmocka_unit_test(verdict_classes),
+        cmocka_unit_test(n6r_hard_disks_integral),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
