@@ -351,30 +351,44 @@ void rp_compose_verdict(const rp_statement *st, const char *detail, char *out, s
 
 /* Panel (c) of the collapse figure: the paper puts N phi = 40 at phi = 0.4, 0.2, 0.1 and
  * quotes one q = 0.013 for all three. Its mean-field argument (q ~ l_coll/l_heat) with
- * the Enskog factor of the collision rate: a disk collides at 2 n s g(s) sqrt(pi T) and
- * meets the wall at a rate ~ v/R, so q ~ 1/(n s R g(s)) = (pi/2)/(sqrt(N phi) g(s)); at
- * equal N phi, q g(s) is constant and q itself falls as 1/g(s). */
+ * the contact values: a disk collides at 2 n s g(s) sqrt(pi T) (Enskog) and meets the
+ * wall at a rate proportional to the density at contact with the wall, n_w = n (1 +
+ * 2 phi g(s)) in equilibrium (the contact theorem P = n_w T for a hard wall, with the
+ * hard-disk pressure P = n T (1 + 2 phi g(s))), times v/R; so q ~ (1 + 2 phi g)/(n s R g)
+ * = (pi/2) (1 + 2 phi g)/(sqrt(N phi) g). At equal N phi, the disk-disk factor alone
+ * makes q fall as 1/g; with the wall factor it rises slowly, as (1 + 2 phi g)/g. */
+static double wall_factor(double phi)
+{
+    double g = grains_henderson_contact_value(phi);
+    return (1.0 + 2.0 * phi * g) / g;
+}
+
 static void collapse_section(rp_context *ctx, FILE *f)
 {
     rp_figure *fig = find_figure(ctx, "collapse");
     if (!fig) return;
     fprintf(f, "<h2 id=collapse-q>Collapse at equal N φ: what sets q</h2>\n<p>The paper's mean-field argument "
-               "q ~ l<sub>coll</sub>/l<sub>heat</sub> ~ (N φ)<sup>-1/2</sup> takes the mean free path as 1/φ. With "
-               "the Enskog factor of the collision rate (Henderson's contact value of hard disks, g(σ) = "
-               "(1 - 7φ/16)/(1 - φ)<sup>2</sup>, the one <code>grains run</code> uses for its collision rate), "
-               "l<sub>coll</sub> ~ 1/(φ g(σ)), so q ~ (π/2)/((N φ)<sup>1/2</sup> g(σ)): at equal N φ, q g(σ) "
-               "is the same and q falls as 1/g(σ). The panels' points, q as the mean ± s.e. over replicas:</p>\n"
+               "q ~ l<sub>coll</sub>/l<sub>heat</sub> ~ (N φ)<sup>-1/2</sup> takes the mean free path as 1/φ and "
+               "the wall as met at the mean density. With the contact values: a disk collides at the Enskog rate "
+               "2 n σ g(σ) (π T)<sup>1/2</sup> (Henderson's g(σ) = (1 - 7φ/16)/(1 - φ)<sup>2</sup>, the one "
+               "<code>grains run</code> uses), and meets the wall in proportion to the density at contact with "
+               "it, n<sub>w</sub> = n (1 + 2 φ g(σ)) in equilibrium (contact theorem, P = n<sub>w</sub> T, with "
+               "the hard-disk pressure P = n T (1 + 2 φ g(σ))). So q ~ (π/2) (1 + 2 φ g)/((N φ)<sup>1/2</sup> g): "
+               "at equal N φ the disk-disk factor alone makes q <i>fall</i> as 1/g(σ), both together make it "
+               "<i>rise</i> slowly as (1 + 2φg)/g. The panels' points, q as the mean ± s.e. over replicas, "
+               "ratios to the panel's first point:</p>\n"
                "<table><tr><th>panel</th><th>N</th><th>φ</th><th>N φ</th><th>g(σ)</th><th>q (ours)</th>"
-               "<th>q g(σ)</th><th>q / q<sub>first</sub></th><th>g<sub>first</sub>/g (mean field)</th></tr>\n");
+               "<th>q / q<sub>first</sub></th><th>1/g (disk contact)</th><th>(1+2φg)/g (disk and wall contact)"
+               "</th></tr>\n");
     static const char *const groups[] = {"q1", "q2", "q3"};
-    double spread_q[3] = {NAN, NAN, NAN}, spread_g[3] = {NAN, NAN, NAN}, spread_qg[3] = {NAN, NAN, NAN};
+    double ratio_q[3] = {NAN, NAN, NAN}, ratio_g[3] = {NAN, NAN, NAN}, ratio_w[3] = {NAN, NAN, NAN};
     for (int k = 0; k < 3; ++k) {
         rp_group *g = rp_find_group(fig, groups[k]);
         if (!g) continue;
         int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
         int np = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
-        double q0 = NAN, g0 = NAN, qmin = INFINITY, qmax = -INFINITY, gmin = INFINITY, gmax = -INFINITY;
-        double qgmin = INFINITY, qgmax = -INFINITY;
+        /* the ratios of the densest point to the most dilute one */
+        double q_lo = NAN, q_hi = NAN, phi_lo = INFINITY, phi_hi = -INFINITY, q0 = NAN, phi0 = NAN;
         for (int p = 0; p < np; ++p) {
             int reps[RP_MAX_GROUP_RUNS];
             int nr = rp_replicas_of(ctx, g->runs, g->nruns, first[p], reps, RP_MAX_GROUP_RUNS);
@@ -384,35 +398,38 @@ static void collapse_section(rp_context *ctx, FILE *f)
             double gs = grains_henderson_contact_value(phi), counting;
             rp_stat q = rp_q_stat(ctx, reps, nr, &counting);
             double qe = q.n > 1 ? q.sem : counting;
-            if (!isfinite(q0) && isfinite(q.mean)) { q0 = q.mean; g0 = gs; }
+            if (!isfinite(q0) && isfinite(q.mean)) { q0 = q.mean; phi0 = phi; }
             fprintf(f, "<tr><td>(%c)</td><td>%g</td><td>%g</td><td>%g</td><td>%.3f</td><td>%.3g ± %.2g</td>"
-                       "<td>%.3g</td><td>%.2f</td><td>%.2f</td></tr>\n",
-                    'a' + k, n, phi, n * phi, gs, q.mean, qe, q.mean * gs, q.mean / q0, g0 / gs);
+                       "<td>%.2f</td><td>%.2f</td><td>%.2f</td></tr>\n",
+                    'a' + k, n, phi, n * phi, gs, q.mean, qe, q.mean / q0,
+                    grains_henderson_contact_value(phi0) / gs, wall_factor(phi) / wall_factor(phi0));
             if (!isfinite(q.mean)) continue;
-            qmin = fmin(qmin, q.mean); qmax = fmax(qmax, q.mean);
-            gmin = fmin(gmin, gs); gmax = fmax(gmax, gs);
-            qgmin = fmin(qgmin, q.mean * gs); qgmax = fmax(qgmax, q.mean * gs);
+            if (phi < phi_lo) { phi_lo = phi; q_lo = q.mean; }
+            if (phi > phi_hi) { phi_hi = phi; q_hi = q.mean; }
         }
-        if (qmax > 0) {
-            spread_q[k] = qmax / qmin;
-            spread_g[k] = gmax / gmin;
-            spread_qg[k] = qgmax / qgmin;
+        if (isfinite(q_lo) && isfinite(q_hi)) {
+            ratio_q[k] = q_hi / q_lo;
+            ratio_g[k] = grains_henderson_contact_value(phi_lo) / grains_henderson_contact_value(phi_hi);
+            ratio_w[k] = wall_factor(phi_hi) / wall_factor(phi_lo);
         }
     }
     fprintf(f, "</table>\n");
-    if (isfinite(spread_q[2]))
-        fprintf(f, "<p>Panel (c): our q varies by a factor %.2f over the three points; the contact value alone "
-                   "predicts %.2f (g(σ) from %.2f at φ = 0.1 to %.2f at φ = 0.4), and q g(σ) varies by %.2f. So at "
-                   "equal N φ the three systems do <i>not</i> share q: the density dependence of the collision rate "
-                   "moves q %s, and the paper's single q = 0.013 for the three cannot hold as written. A poor "
-                   "collapse of panel (c) therefore compares distributions at different q and does not by itself "
-                   "contradict the claim that q (with η) sets the distribution; a test of the claim needs runs at "
-                   "equal measured q (e.g. N adjusted at each φ so that (N φ)<sup>1/2</sup> g(σ) is the same). The "
-                   "strong spatial correlations at φ = 0.4 (the paper's remark) are a second, independent cause.</p>\n",
-                spread_q[2], spread_g[2], grains_henderson_contact_value(0.1), grains_henderson_contact_value(0.4),
-                spread_qg[2],
-                spread_qg[2] < spread_q[2] ? "much as the mean-field estimate with g(σ) predicts"
-                                           : "by more than the mean-field estimate with g(σ) predicts");
+    if (isfinite(ratio_q[2])) {
+        int within = ratio_q[2] > fmin(ratio_g[2], ratio_w[2]) && ratio_q[2] < fmax(ratio_g[2], ratio_w[2]);
+        fprintf(f, "<p>Panel (c): from φ = 0.1 to φ = 0.4 our q changes by a factor %.2f; the disk contact value "
+                   "alone predicts %.2f, with the wall's contact density %.2f. %s So at equal N φ the three "
+                   "systems do <i>not</i> share q, and the paper's single q = 0.013 for the three is not what "
+                   "our runs give. A poor collapse of panel (c) compares distributions at different q and does "
+                   "not by itself contradict the claim that q (with η) sets the distribution; a test of the claim "
+                   "needs runs at equal measured q (N adjusted at each φ). The strong spatial correlations at "
+                   "φ = 0.4 (the paper's remark) are a further cause the mean field leaves out.</p>\n",
+                ratio_q[2], ratio_g[2], ratio_w[2],
+                within ? "Ours lies between the two estimates: the density dependence of the contact values "
+                         "accounts for the spread."
+                       : "Ours lies outside both estimates: the contact values give the direction at best, not "
+                         "the size; the driven gas's own density and temperature profiles (it clusters at the "
+                         "centre at φ = 0.4, η = 0.8) set q beyond the mean field.");
+    }
     /* the q law with and without the contact value, over every point of the figure */
     int all[RP_MAX_RUNS], nall = 0;
     static const char *const law_groups[] = {"inset", "q1", "q2", "q3"};
@@ -427,9 +444,10 @@ static void collapse_section(rp_context *ctx, FILE *f)
         fprintf(f, "<p id=collapse-q-law>The q law over all %d points of the figure (inset and panels): ln q against "
                    "ln(N φ) has slope %.3f ± %.3f; ln(q g(σ)) has slope %.3f ± %.3f (mean field: -0.5).</p>\n",
                 used, b, b_err, bg, bg_err);
-    if (isfinite(spread_q[1]))
-        fprintf(f, "<p>Panels (a) and (b) for comparison: q varies by %.2f and %.2f, g(σ) by %.2f and %.2f.</p>\n",
-                spread_q[0], spread_q[1], spread_g[0], spread_g[1]);
+    if (isfinite(ratio_q[1]))
+        fprintf(f, "<p>Panels (a) and (b) for comparison (densest over most dilute point): q changes by %.2f and "
+                   "%.2f; the disk contact alone predicts %.2f and %.2f, with the wall %.2f and %.2f.</p>\n",
+                ratio_q[0], ratio_q[1], ratio_g[0], ratio_g[1], ratio_w[0], ratio_w[1]);
 }
 
 /* "n=350, phi=0.02, eta ∈ {0.8, 0.6}" over the runs of a group */
@@ -525,6 +543,16 @@ static void n6r_section(rp_context *ctx, FILE *f)
         rp_stat m = rp_field_stat(ctx, reps, nr, "analysis", "n6r.mean");
         fprintf(f, "<tr><td>%s</td><td>%.3g ± %.2g</td><td>%.3f</td><td>%.2f</td></tr>\n", eta ? eta : "?", m.mean,
                 m.n > 1 ? m.sem : NAN, rp_n6r_hard_disks(phi), 36 * phi);
+    }
+    rp_group *u = rp_find_group(fig, "uniform_gas");
+    if (u && u->nruns) {
+        rp_stat m = rp_field_stat(ctx, u->runs, u->nruns, "analysis", "n6r.mean");
+        const rp_run *r = &ctx->runs[u->runs[0]];
+        double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
+        fprintf(f, "<tr><td>%s, periodic box, uniform heating (a homogeneous gas)</td><td>%.3g ± %.2g</td>"
+                   "<td>%.3f</td><td>%.2f</td></tr>\n",
+                rp_param_get(r->params, r->nparams, "eta"), m.mean, m.n > 1 ? m.sem : NAN, rp_n6r_hard_disks(phi),
+                36 * phi);
     }
     fprintf(f, "</table>\n");
 }
