@@ -192,7 +192,8 @@ static void end_to_end_and_values_from_runs(void **state)
     if (!strstr(row, "\t1.25 ± 0.05\t")) fprintf(stderr, "row '%s'\n", row);
     assert_non_null(strstr(row, "\t1.25 ± 0.05\t"));
     /* against the paper's 2.0 ± 0.1: 0.75 / sqrt(0.05^2 + 0.1^2) = 6.7 sigma */
-    assert_non_null(strstr(row, "differs, unexplained: not yet investigated — by -0.75 (-38%, 6.7 σ)"));
+    assert_non_null(strstr(row, "differs, explained (theory): the exact steady kurtosis"));
+    assert_non_null(strstr(row, " — by -0.75 (-38%, 6.7 σ)\tdiffers, explained\ttheory\t"));
     cJSON *again = ts_read_json(run0, "analysis.json");
     assert_true(ts_json_number(again, "alpha") == 1.2); /* reused, not rerun */
     cJSON_Delete(again);
