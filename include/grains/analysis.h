@@ -250,4 +250,72 @@ double grains_stretched_kurtosis(double alpha);
  * alpha = 0.02 (about 1e40). */
 double grains_stretched_alpha_of_kurtosis(double kurtosis);
 
+/* ---- clustering: uniform gas, gas beside a cluster, mostly cluster ---------- */
+
+/* Union-find over n elements (parent, size: n each): by size, with path halving. */
+void grains_union_find_init(int32_t *parent, int32_t *size, int32_t n);
+int32_t grains_union_find_root(int32_t *parent, int32_t i);
+/* Merge the sets of a and b; returns the size of the merged set. */
+int32_t grains_union_find_unite(int32_t *parent, int32_t *size, int32_t a, int32_t b);
+
+/* Size of the largest connected component of the graph linking centres at most `link`
+ * apart (minimum image when periodic_side > 0). O(n^2): the reference the cell-list
+ * count of a run (grains_largest_cluster, observers.h) is tested against, and the count
+ * for configurations given as arrays. parent, size: workspace of n each. */
+int32_t grains_largest_cluster_positions(const double *x, const double *y, int32_t n, double link,
+                                         double periodic_side, int32_t *parent, int32_t *size);
+
+/* N_6r of a homogeneous gas of n disks of radius `radius` without correlations beyond
+ * the hard core, in the box (periodic: side `size`; else the circle of radius `size`):
+ * each of the other n - 1 centres lies in the annulus 2r..6r about a disk with
+ * probability p = |annulus inside the reachable box| / |reachable box outside contact|,
+ * so N_6r ~ Binomial(n - 1, p), averaged over the disk's position (the circle's edge
+ * cuts the annulus). *mean: <N_6r> (32 phi (n-1)/n away from walls); *tail: P(N_6r >=
+ * threshold). Correlations of the hard-disk fluid narrow the distribution (number
+ * variance ~ S(0) <N>, S(0) < 1), so the tail is an upper bound for a uniform gas
+ * (docs/analysis.md gives the check against an elastic run). */
+int grains_n6r_uniform_reference(int32_t n, double radius, int periodic, double size, double threshold,
+                                 double *mean, double *tail);
+
+typedef enum grains_cluster_class {
+    GRAINS_CLUSTER_UNDETERMINED = -1,
+    GRAINS_CLUSTER_UNIFORM = 0, /* "uniform gas" */
+    GRAINS_CLUSTER_MIXED = 1,   /* "gas beside a cluster" */
+    GRAINS_CLUSTER_MOSTLY = 2   /* "mostly cluster" */
+} grains_cluster_class;
+
+/* Linking distance of the near-neighbour graph, in disk radii: 2r (1 + 0.1), a gap of at
+ * most a tenth of a radius. The clusters of inelastic disks are nearly close packed
+ * (spacing ~2.1 r) and are linked; a gas, even the dense cold centre of a wall-heated
+ * one (local phi ~ 0.4), is not: discs of radius 1.1 r percolate only at n pi (1.1 r)^2 =
+ * 1.21 phi ~ 1.13 (continuum percolation), and at 2.5 r the centre of phi = 0.2, eta = 0.9
+ * already links 12% of the disks (docs/analysis.md). */
+#define GRAINS_CLUSTER_LINK_RADII 2.2
+/* The two indicators (docs/analysis.md gives the reasons):
+ *   largest: the largest cluster holds at least this fraction of the disks */
+#define GRAINS_CLUSTER_LARGEST_MIN 0.1
+/*   dense: the fraction with N_6r >= 16 exceeds the homogeneous gas's by at least this */
+#define GRAINS_CLUSTER_DENSE_EXCESS_MIN 0.05
+/* mostly cluster: the largest cluster, or the dense environment, holds at least this */
+#define GRAINS_CLUSTER_MOSTLY_MIN 0.5
+/* The centre region of centre_density_ratio: the paper's innermost ring, r < 0.2 R. */
+#define GRAINS_CLUSTER_CENTRE_RADIUS 0.2
+
+typedef struct grains_cluster_stats {
+    double largest_fraction;      /* <largest cluster>/N over the samples (NAN: not measured) */
+    double dense_fraction;        /* fraction of disk samples with N_6r >= threshold */
+    double dense_reference;       /* the same for the homogeneous gas (grains_n6r_uniform_reference) */
+    double dense_excess;          /* dense_fraction - dense_reference */
+    double centre_density_ratio;  /* density within 0.2 R / mean density (circle; NAN otherwise);
+                                   * reported, not used: clusters wander off the centre */
+    int largest_says, dense_says; /* each indicator past its threshold */
+    grains_cluster_class cls;
+} grains_cluster_stats;
+
+/* Fill the indicators and cls from the statistics: undetermined when largest_fraction
+ * or dense_excess is unavailable (NAN); a cluster when both indicators say so, "mostly
+ * cluster" when besides largest_fraction or dense_fraction >= 0.5; else uniform gas. */
+void grains_cluster_classify(grains_cluster_stats *s);
+const char *grains_cluster_class_name(grains_cluster_class c);
+
 #endif

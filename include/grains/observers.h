@@ -83,6 +83,26 @@ grains_observer grains_neighbour_observer(grains_neighbour_obs *o);
 /* N_6r of disk i at the current time (exposed for tests). */
 int32_t grains_neighbour_count(const grains_sim *sim, int32_t i, double range);
 
+/* The largest cluster of near neighbours at every `every`-th sample: connected
+ * components of the graph linking centres at most link_radii * r apart (union-find over
+ * the cell list). Histogram of integers: bin k holds samples whose largest cluster has k
+ * disks (lo = -0.5, width 1, n + 1 bins). */
+typedef struct grains_cluster_obs {
+    grains_histogram hist;
+    double link_radii;
+    int32_t n;
+    int32_t *parent, *size;  /* union-find workspace, allocated once */
+    uint64_t every, seen;
+} grains_cluster_obs;
+
+int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every);
+void grains_cluster_obs_free(grains_cluster_obs *o);
+grains_observer grains_cluster_observer(grains_cluster_obs *o);
+/* Size of the largest cluster at the current time, linking centres at most `link`
+ * apart, through the cell list (grains_largest_cluster_positions is the O(N^2)
+ * reference). parent, size: workspace of sim->n each. */
+int32_t grains_largest_cluster(const grains_sim *sim, double link, int32_t *parent, int32_t *size);
+
 /* Snapshots: positions and velocities of every disk at the first sample at or after
  * each multiple of `every` (time, counted from the start of the measurement), at most
  * `max_frames` of them; the caller adds the final state with grains_snapshot_take. */

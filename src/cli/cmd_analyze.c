@@ -431,6 +431,123 @@ static void ring_density_variation(const profiles_data *p, const cJSON *source, 
     add_number(root, "ring_density_variation_max_err", largest_err);
 }
 
+/* ---- clustering (docs/analysis.md, "Clustering") ------------------------------ */
+
+typedef struct cluster_input {
+    int have_hist;              /* neighbours/largest_cluster, recorded at every sample */
+    grains_histogram hist;
+    double link_radii;
+    double *frames;             /* else: snapshots/state, frames x 4n (x, y, vx, vy blocks) */
+    size_t nframes_values;
+} cluster_input;
+
+/* Box, N and disk radius from the run's parameters (data.h5 root attributes). */
+static int run_geometry(const cJSON *source, int *periodic, double *size, int32_t *n, double *radius)
+{
+    const cJSON *box = cJSON_GetObjectItem(source, "box");
+    double sz = cJSON_GetNumberValue(cJSON_GetObjectItem(source, "size"));
+    double phi = cJSON_GetNumberValue(cJSON_GetObjectItem(source, "phi"));
+    double nd = cJSON_GetNumberValue(cJSON_GetObjectItem(source, "n"));
+    if (!cJSON_IsString(box) || !(sz > 0) || !(phi > 0) || !(nd >= 2)) return -1;
+    *periodic = !strcmp(box->valuestring, "periodic");
+    *size = sz;
+    *n = (int32_t)nd;
+    double area = *periodic ? sz * sz : GRAINS_PI * sz * sz;
+    *radius = sqrt(phi * area / (GRAINS_PI * nd)); /* phi = N pi r^2 / A */
+    return 0;
+}
+
+/* Density within GRAINS_CLUSTER_CENTRE_RADIUS r_max over the mean, from the counted
+ * positions of the radial profile; circle only (a periodic box has no centre). */
+static double centre_density_ratio(const profiles_data *p, int periodic)
+{
+    if (periodic || !p->present || p->nobservations != p->nedges - 1) return NAN;
+    size_t nb = p->nedges - 1;
+    double r_max = p->r_edges[nb], r_c = GRAINS_CLUSTER_CENTRE_RADIUS * r_max;
+    double inner = 0.0, total = 0.0;
+    for (size_t b = 0; b < nb; ++b) {
+        total += p->observations[b];
+        if (p->r_edges[b + 1] <= r_c * (1.0 + 1e-9)) inner += p->observations[b];
+    }
+    if (!(total > 0)) return NAN;
+    return (inner / (r_c * r_c)) / (total / (r_max * r_max));
+}
+
+static void cluster_json(cJSON *root, const cluster_input *ci, const profiles_data *prof,
+                         const grains_n6r_stats *n6r, const cJSON *source, double threshold)
+{
+    int periodic = 0;
+    double size = NAN, radius = NAN;
+    int32_t n = 0;
+    int geometry = run_geometry(source, &periodic, &size, &n, &radius) == 0;
+    grains_cluster_stats cs = {.largest_fraction = NAN, .dense_fraction = NAN,
+                               .dense_reference = NAN, .dense_excess = NAN, .centre_density_ratio = NAN};
+    cJSON *co = cJSON_AddObjectToObject(root, "cluster");
+    double largest_sd = NAN, samples = 0, link = GRAINS_CLUSTER_LINK_RADII;
+    const char *largest_from = "none";
+    if (ci->have_hist && ci->hist.n > 0 && geometry) {
+        /* bin k: k disks in the largest cluster */
+        double mean = grains_histogram_mean(&ci->hist), ms = grains_histogram_mean_square(&ci->hist);
+        cs.largest_fraction = mean / (double)n;
+        largest_sd = sqrt(fmax(0.0, ms - mean * mean)) / (double)n;
+        samples = (double)ci->hist.n;
+        link = ci->link_radii;
+        largest_from = "neighbours/largest_cluster";
+    } else if (ci->frames && geometry && ci->nframes_values >= 4 * (size_t)n && n > 0) {
+        /* older files: the recorded snapshots (at least the final state) */
+        size_t frames = ci->nframes_values / (4 * (size_t)n);
+        int32_t *parent = malloc((size_t)n * sizeof *parent), *sz = malloc((size_t)n * sizeof *sz);
+        if (parent && sz) {
+            double s1 = 0, s2 = 0;
+            for (size_t f = 0; f < frames; ++f) {
+                const double *x = ci->frames + f * 4 * (size_t)n, *y = x + n;
+                double frac = (double)grains_largest_cluster_positions(x, y, n, link * radius,
+                                                                       periodic ? size : 0.0, parent, sz) /
+                              (double)n;
+                s1 += frac;
+                s2 += frac * frac;
+            }
+            cs.largest_fraction = s1 / (double)frames;
+            largest_sd = sqrt(fmax(0.0, s2 / (double)frames - cs.largest_fraction * cs.largest_fraction));
+            samples = (double)frames;
+            largest_from = "snapshots/state";
+        }
+        free(parent);
+        free(sz);
+    }
+    double ref_mean = NAN, ref_tail = NAN;
+    if (geometry) grains_n6r_uniform_reference(n, radius, periodic, size, threshold, &ref_mean, &ref_tail);
+    if (n6r && n6r->ok) {
+        cs.dense_fraction = n6r->cluster_fraction;
+        cs.dense_reference = ref_tail;
+        cs.dense_excess = cs.dense_fraction - ref_tail;
+    }
+    cs.centre_density_ratio = centre_density_ratio(prof, periodic);
+    grains_cluster_classify(&cs);
+
+    cJSON_AddStringToObject(co, "class", grains_cluster_class_name(cs.cls));
+    cJSON_AddBoolToObject(co, "clustered", cs.cls == GRAINS_CLUSTER_MIXED || cs.cls == GRAINS_CLUSTER_MOSTLY);
+    add_number(co, "largest_fraction", cs.largest_fraction);
+    add_number(co, "largest_fraction_sd", largest_sd);
+    cJSON_AddNumberToObject(co, "largest_samples", samples);
+    cJSON_AddStringToObject(co, "largest_from", largest_from);
+    cJSON_AddNumberToObject(co, "link_radii", link);
+    add_number(co, "dense_fraction", cs.dense_fraction);
+    add_number(co, "dense_reference", cs.dense_reference);
+    add_number(co, "dense_excess", cs.dense_excess);
+    add_number(co, "n6r_reference_mean", ref_mean);
+    cJSON_AddNumberToObject(co, "dense_threshold", threshold);
+    add_number(co, "centre_density_ratio", cs.centre_density_ratio);
+    cJSON *ind = cJSON_AddObjectToObject(co, "indicators");
+    cJSON_AddBoolToObject(ind, "largest", cs.largest_says);
+    cJSON_AddBoolToObject(ind, "dense", cs.dense_says);
+    cJSON *th = cJSON_AddObjectToObject(co, "thresholds");
+    cJSON_AddNumberToObject(th, "largest_fraction", GRAINS_CLUSTER_LARGEST_MIN);
+    cJSON_AddNumberToObject(th, "dense_excess", GRAINS_CLUSTER_DENSE_EXCESS_MIN);
+    cJSON_AddNumberToObject(th, "mostly", GRAINS_CLUSTER_MOSTLY_MIN);
+    cJSON_AddNumberToObject(th, "centre_radius", GRAINS_CLUSTER_CENTRE_RADIUS);
+}
+
 static int write_profiles_table(const profiles_data *p, const char *dir, cJSON *files, char *err,
                                 size_t errlen)
 {
@@ -532,6 +649,8 @@ int grains_cmd_analyze(int argc, char **argv)
     grains_histogram n6r_hist;
     memset(&n6r_hist, 0, sizeof n6r_hist);
     int have_n6r = 0;
+    cluster_input clusters;
+    memset(&clusters, 0, sizeof clusters);
     cJSON *root = cJSON_CreateObject();
     cJSON *missing = cJSON_CreateArray();
 
@@ -575,6 +694,20 @@ int grains_cmd_analyze(int argc, char **argv)
     }
     have_n6r = (r == 0);
     if (!have_n6r) cJSON_AddItemToArray(missing, cJSON_CreateString("neighbours/n6r"));
+    r = read_optional_histogram(file, "neighbours/largest_cluster", &clusters.hist);
+    if (r < 0 || (r == 0 && grains_h5_get_attr_double(file, "neighbours/largest_cluster", "link_radii",
+                                                      &clusters.link_radii) != 0)) {
+        fprintf(stderr, "grains analyze: %s: neighbours/largest_cluster is unreadable\n", path);
+        goto out;
+    }
+    clusters.have_hist = (r == 0);
+    if (!clusters.have_hist) {
+        cJSON_AddItemToArray(missing, cJSON_CreateString("neighbours/largest_cluster"));
+        if (read_optional_doubles(file, "snapshots/state", &clusters.frames, &clusters.nframes_values) < 0) {
+            fprintf(stderr, "grains analyze: %s: snapshots/state is unreadable\n", path);
+            goto out;
+        }
+    }
     if (!whole.present && !prof.present && !have_n6r) {
         int any_ring = 0;
         for (int i = 0; i < NRINGS; ++i) any_ring |= rings[i].present;
@@ -644,8 +777,9 @@ int grains_cmd_analyze(int argc, char **argv)
         ring_density_variation(&prof, source, ring_array, root);
         if (write_profiles_table(&prof, o.dir, files, err, sizeof err) != 0) goto write_failed;
     }
+    grains_n6r_stats s;
+    memset(&s, 0, sizeof s);
     if (have_n6r) {
-        grains_n6r_stats s;
         cJSON *no = cJSON_AddObjectToObject(root, "n6r");
         if (grains_n6r_stats_from_histogram(&n6r_hist, o.cluster_threshold, &s) == 0) {
             cJSON_AddNumberToObject(no, "samples", (double)s.n);
@@ -666,6 +800,7 @@ int grains_cmd_analyze(int argc, char **argv)
         }
         if (write_n6r_table(&n6r_hist, o.dir, files, err, sizeof err) != 0) goto write_failed;
     }
+    if (have_n6r || clusters.have_hist || clusters.frames) cluster_json(root, &clusters, &prof, &s, source, o.cluster_threshold);
     cJSON_AddItemToObject(root, "files", files);
     files = NULL;
     if (write_json(root, o.dir, err, sizeof err) != 0) goto write_failed;
@@ -701,5 +836,7 @@ out:
     free(prof.v2);
     free(prof.observations);
     grains_histogram_free(&n6r_hist);
+    grains_histogram_free(&clusters.hist);
+    free(clusters.frames);
     return status;
 }

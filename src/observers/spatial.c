@@ -1,6 +1,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "grains/analysis.h"
 #include "grains/observers.h"
 
 int grains_spatial_obs_init(grains_spatial_obs *o, const grains_sim *sim, double sigma, double range_sigma,
@@ -148,6 +149,82 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
 grains_observer grains_neighbour_observer(grains_neighbour_obs *o)
 {
     static const grains_observer_ops ops = {.on_sample = neighbour_on_sample};
+    grains_observer obs = {&ops, o};
+    return obs;
+}
+
+/* ---- clusters of near neighbours ---- */
+
+int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every)
+{
+    o->link_radii = link_radii;
+    o->n = sim->n;
+    o->every = every ? every : 1;
+    o->seen = 0;
+    o->parent = malloc((size_t)sim->n * sizeof *o->parent);
+    o->size = malloc((size_t)sim->n * sizeof *o->size);
+    if (!o->parent || !o->size || grains_histogram_init(&o->hist, -0.5, (double)sim->n + 0.5, sim->n + 1) != 0) {
+        grains_cluster_obs_free(o);
+        return -1;
+    }
+    return 0;
+}
+
+void grains_cluster_obs_free(grains_cluster_obs *o)
+{
+    grains_histogram_free(&o->hist);
+    free(o->parent);
+    free(o->size);
+    o->parent = o->size = NULL;
+}
+
+int32_t grains_largest_cluster(const grains_sim *sim, double link, int32_t *parent, int32_t *size)
+{
+    /* Each pair once: disk i against the disks j > i in the block of cells within `link`
+     * (as grains_neighbour_count; every disk when the block wraps onto itself). */
+    int32_t n = sim->n, m = sim->cells_per_side;
+    if (n <= 0) return 0;
+    grains_union_find_init(parent, size, n);
+    int32_t k = (int32_t)ceil(link / sim->cell_width);
+    double l2 = link * link;
+    int periodic = sim->box == GRAINS_BOX_PERIODIC;
+    int32_t largest = 1;
+    for (int32_t i = 0; i < n; ++i) {
+        if (2 * k + 1 >= m) {
+            for (int32_t j = i + 1; j < n; ++j)
+                if (vec2_norm2(grains_sim_separation(sim, i, j)) <= l2) {
+                    int32_t s = grains_union_find_unite(parent, size, i, j);
+                    if (s > largest) largest = s;
+                }
+            continue;
+        }
+        int32_t cx = sim->loc[i].cell % m, cy = sim->loc[i].cell / m;
+        for (int32_t dy = -k; dy <= k; ++dy)
+            for (int32_t dx = -k; dx <= k; ++dx) {
+                int32_t x = cx + dx, y = cy + dy;
+                if (periodic) { x = (x + m) % m; y = (y + m) % m; }
+                else if (x < 0 || y < 0 || x >= m || y >= m) continue;
+                int32_t cur, c = x + y * m;
+                for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                    if (j > i && vec2_norm2(grains_sim_separation(sim, i, j)) <= l2) {
+                        int32_t s = grains_union_find_unite(parent, size, i, j);
+                        if (s > largest) largest = s;
+                    }
+            }
+    }
+    return largest;
+}
+
+static void cluster_on_sample(void *self, const grains_sim *sim)
+{
+    grains_cluster_obs *o = self;
+    if (o->seen++ % o->every) return;
+    grains_histogram_add(&o->hist, (double)grains_largest_cluster(sim, o->link_radii * sim->radius, o->parent, o->size));
+}
+
+grains_observer grains_cluster_observer(grains_cluster_obs *o)
+{
+    static const grains_observer_ops ops = {.on_sample = cluster_on_sample};
     grains_observer obs = {&ops, o};
     return obs;
 }

@@ -279,55 +279,78 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     pl->curves = written;
 }
 
+/* The clustering diagram: one point per run, its style the class of analysis.json
+ * cluster.class (docs/analysis.md), its colour the fraction of disks with N_6r >= 16.
+ * data/phase_{gas,mixed,mostly,failed}.tsv hold the points of each class with the
+ * statistics behind them; phase_cluster.tsv all clustered points (mixed and mostly). */
 static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const char *figdir, plot_list *pl)
 {
     rp_group *g = rp_find_group(fig, p->groups[0]);
-    const char *files[3] = {"phase_gas.tsv", "phase_cluster.tsv", "phase_failed.tsv"};
-    FILE *out[3];
-    for (int k = 0; k < 3; ++k) {
+    enum { GAS, MIXED, MOSTLY, FAILED, CLUSTERED, NFILES };
+    const char *files[NFILES] = {"phase_gas.tsv", "phase_mixed.tsv", "phase_mostly.tsv", "phase_failed.tsv",
+                                 "phase_cluster.tsv"};
+    FILE *out[NFILES];
+    for (int k = 0; k < NFILES; ++k) {
         char to[RP_PATH + 64];
         snprintf(to, sizeof to, "%s/data/%s", figdir, files[k]);
         out[k] = fopen(to, "w");
-        if (!out[k]) return;
-        fprintf(out[k], "# phi\teta\tbimodality_coefficient\tcluster_fraction\tn6r_mean\n");
+        if (!out[k]) {
+            for (int j = 0; j < k; ++j) fclose(out[j]);
+            return;
+        }
+        fprintf(out[k], "# phi\teta\tclass\tlargest_fraction\tlargest_fraction_sd\tdense_fraction\tdense_reference"
+                        "\tcentre_density_ratio\tbimodality_coefficient\tn6r_bimodal\tn6r_mean\n");
     }
-    int count[3] = {0};
+    int count[NFILES] = {0};
     for (int i = 0; i < g->nruns; ++i) {
         rp_run *r = &ctx->runs[g->runs[i]];
         double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
         double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
-        int k = 2;
-        double b = NAN, cf = NAN, mean = NAN;
+        int k = FAILED;
+        const char *cls = "failed";
+        double lf = NAN, lsd = NAN, df = NAN, dref = NAN, cr = NAN, b = NAN, mean = NAN;
+        int bimodal = 0;
         if (r->state == RP_DONE) {
-            const cJSON *bimodal = rp_json_path(r->analysis, "n6r.bimodal");
+            const cJSON *c = rp_json_path(r->analysis, "cluster.class");
+            cls = cJSON_IsString(c) ? c->valuestring : "undetermined";
+            k = !strcmp(cls, "mostly cluster") ? MOSTLY : !strcmp(cls, "gas beside a cluster") ? MIXED
+              : !strcmp(cls, "uniform gas") ? GAS : FAILED;
+            lf = rp_json_number(r->analysis, "cluster.largest_fraction");
+            lsd = rp_json_number(r->analysis, "cluster.largest_fraction_sd");
+            df = rp_json_number(r->analysis, "cluster.dense_fraction");
+            dref = rp_json_number(r->analysis, "cluster.dense_reference");
+            cr = rp_json_number(r->analysis, "cluster.centre_density_ratio");
             b = rp_json_number(r->analysis, "n6r.bimodality_coefficient");
-            cf = rp_json_number(r->analysis, "n6r.cluster_fraction");
             mean = rp_json_number(r->analysis, "n6r.mean");
-            k = cJSON_IsTrue(bimodal) ? 1 : 0;
+            bimodal = cJSON_IsTrue(rp_json_path(r->analysis, "n6r.bimodal"));
         }
-        fprintf(out[k], "%g\t%g\t%.4g\t%.4g\t%.4g\n", phi, eta, b, cf, mean);
-        ++count[k];
+        for (int pass = 0; pass < 2; ++pass) {
+            int f = pass ? CLUSTERED : k;
+            if (pass && k != MIXED && k != MOSTLY) break;
+            fprintf(out[f], "%g\t%g\t\"%s\"\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%d\t%.4g\n", phi, eta, cls, lf, lsd,
+                    df, dref, cr, b, bimodal, mean);
+            ++count[f];
+        }
     }
-    for (int k = 0; k < 3; ++k) fclose(out[k]);
+    for (int k = 0; k < NFILES; ++k) fclose(out[k]);
     plot_add(pl, "set cbrange [0:1]\nset cblabel 'fraction of disks with N_{6r} ≥ 16'\n"
                  "set palette defined (0 '#2166ac', 0.5 '#f7f7f7', 1 '#b2182b')\n");
     const char *sep = "plot ";
-    if (count[0]) {
-        plot_add(pl, "%s'data/phase_gas.tsv' using 1:2:4 with points pt 7 ps 2.5 palette title 'uniform gas'", sep);
+    const char *style[3] = {"pt 7", "pt 9", "pt 5"};
+    const char *title[3] = {"uniform gas", "gas beside a cluster", "mostly cluster"};
+    for (int k = GAS; k <= MOSTLY; ++k) {
+        if (!count[k]) continue;
+        plot_add(pl, "%s'data/%s' using 1:2:6 with points %s ps 2.5 lw 1.5 palette title '%s'", sep, files[k], style[k],
+                 title[k]);
         sep = ", \\\n     ";
     }
-    if (count[1]) {
-        plot_add(pl, "%s'data/phase_cluster.tsv' using 1:2:4 with points pt 5 ps 2.5 palette title 'cluster (bimodal N_{6r})'",
+    if (count[FAILED]) {
+        plot_add(pl, "%s'data/phase_failed.tsv' using 1:2 with points pt 2 ps 2.5 lc rgb 'black' title 'run failed or undetermined'",
                  sep);
-        sep = ", \\\n     ";
-    }
-    if (count[2]) {
-        plot_add(pl, "%s'data/phase_failed.tsv' using 1:2 with points pt 2 ps 2.5 lc rgb 'black' title 'run failed (collapse)'",
-                 sep);
-        add_problem(fig, "%s", "some runs of the diagram failed (marked x); ");
+        add_problem(fig, "%s", "some runs of the diagram failed or could not be classified (marked x); ");
     }
     plot_add(pl, "\n");
-    pl->curves = count[0] + count[1] + count[2];
+    pl->curves = count[GAS] + count[MIXED] + count[MOSTLY] + count[FAILED];
 }
 
 static int run_gnuplot(const char *figdir, const char *script, char *msg, size_t len)

@@ -10,6 +10,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include "grains/analysis.h"
 #include "grains/checkpoint.h"
 
 #include "grains/drivers.h"
@@ -172,6 +173,8 @@ typedef struct run_observers {
     grains_timeseries_obs ts;
     grains_spatial_obs spatial;
     grains_neighbour_obs neighbours;
+    grains_cluster_obs clusters;
+    int clusters_incomplete;  /* resumed from a checkpoint that did not record them */
     grains_snapshot_obs snapshots;
 } run_observers;
 
@@ -261,6 +264,15 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
         free(edges); free(density); free(v2); free(counts);
     }
     rc |= grains_h5_write_histogram(f, "neighbours/n6r", &obs->neighbours.hist);
+    if (!obs->clusters_incomplete) {
+        /* the largest cluster of near neighbours at every sample (docs/analysis.md) */
+        rc |= grains_h5_write_histogram(f, "neighbours/largest_cluster", &obs->clusters.hist);
+        hid_t ds = H5Dopen2(f, "neighbours/largest_cluster", H5P_DEFAULT);
+        if (ds >= 0) {
+            rc |= grains_h5_set_attr_double(ds, "link_radii", obs->clusters.link_radii);
+            H5Dclose(ds);
+        } else rc = -1;
+    }
     {
         /* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy); the
          * final state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy */
@@ -349,6 +361,7 @@ static int observers_init(run_context *c)
         grains_timeseries_obs_init(&o->ts, 1u << 16) != 0 ||
         grains_spatial_obs_init(&o->spatial, &c->sim, c->b.sigma, 40.0, 0.01, 100) != 0 ||
         grains_neighbour_obs_init(&o->neighbours, 1) != 0 ||
+        grains_cluster_obs_init(&o->clusters, &c->sim, GRAINS_CLUSTER_LINK_RADII, 1) != 0 ||
         grains_snapshot_obs_init(&o->snapshots, &c->sim, c->p.snapshot_every, (size_t)c->p.max_snapshots) != 0)
         return -1;
     return 0;
@@ -361,6 +374,7 @@ static void observers_attach(run_context *c)
     grains_sim_add_observer(&c->sim, grains_timeseries_observer(&c->obs.ts));
     grains_sim_add_observer(&c->sim, grains_spatial_observer(&c->obs.spatial));
     grains_sim_add_observer(&c->sim, grains_neighbour_observer(&c->obs.neighbours));
+    if (!c->obs.clusters_incomplete) grains_sim_add_observer(&c->sim, grains_cluster_observer(&c->obs.clusters));
     grains_sim_add_observer(&c->sim, grains_snapshot_observer(&c->obs.snapshots));
 }
 
@@ -370,6 +384,7 @@ static void observers_free(run_observers *o)
     grains_timeseries_obs_free(&o->ts);
     grains_spatial_obs_free(&o->spatial);
     grains_neighbour_obs_free(&o->neighbours);
+    grains_cluster_obs_free(&o->clusters);
     grains_snapshot_obs_free(&o->snapshots);
 }
 
@@ -443,6 +458,10 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_write_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
         rc |= grains_h5_write_blob(f, "observers/neighbours", &o->neighbours, sizeof o->neighbours);
         rc |= grains_histogram_save(f, "observers/n6r", &o->neighbours.hist);
+        if (!o->clusters_incomplete) {
+            rc |= grains_histogram_save(f, "observers/largest_cluster", &o->clusters.hist);
+            rc |= grains_h5_write_u64s(f, "observers/largest_cluster_seen", &o->clusters.seen, 1);
+        }
         rc |= grains_h5_write_blob(f, "observers/snapshots", &o->snapshots, sizeof o->snapshots);
         size_t frames = o->snapshots.frames;
         rc |= grains_h5_write_blob(f, "observers/snapshot_time", o->snapshots.time, frames * sizeof(double));
@@ -542,6 +561,17 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_read_blob(f, "observers/neighbours", &nbo, sizeof nbo);
         if (!rc) { o->neighbours.every = nbo.every; o->neighbours.seen = nbo.seen; }
         rc |= grains_histogram_load(f, "observers/n6r", &o->neighbours.hist);
+        /* checkpoints written before the cluster observer existed lack it: the run goes
+         * on without it rather than record a partial count */
+        if (H5Lexists(f, "observers/largest_cluster", H5P_DEFAULT) > 0) {
+            uint64_t *seen = NULL;
+            size_t nseen = 0;
+            rc |= grains_histogram_load(f, "observers/largest_cluster", &o->clusters.hist);
+            if (grains_h5_read_u64s(f, "observers/largest_cluster_seen", &seen, &nseen) == 0 && nseen == 1)
+                o->clusters.seen = seen[0];
+            else rc = -1;
+            free(seen);
+        } else o->clusters_incomplete = 1;
         grains_snapshot_obs so;
         rc |= grains_h5_read_blob(f, "observers/snapshots", &so, sizeof so);
         if (!rc && so.max_frames == o->snapshots.max_frames) {
