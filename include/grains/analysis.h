@@ -296,8 +296,9 @@ typedef enum grains_cluster_class {
 #define GRAINS_CLUSTER_LARGEST_MIN 0.1
 /*   dense: the fraction with N_6r >= 16 exceeds the homogeneous gas's by at least this */
 #define GRAINS_CLUSTER_DENSE_EXCESS_MIN 0.05
-/* mostly cluster: the largest cluster, or the dense environment, holds at least this */
-#define GRAINS_CLUSTER_MOSTLY_MIN 0.5
+/* mostly cluster: the largest cluster, or the dense environment, holds at least this
+ * (a share of the disks comparable to the gas's; where the runs separate, docs/analysis.md) */
+#define GRAINS_CLUSTER_MOSTLY_MIN 0.4
 /* The centre region of centre_density_ratio: the paper's innermost ring, r < 0.2 R. */
 #define GRAINS_CLUSTER_CENTRE_RADIUS 0.2
 
@@ -314,7 +315,7 @@ typedef struct grains_cluster_stats {
 
 /* Fill the indicators and cls from the statistics: undetermined when largest_fraction
  * or dense_excess is unavailable (NAN); a cluster when both indicators say so, "mostly
- * cluster" when besides largest_fraction or dense_fraction >= 0.5; else uniform gas. */
+ * cluster" when besides largest_fraction or dense_fraction >= GRAINS_CLUSTER_MOSTLY_MIN (0.4); else uniform gas. */
 void grains_cluster_classify(grains_cluster_stats *s);
 const char *grains_cluster_class_name(grains_cluster_class c);
 

@@ -152,7 +152,7 @@ void grains_cluster_classify(grains_cluster_stats *s)
         s->cls = GRAINS_CLUSTER_UNIFORM;
         return;
     }
-    /* mostly cluster: the largest cluster, or the dense environment, holds most disks */
+    /* mostly cluster: the largest cluster, or the dense environment, holds at least 0.4 of the disks */
     int most = s->largest_fraction >= GRAINS_CLUSTER_MOSTLY_MIN || s->dense_fraction >= GRAINS_CLUSTER_MOSTLY_MIN;
     s->cls = most ? GRAINS_CLUSTER_MOSTLY : GRAINS_CLUSTER_MIXED;
 }

@@ -131,7 +131,7 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         return;
     }
     if (!strcmp(kind, "transition")) {
-        /* highest eta with a bimodal N_6r and the lowest eta above it without */
+        /* highest eta whose source flag (cluster.clustered, n6r.bimodal) is true and the lowest eta above it where it is not */
         double lo = -1, hi = 2;
         for (int i = 0; i < n; ++i) {
             rp_run *r = &ctx->runs[runs[i]];
@@ -157,7 +157,7 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
             snprintf(res->verdict, sizeof res->verdict, "differs: clustered at every eta");
             return;
         }
-        snprintf(res->ours, sizeof res->ours, "between eta = %.2f (bimodal) and %.2f (uniform)", lo, hi);
+        snprintf(res->ours, sizeof res->ours, "between eta = %.2f (clustered) and %.2f (uniform)", lo, hi);
         res->agrees = lo < phi_ && hi > plo; /* the two intervals overlap */
         if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
         else snprintf(res->verdict, sizeof res->verdict, "differs: transition %s the paper's range",

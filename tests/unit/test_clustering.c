@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include <gsl/gsl_rng.h>
+#include <hdf5.h>
 
 #include "grains/analysis.h"
 #include "grains/observers.h"
@@ -225,6 +226,58 @@ static void uniform_reference_matches_placements(void **state)
     gsl_rng_free(rng);
 }
 
+/* grains run records neighbours/largest_cluster and grains analyze reports the class;
+ * without the dataset (older files) analyze falls back to the recorded snapshots. */
+static void analyze_reports_the_class(void **state)
+{
+    (void)state;
+    const char *dir = ts_tmpdir("clustering_cli");
+    char args[2048];
+    snprintf(args, sizeof args,
+             "run --set box=circle --set drive=wall --set tc=1e-5 --set n=200 --set phi=0.15 --set eta=0.6 "
+             "--set equilibrate=20 --set measure=100 --set snapshot_every=1 --set max_snapshots=20 --out %s --quiet", dir);
+    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    snprintf(args, sizeof args, "analyze %s --quiet", dir);
+    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    cJSON *j = ts_read_json(dir, "analysis.json");
+    assert_non_null(j);
+    const cJSON *c = cJSON_GetObjectItem(j, "cluster");
+    assert_non_null(c);
+    const char *cls = cJSON_GetObjectItem(c, "class")->valuestring;
+    printf("N = 200, phi = 0.15, eta = 0.6 (short): %s, largest %.3f, dense %.3f\n", cls,
+           ts_json_number(j, "cluster.largest_fraction"), ts_json_number(j, "cluster.dense_fraction"));
+    assert_true(!strcmp(cls, "uniform gas") || !strcmp(cls, "gas beside a cluster") || !strcmp(cls, "mostly cluster"));
+    assert_int_equal(cJSON_IsTrue(cJSON_GetObjectItem(c, "clustered")), strcmp(cls, "uniform gas") != 0);
+    assert_string_equal(cJSON_GetObjectItem(c, "largest_from")->valuestring, "neighbours/largest_cluster");
+    assert_float_equal(ts_json_number(j, "cluster.link_radii"), GRAINS_CLUSTER_LINK_RADII, 0);
+    double largest = ts_json_number(j, "cluster.largest_fraction");
+    assert_true(largest > 0 && largest <= 1);
+    /* the dense fraction is the N_6r cluster fraction; n6r.bimodal is still there */
+    assert_float_equal(ts_json_number(j, "cluster.dense_fraction"), ts_json_number(j, "n6r.cluster_fraction"), 0);
+    assert_true(cJSON_IsBool(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "n6r"), "bimodal")));
+    assert_true(isfinite(ts_json_number(j, "cluster.centre_density_ratio")));
+    cJSON_Delete(j);
+
+    /* drop the dataset: the class now comes from the 21 recorded frames */
+    char path[1200];
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    assert_true(H5Ldelete(f, "neighbours/largest_cluster", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    snprintf(args, sizeof args, "analyze %s --quiet", dir);
+    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    j = ts_read_json(dir, "analysis.json");
+    c = cJSON_GetObjectItem(j, "cluster");
+    assert_string_equal(cJSON_GetObjectItem(c, "largest_from")->valuestring, "snapshots/state");
+    assert_float_equal(ts_json_number(j, "cluster.largest_samples"), 21, 0);
+    double from_frames = ts_json_number(j, "cluster.largest_fraction");
+    printf("largest fraction from every sample %.3f, from 21 frames %.3f\n", largest, from_frames);
+    assert_true(from_frames > 0 && from_frames <= 1);
+    cJSON_Delete(j);
+    ts_rmtree(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -232,6 +285,7 @@ int main(void)
         cmocka_unit_test(cell_list_cluster_matches_reference),
         cmocka_unit_test(uniform_reference_matches_placements),
         cmocka_unit_test(classifier_on_synthetic_configurations),
+        cmocka_unit_test(analyze_reports_the_class),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
