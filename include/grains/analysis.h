@@ -293,7 +293,7 @@ typedef enum grains_cluster_class {
 #define GRAINS_CLUSTER_LINK_RADII 2.2
 /* The two indicators (docs/analysis.md gives the reasons):
  *   largest: the largest cluster holds at least this fraction of the disks */
-#define GRAINS_CLUSTER_LARGEST_MIN 0.1
+#define GRAINS_CLUSTER_LARGEST_MIN 0.05
 /*   dense: the fraction with N_6r >= 16 exceeds the homogeneous gas's by at least this */
 #define GRAINS_CLUSTER_DENSE_EXCESS_MIN 0.05
 /* mostly cluster: the largest cluster, or the dense environment, holds at least this

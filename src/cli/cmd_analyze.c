@@ -819,6 +819,12 @@ int grains_cmd_analyze(int argc, char **argv)
             whole.three.alpha_3 > whole.three.alpha_2)
             printf("  second crossover at v/sigma_x = %.3f: alpha_3 = %.3f +- %.3f\n", whole.three.v_c2,
                    whole.three.alpha_3, whole.three.alpha_3_err);
+        const cJSON *co = cJSON_GetObjectItem(root, "cluster");
+        if (co)
+            printf("  cluster: %s (largest cluster %.3f of the disks, N_6r >= %g: %.3f)\n",
+                   cJSON_GetStringValue(cJSON_GetObjectItem(co, "class")),
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(co, "largest_fraction")), o.cluster_threshold,
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(co, "dense_fraction")));
     }
     goto out;
 
