@@ -361,7 +361,9 @@ static int observers_init(run_context *c)
         grains_timeseries_obs_init(&o->ts, 1u << 16) != 0 ||
         grains_spatial_obs_init(&o->spatial, &c->sim, c->b.sigma, 40.0, 0.01, 100) != 0 ||
         grains_neighbour_obs_init(&o->neighbours, 1) != 0 ||
-        grains_cluster_obs_init(&o->clusters, &c->sim, GRAINS_CLUSTER_LINK_RADII, 1) != 0 ||
+        /* every 4th sample: a cluster lives far longer than a sample interval, and the
+         * union-find costs about what N_6r does */
+        grains_cluster_obs_init(&o->clusters, &c->sim, GRAINS_CLUSTER_LINK_RADII, 4) != 0 ||
         grains_snapshot_obs_init(&o->snapshots, &c->sim, c->p.snapshot_every, (size_t)c->p.max_snapshots) != 0)
         return -1;
     return 0;

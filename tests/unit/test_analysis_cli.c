@@ -264,8 +264,10 @@ static void test_missing_optional_datasets(void **state)
     assert_true(isfinite(ts_json_number(j, "alpha")));
     assert_true(ts_json_number(j, "fit_u_min") >= 0.5 && ts_json_number(j, "fit_u_max") <= 3.0);
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "rings")), 0);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "missing")), 5 + 2);
+    /* 5 rings, profiles, neighbours/n6r, neighbours/largest_cluster */
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "missing")), 5 + 3);
     assert_null(cJSON_GetObjectItem(j, "n6r"));
+    assert_null(cJSON_GetObjectItem(j, "cluster"));
     cJSON_Delete(j);
     snprintf(path, sizeof path, "%s/ring0_pdf.tsv", dir);
     assert_false(ts_exists(path));
