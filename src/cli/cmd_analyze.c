@@ -434,7 +434,7 @@ static void ring_density_variation(const profiles_data *p, const cJSON *source, 
 /* ---- clustering (docs/analysis.md, "Clustering") ------------------------------ */
 
 typedef struct cluster_input {
-    int have_hist;              /* neighbours/largest_cluster, recorded at every sample */
+    int have_hist;              /* neighbours/largest_cluster, recorded during the run */
     grains_histogram hist;
     double link_radii;
     double *frames;             /* else: snapshots/state, frames x 4n (x, y, vx, vy blocks) */

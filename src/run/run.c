@@ -265,7 +265,7 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
     }
     rc |= grains_h5_write_histogram(f, "neighbours/n6r", &obs->neighbours.hist);
     if (!obs->clusters_incomplete) {
-        /* the largest cluster of near neighbours at every sample (docs/analysis.md) */
+        /* the largest cluster of near neighbours at every 4th sample (docs/analysis.md) */
         rc |= grains_h5_write_histogram(f, "neighbours/largest_cluster", &obs->clusters.hist);
         hid_t ds = H5Dopen2(f, "neighbours/largest_cluster", H5P_DEFAULT);
         if (ds >= 0) {
