@@ -128,7 +128,8 @@ static void curve_style(char *out, size_t len, const char *style, int index)
         snprintf(out, len, "with points pt %d ps 0.8 lc %d", point_types[index % NPOINT_TYPES], 1 + index);
 }
 
-/* One curve per run (or per ring of each run) of the panel's groups. */
+/* One curve per point (or per ring of each point) of the panel's groups: the point's
+ * first replica (replica 0; the others give the report's error bars). */
 static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel *p, int panel_index,
                                 const char *figdir, plot_list *pl)
 {
@@ -145,6 +146,7 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
         if (p->ring == -2) { ring_lo = 0; ring_hi = 4; }
         for (int i = 0; i < g->nruns; ++i) {
             rp_run *r = &ctx->runs[g->runs[i]];
+            if (r->replica != 0) continue;
             for (int ring = ring_lo; ring <= ring_hi; ++ring) {
                 char label[256], from[RP_PATH + 64], name[256], to[RP_PATH + 512], style[128];
                 if (p->ring == -2 || (p->ring >= 0 && !strcmp(p->label, "ring")))
@@ -241,12 +243,15 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     grains_out o;
     FILE *out = rp_out_open(&o, to);
     if (!out) return;
-    fprintf(out, "# N\tphi\tN*phi\tq\tq_err (counting lower bound)\n");
-    /* one block per N (blank-line separated, gnuplot index) */
+    fprintf(out, "# N\tphi\tN*phi\tq (mean over replicas)\tq_err (s.e. over replicas; one replica: counting lower bound)\treplicas\n");
+    /* one block per N (blank-line separated, gnuplot index), one row per point */
+    int point_of[RP_MAX_RUNS], first[RP_MAX_RUNS];
+    int npoints = rp_group_points(ctx, runs, n, point_of, first);
     double ns[16];
     int nn = 0;
-    for (int i = 0; i < n; ++i) {
-        const char *v = rp_param_get(ctx->runs[runs[i]].params, ctx->runs[runs[i]].nparams, "n");
+    for (int k = 0; k < npoints; ++k) {
+        const rp_run *r = &ctx->runs[runs[first[k]]];
+        const char *v = rp_param_get(r->params, r->nparams, "n");
         double x = v ? strtod(v, NULL) : 350;
         int seen = 0;
         for (int j = 0; j < nn; ++j) seen |= ns[j] == x;
@@ -255,18 +260,25 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     int written = 0;
     for (int j = 0; j < nn; ++j) {
         if (j) fprintf(out, "\n\n");
-        int seen[RP_MAX_RUNS] = {0};
-        for (int i = 0; i < n; ++i) {
-            rp_run *r = &ctx->runs[runs[i]];
+        for (int k = 0; k < npoints; ++k) {
+            rp_run *r = &ctx->runs[runs[first[k]]];
             const char *v = rp_param_get(r->params, r->nparams, "n");
-            if ((v ? strtod(v, NULL) : 350) != ns[j] || r->state != RP_DONE) continue;
-            int dup = 0;
-            for (int k = 0; k < i; ++k) dup |= runs[k] == runs[i] && seen[k];
-            seen[i] = 1;
-            if (dup) continue;
+            if ((v ? strtod(v, NULL) : 350) != ns[j]) continue;
+            int reps[RP_MAX_RUNS];
+            int nrep = rp_replicas_of(ctx, runs, n, first[k], reps, RP_MAX_RUNS);
+            /* groups may share a run: count each once */
+            int unique = 0;
+            for (int a = 0; a < nrep; ++a) {
+                int dup = 0;
+                for (int c = 0; c < unique; ++c) dup |= reps[c] == reps[a];
+                if (!dup) reps[unique++] = reps[a];
+            }
+            double counting;
+            rp_stat q = rp_q_stat(ctx, reps, unique, &counting);
+            if (!q.n) continue;
             double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
-            double q_err, q = rp_run_q(r, &q_err);
-            fprintf(out, "%g\t%g\t%g\t%.6g\t%.3g\n", ns[j], phi, ns[j] * phi, q, q_err);
+            fprintf(out, "%g\t%g\t%g\t%.6g\t%.3g\t%d\n", ns[j], phi, ns[j] * phi, q.mean,
+                    q.n > 1 ? q.sem : counting, q.n);
             ++written;
         }
     }
@@ -284,13 +296,19 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
     pl->curves = written;
 }
 
+/* The clustering diagram: one point per run, its style the class of analysis.json
+ * cluster.class (docs/analysis.md), its colour the fraction of disks with N_6r >= 16.
+ * data/phase_{gas,mixed,mostly,failed}.tsv hold the points of each class with the
+ * statistics behind them; phase_cluster.tsv all clustered points (mixed and mostly). */
 static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const char *figdir, plot_list *pl)
 {
     rp_group *g = rp_find_group(fig, p->groups[0]);
-    const char *files[3] = {"phase_gas.tsv", "phase_cluster.tsv", "phase_failed.tsv"};
-    FILE *out[3];
-    grains_out o[3];
-    for (int k = 0; k < 3; ++k) {
+    enum { GAS, MIXED, MOSTLY, FAILED, CLUSTERED, NFILES };
+    const char *files[NFILES] = {"phase_gas.tsv", "phase_mixed.tsv", "phase_mostly.tsv", "phase_failed.tsv",
+                                 "phase_cluster.tsv"};
+    FILE *out[NFILES];
+    grains_out o[NFILES];
+    for (int k = 0; k < NFILES; ++k) {
         char to[RP_PATH + 64];
         snprintf(to, sizeof to, "%s/data/%s", figdir, files[k]);
         out[k] = rp_out_open(&o[k], to);
@@ -298,27 +316,43 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
             for (int j = 0; j < k; ++j) grains_out_discard(&o[j]);
             return;
         }
-        fprintf(out[k], "# phi\teta\tbimodality_coefficient\tcluster_fraction\tn6r_mean\n");
+        fprintf(out[k], "# phi\teta\tclass\tlargest_fraction\tlargest_fraction_sd\tdense_fraction\tdense_reference"
+                        "\tcentre_density_ratio\tbimodality_coefficient\tn6r_bimodal\tn6r_mean\n");
     }
-    int count[3] = {0};
+    int count[NFILES] = {0};
     for (int i = 0; i < g->nruns; ++i) {
         rp_run *r = &ctx->runs[g->runs[i]];
+        if (r->replica != 0) continue; /* one square per point: its first replica */
         double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
         double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
-        int k = 2;
-        double b = NAN, cf = NAN, mean = NAN;
+        int k = FAILED;
+        const char *cls = "failed";
+        double lf = NAN, lsd = NAN, df = NAN, dref = NAN, cr = NAN, b = NAN, mean = NAN;
+        int bimodal = 0;
         if (r->state == RP_DONE) {
-            const cJSON *bimodal = rp_json_path(r->analysis, "n6r.bimodal");
+            const cJSON *c = rp_json_path(r->analysis, "cluster.class");
+            cls = cJSON_IsString(c) ? c->valuestring : "undetermined";
+            k = !strcmp(cls, "mostly cluster") ? MOSTLY : !strcmp(cls, "gas beside a cluster") ? MIXED
+              : !strcmp(cls, "uniform gas") ? GAS : FAILED;
+            lf = rp_json_number(r->analysis, "cluster.largest_fraction");
+            lsd = rp_json_number(r->analysis, "cluster.largest_fraction_sd");
+            df = rp_json_number(r->analysis, "cluster.dense_fraction");
+            dref = rp_json_number(r->analysis, "cluster.dense_reference");
+            cr = rp_json_number(r->analysis, "cluster.centre_density_ratio");
             b = rp_json_number(r->analysis, "n6r.bimodality_coefficient");
-            cf = rp_json_number(r->analysis, "n6r.cluster_fraction");
             mean = rp_json_number(r->analysis, "n6r.mean");
-            k = cJSON_IsTrue(bimodal) ? 1 : 0;
+            bimodal = cJSON_IsTrue(rp_json_path(r->analysis, "n6r.bimodal"));
         }
-        fprintf(out[k], "%g\t%g\t%.4g\t%.4g\t%.4g\n", phi, eta, b, cf, mean);
-        ++count[k];
+        for (int pass = 0; pass < 2; ++pass) {
+            int f = pass ? CLUSTERED : k;
+            if (pass && k != MIXED && k != MOSTLY) break;
+            fprintf(out[f], "%g\t%g\t\"%s\"\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%d\t%.4g\n", phi, eta, cls, lf, lsd,
+                    df, dref, cr, b, bimodal, mean);
+            ++count[f];
+        }
     }
     int lost = 0;
-    for (int k = 0; k < 3; ++k) lost |= rp_out_close(&o[k]) != 0;
+    for (int k = 0; k < NFILES; ++k) lost |= rp_out_close(&o[k]) != 0;
     if (lost) {
         add_problem(fig, "%s", "cannot write the phase tables; ");
         return;
@@ -326,22 +360,21 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
     plot_add(pl, "set cbrange [0:1]\nset cblabel 'fraction of disks with N_{6r} ≥ 16'\n"
                  "set palette defined (0 '#2166ac', 0.5 '#f7f7f7', 1 '#b2182b')\n");
     const char *sep = "plot ";
-    if (count[0]) {
-        plot_add(pl, "%s'data/phase_gas.tsv' using 1:2:4 with points pt 7 ps 2.5 palette title 'uniform gas'", sep);
+    const char *style[3] = {"pt 7", "pt 9", "pt 5"};
+    const char *title[3] = {"uniform gas", "gas beside a cluster", "mostly cluster"};
+    for (int k = GAS; k <= MOSTLY; ++k) {
+        if (!count[k]) continue;
+        plot_add(pl, "%s'data/%s' using 1:2:6 with points %s ps 2.5 lw 1.5 palette title '%s'", sep, files[k], style[k],
+                 title[k]);
         sep = ", \\\n     ";
     }
-    if (count[1]) {
-        plot_add(pl, "%s'data/phase_cluster.tsv' using 1:2:4 with points pt 5 ps 2.5 palette title 'cluster (bimodal N_{6r})'",
+    if (count[FAILED]) {
+        plot_add(pl, "%s'data/phase_failed.tsv' using 1:2 with points pt 2 ps 2.5 lc rgb 'black' title 'run failed or undetermined'",
                  sep);
-        sep = ", \\\n     ";
-    }
-    if (count[2]) {
-        plot_add(pl, "%s'data/phase_failed.tsv' using 1:2 with points pt 2 ps 2.5 lc rgb 'black' title 'run failed (collapse)'",
-                 sep);
-        add_problem(fig, "%s", "some runs of the diagram failed (marked x); ");
+        add_problem(fig, "%s", "some runs of the diagram failed or could not be classified (marked x); ");
     }
     plot_add(pl, "\n");
-    pl->curves = count[0] + count[1] + count[2];
+    pl->curves = count[GAS] + count[MIXED] + count[MOSTLY] + count[FAILED];
 }
 
 static int run_gnuplot(const char *figdir, const char *script, char *msg, size_t len)
