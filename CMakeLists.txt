@@ -93,6 +93,12 @@ target_link_libraries(grains PRIVATE grains_lib)
 # tests/validation/*.c: long physics validation (ctest -L validation, or
 # `cmake --build build --target validate`).
 enable_testing()
+# Under the sanitizers, memory that HDF5 1.10 itself loses on its error paths (a
+# damaged checkpoint or data.h5, as the fault tests feed it) is not ours to report.
+set(GRAINS_TEST_ENV "CMOCKA_MESSAGE_OUTPUT=stdout")
+if(GRAINS_SANITIZE)
+  list(APPEND GRAINS_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/fuzz/lsan.supp:print_suppressions=0")
+endif()
 function(grains_add_tests folder label timeout)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${folder}/test_*.c)
   foreach(src ${test_sources})
@@ -105,7 +111,7 @@ function(grains_add_tests folder label timeout)
     add_dependencies(${name} grains)
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
-      ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+      ENVIRONMENT "${GRAINS_TEST_ENV}")
   endforeach()
 endfunction()
 grains_add_tests(unit unit 600)
