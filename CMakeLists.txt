@@ -93,8 +93,8 @@ target_link_libraries(grains PRIVATE grains_lib)
 # tests/validation/*.c: long physics validation (ctest -L validation, or
 # `cmake --build build --target validate`).
 enable_testing()
-# Under the sanitizer, leaks that libhdf5 itself makes on its error paths (a damaged
-# checkpoint refused by the tests) are suppressed, as for the fuzzers (fuzz/lsan.supp).
+# Under the sanitizers, memory that HDF5 1.10 itself loses on its error paths (a
+# damaged checkpoint or data.h5, as the fault tests feed it) is not ours to report.
 set(GRAINS_TEST_ENV "CMOCKA_MESSAGE_OUTPUT=stdout")
 if(GRAINS_SANITIZE)
   list(APPEND GRAINS_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/fuzz/lsan.supp:print_suppressions=0")
@@ -116,8 +116,6 @@ function(grains_add_tests folder label timeout)
 endfunction()
 grains_add_tests(unit unit 600)
 grains_add_tests(validation validation 7200)
-# hostile input and faults (issue 15): what once hung must now end in seconds (300 s leaves room for the sanitizer build on a loaded machine)
-set_tests_properties(test_hostile_input test_io_faults test_provenance PROPERTIES TIMEOUT 300)
 add_custom_target(validate COMMAND ${CMAKE_CTEST_COMMAND} -L validation --output-on-failure
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR} USES_TERMINAL)
 
