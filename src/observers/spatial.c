@@ -111,21 +111,22 @@ int grains_neighbour_obs_init(grains_neighbour_obs *o, uint64_t every)
 
 void grains_neighbour_obs_free(grains_neighbour_obs *o) { grains_histogram_free(&o->hist); }
 
-int32_t grains_neighbour_count(const grains_sim *sim, int32_t i, double range)
+/* Calls visit(ctx, j) for every disk j > after, j != i, whose centre is within range
+ * of disk i's. Cells are at least a diameter wide: those centres lie within
+ * k = ceil(range / w) cells each way. When that block would wrap onto itself in the
+ * periodic box, every disk is checked instead. */
+static inline void for_each_within(const grains_sim *sim, int32_t i, double range, int32_t after,
+                                   void (*visit)(void *ctx, int32_t j), void *ctx)
 {
-    /* Cells are at least a diameter wide: the centres within `range` lie within
-     * k = ceil(range / w) cells each way. When that block would wrap onto itself in the
-     * periodic box, every disk is checked instead. */
     int32_t m = sim->cells_per_side;
     int32_t k = (int32_t)ceil(range / sim->cell_width);
     double r2 = range * range;
-    int32_t count = 0;
-    int periodic = sim->box == GRAINS_BOX_PERIODIC;
     if (2 * k + 1 >= m) {
-        for (int32_t j = 0; j < sim->n; ++j)
-            if (j != i && vec2_norm2(grains_sim_separation(sim, i, j)) <= r2) ++count;
-        return count;
+        for (int32_t j = after + 1; j < sim->n; ++j)
+            if (j != i && vec2_norm2(grains_sim_separation(sim, i, j)) <= r2) visit(ctx, j);
+        return;
     }
+    int periodic = sim->box == GRAINS_BOX_PERIODIC;
     int32_t cx = sim->loc[i].cell % m, cy = sim->loc[i].cell / m;
     for (int32_t dy = -k; dy <= k; ++dy)
         for (int32_t dx = -k; dx <= k; ++dx) {
@@ -134,8 +135,20 @@ int32_t grains_neighbour_count(const grains_sim *sim, int32_t i, double range)
             else if (x < 0 || y < 0 || x >= m || y >= m) continue;
             int32_t cur, c = x + y * m;
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                if (j != i && vec2_norm2(grains_sim_separation(sim, i, j)) <= r2) ++count;
+                if (j > after && j != i && vec2_norm2(grains_sim_separation(sim, i, j)) <= r2) visit(ctx, j);
         }
+}
+
+static void count_one(void *ctx, int32_t j)
+{
+    (void)j;
+    ++*(int32_t *)ctx;
+}
+
+int32_t grains_neighbour_count(const grains_sim *sim, int32_t i, double range)
+{
+    int32_t count = 0;
+    for_each_within(sim, i, range, -1, count_one, &count);
     return count;
 }
 
@@ -178,41 +191,26 @@ void grains_cluster_obs_free(grains_cluster_obs *o)
     o->parent = o->size = NULL;
 }
 
+struct cluster_walk {
+    int32_t *parent, *size, i, largest;
+};
+
+static void unite_one(void *ctx, int32_t j)
+{
+    struct cluster_walk *w = ctx;
+    int32_t s = grains_union_find_unite(w->parent, w->size, w->i, j);
+    if (s > w->largest) w->largest = s;
+}
+
 int32_t grains_largest_cluster(const grains_sim *sim, double link, int32_t *parent, int32_t *size)
 {
-    /* Each pair once: disk i against the disks j > i in the block of cells within `link`
-     * (as grains_neighbour_count; every disk when the block wraps onto itself). */
-    int32_t n = sim->n, m = sim->cells_per_side;
+    /* Each pair once: disk i against the disks j > i within `link` */
+    int32_t n = sim->n;
     if (n <= 0) return 0;
     grains_union_find_init(parent, size, n);
-    int32_t k = (int32_t)ceil(link / sim->cell_width);
-    double l2 = link * link;
-    int periodic = sim->box == GRAINS_BOX_PERIODIC;
-    int32_t largest = 1;
-    for (int32_t i = 0; i < n; ++i) {
-        if (2 * k + 1 >= m) {
-            for (int32_t j = i + 1; j < n; ++j)
-                if (vec2_norm2(grains_sim_separation(sim, i, j)) <= l2) {
-                    int32_t s = grains_union_find_unite(parent, size, i, j);
-                    if (s > largest) largest = s;
-                }
-            continue;
-        }
-        int32_t cx = sim->loc[i].cell % m, cy = sim->loc[i].cell / m;
-        for (int32_t dy = -k; dy <= k; ++dy)
-            for (int32_t dx = -k; dx <= k; ++dx) {
-                int32_t x = cx + dx, y = cy + dy;
-                if (periodic) { x = (x + m) % m; y = (y + m) % m; }
-                else if (x < 0 || y < 0 || x >= m || y >= m) continue;
-                int32_t cur, c = x + y * m;
-                for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                    if (j > i && vec2_norm2(grains_sim_separation(sim, i, j)) <= l2) {
-                        int32_t s = grains_union_find_unite(parent, size, i, j);
-                        if (s > largest) largest = s;
-                    }
-            }
-    }
-    return largest;
+    struct cluster_walk w = {parent, size, 0, 1};
+    for (w.i = 0; w.i < n; ++w.i) for_each_within(sim, w.i, link, w.i, unite_one, &w);
+    return w.largest;
 }
 
 static void cluster_on_sample(void *self, const grains_sim *sim)
