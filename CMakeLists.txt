@@ -137,7 +137,6 @@ if(GRAINS_FUZZ)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     list(APPEND GRAINS_FUZZ_EXECUTABLES fuzz_${name})
   endforeach()
-  target_sources(fuzz_analyze PRIVATE src/cli/cmd_analyze.c)  # the reader is the command itself
   add_executable(fuzz_make_seeds fuzz/make_seeds.c)            # small data.h5 seeds
   target_link_libraries(fuzz_make_seeds PRIVATE grains_lib)
   add_custom_target(fuzz DEPENDS ${GRAINS_FUZZ_EXECUTABLES} fuzz_make_seeds)

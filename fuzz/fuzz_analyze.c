@@ -1,5 +1,5 @@
-/* Fuzz target: data.h5 as `grains analyze DIR` reads it (the whole command,
- * grains_cmd_analyze, on a folder holding data.h5; it writes analysis.json and the
+/* Fuzz target: data.h5 as `grains analyze DIR` reads it (the whole analysis,
+ * grains_analyze_dir, on a folder holding data.h5; it writes analysis.json and the
  * tables beside it). Two kinds of input:
  *  - an HDF5 file (it starts with the HDF5 signature), written as it is. Only the
  *    checksummed format grains writes is run: HDF5's parser of the old unchecked
@@ -13,7 +13,7 @@
 #include <math.h>
 
 #include "grains/output.h"
-#include "../src/cli/cli.h"
+#include "grains/analyze.h"
 
 typedef struct recipe {
     const uint8_t *data;
@@ -105,10 +105,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     } else {
         write_recipe(path, data, size);
     }
-    char arg0[] = "analyze", arg2[] = "--quiet", dir_arg[4096];
-    snprintf(dir_arg, sizeof dir_arg, "%s", dir);
-    char *argv[] = {arg0, dir_arg, arg2, NULL};
-    int rc = grains_cmd_analyze(3, argv);
+    char err[GRAINS_ERR_LEN];
+    int rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
     if (rc < 0 || rc > 2) abort();
     return 0;
 }

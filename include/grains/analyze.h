@@ -1,0 +1,53 @@
+/* The whole analysis of a run folder, as `grains analyze DIR` does it.
+ *
+ *     grains_analyze_options opt = grains_analyze_defaults();
+ *     grains_analyze_summary s;
+ *     int rc = grains_analyze_dir(dir, &opt, &s, err, sizeof err);
+ *
+ * Reads DIR/data.h5 (the velocity histograms, the rings, the radial profiles,
+ * N_6r and the clustering data, whichever are present), runs every fit of
+ * grains/analysis.h and writes the tables DIR/NAME.tsv (grains/tables.h names
+ * them and their columns) and, last, DIR/analysis.json (docs/analysis.md).
+ * Bad input (no DIR, no data.h5, an unreadable dataset) is found before
+ * anything is written; a failure while writing removes the tables this call
+ * wrote, and an older analysis.json is removed before the first table is
+ * written, so DIR never shows a half set of results as complete. */
+#ifndef GRAINS_ANALYZE_H
+#define GRAINS_ANALYZE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct grains_analyze_options {
+    double fit_min, fit_max;    /* range of v_x/sigma_x for the fits (0, INFINITY: everything) */
+    uint64_t min_count;         /* bins with fewer counts are left out of the transform */
+    double cluster_threshold;   /* N_6r at or above which a particle counts as in a cluster */
+    double p_threshold;         /* F-test p-value below which two regimes beat one */
+} grains_analyze_options;
+
+/* fit_min 0, fit_max INFINITY, min_count 10, GRAINS_N6R_CLUSTER_THRESHOLD,
+ * GRAINS_REGIME_P_THRESHOLD (grains/analysis.h). */
+grains_analyze_options grains_analyze_defaults(void);
+
+/* The headline numbers of an analysis (what the command prints); the full
+ * results are in analysis.json. A flag is 0 when its numbers were not found. */
+typedef struct grains_analyze_summary {
+    int have_fit;               /* one stretched exponential fitted to the whole histogram */
+    double sigma_x, kurtosis_x, alpha, alpha_err;
+    int one_exponent_enough;
+    int have_two;               /* two-regime fit */
+    double alpha_1, alpha_1_err, alpha_2, alpha_2_err, v_c, v_c_err;
+    int second_crossover;       /* three regimes resolved and the exponent rising again */
+    double v_c2, alpha_3, alpha_3_err;
+    int have_cluster;
+    char cluster_class[32];
+    double largest_fraction, dense_fraction;
+} grains_analyze_summary;
+
+/* Analyse dir (opt NULL: the defaults). summary may be NULL. Returns 0; 2 for
+ * bad input (nothing written); 1 for a failure while writing (nothing of this
+ * analysis left behind). err gets one line naming the file and the cause. */
+int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grains_analyze_summary *summary,
+                       char *err, size_t errlen);
+
+#endif
