@@ -152,6 +152,24 @@ int grains_model_run(const grains_model_params *p, uint64_t seed, double sigma_r
                      grains_model_result *res, void (*progress)(double fraction, void *ctx),
                      void *ctx);
 
+/* ---- a whole run into a folder (what `grains model` does) -----------------
+ * Claims dir (grains/rundir.h: a folder holding another run is refused unless
+ * force), runs the replicas (replicas > 1: in up to `jobs` forked processes at
+ * once, histograms summed in replica order, so the result does not depend on
+ * jobs; the kurtosis error from the replicas' spread) and writes dir/data.h5
+ * and dir/summary.json (docs/model.md). p must be resolved
+ * (grains_model_resolve). Returns 0; 2 bad input (dir unusable or owned by
+ * another run; nothing written); 1 a failure while running (one line in err). */
+typedef struct grains_model_exec_options {
+    long replicas;   /* independent replicas; <= 0: 1 */
+    long jobs;       /* replicas running at once; <= 0: the online cores */
+    int force;       /* replace the run dir holds */
+    int progress;    /* progress lines on stderr */
+} grains_model_exec_options;
+
+int grains_model_execute(const grains_model_params *p, const char *dir, const grains_model_exec_options *opt,
+                         char *err, size_t errlen);
+
 /* ---- exact steady moments of the maxwell kernel ------------------------------
  * For the maxwell kernel the collision rate does not depend on the relative
  * speed, so the moment equations close: the expectations of the power sums

@@ -4,9 +4,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "grains/kinematics.h"
+#include "grains/util.h"
 
 static const char *const kernel_names[] = {"maxwell", "hard-disk", NULL};
 
@@ -421,18 +421,11 @@ double grains_model_reference_sigma(const grains_model_params *p, uint64_t seed)
     return s;
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int grains_model_run(const grains_model_params *p, uint64_t seed, double sigma_ref,
                      grains_model_result *res, void (*progress)(double fraction, void *ctx),
                      void *ctx)
 {
-    double t0 = now_seconds();
+    double t0 = grains_now_seconds();
     grains_model m;
     if (grains_model_init(&m, p, seed) != 0) return -1;
     equilibrate(&m, p);
@@ -487,6 +480,6 @@ int grains_model_run(const grains_model_params *p, uint64_t seed, double sigma_r
     res->discarded = m.discarded - d0;
     res->rejected = m.rejected - r0;
     grains_model_free(&m);
-    res->seconds = now_seconds() - t0;
+    res->seconds = grains_now_seconds() - t0;
     return 0;
 }

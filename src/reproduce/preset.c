@@ -14,8 +14,6 @@
 #include "grains/sweep.h"
 #include "reproduce_internal.h"
 
-static char *trim(char *s) { return grains_kv_trim(s); }
-
 const char *rp_param_get(const rp_param *params, int n, const char *name)
 {
     for (int i = 0; i < n; ++i)
@@ -273,8 +271,8 @@ int rp_select(const rp_context *ctx, const rp_group *g, const char *selector, in
             char *eq = strchr(tok, '=');
             if (!eq) { match = 0; break; }
             *eq = '\0';
-            const char *v = rp_param_get(r->params, r->nparams, trim(tok));
-            match = v && values_equal(v, trim(eq + 1));
+            const char *v = rp_param_get(r->params, r->nparams, grains_kv_trim(tok));
+            match = v && values_equal(v, grains_kv_trim(eq + 1));
         }
         if (match && n < max) out[n++] = g->runs[i];
     }

@@ -5,8 +5,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "grains/util.h"
 #include "reproduce_internal.h"
 
 int grains_reproduce_list(const char *presets_dir, char names[][64], int max, char *err, size_t errlen)
@@ -28,13 +28,6 @@ int grains_reproduce_list(const char *presets_dir, char names[][64], int max, ch
     }
     fclose(f);
     return n;
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Instantiate every group (plain ones first: references need their runs done) and run. */
@@ -97,7 +90,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         else
             ++ctx.nfigures;
     }
-    double start = now_seconds();
+    double start = grains_now_seconds();
     if (!rc && rp_mkdirs(opt->out_dir)) {
         snprintf(err, errlen, "--out '%s': cannot create it (%s)", opt->out_dir, strerror(errno));
         rc = 2;
@@ -110,7 +103,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
                     ctx.figures[i].made ? "made" : "NOT made", ctx.figures[i].problem[0] ? ": " : "",
                     ctx.figures[i].problem);
     }
-    ctx.wall_seconds = now_seconds() - start;
+    ctx.wall_seconds = grains_now_seconds() - start;
     if (!rc) rc = rp_write_report(&ctx, err, errlen);
     if (!rc && !opt->quiet) fprintf(stderr, "reproduce: report %s/report/index.html (%.0f s)\n", opt->out_dir, ctx.wall_seconds);
     for (int i = 0; i < ctx.nruns; ++i) {

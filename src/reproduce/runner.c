@@ -10,12 +10,12 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <dirent.h>
 
 #include "grains/sweep.h"
+#include "grains/util.h"
 #include "reproduce_internal.h"
 
 int rp_mkdirs(const char *path)
@@ -120,13 +120,6 @@ void rp_load_results(rp_context *ctx, rp_run *r)
     }
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The last line of the log of a failed run (the sweep keeps it in .sweep/tmp/<id>.<pid>/). */
 static void failure_reason(const rp_context *ctx, const rp_run *r, char *out, size_t len)
 {
@@ -184,12 +177,12 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
             if (!ctx->opt->quiet)
                 fprintf(stderr, "reproduce: %s/%s: %d runs (%d finished before)\n", ctx->figures[i].name, g->name,
                         g->nruns, already);
-            double t0 = now_seconds();
+            double t0 = grains_now_seconds();
             /* a failed run does not stop the others; its figure says so */
             if (grains_sweep_run(g->spec, ctx->opt->out_dir, &sopt, why, sizeof why) && !ctx->opt->quiet)
                 fprintf(stderr, "reproduce: %s/%s: %s\n", ctx->figures[i].name, g->name, why);
             keep_group_tables(ctx, &ctx->figures[i], g);
-            double seconds = now_seconds() - t0;
+            double seconds = grains_now_seconds() - t0;
             for (int j = 0; j < g->nruns; ++j) {
                 rp_run *r = &ctx->runs[g->runs[j]];
                 if (r->state != RP_PENDING) continue;

@@ -19,6 +19,7 @@
 #include "grains/output.h"
 #include "grains/rundir.h"
 #include "grains/sim.h"
+#include "grains/util.h"
 
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gaussian", "central-disc",
@@ -218,13 +219,6 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
 
 /* ---- progress ---------------------------------------------------------------- */
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 typedef struct progress_state {
     double start_wall, last_print;
     uint64_t start_events, target_collisions, start_collisions;
@@ -234,7 +228,7 @@ typedef struct progress_state {
 static int print_progress(void *ctx, const grains_sim *sim)
 {
     progress_state *ps = ctx;
-    double t = now_seconds();
+    double t = grains_now_seconds();
     if (t - ps->last_print < 0.5) return 0;
     ps->last_print = t;
     double rate = (double)(sim->events - ps->start_events) / (t - ps->start_wall);
@@ -430,7 +424,7 @@ static int run_progress(void *ctx, const grains_sim *sim)
     if (sampling_bound_reached(rc, sim)) return 1;
     if (stop_signal) return 1;
     if (rc->opt.stop_after_events && sim->events >= rc->opt.stop_after_events) return 1;
-    if (rc->opt.checkpoint_every > 0.0 && now_seconds() - rc->last_checkpoint_wall >= rc->opt.checkpoint_every)
+    if (rc->opt.checkpoint_every > 0.0 && grains_now_seconds() - rc->last_checkpoint_wall >= rc->opt.checkpoint_every)
         return 1;
     return 0;
 }
@@ -512,7 +506,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     }
     run_baseline b = c->b;
     b.checkpoint_sequence = seq;
-    b.wall_measured += b.phase ? now_seconds() - c->session_wall0 : 0.0;
+    b.wall_measured += b.phase ? grains_now_seconds() - c->session_wall0 : 0.0;
     int rc = 0;
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, &c->p, (uint64_t)c->p.seed);
@@ -567,7 +561,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     else rc = -1;
     if (grains_h5_commit(f, rc == 0, path, err, errlen) != 0) return -1;
     c->b.checkpoint_sequence = seq;
-    c->last_checkpoint_wall = now_seconds();
+    c->last_checkpoint_wall = grains_now_seconds();
     return 0;
 }
 
@@ -824,7 +818,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     const grains_run_params *p = &c->p;
     run_observers *obs = &c->obs;
     const run_baseline *b = &c->b;
-    double wall = b->wall_measured + now_seconds() - c->session_wall0;
+    double wall = b->wall_measured + grains_now_seconds() - c->session_wall0;
     grains_snapshot_take(&obs->snapshots, sim);
     double time = sim->time - b->t0;
     uint64_t collisions = sim->collisions - b->c0, events = sim->events - b->e0, heatings = sim->heatings - b->h0;
@@ -941,7 +935,7 @@ static void collapse_message(const run_context *c, const char *symptom, char *er
 static int run_loop(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
-    c->session_wall0 = now_seconds();
+    c->session_wall0 = grains_now_seconds();
     c->last_checkpoint_wall = c->session_wall0;
     c->ps.start_wall = c->session_wall0;
     c->ps.start_events = sim->events;
@@ -998,7 +992,7 @@ static int run_loop(run_context *c, char *err, size_t errlen)
                 return 1;
             }
             observers_attach(c);
-            c->session_wall0 = now_seconds();
+            c->session_wall0 = grains_now_seconds();
             continue;
         }
         break;

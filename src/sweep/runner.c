@@ -35,6 +35,7 @@
 #endif
 
 #include "grains/output.h"
+#include "grains/util.h"
 
 #define PATH_LEN 4096
 
@@ -45,13 +46,6 @@ int grains_sweep_have_mpi(void)
 #else
     return 0;
 #endif
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- files and folders ------------------------------------------------------- */
@@ -295,7 +289,7 @@ static void progress_report(progress *pr, const grains_sweep_job *job, int faile
     if (failed) ++pr->failed;
     else ++pr->done;
     if (!pr->enabled) return;
-    double elapsed = now_seconds() - pr->t0;
+    double elapsed = grains_now_seconds() - pr->t0;
     size_t finished = pr->done + pr->failed;
     double left = finished ? elapsed / (double)finished * (double)(pr->todo - finished) : 0.0;
     fprintf(stderr, "%sgrains sweep: %zu/%zu runs done, %zu failed, %.1f s elapsed, about %.1f s left",
@@ -371,7 +365,7 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
     s->pr.total = n;
     s->pr.already = n - s->npending;
     s->pr.todo = s->npending;
-    s->pr.t0 = now_seconds();
+    s->pr.t0 = grains_now_seconds();
     if (s->pr.enabled && s->pr.already)
         fprintf(stderr, "grains sweep: %zu of %zu runs already finished in '%s'\n", s->pr.already, n, dir);
     return 0;
