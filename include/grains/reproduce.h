@@ -13,7 +13,8 @@
 typedef struct grains_reproduce_options {
     const char *out_dir;
     const char *presets_dir;   /* folder holding figures.list */
-    const char *grains_exe;    /* the grains executable that runs and analyses */
+    const char *grains_exe;    /* NULL: runs and analyses are library calls; else this grains
+                                  executable runs them (grains_sweep_options.grains_exe) */
     const char *figures[GRAINS_REPRODUCE_MAX_FIGURES]; /* empty = all */
     int nfigures;
     int quick;                 /* reduced statistics (the specs' quick.* values) */

@@ -64,10 +64,18 @@ const grains_sweep_job *grains_sweep_spec_job(const grains_sweep_spec *spec, siz
 int grains_sweep_run_intact(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *run_dir,
                             char *why, size_t whylen);
 
+/* How a job runs: by default through the library, in the process that runs it
+ * (grains_run_execute or grains_model_execute, then grains_analyze_dir), its
+ * stdout and stderr going to its folder's sweep.log. The local pool's workers
+ * are forked processes, one per job, so there every job is isolated anyway;
+ * under MPI a rank runs its jobs in itself unless isolate asks for a forked
+ * child per job (a crash or leak in a job cannot take the rank down). */
 typedef struct grains_sweep_options {
     int jobs;               /* local worker processes; <= 0: all online cores */
     int quiet;              /* no progress on stderr (failures are still reported) */
-    const char *grains_exe; /* the grains binary run per job; NULL: /proc/self/exe */
+    int isolate;            /* every job in a forked child of the process that runs it */
+    const char *grains_exe; /* NULL: library calls; else this grains binary is executed per
+                               job (`grains run|model ...`, `grains analyze ...`) */
 } grains_sweep_options;
 
 /* Run every unfinished run of spec into DIR/workspace/<id>/ and write

@@ -48,7 +48,7 @@ static void default_presets(char *out, size_t len)
 int grains_cmd_reproduce(int argc, char **argv)
 {
     grains_reproduce_options opt = {.scale = 1.0};
-    static char presets[PATH_MAX + 32], exe[PATH_MAX];
+    static char presets[PATH_MAX + 32];
     int list = 0;
     presets[0] = '\0';
     for (int i = 1; i < argc; ++i) {
@@ -116,13 +116,6 @@ int grains_cmd_reproduce(int argc, char **argv)
         fprintf(stderr, "grains reproduce: --out %s\n", err);
         return 2;
     }
-    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (n <= 0) {
-        fprintf(stderr, "grains reproduce: cannot find the grains executable\n");
-        return 1;
-    }
-    exe[n] = '\0';
-    opt.grains_exe = exe;
     int rc = grains_reproduce_execute(&opt, err, sizeof err);
     if (rc) fprintf(stderr, "grains reproduce: %s\n", err);
     return rc;

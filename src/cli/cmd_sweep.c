@@ -14,14 +14,15 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: grains sweep SPEC --out DIR [--jobs N] [--quiet] [--list]\n"
-            "       mpirun -n K grains sweep SPEC --out DIR [--quiet]\n"
+            "usage: grains sweep SPEC --out DIR [--jobs N] [--quiet] [--isolate] [--list]\n"
+            "       mpirun -n K grains sweep SPEC --out DIR [--quiet] [--isolate]\n"
             "Runs every point x replica of SPEC into DIR/workspace/<id>/ (id: MD5 of the\n"
             "run's statepoint) and writes DIR/results.tsv and DIR/summary.tsv. Rerunning\n"
             "skips finished runs and redoes unfinished ones. SPEC syntax: docs/sweep.md.\n"
             "  --out DIR   the sweep folder (a signac-compatible project)\n"
             "  --jobs N    local worker processes (default: online cores)\n"
             "  --quiet     no progress on stderr (failures are still reported)\n"
+            "  --isolate   every run in a process of its own also under mpirun (locally it always is)\n"
             "  --list      print the runs (id, point, replica, parameters) and exit\n"
             "Under mpirun rank 0 schedules and the other ranks run jobs (%s).\n",
             grains_sweep_have_mpi() ? "MPI: available in this build" : "MPI: not available in this build");
@@ -50,6 +51,8 @@ int grains_cmd_sweep(int argc, char **argv)
             return 0;
         } else if (!strcmp(argv[k], "--quiet")) {
             opt.quiet = 1;
+        } else if (!strcmp(argv[k], "--isolate")) {
+            opt.isolate = 1;
         } else if (!strcmp(argv[k], "--list")) {
             list = 1;
         } else if (!strcmp(argv[k], "--out") || !strcmp(argv[k], "--jobs")) {

@@ -1,5 +1,6 @@
-/* Running a sweep: the folder layout, one run as a sequence of child
- * processes, a local pool of worker processes, MPI ranks, progress.
+/* Running a sweep: the folder layout, one run (the library calls of its
+ * command and of the analysis), a local pool of worker processes, MPI ranks,
+ * progress.
  *
  * DIR/
  *   .signac/config          signac project marker (schema_version = 2)
@@ -34,7 +35,10 @@
 #include <mpi.h>
 #endif
 
+#include "grains/analyze.h"
+#include "grains/model.h"
 #include "grains/output.h"
+#include "grains/run.h"
 #include "grains/util.h"
 
 #define PATH_LEN 4096
@@ -162,12 +166,95 @@ static int run_finished(const sweep_paths *p, const grains_sweep_spec *spec, con
 
 /* ---- one run: the command, the analysis, the statepoint, the rename ----------- */
 
-/* fork + exec, output into logfd; the child dies with its parent (a killed
- * sweep or worker leaves no orphan writing into a temporary folder). Returns
- * 0 on success, else -1 with what happened in why. */
-static int spawn_and_wait(const char *exe, char *const argv[], int logfd, char *why, size_t whylen)
+/* The job's command and analysis in this process: the library calls behind
+ * `grains run|model --quiet --out DIR --set ...` (model: one process, --jobs 1:
+ * the sweep's workers are the parallelism) and `grains analyze DIR --quiet`.
+ * Returns 0, or -1 with what failed in why and, in log, the line the command
+ * would have printed. */
+static int run_in_process(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *dir, int logfd,
+                          char *why, size_t whylen)
+{
+    const char *command = grains_sweep_spec_command(spec);
+    char err[GRAINS_ERR_LEN] = "";
+    int rc = 0;
+    if (!strcmp(command, "model")) {
+        grains_model_params p;
+        if (grains_params_apply_defaults(grains_model_param_table, &p, err, sizeof err) != 0) rc = 1;
+        for (size_t k = 0; !rc && k < job->nsets; ++k)
+            if (grains_params_set(grains_model_param_table, &p, job->sets[k], err, sizeof err) != 0) rc = 2;
+        if (!rc && grains_model_resolve(&p, err, sizeof err) != 0) rc = 2;
+        grains_model_exec_options mo = {.replicas = 1, .jobs = 1};
+        if (!rc) rc = grains_model_execute(&p, dir, &mo, err, sizeof err);
+    } else {
+        grains_run_params p;
+        grains_run_params_defaults(&p);
+        for (size_t k = 0; !rc && k < job->nsets; ++k)
+            if (grains_params_set(grains_run_param_table, &p, job->sets[k], err, sizeof err) != 0) rc = 2;
+        if (!rc && grains_run_params_resolve(&p, err, sizeof err) != 0) rc = 2;
+        grains_run_options ro = {.quiet = 1};
+        if (!rc) rc = grains_run_execute(&p, dir, &ro, err, sizeof err);
+    }
+    char path[PATH_LEN + 96];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    if (rc == 0 && access(path, F_OK) != 0) {
+        snprintf(why, whylen, "'%s' wrote no summary.json", command);
+        return -1;
+    }
+    if (rc == 0 && grains_sweep_spec_analyze(spec)) {
+        command = "analyze";
+        rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
+    }
+    if (rc == 0) return 0;
+    if (logfd >= 0) dprintf(logfd, "grains %s: %s\n", command, err);
+    snprintf(why, whylen, "'%s' failed with status %d", command, rc);
+    return -1;
+}
+
+/* What the job writes on stdout and stderr goes to logfd while fn runs. */
+static int with_output_to(int logfd, int (*fn)(const grains_sweep_spec *, const grains_sweep_job *, const char *,
+                                               int, char *, size_t),
+                          const grains_sweep_spec *spec, const grains_sweep_job *job, const char *dir, char *why,
+                          size_t whylen)
+{
+    fflush(NULL);
+    int saved_out = logfd >= 0 ? dup(STDOUT_FILENO) : -1, saved_err = logfd >= 0 ? dup(STDERR_FILENO) : -1;
+    if (saved_out >= 0 && saved_err >= 0) {
+        dup2(logfd, STDOUT_FILENO);
+        dup2(logfd, STDERR_FILENO);
+    }
+    int rc = fn(spec, job, dir, logfd, why, whylen);
+    fflush(NULL);
+    if (saved_out >= 0 && saved_err >= 0) {
+        dup2(saved_out, STDOUT_FILENO);
+        dup2(saved_err, STDERR_FILENO);
+    }
+    if (saved_out >= 0) close(saved_out);
+    if (saved_err >= 0) close(saved_err);
+    return rc;
+}
+
+/* Waits for pid; 0 if it exited with status 0, else -1 with what happened in why. */
+static int wait_child(pid_t pid, const char *what, char *why, size_t whylen)
+{
+    int status;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            snprintf(why, whylen, "waitpid: %s", strerror(errno));
+            return -1;
+        }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
+    if (WIFSIGNALED(status)) snprintf(why, whylen, "'%s' killed by signal %d", what, WTERMSIG(status));
+    else snprintf(why, whylen, "'%s' exited with status %d", what, WEXITSTATUS(status));
+    return -1;
+}
+
+/* fork; the child dies with its parent (a killed sweep or worker leaves no
+ * orphan writing into a temporary folder). Returns the pid (0 in the child), or
+ * -1 with the message in why. */
+static pid_t fork_tied(char *why, size_t whylen)
 {
     pid_t parent = getpid();
+    fflush(NULL); /* the child must not write the parent's buffers again */
     pid_t pid = fork();
     if (pid < 0) {
         snprintf(why, whylen, "fork: %s", strerror(errno));
@@ -176,6 +263,16 @@ static int spawn_and_wait(const char *exe, char *const argv[], int logfd, char *
     if (pid == 0) {
         prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != parent) _exit(127);
+    }
+    return pid;
+}
+
+/* fork + exec of an external grains, output into logfd. 0 or -1 with why. */
+static int spawn_and_wait(const char *exe, char *const argv[], int logfd, char *why, size_t whylen)
+{
+    pid_t pid = fork_tied(why, whylen);
+    if (pid < 0) return -1;
+    if (pid == 0) {
         if (logfd >= 0) {
             dup2(logfd, STDOUT_FILENO);
             dup2(logfd, STDERR_FILENO);
@@ -184,23 +281,71 @@ static int spawn_and_wait(const char *exe, char *const argv[], int logfd, char *
         dprintf(STDERR_FILENO, "cannot execute '%s': %s\n", exe, strerror(errno));
         _exit(127);
     }
-    int status;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) {
-            snprintf(why, whylen, "waitpid: %s", strerror(errno));
-            return -1;
-        }
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
-    if (WIFSIGNALED(status)) snprintf(why, whylen, "'%s' killed by signal %d", argv[1], WTERMSIG(status));
-    else snprintf(why, whylen, "'%s' exited with status %d", argv[1], WEXITSTATUS(status));
-    return -1;
+    return wait_child(pid, argv[1], why, whylen);
+}
+
+/* The job by an external grains binary (grains_sweep_options.grains_exe). */
+static int run_external(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *tmp, int logfd,
+                        const char *exe, char *why, size_t whylen)
+{
+    const char *command = grains_sweep_spec_command(spec);
+    size_t argc = 0;
+    char **argv = calloc(2 * job->nsets + 12, sizeof *argv);
+    if (!argv) {
+        snprintf(why, whylen, "out of memory");
+        return -1;
+    }
+    argv[argc++] = "grains";
+    argv[argc++] = (char *)command;
+    argv[argc++] = "--quiet";
+    argv[argc++] = "--out";
+    argv[argc++] = (char *)tmp;
+    if (!strcmp(command, "model")) {
+        /* the sweep's workers are the parallelism; one process per run */
+        argv[argc++] = "--jobs";
+        argv[argc++] = "1";
+    }
+    for (size_t k = 0; k < job->nsets; ++k) {
+        argv[argc++] = "--set";
+        argv[argc++] = job->sets[k];
+    }
+    argv[argc] = NULL;
+    int rc = spawn_and_wait(exe, argv, logfd, why, whylen);
+    char path[PATH_LEN + 96];
+    snprintf(path, sizeof path, "%s/summary.json", tmp);
+    if (rc == 0 && access(path, F_OK) != 0) {
+        snprintf(why, whylen, "'%s' wrote no summary.json", command);
+        rc = -1;
+    }
+    if (rc == 0 && grains_sweep_spec_analyze(spec)) {
+        char *analyze[] = {"grains", "analyze", (char *)tmp, "--quiet", NULL};
+        rc = spawn_and_wait(exe, analyze, logfd, why, whylen);
+    }
+    free(argv);
+    return rc;
+}
+
+/* The job in this process, or (isolate) in a forked child of it. */
+static int run_here(const grains_sweep_spec *spec, const grains_sweep_job *job, const char *tmp, int logfd,
+                    int isolate, char *why, size_t whylen)
+{
+    if (!isolate) return with_output_to(logfd, run_in_process, spec, job, tmp, why, whylen);
+    pid_t pid = fork_tied(why, whylen);
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        char child_why[GRAINS_ERR_LEN];
+        _exit(with_output_to(logfd, run_in_process, spec, job, tmp, child_why, sizeof child_why) == 0 ? 0 : 1);
+    }
+    return wait_child(pid, grains_sweep_spec_command(spec), why, whylen);
 }
 
 /* Run one job into DIR/.sweep/tmp/<id>.<pid> and rename it into place.
- * Returns 0 or 1 (failure reported on stderr; the temporary folder is kept
- * for inspection until the next sweep in DIR). */
+ * in_worker: this process is already a worker forked for this job (the local
+ * pool), so opt->isolate needs no second fork. Returns 0 or 1 (failure reported
+ * on stderr; the temporary folder is kept for inspection until the next sweep
+ * in DIR). */
 static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const grains_sweep_job *job,
-                   const char *exe)
+                   const grains_sweep_options *opt, int in_worker)
 {
     char tmp[PATH_LEN + 64], final_dir[PATH_LEN + 64], log[PATH_LEN + 96], path[PATH_LEN + 96];
     char why[GRAINS_ERR_LEN] = "";
@@ -213,40 +358,8 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
         return 1;
     }
     int logfd = open(log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    const char *command = grains_sweep_spec_command(spec);
-    size_t argc = 0;
-    char **argv = calloc(2 * job->nsets + 12, sizeof *argv);
-    if (!argv) {
-        fprintf(stderr, "grains sweep: run %s: out of memory\n", job->id);
-        if (logfd >= 0) close(logfd);
-        return 1;
-    }
-    argv[argc++] = "grains";
-    argv[argc++] = (char *)command;
-    argv[argc++] = "--quiet";
-    argv[argc++] = "--out";
-    argv[argc++] = tmp;
-    if (!strcmp(command, "model")) {
-        /* the sweep's workers are the parallelism; one process per run */
-        argv[argc++] = "--jobs";
-        argv[argc++] = "1";
-    }
-    for (size_t k = 0; k < job->nsets; ++k) {
-        argv[argc++] = "--set";
-        argv[argc++] = job->sets[k];
-    }
-    argv[argc] = NULL;
-    int rc = spawn_and_wait(exe, argv, logfd, why, sizeof why);
-    snprintf(path, sizeof path, "%s/summary.json", tmp);
-    if (rc == 0 && access(path, F_OK) != 0) {
-        snprintf(why, sizeof why, "'%s' wrote no summary.json", command);
-        rc = -1;
-    }
-    if (rc == 0 && grains_sweep_spec_analyze(spec)) {
-        char *analyze[] = {"grains", "analyze", tmp, "--quiet", NULL};
-        rc = spawn_and_wait(exe, analyze, logfd, why, sizeof why);
-    }
-    free(argv);
+    int rc = opt->grains_exe ? run_external(spec, job, tmp, logfd, opt->grains_exe, why, sizeof why)
+                             : run_here(spec, job, tmp, logfd, opt->isolate && !in_worker, why, sizeof why);
     if (logfd >= 0) close(logfd);
     if (rc == 0) {
         snprintf(path, sizeof path, "%s/statepoint.json", tmp);
@@ -391,7 +504,7 @@ static int finish(sweep_state *s, const grains_sweep_spec *spec, char *err, size
 /* ---- local pool --------------------------------------------------------------- */
 
 static int sweep_local(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                       const char *exe, char *err, size_t errlen)
+                       char *err, size_t errlen)
 {
     sweep_state s;
     memset(&s, 0, sizeof s);
@@ -424,7 +537,7 @@ static int sweep_local(const grains_sweep_spec *spec, const char *dir, const gra
             if (child == 0) {
                 prctl(PR_SET_PDEATHSIG, SIGKILL);
                 if (getppid() != self) _exit(1);
-                _exit(run_job(&s.paths, spec, grains_sweep_spec_job(spec, s.pending[next]), exe));
+                _exit(run_job(&s.paths, spec, grains_sweep_spec_job(spec, s.pending[next]), opt, 1));
             }
             pid[w] = child;
             slot_job[w] = s.pending[next++];
@@ -505,7 +618,7 @@ static void wait_gently(MPI_Request *req)
 }
 
 static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                     const char *exe, char *err, size_t errlen)
+                     char *err, size_t errlen)
 {
     int initialized = 0;
     MPI_Initialized(&initialized);
@@ -562,7 +675,7 @@ static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grain
                 if (job < 0) break;
                 fflush(NULL);
                 msg[0] = job;
-                msg[1] = run_job(&paths, spec, grains_sweep_spec_job(spec, (size_t)job), exe);
+                msg[1] = run_job(&paths, spec, grains_sweep_spec_job(spec, (size_t)job), opt, 0);
             }
         }
     }
@@ -580,15 +693,14 @@ int grains_sweep_run(const grains_sweep_spec *spec, const char *dir, const grain
 {
     grains_sweep_options defaults = {0};
     if (!opt) opt = &defaults;
-    const char *exe = opt->grains_exe ? opt->grains_exe : "/proc/self/exe";
     err[0] = '\0';
 #ifdef GRAINS_HAVE_MPI
-    if (launched_by_mpirun()) return sweep_mpi(spec, dir, opt, exe, err, errlen);
+    if (launched_by_mpirun()) return sweep_mpi(spec, dir, opt, err, errlen);
 #else
     if (launched_by_mpirun()) {
         snprintf(err, errlen, "this grains was built without MPI: run the sweep without mpirun (--jobs N)");
         return 1;
     }
 #endif
-    return sweep_local(spec, dir, opt, exe, err, errlen);
+    return sweep_local(spec, dir, opt, err, errlen);
 }

@@ -231,10 +231,10 @@ static void killed_worker_is_completed_by_the_next_sweep(void **state)
     for (int tries = 0; tries < 6000 && !victim; ++tries) {
         sleep_ms(10);
         if (count_entries(ws) < 1) continue;
-        pid_t workers[8], grandchildren[8];
-        int n = children_of(sweep, workers, 8);
-        for (int k = 0; k < n && !victim; ++k)
-            if (children_of(workers[k], grandchildren, 8) > 0) victim = workers[k];
+        /* a worker is forked per run and runs it in itself (library calls): any
+         * worker alive is busy */
+        pid_t workers[8];
+        if (children_of(sweep, workers, 8) > 0) victim = workers[0];
     }
     if (!victim) fail_msg("no busy worker found");
     assert_int_equal(kill(victim, SIGKILL), 0);
