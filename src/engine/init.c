@@ -5,11 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "grains/sim.h"
-
-int32_t grains_sim_cell_of(const grains_sim *sim, double x, double y);
-void grains_sim_cell_insert(grains_sim *sim, int32_t i, int32_t c);
-void grains_sim_clear_cells(grains_sim *sim);
+#include "engine_internal.h"
 
 /* 1 if a disk at (x, y) would overlap one already placed (3x3 cells around it). */
 static int overlaps_placed(const grains_sim *sim, double x, double y)

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine_internal.h"
 #include "grains/kinematics.h"
 #include "scan.h"
 
@@ -847,7 +848,6 @@ grains_particle *grains_particles_alloc(int32_t n)
     return p;
 }
 
-int grains_place_disks(grains_sim *sim, char *err, size_t errlen); /* init.c */
 
 int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, size_t errlen)
 {
