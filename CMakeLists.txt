@@ -58,35 +58,57 @@ if(NOT GRAINS_GIT_REVISION)
   set(GRAINS_GIT_REVISION "unknown")
 endif()
 
-# ---- libgrains: the engine and everything a command needs -----------------
-# One folder per layer: core (kinematics, rng, config, output), engine
-# (state, cells, calendar, event loop), drivers, observers, run (a whole
-# simulation run with its outputs), model, analysis.
-file(GLOB GRAINS_LIB_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/engine/*.c src/drivers/*.c src/observers/*.c src/run/*.c src/model/*.c src/analysis/*.c src/sweep/*.c src/reproduce/*.c)
-add_library(grains_lib STATIC ${GRAINS_LIB_SOURCES})
-set_target_properties(grains_lib PROPERTIES OUTPUT_NAME grains)
-target_include_directories(grains_lib PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})
-target_compile_definitions(grains_lib PRIVATE
+# ---- the libraries -----------------------------------------------------------
+# One folder per layer. Two static libraries:
+#   grains_core  core (kinematics, rng, config, output, run folders), engine (state,
+#                cells, calendar, event loop), drivers, observers, model, analysis:
+#                everything a simulation or an analysis needs; no MPI.
+#   grains_app   run (a whole simulation run with its outputs), sweep, reproduce:
+#                what the commands call; links MPI when found.
+# Position-independent code, so that a shared library can be built on top of them.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+file(GLOB GRAINS_CORE_SOURCES CONFIGURE_DEPENDS
+  src/core/*.c src/engine/*.c src/drivers/*.c src/observers/*.c src/model/*.c src/analysis/*.c)
+add_library(grains_core STATIC ${GRAINS_CORE_SOURCES})
+set_target_properties(grains_core PROPERTIES OUTPUT_NAME grains_core)
+target_include_directories(grains_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})
+target_compile_definitions(grains_core PRIVATE
   GRAINS_VERSION_STRING="${PROJECT_VERSION}" GRAINS_GIT_REVISION="${GRAINS_GIT_REVISION}")
-target_link_libraries(grains_lib PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON PkgConfig::ZLIB ${MATH_LIBRARY})
+target_link_libraries(grains_core PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON PkgConfig::ZLIB ${MATH_LIBRARY})
+
+file(GLOB GRAINS_APP_SOURCES CONFIGURE_DEPENDS src/run/*.c src/sweep/*.c src/reproduce/*.c)
+add_library(grains_app STATIC ${GRAINS_APP_SOURCES})
+set_target_properties(grains_app PROPERTIES OUTPUT_NAME grains_app)
+target_link_libraries(grains_app PUBLIC grains_core)
 
 # ---- MPI (optional): `mpirun grains sweep` hands runs out to the ranks -------
 # Without Open MPI the sweep runner still has its local process pool.
 if(GRAINS_MPI)
   find_package(MPI COMPONENTS C)
   if(MPI_C_FOUND)
-    target_link_libraries(grains_lib PUBLIC MPI::MPI_C)
-    target_compile_definitions(grains_lib PRIVATE GRAINS_HAVE_MPI=1)
+    target_link_libraries(grains_app PUBLIC MPI::MPI_C)
+    target_compile_definitions(grains_app PRIVATE GRAINS_HAVE_MPI=1)
   else()
     message(STATUS "MPI not found: grains sweep runs locally only")
   endif()
 endif()
 
+# The smallest library a program of ours needs: grains_app if its source uses the run,
+# sweep or reproduce layers (their headers, reproduce's private one, or the test helper
+# that runs the engine), else grains_core.
+function(grains_library_for src out)
+  file(READ ${src} text)
+  if(text MATCHES "grains/(run|sweep|reproduce)\\.h|reproduce_internal\\.h|ts_run_engine")
+    set(${out} grains_app PARENT_SCOPE)
+  else()
+    set(${out} grains_core PARENT_SCOPE)
+  endif()
+endfunction()
+
 # ---- the command-line tool: build/grains ----------------------------------
 file(GLOB GRAINS_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(grains ${GRAINS_CLI_SOURCES})
-target_link_libraries(grains PRIVATE grains_lib)
+target_link_libraries(grains PRIVATE grains_app)
 
 # ---- tests ----------------------------------------------------------------
 # tests/unit/*.c: the default suite (ctest -L unit), minutes on 2 cores.
@@ -103,9 +125,14 @@ function(grains_add_tests folder label timeout)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${folder}/test_*.c)
   foreach(src ${test_sources})
     get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/tests/support/test_support.c)
+    grains_library_for(${src} lib)
+    set(support ${CMAKE_SOURCE_DIR}/tests/support/test_support.c)
+    if(lib STREQUAL "grains_app")
+      list(APPEND support ${CMAKE_SOURCE_DIR}/tests/support/test_support_run.c)
+    endif()
+    add_executable(${name} ${src} ${support})
     target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
-    target_link_libraries(${name} PRIVATE grains_lib PkgConfig::CMOCKA)
+    target_link_libraries(${name} PRIVATE ${lib} PkgConfig::CMOCKA)
     target_compile_definitions(${name} PRIVATE GRAINS_CLI="$<TARGET_FILE:grains>"
       GRAINS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(${name} grains)
@@ -124,7 +151,8 @@ file(GLOB GRAINS_BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.c)
 foreach(src ${GRAINS_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE grains_lib)
+  grains_library_for(${src} lib)
+  target_link_libraries(${name} PRIVATE ${lib})
 endforeach()
 
 # ---- fuzz targets (fuzz/, GRAINS_FUZZ=ON; scripts/fuzz.sh runs them) ---------
@@ -133,11 +161,13 @@ if(GRAINS_FUZZ)
   set(GRAINS_FUZZ_TARGETS config spec preset checkpoint analyze aggregate values)
   foreach(name ${GRAINS_FUZZ_TARGETS})
     add_executable(fuzz_${name} fuzz/fuzz_${name}.c)
-    target_link_libraries(fuzz_${name} PRIVATE grains_lib)
+    grains_library_for(${CMAKE_SOURCE_DIR}/fuzz/fuzz_${name}.c lib)
+    target_link_libraries(fuzz_${name} PRIVATE ${lib})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     list(APPEND GRAINS_FUZZ_EXECUTABLES fuzz_${name})
   endforeach()
   add_executable(fuzz_make_seeds fuzz/make_seeds.c)            # small data.h5 seeds
-  target_link_libraries(fuzz_make_seeds PRIVATE grains_lib)
+  grains_library_for(${CMAKE_SOURCE_DIR}/fuzz/make_seeds.c lib)
+  target_link_libraries(fuzz_make_seeds PRIVATE ${lib})
   add_custom_target(fuzz DEPENDS ${GRAINS_FUZZ_EXECUTABLES} fuzz_make_seeds)
 endif()
