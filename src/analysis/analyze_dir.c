@@ -19,6 +19,7 @@
 #include "grains/vec2.h"
 #include "grains/histogram.h"
 #include "grains/output.h"
+#include "grains/tables.h"
 
 /* Everything derived from one velocity histogram. */
 typedef struct velocity_analysis {
@@ -173,7 +174,7 @@ static int write_transform_table(const grains_transformed *t, const char *dir, c
                                  cJSON *files, char *err, size_t errlen)
 {
     table tb;
-    FILE *f = table_open(&tb, dir, name, "# u=v_x/sigma_x\tx=ln(u)\tcount\tP\tP_err\ty=-ln(-ln P)\ty_err");
+    FILE *f = table_open(&tb, dir, name, GRAINS_TABLE_TRANSFORM_HEADER);
     if (f)
         for (size_t i = 0; i < t->n; ++i)
             if (t->valid[i])
@@ -188,9 +189,9 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
     char name[256];
     table tb;
     const grains_vdist *d = &va->dist;
-    snprintf(name, sizeof name, "%spdf.tsv", prefix);
+    snprintf(name, sizeof name, "%s" GRAINS_TABLE_PDF, prefix);
     FILE *f = table_open(&tb, dir, name,
-                         "# v_x\tu=v_x/sigma_x\tcount\tP(max=1)\tP_err\tdensity(u)\tdensity_err");
+                         GRAINS_TABLE_PDF_HEADER);
     if (f)
         for (size_t k = 0; k < d->nbins; ++k)
             fprintf(f, "%.10g\t%.10g\t%llu\t%.10g\t%.6g\t%.10g\t%.6g\n", d->v[k], d->u[k],
@@ -198,15 +199,15 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
                     d->density_err[k]);
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
-    snprintf(name, sizeof name, "%stransform_positive.tsv", prefix);
+    snprintf(name, sizeof name, "%s" GRAINS_TABLE_TRANSFORM_POSITIVE, prefix);
     if (write_transform_table(&va->positive, dir, name, files, err, errlen) != 0) return -1;
-    snprintf(name, sizeof name, "%stransform_folded.tsv", prefix);
+    snprintf(name, sizeof name, "%s" GRAINS_TABLE_TRANSFORM_FOLDED, prefix);
     if (write_transform_table(&va->folded, dir, name, files, err, errlen) != 0) return -1;
 
     const grains_local_exponent_curve *le = &va->local;
-    snprintf(name, sizeof name, "%slocal_exponent.tsv", prefix);
+    snprintf(name, sizeof name, "%s" GRAINS_TABLE_LOCAL_EXPONENT, prefix);
     f = table_open(&tb, dir, name,
-                   "# u\tx=ln(u)\tcount\tbins_merged\ty\ty_err\talpha=-dy/dx\talpha_err\thalf_window");
+                   GRAINS_TABLE_LOCAL_EXPONENT_HEADER);
     if (f)
         for (size_t k = 0; k < le->n; ++k)
             fprintf(f, "%.10g\t%.10g\t%llu\t%d\t%.10g\t%.6g\t%.10g\t%.6g\t%d\n", le->u[k], le->x[k],
@@ -214,8 +215,8 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
                     le->alpha[k], le->alpha_err[k], le->half_window[k]);
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
-    snprintf(name, sizeof name, "%sfit.tsv", prefix);
-    f = table_open(&tb, dir, name, "# u\tx=ln(u)\ty_one_exponent\ty_two_regimes");
+    snprintf(name, sizeof name, "%s" GRAINS_TABLE_FIT, prefix);
+    f = table_open(&tb, dir, name, GRAINS_TABLE_FIT_HEADER);
     if (f && va->one.ok) {
         const size_t npts = 200;
         for (size_t k = 0; k < npts; ++k) {
@@ -479,7 +480,7 @@ static int write_profiles_table(const profiles_data *p, const char *dir, cJSON *
 {
     size_t nb = p->nedges > 0 ? p->nedges - 1 : 0;
     table tb;
-    FILE *f = table_open(&tb, dir, "profiles.tsv", "# r_lo\tr_hi\tr_mid\tdensity\tdensity_err\tv2\tcount");
+    FILE *f = table_open(&tb, dir, GRAINS_TABLE_PROFILES, GRAINS_TABLE_PROFILES_HEADER);
     if (f)
         for (size_t k = 0; k < nb; ++k) {
             double rho = k < p->ndensity ? p->density[k] : NAN;
@@ -498,7 +499,7 @@ static int write_n6r_table(const grains_histogram *h, const char *dir, cJSON *fi
                            size_t errlen)
 {
     table tb;
-    FILE *f = table_open(&tb, dir, "n6r.tsv", "# N_6r\tcount\tP\tP_err");
+    FILE *f = table_open(&tb, dir, GRAINS_TABLE_N6R, GRAINS_TABLE_N6R_HEADER);
     uint64_t total = 0;
     for (int64_t k = 0; k < h->nbins; ++k) total += h->counts[k];
     if (f)
@@ -751,7 +752,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         }
         velocity_json(ro, &rings[i]);
         char prefix[32];
-        snprintf(prefix, sizeof prefix, "ring%d_", i);
+        snprintf(prefix, sizeof prefix, GRAINS_TABLE_RING_PREFIX, i);
         if (write_velocity_tables(&rings[i], dir, prefix, files, err, errlen) != 0) goto write_failed;
     }
     if (prof.present) {

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "grains/tables.h"
 #include "reproduce_internal.h"
 
 static const int point_types[] = {6, 4, 12, 8, 10, 14, 2, 1, 3};
@@ -134,11 +135,18 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                                 const char *figdir, plot_list *pl)
 {
     const int is_pdf = !strcmp(p->kind, "pdf");
-    const char *table = is_pdf ? "pdf.tsv" : !strcmp(p->kind, "n6r") ? "n6r.tsv"
-                        : (!strcmp(p->kind, "density") || !strcmp(p->kind, "v2")) ? "profiles.tsv"
-                                                                                    : "transform_folded.tsv";
-    const char *columns = is_pdf ? "2:4" : !strcmp(p->kind, "n6r") ? "1:3"
-                          : !strcmp(p->kind, "density") ? "3:4" : !strcmp(p->kind, "v2") ? "3:6" : "2:6";
+    const int is_n6r = !strcmp(p->kind, "n6r"), is_density = !strcmp(p->kind, "density"),
+              is_v2 = !strcmp(p->kind, "v2");
+    const char *table = is_pdf ? GRAINS_TABLE_PDF : is_n6r ? GRAINS_TABLE_N6R
+                        : (is_density || is_v2) ? GRAINS_TABLE_PROFILES : GRAINS_TABLE_TRANSFORM_FOLDED;
+    /* gnuplot's `using X:Y` (grains/tables.h) */
+    char columns[32];
+    if (is_pdf) snprintf(columns, sizeof columns, "%d:%d", GRAINS_PDF_COL_U, GRAINS_PDF_COL_P);
+    else if (is_n6r) snprintf(columns, sizeof columns, "%d:%d", GRAINS_N6R_COL_N6R, GRAINS_N6R_COL_P);
+    else if (is_density)
+        snprintf(columns, sizeof columns, "%d:%d", GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_DENSITY);
+    else if (is_v2) snprintf(columns, sizeof columns, "%d:%d", GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_V2);
+    else snprintf(columns, sizeof columns, "%d:%d", GRAINS_TRANSFORM_COL_X, GRAINS_TRANSFORM_COL_Y);
     int curve = 0;
     for (int k = 0; k < p->ngroups; ++k) {
         rp_group *g = rp_find_group(fig, p->groups[k]);
@@ -158,7 +166,7 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                     continue;
                 }
                 if (ring >= 0 && (is_pdf || !strcmp(p->kind, "transform")))
-                    snprintf(from, sizeof from, "%s/ring%d_%s", r->dir, ring, table);
+                    snprintf(from, sizeof from, "%s/" GRAINS_TABLE_RING_PREFIX "%s", r->dir, ring, table);
                 else
                     snprintf(from, sizeof from, "%s/%s", r->dir, table);
                 if (ring >= 0)
@@ -167,7 +175,8 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                     snprintf(name, sizeof name, "%c_%s_%d.tsv", 'a' + panel_index, g->name, i);
                 snprintf(to, sizeof to, "%s/data/%s", figdir, name);
                 /* pdf: bins with a few counts at least (single counts make a floor of noise); density: annuli visited */
-                int rows = copy_table(from, to, is_pdf ? 3 : !strcmp(p->kind, "density") ? 7 : 0, is_pdf ? 3 : 1);
+                int rows = copy_table(from, to, is_pdf ? GRAINS_PDF_COL_COUNT : is_density ? GRAINS_PROFILES_COL_COUNT : 0,
+                                      is_pdf ? 3 : 1);
                 if (rows <= 0) {
                     add_problem(fig, "empty curve (%s); ", label);
                     if (rows == 0) unlink(to);

@@ -14,7 +14,9 @@
 
 #include <dirent.h>
 
+#include "grains/keyvalue.h"
 #include "grains/sweep.h"
+#include "grains/tables.h"
 #include "grains/util.h"
 #include "reproduce_internal.h"
 
@@ -34,25 +36,10 @@ int rp_mkdirs(const char *path)
 
 char *rp_read_text(const char *path)
 {
-    struct stat st;
-    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return NULL; /* a FIFO would block */
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
-    size_t got;
-    while (buf && (got = fread(buf + len, 1, cap - len - 1, f)) > 0) {
-        len += got;
-        if (cap - len < 2) {
-            char *bigger = realloc(buf, cap * 2);
-            if (!bigger) { free(buf); buf = NULL; break; }
-            buf = bigger;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (buf) buf[len] = '\0';
-    return buf;
+    char *text, why[GRAINS_ERR_LEN];
+    size_t len;
+    /* a regular file only (a FIFO would block): grains_kv_read_bytes refuses the rest */
+    return grains_kv_read_bytes(path, &text, &len, why, sizeof why) == 0 ? text : NULL;
 }
 
 FILE *rp_out_open(grains_out *o, const char *path)
@@ -152,11 +139,11 @@ static void keep_group_tables(const rp_context *ctx, const rp_figure *fig, const
     char dir[RP_PATH];
     snprintf(dir, sizeof dir, "%s/figures/%s/runs", ctx->opt->out_dir, fig->name);
     if (rp_mkdirs(dir)) return;
-    const char *tables[] = {"results", "summary"};
+    const char *tables[] = {GRAINS_TABLE_RESULTS, GRAINS_TABLE_SWEEP_SUMMARY};
     for (int k = 0; k < 2; ++k) {
         char from[RP_PATH], to[2 * RP_PATH];
-        snprintf(from, sizeof from, "%s/%s.tsv", ctx->opt->out_dir, tables[k]);
-        snprintf(to, sizeof to, "%s/%s.%s.tsv", dir, g->name, tables[k]);
+        snprintf(from, sizeof from, "%s/%s", ctx->opt->out_dir, tables[k]);
+        snprintf(to, sizeof to, "%s/%s.%s", dir, g->name, tables[k]);
         if (rename(from, to) != 0 && errno != ENOENT && !ctx->opt->quiet)
             fprintf(stderr, "reproduce: cannot move %s to %s: %s\n", from, to, strerror(errno));
     }

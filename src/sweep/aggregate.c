@@ -19,6 +19,7 @@
 
 #include "grains/keyvalue.h"
 #include "grains/output.h"
+#include "grains/tables.h"
 
 #define NAME_LEN 160
 
@@ -153,9 +154,9 @@ static int write_results(const grains_sweep_spec *spec, const run_row *rows, con
                          const columns *cols, const char *dir, char *err, size_t errlen)
 {
     grains_out out;
-    if (grains_out_open(&out, dir, "results.tsv", err, errlen) != 0) return -1;
+    if (grains_out_open(&out, dir, GRAINS_TABLE_RESULTS, err, errlen) != 0) return -1;
     FILE *f = out.f;
-    fputs("id\tpoint\treplica", f);
+    fputs(GRAINS_TABLE_RESULTS_FIXED, f);
     for (size_t c = 0; c < params->n; ++c) fprintf(f, "\t%s", params->name[c]);
     for (size_t c = 0; c < cols->n; ++c) fprintf(f, "\t%s", cols->name[c]);
     fputc('\n', f);
@@ -205,18 +206,18 @@ static int write_summary(const grains_sweep_spec *spec, const run_row *rows, con
     grains_out out;
     size_t *members = malloc(((size_t)grains_sweep_spec_replicas(spec) + 1) * sizeof *members);
     if (!members) {
-        snprintf(err, errlen, "cannot write '%s/summary.tsv': out of memory", dir);
+        snprintf(err, errlen, "cannot write '%s/" GRAINS_TABLE_SWEEP_SUMMARY "': out of memory", dir);
         return -1;
     }
-    if (grains_out_open(&out, dir, "summary.tsv", err, errlen) != 0) {
+    if (grains_out_open(&out, dir, GRAINS_TABLE_SWEEP_SUMMARY, err, errlen) != 0) {
         free(members);
         return -1;
     }
     FILE *f = out.f;
-    fputs("point", f);
+    fputs(GRAINS_TABLE_SWEEP_SUMMARY_POINT, f);
     for (size_t c = 0; c < params->n; ++c)
         if (is_point_key(params->name[c])) fprintf(f, "\t%s", params->name[c]);
-    fputs("\treplicas", f);
+    fputs("\t" GRAINS_TABLE_SWEEP_SUMMARY_REPLICAS, f);
     for (size_t c = 0; c < cols->n; ++c) fprintf(f, "\t%s.mean\t%s.sem", cols->name[c], cols->name[c]);
     fputc('\n', f);
     size_t njobs = grains_sweep_spec_size(spec);
