@@ -36,6 +36,7 @@
 #endif
 
 #include "grains/analyze.h"
+#include "grains/keyvalue.h"
 #include "grains/model.h"
 #include "grains/output.h"
 #include "grains/run.h"
@@ -80,24 +81,12 @@ static int write_text_file(const char *path, const char *text, char *err, size_t
     return grains_write_file_atomic(path, text, strlen(text), err, errlen);
 }
 
+/* The whole file (grains_kv_read_bytes, the one reader of whole files), or NULL. */
 static char *read_text_file(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1024, len = 0, got;
-    char *text = malloc(cap);
-    while (text && (got = fread(text + len, 1, cap - len - 1, f)) > 0) {
-        len += got;
-        if (len + 1 == cap) {
-            char *bigger = realloc(text, 2 * cap);
-            if (!bigger) { free(text); text = NULL; break; }
-            text = bigger;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (text) text[len] = '\0';
-    return text;
+    char *text, why[GRAINS_ERR_LEN];
+    size_t len;
+    return grains_kv_read_bytes(path, &text, &len, why, sizeof why) == 0 ? text : NULL;
 }
 
 /* The last non-empty line of a log, for a one-line failure report. */

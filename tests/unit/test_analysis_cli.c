@@ -1,6 +1,6 @@
 /* grains analyze end to end: a synthetic data.h5 written with the output
- * helpers is analysed through the command line; bad input exits 2 and
- * writes nothing. */
+ * helpers is analysed by the library call (grains_analyze_dir); the command's bad
+ * input exits 2 and writes nothing. */
 #include "test_support.h"
 
 #include <math.h>
@@ -12,6 +12,7 @@
 #include <hdf5.h>
 
 #include "grains/analysis.h"
+#include "grains/analyze.h"
 #include "grains/config.h"
 #include "grains/histogram.h"
 #include "grains/output.h"
@@ -109,10 +110,9 @@ static void test_end_to_end(void **state)
     assert_non_null(dir);
     double n6r_mean = 0.0;
     double sigma = write_data(dir, 1, &n6r_mean);
-    char args[1200], err[2048];
-    snprintf(args, sizeof args, "analyze '%s' --quiet", dir);
-    int rc = ts_run_cli(args, err, sizeof err);
-    if (rc != 0) print_error("stderr: %s\n", err);
+    char err[GRAINS_ERR_LEN];
+    int rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
+    if (rc != 0) print_error("grains_analyze_dir: %s\n", err);
     assert_int_equal(rc, 0);
     cJSON *j = ts_read_json(dir, "analysis.json");
     assert_non_null(j);
@@ -204,9 +204,8 @@ static void test_profile_counts_of_a_run(void **state)
     assert_non_null(s);
     double samples = ts_json_number(s, "samples");
     assert_true(samples > 10);
-    char args[1200], path[1200];
-    snprintf(args, sizeof args, "analyze '%s' --quiet", dir);
-    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    char err[GRAINS_ERR_LEN], path[1200];
+    assert_int_equal(grains_analyze_dir(dir, NULL, NULL, err, sizeof err), 0);
     snprintf(path, sizeof path, "%s/profiles.tsv", dir);
     char *text = ts_read_file(path, NULL);
     assert_non_null(text);
@@ -256,9 +255,11 @@ static void test_missing_optional_datasets(void **state)
     const char *dir = ts_tmpdir("analysis-cli-min");
     double unused;
     write_data(dir, 0, &unused);
-    char args[1200], path[1200];
-    snprintf(args, sizeof args, "analyze '%s' --quiet --fit-min 0.5 --fit-max 3", dir);
-    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    char err[GRAINS_ERR_LEN], path[1200];
+    grains_analyze_options o = grains_analyze_defaults();
+    o.fit_min = 0.5;
+    o.fit_max = 3;
+    assert_int_equal(grains_analyze_dir(dir, &o, NULL, err, sizeof err), 0);
     cJSON *j = ts_read_json(dir, "analysis.json");
     assert_non_null(j);
     assert_true(isfinite(ts_json_number(j, "alpha")));

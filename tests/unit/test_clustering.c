@@ -13,7 +13,9 @@
 #include <hdf5.h>
 
 #include "grains/analysis.h"
+#include "grains/analyze.h"
 #include "grains/observers.h"
+#include "grains/output.h"
 #include "grains/sim.h"
 #include "grains/vec2.h"
 
@@ -231,14 +233,12 @@ static void uniform_reference_matches_placements(void **state)
 static void analyze_reports_the_class(void **state)
 {
     (void)state;
-    const char *dir = ts_tmpdir("clustering_cli");
-    char args[2048];
-    snprintf(args, sizeof args,
-             "run --set box=circle --set drive=wall --set tc=1e-5 --set n=200 --set phi=0.15 --set eta=0.6 "
-             "--set equilibrate=20 --set measure=100 --set snapshot_every=1 --set max_snapshots=20 --out %s --quiet", dir);
-    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
-    snprintf(args, sizeof args, "analyze %s --quiet", dir);
-    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    const char *sets[] = {"box=circle", "drive=wall", "tc=1e-5", "n=200", "phi=0.15", "eta=0.6", "equilibrate=20",
+                          "measure=100", "snapshot_every=1", "max_snapshots=20", NULL};
+    const char *dir;
+    cJSON_Delete(ts_run_engine(sets, "clustering_cli", &dir));
+    char err[GRAINS_ERR_LEN];
+    assert_int_equal(grains_analyze_dir(dir, NULL, NULL, err, sizeof err), 0);
     cJSON *j = ts_read_json(dir, "analysis.json");
     assert_non_null(j);
     const cJSON *c = cJSON_GetObjectItem(j, "cluster");
@@ -265,8 +265,7 @@ static void analyze_reports_the_class(void **state)
     assert_true(f >= 0);
     assert_true(H5Ldelete(f, "neighbours/largest_cluster", H5P_DEFAULT) >= 0);
     H5Fclose(f);
-    snprintf(args, sizeof args, "analyze %s --quiet", dir);
-    assert_int_equal(ts_run_cli(args, NULL, 0), 0);
+    assert_int_equal(grains_analyze_dir(dir, NULL, NULL, err, sizeof err), 0);
     j = ts_read_json(dir, "analysis.json");
     c = cJSON_GetObjectItem(j, "cluster");
     assert_string_equal(cJSON_GetObjectItem(c, "largest_from")->valuestring, "snapshots/state");

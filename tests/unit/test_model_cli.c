@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "grains/analysis.h"
+#include "grains/analyze.h"
 #include "grains/model.h"
 #include "grains/output.h"
 
@@ -234,10 +235,9 @@ static void test_analyze_reads_model_output(void **state)
     (void)state;
     const char *dir = ts_tmpdir("model-analyze");
     cJSON_Delete(run_ok(dir, "--set eta=0.4 --set q=0.5 --set measure=2000 --set equilibrate=20"));
-    char cmd[1200], err[4096];
-    snprintf(cmd, sizeof cmd, "analyze '%s' --quiet", dir);
-    int rc = ts_run_cli(cmd, err, sizeof err);
-    if (rc != 0) fail_msg("grains analyze -> %d: %s", rc, err);
+    char err[GRAINS_ERR_LEN];
+    int rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
+    if (rc != 0) fail_msg("grains_analyze_dir -> %d: %s", rc, err);
     cJSON *a = ts_read_json(dir, "analysis.json");
     assert_non_null(a);
     cJSON_Delete(a);
