@@ -91,13 +91,10 @@ static void uniform_gas_has_flat_profiles(void **state)
 static void snapshots_at_chosen_times(void **state)
 {
     (void)state;
-    const char *base = ts_tmpdir("snap");
-    char dir[700], cmd[2048], err[4096];
-    snprintf(dir, sizeof dir, "%s/run", base);
-    snprintf(cmd, sizeof cmd, "run --quiet --out '%s' --set box=circle --set n=100 --set phi=0.05 --set eta=1 "
-             "--set measure=20 --set sample_dt=0.01 --set snapshot_every=0.5", dir);
-    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
-    cJSON *s = ts_read_json(dir, "summary.json");
+    const char *sets[] = {"box=circle", "n=100", "phi=0.05", "eta=1", "measure=20", "sample_dt=0.01",
+                          "snapshot_every=0.5", NULL};
+    const char *dir;
+    cJSON *s = ts_run_engine(sets, "snap", &dir);
     double time = ts_json_number(s, "time"), frames = ts_json_number(s, "snapshots");
     /* frames at t = 0, 0.5, 1, ... within the measured time, plus the final one;
      * sampling every 0.01 puts each within 0.01 after its chosen time */
@@ -117,7 +114,7 @@ static void snapshots_at_chosen_times(void **state)
     assert_true(x * x + y * y < 1.0);
     free(text);
     cJSON_Delete(s);
-    ts_rmtree(base);
+    ts_rmtree(dir);
 }
 
 int main(void)

@@ -347,6 +347,14 @@ static void mpi_ranks_give_the_local_results(void **state)
     }
     snprintf(mpi, sizeof mpi, "%s/mpi/workspace", fx->base);
     assert_int_equal(count_entries(mpi), 12);
+    /* --isolate: each rank forks a child per run instead of running it in itself */
+    snprintf(mpi, sizeof mpi, "%s/mpi-isolated", fx->base);
+    run_sweep("mpirun --allow-run-as-root --oversubscribe -n 3", fx->spec, mpi, "--isolate");
+    a = results_without_timing(fx->local);
+    b = results_without_timing(mpi);
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
 }
 
 static void adding_a_point_keeps_existing_runs(void **state)
