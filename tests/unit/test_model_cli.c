@@ -1,5 +1,5 @@
-/* `grains model` from the command line: q, outputs, determinism, replicas,
- * bad input. The model: van Zon & MacKintosh, section "a simple model
+/* `grains model`: q, outputs, determinism, replicas (through its library call,
+ * grains_model_execute), and the command's bad input. The model: van Zon & MacKintosh, section "a simple model
  * without spatial degrees of freedom" (q = H/(2C)). */
 #include "test_support.h"
 
@@ -13,13 +13,34 @@
 #include "grains/model.h"
 #include "grains/output.h"
 
+/* A model run by the library call the command makes (grains_model_execute; that the
+ * two give the same files is test_library_calls.c's job). args: "--set n=v", "--replicas
+ * K", "--jobs J" separated by spaces, as on the command line. */
 static cJSON *run_ok(const char *dir, const char *args)
 {
-    char cmd[2048], err[4096];
+    grains_model_params p;
+    char err[GRAINS_ERR_LEN], words[2048];
+    assert_int_equal(grains_params_apply_defaults(grains_model_param_table, &p, err, sizeof err), 0);
     /* --force: some tests run one model after another into the same folder */
-    snprintf(cmd, sizeof cmd, "model %s --out '%s' --force --quiet", args, dir);
-    int rc = ts_run_cli(cmd, err, sizeof err);
-    if (rc != 0) fail_msg("grains %s -> %d: %s", cmd, rc, err);
+    grains_model_exec_options o = {.replicas = 1, .jobs = 1, .force = 1};
+    snprintf(words, sizeof words, "%s", args);
+    char *save = NULL;
+    for (char *w = strtok_r(words, " ", &save); w; w = strtok_r(NULL, " ", &save)) {
+        char *value = strtok_r(NULL, " ", &save);
+        assert_non_null(value);
+        if (!strcmp(w, "--set")) {
+            if (grains_params_set(grains_model_param_table, &p, value, err, sizeof err) != 0) fail_msg("%s", err);
+        } else if (!strcmp(w, "--replicas")) {
+            o.replicas = atol(value);
+        } else if (!strcmp(w, "--jobs")) {
+            o.jobs = atol(value);
+        } else {
+            fail_msg("run_ok: unknown word '%s'", w);
+        }
+    }
+    if (grains_model_resolve(&p, err, sizeof err) != 0) fail_msg("%s: %s", args, err);
+    int rc = grains_model_execute(&p, dir, &o, err, sizeof err);
+    if (rc != 0) fail_msg("grains_model_execute(%s) -> %d: %s", args, rc, err);
     cJSON *s = ts_read_json(dir, "summary.json");
     assert_non_null(s);
     return s;
