@@ -60,15 +60,16 @@ endif()
 
 # ---- the libraries -----------------------------------------------------------
 # One folder per layer. Two static libraries:
-#   grains_core  core (kinematics, rng, config, output, run folders), engine (state,
-#                cells, calendar, event loop), drivers, observers, model, analysis:
+#   grains_core  core (kinematics, rng, config, output, run folders), formats (GSD,
+#                H5MD), engine (state, cells, calendar, event loop), drivers,
+#                observers, model, analysis:
 #                everything a simulation or an analysis needs; no MPI.
 #   grains_app   run (a whole simulation run with its outputs), sweep, reproduce:
 #                what the commands call; links MPI when found.
 # Position-independent code, so that a shared library can be built on top of them.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 file(GLOB GRAINS_CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/engine/*.c src/drivers/*.c src/observers/*.c src/model/*.c src/analysis/*.c)
+  src/core/*.c src/formats/*.c src/engine/*.c src/drivers/*.c src/observers/*.c src/model/*.c src/analysis/*.c)
 add_library(grains_core STATIC ${GRAINS_CORE_SOURCES})
 set_target_properties(grains_core PROPERTIES OUTPUT_NAME grains_core)
 target_include_directories(grains_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})

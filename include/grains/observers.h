@@ -112,6 +112,8 @@ typedef struct grains_snapshot_obs {
     int32_t n;
     double *time;           /* [max_frames + 1] */
     double *state;          /* [(max_frames + 1) * 4n]: x, y, vx, vy blocks per frame */
+    uint64_t *counters;     /* [(max_frames + 1) * 2]: sim->collisions, sim->heatings at each frame
+                             * (the step and the log of the GSD and H5MD trajectories) */
     uint64_t skipped;       /* frames not taken because max_frames was reached */
 } grains_snapshot_obs;
 

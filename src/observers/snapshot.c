@@ -13,7 +13,8 @@ int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, doub
     o->skipped = 0;
     o->time = malloc((max_frames + 1) * sizeof *o->time);
     o->state = malloc((max_frames + 1) * 4 * (size_t)sim->n * sizeof *o->state);
-    if (!o->time || !o->state) {
+    o->counters = malloc((max_frames + 1) * 2 * sizeof *o->counters);
+    if (!o->time || !o->state || !o->counters) {
         grains_snapshot_obs_free(o);
         return -1;
     }
@@ -24,7 +25,9 @@ void grains_snapshot_obs_free(grains_snapshot_obs *o)
 {
     free(o->time);
     free(o->state);
+    free(o->counters);
     o->time = o->state = NULL;
+    o->counters = NULL;
 }
 
 void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim)
@@ -37,6 +40,8 @@ void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim)
         frame[2 * sim->n + i] = sim->p[i].vx;
         frame[3 * sim->n + i] = sim->p[i].vy;
     }
+    o->counters[2 * o->frames] = sim->collisions;
+    o->counters[2 * o->frames + 1] = sim->heatings;
     o->time[o->frames++] = sim->time;
 }
 

@@ -15,6 +15,7 @@
 #include "grains/checkpoint.h"
 
 #include "grains/drivers.h"
+#include "grains/gsd.h"
 #include "grains/observers.h"
 #include "grains/output.h"
 #include "grains/rundir.h"
@@ -548,6 +549,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
         rc |= grains_h5_write_blob(f, "observers/snapshot_time", o->snapshots.time, frames * sizeof(double));
         rc |= grains_h5_write_blob(f, "observers/snapshot_state", o->snapshots.state,
                                    frames * 4 * (size_t)o->snapshots.n * sizeof(double));
+        rc |= grains_h5_write_blob(f, "observers/snapshot_counters", o->snapshots.counters, frames * 2 * sizeof(uint64_t));
     }
     /* last: a CRC-32 over every byte written above (engine, drive, observers,
      * parameters, identity), checked before a resume uses the file; computed and
@@ -789,6 +791,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
             rc |= grains_h5_read_blob(f, "observers/snapshot_time", o->snapshots.time, so.frames * sizeof(double));
             rc |= grains_h5_read_blob(f, "observers/snapshot_state", o->snapshots.state,
                                       so.frames * 4 * (size_t)so.n * sizeof(double));
+            rc |= grains_h5_read_blob(f, "observers/snapshot_counters", o->snapshots.counters, so.frames * 2 * sizeof(uint64_t));
         } else rc = -1;
         if (!rc) observers_attach(c);
     }
@@ -898,11 +901,12 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     /* summary.json last: it marks the run complete. A failure removes what this run
      * wrote before it, so no half set of results is left (the checkpoints stay, to
      * resume once the disk has room). */
-    static const char *const written[] = {"data.h5", "snapshots.xyz", "snapshot.xyz"};
+    static const char *const written[] = {"data.h5", "snapshots.xyz", "snapshot.xyz", "trajectory.gsd"};
     int nwritten = 0, rc = 0;
     if (write_data_h5(c->dir, p, obs, sim, err, errlen) != 0 || (++nwritten,
         write_xyz(c->dir, "snapshots.xyz", sim, &obs->snapshots, 0, err, errlen) != 0) || (++nwritten,
         write_xyz(c->dir, "snapshot.xyz", sim, &obs->snapshots, obs->snapshots.frames - 1, err, errlen) != 0) ||
+        (++nwritten, grains_gsd_write_trajectory(c->dir, "trajectory.gsd", sim, &obs->snapshots, err, errlen) != 0) ||
         (++nwritten, grains_summary_write(s, c->dir, err, errlen) != 0)) {
         rc = 1;
         for (int k = 0; k < nwritten; ++k) {
