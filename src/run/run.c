@@ -16,6 +16,7 @@
 
 #include "grains/drivers.h"
 #include "grains/gsd.h"
+#include "grains/h5md.h"
 #include "grains/observers.h"
 #include "grains/output.h"
 #include "grains/rundir.h"
@@ -353,6 +354,8 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
             H5Dclose(ds);
         }
     }
+    /* the same snapshots and time series as H5MD 1.1 elements (include/grains/h5md.h) */
+    rc |= grains_h5md_write(f, sim, &obs->snapshots, ts);
     return grains_h5_commit(f, rc == 0, path, err, errlen);
 }
 

@@ -1,0 +1,171 @@
+/* H5MD 1.1 groups in data.h5 (include/grains/h5md.h). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "grains/h5md.h"
+#include "grains/output.h"
+
+/* A group (and its missing parents) without timestamps: same run, same bytes. */
+static hid_t make_group(hid_t file, const char *path)
+{
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE), gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    hid_t g = -1;
+    if (lcpl >= 0 && gcpl >= 0 && H5Pset_create_intermediate_group(lcpl, 1) >= 0 &&
+        H5Pset_obj_track_times(gcpl, 0) >= 0)
+        g = H5Gcreate2(file, path, lcpl, gcpl, H5P_DEFAULT);
+    if (lcpl >= 0) H5Pclose(lcpl);
+    if (gcpl >= 0) H5Pclose(gcpl);
+    return g;
+}
+
+static int attr_ints(hid_t loc, const char *name, const int *v, hsize_t n, int scalar)
+{
+    hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, NULL);
+    hid_t a = H5Acreate2(loc, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = (a >= 0 && H5Awrite(a, H5T_NATIVE_INT, v) >= 0) ? 0 : -1;
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(space);
+    return rc;
+}
+
+/* An attribute of n fixed-length strings (H5MD's String[D]). */
+static int attr_strings(hid_t loc, const char *name, const char *const *v, size_t n)
+{
+    size_t width = 1;
+    for (size_t k = 0; k < n; ++k)
+        if (strlen(v[k]) + 1 > width) width = strlen(v[k]) + 1;
+    char *buf = calloc(n, width);
+    if (!buf) return -1;
+    for (size_t k = 0; k < n; ++k) memcpy(buf + k * width, v[k], strlen(v[k]));
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, width);
+    H5Tset_strpad(type, H5T_STR_NULLTERM);
+    hsize_t dims = n;
+    hid_t space = H5Screate_simple(1, &dims, NULL);
+    hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = (a >= 0 && H5Awrite(a, type, buf) >= 0) ? 0 : -1;
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(type);
+    free(buf);
+    return rc;
+}
+
+/* value [frames][n][2] of doubles, without timestamps. */
+static int write_vectors(hid_t file, const char *path, const double *x, size_t frames, size_t n)
+{
+    hsize_t dims[3] = {(hsize_t)frames, (hsize_t)n, 2};
+    hid_t space = H5Screate_simple(3, dims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl, 0);
+    hid_t ds = H5Dcreate2(file, path, H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    int rc = ds >= 0 ? 0 : -1;
+    if (ds >= 0 && frames * n > 0 && H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x) < 0) rc = -1;
+    if (ds >= 0) H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
+/* An element's step and time as hard links to those of another element (sampled at
+ * the same instants: the specification's way of sharing them). */
+static int link_step_time(hid_t file, const char *from, const char *to)
+{
+    char src[128], dst[128];
+    int rc = 0;
+    const char *names[] = {"step", "time"};
+    for (int k = 0; k < 2; ++k) {
+        snprintf(src, sizeof src, "%s/%s", from, names[k]);
+        snprintf(dst, sizeof dst, "%s/%s", to, names[k]);
+        if (H5Lcreate_hard(file, src, file, dst, H5P_DEFAULT, H5P_DEFAULT) < 0) rc = -1;
+    }
+    return rc;
+}
+
+static int write_metadata(hid_t file)
+{
+    int rc = 0;
+    hid_t h = make_group(file, "h5md");
+    const int version[2] = {1, 1};
+    rc |= h >= 0 ? attr_ints(h, "version", version, 2, 0) : -1;
+    hid_t author = make_group(file, "h5md/author"), creator = make_group(file, "h5md/creator");
+    const char *name = getenv("GRAINS_AUTHOR");
+    rc |= author >= 0 ? grains_h5_set_attr_string(author, "name", name && *name ? name : "unknown") : -1;
+    rc |= creator >= 0 ? grains_h5_set_attr_string(creator, "name", "grains") : -1;
+    rc |= creator >= 0 ? grains_h5_set_attr_string(creator, "version", grains_version()) : -1;
+    if (author >= 0) H5Gclose(author);
+    if (creator >= 0) H5Gclose(creator);
+    if (h >= 0) H5Gclose(h);
+    return rc;
+}
+
+static int write_particles(hid_t file, const grains_sim *sim, const grains_snapshot_obs *o)
+{
+    int rc = 0;
+    int periodic = sim->box == GRAINS_BOX_PERIODIC;
+    hid_t box = make_group(file, "particles/all/box");
+    const int dimension = 2;
+    const char *const periodic_boundary[] = {"periodic", "periodic"}, *const no_boundary[] = {"none", "none"};
+    rc |= box >= 0 ? attr_ints(box, "dimension", &dimension, 1, 1) : -1;
+    rc |= box >= 0 ? attr_strings(box, "boundary", periodic ? periodic_boundary : no_boundary, 2) : -1;
+    if (box >= 0) H5Gclose(box);
+    double L = periodic ? sim->size : 2.0 * sim->size;
+    const double edges[2] = {L, L};
+    rc |= grains_h5_write_doubles(file, "particles/all/box/edges", edges, 2);
+
+    size_t n = (size_t)o->n, frames = o->frames;
+    size_t cells = frames * n > 0 ? frames * n : 1; /* malloc(0) may return NULL */
+    uint64_t *step = malloc((frames > 0 ? frames : 1) * sizeof *step);
+    double *pos = malloc(cells * 2 * sizeof *pos), *vel = malloc(cells * 2 * sizeof *vel);
+    if (!step || !pos || !vel) rc = -1;
+    else {
+        /* snapshots/state holds x, y, vx, vy blocks per frame; H5MD wants [frame][disk][axis] */
+        for (size_t k = 0; k < frames; ++k) {
+            const double *s = o->state + k * 4 * n;
+            step[k] = o->counters[2 * k];
+            for (size_t i = 0; i < n; ++i) {
+                pos[2 * (k * n + i)] = s[i];
+                pos[2 * (k * n + i) + 1] = s[n + i];
+                vel[2 * (k * n + i)] = s[2 * n + i];
+                vel[2 * (k * n + i) + 1] = s[3 * n + i];
+            }
+        }
+        hid_t g1 = make_group(file, "particles/all/position"), g2 = make_group(file, "particles/all/velocity");
+        if (g1 < 0 || g2 < 0) rc = -1;
+        if (g1 >= 0) H5Gclose(g1);
+        if (g2 >= 0) H5Gclose(g2);
+        rc |= grains_h5_write_u64s(file, "particles/all/position/step", step, frames);
+        rc |= grains_h5_write_doubles(file, "particles/all/position/time", o->time, frames);
+        rc |= write_vectors(file, "particles/all/position/value", pos, frames, n);
+        rc |= link_step_time(file, "particles/all/position", "particles/all/velocity");
+        rc |= write_vectors(file, "particles/all/velocity/value", vel, frames, n);
+    }
+    free(step); free(pos); free(vel);
+    return rc;
+}
+
+static int write_observables(hid_t file, const grains_timeseries_obs *ts)
+{
+    int rc = 0;
+    rc |= grains_h5_write_u64s(file, "observables/kinetic_energy/step", ts->collisions, ts->len);
+    rc |= grains_h5_write_doubles(file, "observables/kinetic_energy/time", ts->time, ts->len);
+    rc |= grains_h5_write_doubles(file, "observables/kinetic_energy/value", ts->energy, ts->len);
+    hid_t g1 = make_group(file, "observables/collisions"), g2 = make_group(file, "observables/heatings");
+    if (g1 < 0 || g2 < 0) rc = -1;
+    if (g1 >= 0) H5Gclose(g1);
+    if (g2 >= 0) H5Gclose(g2);
+    rc |= link_step_time(file, "observables/kinetic_energy", "observables/collisions");
+    rc |= grains_h5_write_u64s(file, "observables/collisions/value", ts->collisions, ts->len);
+    rc |= link_step_time(file, "observables/kinetic_energy", "observables/heatings");
+    rc |= grains_h5_write_u64s(file, "observables/heatings/value", ts->heatings, ts->len);
+    return rc;
+}
+
+int grains_h5md_write(hid_t file, const grains_sim *sim, const grains_snapshot_obs *snapshots,
+                      const grains_timeseries_obs *ts)
+{
+    int rc = write_metadata(file);
+    rc |= write_particles(file, sim, snapshots);
+    rc |= write_observables(file, ts);
+    return rc ? -1 : 0;
+}

@@ -1,0 +1,85 @@
+"""Read DIR/trajectory.gsd with the gsd package (HOOMD schema) and compare every frame
+with DIR/data.h5's snapshots (h5py) and DIR/summary.json. Exit 0 if all agree, else 1
+with the first disagreement. Called by tests/unit/test_formats.c."""
+import json
+import sys
+
+import gsd.fl
+import gsd.hoomd
+import h5py
+import numpy as np
+
+d = sys.argv[1]
+summary = json.load(open(d + "/summary.json"))
+p = summary["parameters"]
+n = p["n"]
+periodic = p["box"] == "periodic"
+L = p["size"] if periodic else 2.0 * p["size"]
+eps = np.finfo(np.float32).eps
+
+with h5py.File(d + "/data.h5", "r") as h5:
+    times = h5["snapshots/time"][...]
+    state = h5["snapshots/state"][...].reshape(len(times), 4, n)
+    ts_time = h5["timeseries/time"][...]
+    ts_coll = h5["timeseries/collisions"][...]
+    ts_heat = h5["timeseries/heatings"][...]
+
+
+def check(cond, what):
+    if not cond:
+        print("trajectory.gsd: " + what)
+        sys.exit(1)
+
+
+fl = gsd.fl.open(d + "/trajectory.gsd", "rb")
+check(fl.schema == "hoomd" and tuple(fl.schema_version) == (1, 4), "schema %s %s" % (fl.schema, fl.schema_version))
+check(fl.application.startswith("grains "), "application " + fl.application)
+fl.close()
+
+traj = gsd.hoomd.open(d + "/trajectory.gsd", "rb")
+check(len(traj) == len(times), "%d frames, data.h5 has %d" % (len(traj), len(times)))
+matched = 0
+for k, frame in enumerate(traj):
+    c = frame.configuration
+    check(c.dimensions == 2, "frame %d: dimensions %s" % (k, c.dimensions))
+    check(np.array_equal(c.box, np.array([L, L, 1, 0, 0, 0], dtype=np.float32)), "frame %d: box %s" % (k, c.box))
+    check(frame.particles.N == n, "frame %d: N = %d" % (k, frame.particles.N))
+    check(list(frame.particles.types) == ["disk"], "frame %d: types %s" % (k, frame.particles.types))
+    check(np.all(frame.particles.diameter == np.float32(2 * summary["radius"])), "frame %d: diameter" % k)
+    x, y, vx, vy = state[k]
+    pos, vel = frame.particles.position, frame.particles.velocity
+    check(pos.dtype == np.float32 and pos.shape == (n, 3), "frame %d: position %s %s" % (k, pos.dtype, pos.shape))
+    # HOOMD convention: the box spans [-L/2, L/2) about 0
+    half = np.float32(L / 2)
+    check(np.all(pos[:, :2] >= -half) and np.all(pos[:, :2] < half), "frame %d: a position outside the box" % k)
+    check(np.all(pos[:, 2] == 0) and np.all(vel[:, 2] == 0), "frame %d: z not 0" % k)
+    shift = L / 2 if periodic else 0.0
+    for got, want in ((pos[:, 0], x - shift), (pos[:, 1], y - shift)):
+        diff = got.astype(np.float64) - want
+        if periodic:
+            diff -= L * np.round(diff / L)  # the same disk in another image
+        check(np.max(np.abs(diff)) <= 2 * eps * L, "frame %d: positions differ by %g" % (k, np.max(np.abs(diff))))
+    check(np.array_equal(vel[:, 0], vx.astype(np.float32)) and np.array_equal(vel[:, 1], vy.astype(np.float32)),
+          "frame %d: velocities differ" % k)
+    log = frame.log
+    check(float(log["time"][0]) == times[k], "frame %d: log/time %r != %r" % (k, log["time"][0], times[k]))
+    # T = sum |v - v_cm|^2 / 2N (mass 1)
+    T = (np.sum((vx - vx.mean()) ** 2) + np.sum((vy - vy.mean()) ** 2)) / (2 * n)
+    check(abs(float(log["temperature"][0]) - T) <= 1e-12 * T, "frame %d: log/temperature %r != %r" % (k, log["temperature"][0], T))
+    step = int(c.step)
+    check(step == int(log["collisions"][0]), "frame %d: step %d != log/collisions" % (k, step))
+    # frames taken at a sample are in the time series (recorded at every sample in short runs)
+    at = np.nonzero(ts_time == times[k])[0]
+    if len(at):
+        matched += 1
+        check(step == ts_coll[at[0]], "frame %d: collisions %d, time series %d" % (k, step, ts_coll[at[0]]))
+        check(int(log["heatings"][0]) == ts_heat[at[0]], "frame %d: heatings differ from the time series" % k)
+    if periodic:
+        check("radius" not in log, "log/radius in a periodic box")
+    else:
+        check(float(log["radius"][0]) == p["size"], "frame %d: log/radius %r" % (k, log["radius"][0]))
+last = traj[len(traj) - 1].log
+check(int(last["heatings"][0]) >= ts_heat[-1] and int(last["collisions"][0]) >= ts_coll[-1], "final counters went back")
+check(matched >= len(times) - 1, "only %d of %d frames found in the time series" % (matched, len(times)))
+check(ts_heat[-1] > 0, "no heatings in the run: the heating log is not tested")
+print("trajectory.gsd: %d frames agree with data.h5" % len(times))

@@ -1,0 +1,120 @@
+"""Check DIR/data.h5 against the required items of the H5MD 1.1 specification
+(nongnu.org/h5md/h5md.html, version 1.1.0), element by element, and its H5MD
+trajectory and observables against grains' own groups (snapshots/, timeseries/).
+Exit 0 if all hold, else 1 naming the first item that does not. Called by
+tests/unit/test_formats.c."""
+import json
+import sys
+
+import h5py
+import numpy as np
+
+d = sys.argv[1]
+summary = json.load(open(d + "/summary.json"))
+p = summary["parameters"]
+n = p["n"]
+periodic = p["box"] == "periodic"
+
+
+def check(cond, what):
+    if not cond:
+        print("data.h5 (H5MD): " + what)
+        sys.exit(1)
+
+
+def fixed_string(obj, name):
+    """The attribute's value if it is a fixed-length string (H5MD's String), else None."""
+    if name not in obj.attrs:
+        return None
+    t = obj.attrs.get_id(name).get_type()
+    if not isinstance(t, h5py.h5t.TypeStringID) or t.is_variable_str():
+        return None
+    v = obj.attrs[name]
+    return v.decode() if isinstance(v, bytes) else v
+
+
+def is_integer(ds):
+    return ds.dtype.kind in "iu"
+
+
+def check_time_dependent(g, what, value_shape):
+    """An element as a time-dependent group with explicit step and time storage."""
+    check(isinstance(g, h5py.Group), what + " is not a group")
+    for item in ("step", "value"):
+        check(item in g and isinstance(g[item], h5py.Dataset), what + "/" + item + " missing")
+    step, value = g["step"], g["value"]
+    check(is_integer(step) and step.ndim == 1, what + "/step: not Integer[variable]")
+    check(np.all(np.diff(step[...].astype(np.int64)) >= 0), what + "/step: not in increasing order")
+    check(value.shape[0] == step.shape[0], what + "/value: first dimension differs from step's")
+    check(value.shape[1:] == value_shape, what + "/value: shape %s, expected [variable]%s" % (value.shape, value_shape))
+    if "time" in g:
+        time = g["time"]
+        check(time.dtype.kind in "fiu" and time.ndim == 1 and time.shape == step.shape, what + "/time: shape or type")
+        check(np.all(np.diff(time[...]) >= 0), what + "/time: not in increasing order")
+    return step[...], (g["time"][...] if "time" in g else None), value[...]
+
+
+with h5py.File(d + "/data.h5", "r") as f:
+    # ---- h5md metadata (the only mandatory root group) ----
+    check("h5md" in f and isinstance(f["h5md"], h5py.Group), "no h5md group")
+    h = f["h5md"]
+    check("version" in h.attrs, "h5md: no version attribute")
+    version = h.attrs["version"]
+    check(version.dtype.kind in "iu" and version.shape == (2,), "h5md/version: not Integer[2]")
+    check(list(version) == [1, 1], "h5md/version %s, expected [1, 1]" % list(version))
+    check("author" in h and isinstance(h["author"], h5py.Group), "h5md/author: no group")
+    check(fixed_string(h["author"], "name"), "h5md/author: name not a fixed-length string")
+    check(h["author"].attrs.get_id("name").shape == (), "h5md/author/name: not scalar")
+    check("creator" in h and isinstance(h["creator"], h5py.Group), "h5md/creator: no group")
+    check(fixed_string(h["creator"], "name") == "grains", "h5md/creator/name")
+    check(fixed_string(h["creator"], "version") == summary["grains_version"], "h5md/creator/version")
+
+    # ---- particles: every subgroup has a box ----
+    check("particles" in f and "all" in f["particles"], "no particles/all")
+    for name, group in f["particles"].items():
+        check("box" in group, "particles/%s: no box" % name)
+    box = f["particles/all/box"]
+    dim = box.attrs["dimension"]
+    check(np.ndim(dim) == 0 and np.asarray(dim).dtype.kind in "iu" and int(dim) == 2, "box/dimension: not the Integer 2")
+    t = box.attrs.get_id("boundary").get_type()
+    check(isinstance(t, h5py.h5t.TypeStringID) and not t.is_variable_str(), "box/boundary: not fixed-length strings")
+    boundary = [b.decode() if isinstance(b, bytes) else b for b in box.attrs["boundary"]]
+    check(boundary == (["periodic"] * 2 if periodic else ["none"] * 2), "box/boundary %s" % boundary)
+    L = p["size"] if periodic else 2 * p["size"]
+    edges = box["edges"]  # time-independent cuboid box: a dataset of rank 1
+    check(isinstance(edges, h5py.Dataset) and edges.shape == (2,) and edges.dtype.kind == "f", "box/edges: not Float[2]")
+    check(np.array_equal(edges[...], [L, L]), "box/edges %s, expected %s" % (edges[...], [L, L]))
+
+    pos_step, pos_time, pos = check_time_dependent(f["particles/all/position"], "particles/all/position", (n, 2))
+    vel_step, vel_time, vel = check_time_dependent(f["particles/all/velocity"], "particles/all/velocity", (n, 2))
+    # sampled at the same instants: step and time hard-linked (the same HDF5 objects)
+    for item in ("step", "time"):
+        check(f["particles/all/position/" + item].id == f["particles/all/velocity/" + item].id,
+              "velocity/%s is not a hard link to position/%s" % (item, item))
+
+    # ---- the same data as grains' own groups, which stay ----
+    times = f["snapshots/time"][...]
+    state = f["snapshots/state"][...].reshape(len(times), 4, n)
+    check(np.array_equal(pos_time, times), "position/time differs from snapshots/time")
+    check(np.array_equal(pos[:, :, 0], state[:, 0]) and np.array_equal(pos[:, :, 1], state[:, 1]),
+          "position/value differs from snapshots/state")
+    check(np.array_equal(vel[:, :, 0], state[:, 2]) and np.array_equal(vel[:, :, 1], state[:, 3]),
+          "velocity/value differs from snapshots/state")
+    ts = {k: f["timeseries/" + k][...] for k in ("time", "energy", "collisions", "heatings")}
+    found = 0
+    for k, t in enumerate(times):  # the step is the collision count at the frame
+        at = np.nonzero(ts["time"] == t)[0]
+        if len(at):
+            found += 1
+            check(pos_step[k] == ts["collisions"][at[0]], "position/step %d differs from the collision count" % k)
+    check(found >= len(times) - 1, "snapshot frames not found in the time series")
+
+    # ---- observables: time series ----
+    check("observables" in f, "no observables group")
+    for name, src in (("kinetic_energy", "energy"), ("collisions", "collisions"), ("heatings", "heatings")):
+        step, time, value = check_time_dependent(f["observables/" + name], "observables/" + name, ())
+        check(np.array_equal(value, ts[src]), "observables/%s/value differs from timeseries/%s" % (name, src))
+        check(np.array_equal(time, ts["time"]), "observables/%s/time differs from timeseries/time" % name)
+        check(np.array_equal(step, ts["collisions"]), "observables/%s/step differs from the collision count" % name)
+    check(ts["heatings"][-1] > 0, "no heatings: the heatings observable is not tested")
+print("data.h5: H5MD 1.1 items present and equal to grains' groups")
