@@ -216,7 +216,7 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
     int n = 0;
     while (fgets(line, sizeof line, in)) {
         double x, y, z, vx, vy, vz, rad;
-        if (sscanf(line, "D %lf %lf %lf %lf %lf %lf %lf", &x, &y, &z, &vx, &vy, &vz, &rad) == 7) {
+        if (sscanf(line, "%*1[DX] %lf %lf %lf %lf %lf %lf %lf", &x, &y, &z, &vx, &vy, &vz, &rad) == 7) {
             fprintf(out, "%.9g\t%.9g\t%.9g\t%.9g\t%.9g\n", x, y, vx, vy, rad);
             sum_v2 += vx * vx + vy * vy;
             ++n;

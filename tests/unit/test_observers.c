@@ -110,7 +110,7 @@ static void snapshots_at_chosen_times(void **state)
     /* first frame's first disk: inside the wall radius */
     char *line = strchr(strchr(text, '\n') + 1, '\n') + 1;
     double x, y;
-    assert_int_equal(sscanf(line, "D %lf %lf", &x, &y), 2);
+    assert_int_equal(sscanf(line, "X %lf %lf", &x, &y), 2);
     assert_true(x * x + y * y < 1.0);
     free(text);
     cJSON_Delete(s);
