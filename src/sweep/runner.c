@@ -7,7 +7,8 @@
  *   .sweep/lock             held (flock) by the sweep running in DIR
  *   .sweep/tmp/<id>.<pid>/  a run in progress (emptied by the next sweep)
  *   workspace/<id>/         a finished run: statepoint.json,
- *                           signac_statepoint.json, summary.json, data.h5,
+ *                           signac_statepoint.json, signac_job_document.json
+ *                           (summary.json's scalars), summary.json, data.h5,
  *                           analysis.json and tables
  *   results.tsv, summary.tsv
  *
@@ -34,6 +35,8 @@
 #ifdef GRAINS_HAVE_MPI
 #include <mpi.h>
 #endif
+
+#include <cjson/cJSON.h>
 
 #include "grains/analyze.h"
 #include "grains/keyvalue.h"
@@ -87,6 +90,38 @@ static char *read_text_file(const char *path)
     char *text, why[GRAINS_ERR_LEN];
     size_t len;
     return grains_kv_read_bytes(path, &text, &len, why, sizeof why) == 0 ? text : NULL;
+}
+
+/* DIR/signac_job_document.json: every scalar of DIR/summary.json (numbers, strings,
+ * booleans at its top level; the parameters are the statepoint's), so that signac's
+ * `project.find_jobs({"doc.temperature": ...})` and `job.doc` see a run's results.
+ * 0, or -1 with the message in why. */
+static int write_job_document(const char *dir, char *why, size_t whylen)
+{
+    char path[PATH_LEN + 96];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *text = read_text_file(path);
+    cJSON *summary = text ? cJSON_Parse(text) : NULL, *doc = cJSON_CreateObject();
+    free(text);
+    int rc = -1;
+    if (!summary || !doc) snprintf(why, whylen, "cannot read '%.400s'", path);
+    else {
+        const cJSON *item;
+        int ok = 1;
+        cJSON_ArrayForEach(item, summary) {
+            if (!(cJSON_IsNumber(item) || cJSON_IsString(item) || cJSON_IsBool(item))) continue;
+            cJSON *copy = cJSON_Duplicate(item, 0);
+            if (!copy || !cJSON_AddItemToObject(doc, item->string, copy)) ok = 0;
+        }
+        char *out = ok ? grains_json_print(doc) : NULL;
+        snprintf(path, sizeof path, "%s/signac_job_document.json", dir);
+        if (!out) snprintf(why, whylen, "cannot write '%.400s': out of memory", path);
+        else rc = write_text_file(path, out, why, whylen);
+        free(out);
+    }
+    cJSON_Delete(summary);
+    cJSON_Delete(doc);
+    return rc;
 }
 
 /* The last non-empty line of a log, for a one-line failure report. */
@@ -355,6 +390,7 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
         int ok = write_text_file(path, job->statepoint, why, sizeof why) == 0;
         snprintf(path, sizeof path, "%s/signac_statepoint.json", tmp);
         ok = ok && write_text_file(path, job->statepoint, why, sizeof why) == 0;
+        ok = ok && write_job_document(tmp, why, sizeof why) == 0;
         if (!ok) rc = -1;
     }
     if (rc != 0) {
