@@ -50,7 +50,7 @@ static void assert_one_line_naming(const char *err, const char *file, const char
 static void run_fails_on_every_output_file(void **state)
 {
     (void)state;
-    const char *files[] = {"data.h5", "snapshots.xyz", "snapshot.xyz", "summary.json"};
+    const char *files[] = {"data.h5", "snapshots.xyz", "snapshot.xyz", "trajectory.gsd", "summary.json"};
     for (size_t k = 0; k < sizeof files / sizeof *files; ++k) {
         const char *base = ts_tmpdir("fail-run");
         char cmd[2048], err[4096], out[1100];
@@ -151,6 +151,19 @@ static void sweep_fails_cleanly(void **state)
     DIR *d = opendir(ws);
     assert_non_null(d);
     struct dirent *e;
+    while ((e = readdir(d))) if (e->d_name[0] != '.') fail_msg("a failed run is in the workspace: %s", e->d_name);
+    closedir(d);
+    /* the signac job document: that run fails too, and nothing of it is in the workspace */
+    snprintf(out, sizeof out, "%s/c", base);
+    snprintf(cmd, sizeof cmd, "sweep '%s' --quiet --jobs 1 --out '%s'", spec, out);
+    setenv("GRAINS_TEST_FAIL_WRITE", "signac_job_document.json", 1);
+    rc = ts_run_cli(cmd, err, sizeof err);
+    unsetenv("GRAINS_TEST_FAIL_WRITE");
+    assert_int_equal(rc, 1);
+    if (!strstr(err, "signac_job_document.json") || !strstr(err, "No space left on device")) fail_msg("%s", err);
+    snprintf(ws, sizeof ws, "%s/workspace", out);
+    d = opendir(ws);
+    assert_non_null(d);
     while ((e = readdir(d))) if (e->d_name[0] != '.') fail_msg("a failed run is in the workspace: %s", e->d_name);
     closedir(d);
     /* the sweep's tables */
