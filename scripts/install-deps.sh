@@ -13,6 +13,9 @@ PKGS=(
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
   clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
+  python3-numpy python3-h5py  # tests: data.h5 and its H5MD items read back (tests/formats/)
+  python3-gsd                 # tests: trajectory.gsd read back with gsd.hoomd
+  python3-ase                 # tests: snapshots.xyz read back with ase.io
 )
 missing=()
 for p in "${PKGS[@]}"; do
