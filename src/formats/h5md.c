@@ -1,20 +1,33 @@
 /* H5MD 1.1 groups in data.h5 (include/grains/h5md.h). */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "grains/h5md.h"
 #include "grains/output.h"
 
-/* A group (and its missing parents) without timestamps: same run, same bytes. */
+/* A group and its missing parents, each created here without timestamps (same run,
+ * same bytes; HDF5's own intermediate groups would carry them). */
 static hid_t make_group(hid_t file, const char *path)
 {
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE), gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", path);
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    if (gcpl < 0 || H5Pset_obj_track_times(gcpl, 0) < 0) {
+        if (gcpl >= 0) H5Pclose(gcpl);
+        return -1;
+    }
     hid_t g = -1;
-    if (lcpl >= 0 && gcpl >= 0 && H5Pset_create_intermediate_group(lcpl, 1) >= 0 &&
-        H5Pset_obj_track_times(gcpl, 0) >= 0)
-        g = H5Gcreate2(file, path, lcpl, gcpl, H5P_DEFAULT);
-    if (lcpl >= 0) H5Pclose(lcpl);
-    if (gcpl >= 0) H5Pclose(gcpl);
+    for (char *slash = buf;; ++slash) {
+        slash = strchr(slash, '/');
+        if (slash) *slash = '\0';
+        htri_t exists = H5Lexists(file, buf, H5P_DEFAULT);
+        if (g >= 0) H5Gclose(g);
+        g = exists > 0 ? H5Gopen2(file, buf, H5P_DEFAULT) : H5Gcreate2(file, buf, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+        if (g < 0 || !slash) break;
+        *slash = '/';
+    }
+    H5Pclose(gcpl);
     return g;
 }
 
@@ -147,6 +160,9 @@ static int write_particles(hid_t file, const grains_sim *sim, const grains_snaps
 static int write_observables(hid_t file, const grains_timeseries_obs *ts)
 {
     int rc = 0;
+    hid_t g0 = make_group(file, "observables/kinetic_energy");
+    if (g0 < 0) rc = -1;
+    else H5Gclose(g0);
     rc |= grains_h5_write_u64s(file, "observables/kinetic_energy/step", ts->collisions, ts->len);
     rc |= grains_h5_write_doubles(file, "observables/kinetic_energy/time", ts->time, ts->len);
     rc |= grains_h5_write_doubles(file, "observables/kinetic_energy/value", ts->energy, ts->len);
