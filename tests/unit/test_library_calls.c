@@ -53,6 +53,22 @@ static int assert_same_folders(const char *a, const char *b)
             assert_string_equal(sa, sb);
             free(sa);
             free(sb);
+        } else if (!strcmp(name, "signac_job_document.json")) {
+            /* the summary's scalars: the same without the wall-clock fields */
+            cJSON *ja = ts_read_json(a, name), *jb = ts_read_json(b, name);
+            assert_non_null(ja);
+            assert_non_null(jb);
+            const char *timing[] = {"wall_seconds", "events_per_second", "collisions_per_second"};
+            for (int k = 0; k < 3; ++k) {
+                cJSON_DeleteItemFromObjectCaseSensitive(ja, timing[k]);
+                cJSON_DeleteItemFromObjectCaseSensitive(jb, timing[k]);
+            }
+            char *sa = cJSON_PrintUnformatted(ja), *sb = cJSON_PrintUnformatted(jb);
+            assert_string_equal(sa, sb);
+            free(sa);
+            free(sb);
+            cJSON_Delete(ja);
+            cJSON_Delete(jb);
         } else {
             size_t na, nb;
             char *ta = ts_read_file(pa, &na), *tb = ts_read_file(pb, &nb);
