@@ -63,8 +63,9 @@ endif()
 #   grains_core  core (kinematics, rng, config, output, run folders), engine (state,
 #                cells, calendar, event loop), drivers, observers, model, analysis:
 #                everything a simulation or an analysis needs; no MPI.
-#   grains_app   run (a whole simulation run with its outputs), sweep, reproduce:
-#                what the commands call; links MPI when found.
+#   grains_app   run (a whole simulation run with its outputs), sweep, reproduce,
+#                render (drawing snapshots, grains movie): what the commands call;
+#                links MPI when found, and cairo.
 # Position-independent code, so that a shared library can be built on top of them.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 file(GLOB GRAINS_CORE_SOURCES CONFIGURE_DEPENDS
@@ -76,10 +77,14 @@ target_compile_definitions(grains_core PRIVATE
   GRAINS_VERSION_STRING="${PROJECT_VERSION}" GRAINS_GIT_REVISION="${GRAINS_GIT_REVISION}")
 target_link_libraries(grains_core PUBLIC PkgConfig::GSL PkgConfig::HDF5 PkgConfig::CJSON PkgConfig::ZLIB ${MATH_LIBRARY})
 
-file(GLOB GRAINS_APP_SOURCES CONFIGURE_DEPENDS src/run/*.c src/sweep/*.c src/reproduce/*.c)
+file(GLOB GRAINS_APP_SOURCES CONFIGURE_DEPENDS src/run/*.c src/sweep/*.c src/reproduce/*.c src/render/*.c)
 add_library(grains_app STATIC ${GRAINS_APP_SOURCES})
 set_target_properties(grains_app PROPERTIES OUTPUT_NAME grains_app)
 target_link_libraries(grains_app PUBLIC grains_core)
+
+# ---- cairo: drawing snapshots (src/render/: grains movie, the report's snapshot figure) ----
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+target_link_libraries(grains_app PUBLIC PkgConfig::CAIRO)
 
 # ---- MPI (optional): `mpirun grains sweep` hands runs out to the ranks -------
 # Without Open MPI the sweep runner still has its local process pool.
@@ -94,11 +99,11 @@ if(GRAINS_MPI)
 endif()
 
 # The smallest library a program of ours needs: grains_app if its source uses the run,
-# sweep or reproduce layers (their headers, reproduce's private one, or the test helper
-# that runs the engine), else grains_core.
+# sweep, reproduce or render layers (their headers, reproduce's private one, or the test
+# helper that runs the engine), else grains_core.
 function(grains_library_for src out)
   file(READ ${src} text)
-  if(text MATCHES "grains/(run|sweep|reproduce)\\.h|reproduce_internal\\.h|ts_run_engine")
+  if(text MATCHES "grains/(run|sweep|reproduce|render|movie)\\.h|reproduce_internal\\.h|ts_run_engine")
     set(${out} grains_app PARENT_SCOPE)
   else()
     set(${out} grains_core PARENT_SCOPE)

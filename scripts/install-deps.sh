@@ -11,6 +11,8 @@ PKGS=(
   libcjson-dev         # summary.json writing and reading
   zlib1g-dev           # CRC-32 of checkpoints
   gnuplot-nox          # figures
+  libcairo2-dev fonts-dejavu-core  # drawing snapshots (grains movie, the report's snapshot figure)
+  ffmpeg               # grains movie: H.264 encoding (ffprobe checks it in the tests)
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
   clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
 )

@@ -11,5 +11,6 @@ int grains_cmd_model(int argc, char **argv);
 int grains_cmd_analyze(int argc, char **argv);
 int grains_cmd_reproduce(int argc, char **argv);
 int grains_cmd_sweep(int argc, char **argv);
+int grains_cmd_movie(int argc, char **argv);
 
 #endif

@@ -21,6 +21,7 @@ static const command commands[] = {
     {"analyze", grains_cmd_analyze, "velocity distributions, exponents, profiles"},
     {"sweep", grains_cmd_sweep, "many runs from a SPEC, locally or under mpirun, resumable"},
     {"reproduce", grains_cmd_reproduce, "regenerate the paper's figures and numbers"},
+    {"movie", grains_cmd_movie, "an MP4 and a PNG of a finished run's snapshots"},
     {NULL, NULL, NULL},
 };
 

@@ -1,0 +1,93 @@
+/* grains movie DIR [--out FILE] [--fps N] [--size N|WxH] [--png-only] [--quiet] */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "grains/movie.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: grains movie DIR [--out FILE] [--fps N] [--size N|WxH] [--png-only] [--quiet]\n"
+               "From the snapshots of a finished run (DIR/data.h5; run with snapshot_every > 0), an MP4\n"
+               "(H.264, yuv420p, made by the ffmpeg program) and a PNG of the last frame: disks to scale,\n"
+               "a line from each centre along its velocity (a disk at the rms speed over all frames gets\n"
+               "0.05 box widths: 0.1 R in the circle), the wall or the periodic box, the time.\n"
+               "  --out FILE   the movie (.mp4; the last frame beside it as .png), or with --png-only the\n"
+               "               PNG (default DIR/movie.mp4 and DIR/last_frame.png)\n"
+               "  --fps N      frames (snapshots) a second, 1 to %d (default %d)\n"
+               "  --size N     N x N pixels, or WxH; even, %d to %d (default %d)\n"
+               "  --png-only   only the PNG of the last frame (needs no snapshots besides the final state)\n"
+               "  --quiet      no progress line\n"
+               "The ffmpeg program is looked up in PATH; GRAINS_FFMPEG names another.\n",
+            GRAINS_MOVIE_MAX_FPS, GRAINS_MOVIE_DEFAULT_FPS, GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE,
+            GRAINS_MOVIE_DEFAULT_SIDE);
+}
+
+/* a whole number in [lo, hi] taking all of s (the library checks the ranges again) */
+static int parse_int(const char *s, long lo, long hi, int *out)
+{
+    char *end;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || v < lo || v > hi) return -1;
+    *out = (int)v;
+    return 0;
+}
+
+int grains_cmd_movie(int argc, char **argv)
+{
+    grains_movie_options opt = {0};
+    opt.ffmpeg = getenv("GRAINS_FFMPEG");
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        int has_value = i + 1 < argc;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--png-only")) {
+            opt.png_only = 1;
+        } else if (!strcmp(a, "--quiet")) {
+            opt.quiet = 1;
+        } else if (!strcmp(a, "--out") && has_value) {
+            opt.out = argv[++i];
+        } else if (!strcmp(a, "--fps") && has_value) {
+            if (parse_int(argv[++i], 1, GRAINS_MOVIE_MAX_FPS, &opt.fps)) {
+                fprintf(stderr, "grains movie: --fps wants a whole number from 1 to %d, got '%s'\n",
+                        GRAINS_MOVIE_MAX_FPS, argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(a, "--size") && has_value) {
+            char w[32], h[32];
+            const char *x = strchr(argv[++i], 'x');
+            int ok;
+            if (x) {
+                snprintf(w, sizeof w, "%.*s", (int)(x - argv[i] < 31 ? x - argv[i] : 31), argv[i]);
+                snprintf(h, sizeof h, "%.31s", x + 1);
+                ok = !parse_int(w, 1, GRAINS_MOVIE_MAX_SIDE, &opt.width) &&
+                     !parse_int(h, 1, GRAINS_MOVIE_MAX_SIDE, &opt.height);
+            } else {
+                ok = !parse_int(argv[i], 1, GRAINS_MOVIE_MAX_SIDE, &opt.width);
+                opt.height = opt.width;
+            }
+            if (!ok || opt.width < GRAINS_RENDER_MIN_SIDE || opt.height < GRAINS_RENDER_MIN_SIDE || opt.width % 2 ||
+                opt.height % 2) {
+                fprintf(stderr, "grains movie: --size wants N or WxH, even, from %d to %d pixels, got '%s'\n",
+                        GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE, argv[i]);
+                return 2;
+            }
+        } else if (a[0] == '-' || opt.run_dir) {
+            fprintf(stderr, "grains movie: unknown option, missing value or second DIR '%s' (grains movie --help)\n", a);
+            return 2;
+        } else {
+            opt.run_dir = a;
+        }
+    }
+    if (!opt.run_dir) {
+        fprintf(stderr, "grains movie: missing DIR (usage: grains movie DIR [options])\n");
+        return 2;
+    }
+    char err[8192];
+    int rc = grains_movie_make(&opt, err, sizeof err);
+    if (rc) fprintf(stderr, "grains movie: %s\n", err);
+    return rc;
+}

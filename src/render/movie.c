@@ -1,0 +1,398 @@
+/* grains movie: a run's snapshots as an MP4 (through the ffmpeg program) and a PNG. */
+#include "grains/movie.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+#include "grains/output.h"
+
+extern char **environ;
+
+/* ---- reading data.h5 -------------------------------------------------------- */
+
+/* A fixed-length string attribute of loc into buf; 0 or -1. */
+static int read_string_attr(hid_t loc, const char *name, char *buf, size_t len)
+{
+    if (H5Aexists(loc, name) <= 0) return -1;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    if (a < 0) return -1;
+    hid_t type = H5Aget_type(a);
+    int rc = -1;
+    if (type >= 0 && H5Tget_class(type) == H5T_STRING && !H5Tis_variable_str(type)) {
+        size_t size = H5Tget_size(type);
+        char *s = calloc(size + 1, 1);
+        if (s && H5Aread(a, type, s) >= 0) {
+            snprintf(buf, len, "%s", s);
+            rc = 0;
+        }
+        free(s);
+    }
+    if (type >= 0) H5Tclose(type);
+    H5Aclose(a);
+    return rc;
+}
+
+static int read_root_double(hid_t file, const char *name, double *v)
+{
+    return H5Aexists(file, name) > 0 ? grains_h5_get_attr_double(file, ".", name, v) : -1;
+}
+
+int grains_snapshots_load(const char *run_dir, grains_snapshots *s, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    struct stat st;
+    if (stat(run_dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        snprintf(err, errlen, "'%.3000s': not a directory (DIR is the output directory of grains run)", run_dir);
+        return 2;
+    }
+    char path[4200];
+    snprintf(path, sizeof path, "%s/data.h5", run_dir);
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "'%.3000s': no such file (DIR is not a finished run of grains run)", path);
+        return 2;
+    }
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) {
+        snprintf(err, errlen, "'%.3000s': not an HDF5 file, or damaged", path);
+        return 2;
+    }
+    char box[32] = "", command[32] = "";
+    double size = NAN, n = NAN, every = NAN, radius = NAN;
+    size_t nt = 0, ns = 0;
+    const char *why = NULL;
+    read_string_attr(f, "command", command, sizeof command);
+    if (strcmp(command, "run")) why = "not a data.h5 of grains run (no root attribute command = run)";
+    else if (read_string_attr(f, "box", box, sizeof box) || (strcmp(box, "periodic") && strcmp(box, "circle")))
+        why = "no root attribute box = periodic or circle";
+    else if (read_root_double(f, "size", &size) || !(size > 0.0 && isfinite(size)))
+        why = "no positive root attribute size";
+    else if (read_root_double(f, "n", &n) || !(n >= 1.0 && n <= 1e8 && n == floor(n)))
+        why = "no root attribute n (a whole number of disks)";
+    else if (read_root_double(f, "snapshot_every", &every) || !(every >= 0.0))
+        why = "no root attribute snapshot_every";
+    else if (H5Lexists(f, "snapshot", H5P_DEFAULT) <= 0 || H5Lexists(f, "snapshot/x", H5P_DEFAULT) <= 0 ||
+             grains_h5_get_attr_double(f, "snapshot/x", "radius", &radius) || !(radius > 0.0 && isfinite(radius)))
+        why = "no disk radius (attribute radius of snapshot/x)";
+    else if (H5Lexists(f, "snapshots", H5P_DEFAULT) <= 0 ||
+             grains_h5_read_doubles(f, "snapshots/time", &s->time, &nt) || nt == 0)
+        why = "no snapshots/time";
+    else if (grains_h5_read_doubles(f, "snapshots/state", &s->state, &ns) || ns != nt * 4 * (size_t)n)
+        why = "no snapshots/state of frames x 4n numbers";
+    H5Fclose(f);
+    for (size_t k = 0; !why && k < ns; ++k)
+        if (!isfinite(s->state[k])) why = "a position or velocity in snapshots/state is not finite";
+    for (size_t k = 0; !why && k < nt; ++k)
+        if (!isfinite(s->time[k])) why = "a time in snapshots/time is not finite";
+    if (why) {
+        grains_snapshots_free(s);
+        snprintf(err, errlen, "'%.3000s': %s", path, why);
+        return 2;
+    }
+    s->circle = !strcmp(box, "circle");
+    s->size = size;
+    s->radius = radius;
+    s->snapshot_every = every;
+    s->n = (int32_t)n;
+    s->frames = nt;
+    return 0;
+}
+
+void grains_snapshots_free(grains_snapshots *s)
+{
+    free(s->time);
+    free(s->state);
+    s->time = s->state = NULL;
+    s->frames = 0;
+}
+
+grains_render_frame grains_snapshots_frame(const grains_snapshots *s, size_t k, double line_scale)
+{
+    const double *b = s->state + k * 4 * (size_t)s->n;
+    grains_render_frame f = {.circle = s->circle, .size = s->size, .radius = s->radius, .n = s->n,
+                             .x = b, .y = b + s->n, .vx = b + 2 * (size_t)s->n, .vy = b + 3 * (size_t)s->n,
+                             .time = s->time[k], .line_scale = line_scale};
+    return f;
+}
+
+/* ---- the movie ---------------------------------------------------------------- */
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int ends_with(const char *s, const char *tail)
+{
+    size_t a = strlen(s), b = strlen(tail);
+    return a >= b && !strcmp(s + a - b, tail);
+}
+
+/* dir and last component of path ("." when it has no slash) */
+static void split_path(const char *path, char *dir, size_t dirlen, const char **base)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash) {
+        snprintf(dir, dirlen, ".");
+        *base = path;
+    } else if (slash == path) {
+        snprintf(dir, dirlen, "/");
+        *base = slash + 1;
+    } else {
+        snprintf(dir, dirlen, "%.*s", (int)(slash - path), path);
+        *base = slash + 1;
+    }
+}
+
+/* The last non-empty line of a stream (ffmpeg's stderr), or "" */
+static void last_line(FILE *f, char *out, size_t len)
+{
+    out[0] = '\0';
+    if (!f) return;
+    rewind(f);
+    char line[512];
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (line[0]) snprintf(out, len, "%s", line);
+    }
+}
+
+/* Write all of buf to a stream socket without SIGPIPE if the reader is gone. */
+static int send_all(int fd, const unsigned char *buf, size_t len)
+{
+    while (len > 0) {
+        ssize_t k = send(fd, buf, len, MSG_NOSIGNAL);
+        if (k < 0) {
+            if (errno == EINTR) continue;
+            return -1;
+        }
+        buf += k;
+        len -= (size_t)k;
+    }
+    return 0;
+}
+
+/* Encode every frame with ffmpeg into tmp_path. The frames go through a socket pair
+ * (send with MSG_NOSIGNAL: if ffmpeg dies we get EPIPE, not a SIGPIPE that would kill
+ * us, and no process-wide signal disposition is touched); its stderr goes to an
+ * unlinked temporary file whose last line explains a failure. 0 or -1 with a message. */
+static int encode(const grains_movie_options *o, const grains_snapshots *s, double line_scale, int width,
+                  int height, int fps, const char *tmp_path, const char *movie_path, char *err, size_t errlen)
+{
+    const char *program = o->ffmpeg && *o->ffmpeg ? o->ffmpeg : "ffmpeg";
+    grains_renderer *r = grains_renderer_new(width, height);
+    size_t bytes = (size_t)width * (size_t)height * 3;
+    unsigned char *rgb = malloc(bytes);
+    FILE *log = tmpfile();
+    int sv[2] = {-1, -1};
+    if (!r || !rgb || !log || socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) {
+        snprintf(err, errlen, "cannot write '%.3000s': %s", movie_path,
+                 !r || !rgb ? "out of memory" : strerror(errno));
+        grains_renderer_free(r);
+        free(rgb);
+        if (log) fclose(log);
+        return -1;
+    }
+    fcntl(fileno(log), F_SETFD, FD_CLOEXEC);
+    char size_arg[32], fps_arg[16];
+    snprintf(size_arg, sizeof size_arg, "%dx%d", width, height);
+    snprintf(fps_arg, sizeof fps_arg, "%d", fps);
+    char *argv[] = {(char *)program, "-hide_banner", "-nostats", "-loglevel", "error",
+                    "-f", "rawvideo", "-pixel_format", "rgb24", "-video_size", size_arg, "-framerate", fps_arg,
+                    "-i", "pipe:0", "-an", "-c:v", "libx264", "-preset", "medium", "-crf", "20",
+                    "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", "-y", (char *)tmp_path, NULL};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, sv[1], 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&fa, fileno(log), 2);
+    pid_t pid;
+    fflush(NULL);
+    int spawn_rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(sv[1]);
+    int rc = 0;
+    if (spawn_rc != 0) {
+        if (spawn_rc == ENOENT)
+            snprintf(err, errlen, "cannot make '%.3000s': the program '%.200s' was not found (install ffmpeg: "
+                     "scripts/install-deps.sh)", movie_path, program);
+        else
+            snprintf(err, errlen, "cannot make '%.3000s': cannot start '%.200s': %s", movie_path, program,
+                     strerror(spawn_rc));
+        close(sv[0]);
+        grains_renderer_free(r);
+        free(rgb);
+        fclose(log);
+        return -1;
+    }
+    int show = !o->quiet && isatty(STDERR_FILENO), shown = 0;
+    double last_print = now_seconds();
+    char why[1024] = "";
+    for (size_t k = 0; k < s->frames && !rc; ++k) {
+        grains_render_frame f = grains_snapshots_frame(s, k, line_scale);
+        if (grains_renderer_draw(r, &f, why, sizeof why) != 0) rc = -1;
+        else {
+            grains_renderer_rgb(r, rgb);
+            if (send_all(sv[0], rgb, bytes) != 0) {
+                snprintf(why, sizeof why, "%s stopped reading frames (%s)", program, strerror(errno));
+                rc = -1;
+            }
+        }
+        double t = now_seconds();
+        if (show && (t - last_print >= 0.5 || (shown && k + 1 == s->frames))) {
+            fprintf(stderr, "\rgrains movie: frame %zu of %zu   ", k + 1, s->frames);
+            fflush(stderr);
+            last_print = t;
+            shown = 1;
+        }
+    }
+    if (shown) fprintf(stderr, "\n");
+    close(sv[0]); /* end of input: ffmpeg finishes the file */
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            status = -1;
+            break;
+        }
+    int exit_ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!exit_ok) {
+        char line[512];
+        last_line(log, line, sizeof line);
+        if (status != -1 && WIFSIGNALED(status))
+            snprintf(why, sizeof why, "%s was killed by signal %d%s%s", program, WTERMSIG(status),
+                     line[0] ? ": " : "", line);
+        else
+            snprintf(why, sizeof why, "%s failed (exit status %d)%s%s", program,
+                     status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1, line[0] ? ": " : "", line);
+        rc = -1;
+    }
+    if (rc) snprintf(err, errlen, "cannot make '%.3000s': %s", movie_path, why);
+    grains_renderer_free(r);
+    free(rgb);
+    fclose(log);
+    return rc;
+}
+
+/* fsync a finished file before it is renamed into place (the atomic writer's rule) */
+static int sync_file(const char *path)
+{
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) return -1;
+    int rc = fsync(fd);
+    if (close(fd) != 0) rc = -1;
+    return rc;
+}
+
+static int check_out_dir(const char *path, const char *what, char *err, size_t errlen)
+{
+    char dir[4096], why[4300];
+    const char *base;
+    split_path(path, dir, sizeof dir, &base);
+    if (!*base) {
+        snprintf(err, errlen, "%s '%.3000s': a file name is needed", what, path);
+        return 2;
+    }
+    if (grains_output_check_dir(dir, 1, why, sizeof why) != 0) {
+        snprintf(err, errlen, "%s '%.3000s': %.1000s", what, path, why);
+        return 2;
+    }
+    return 0;
+}
+
+int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
+{
+    int width = o->width ? o->width : GRAINS_MOVIE_DEFAULT_SIDE;
+    int height = o->height ? o->height : GRAINS_MOVIE_DEFAULT_SIDE;
+    int fps = o->fps ? o->fps : GRAINS_MOVIE_DEFAULT_FPS;
+    if (width < GRAINS_RENDER_MIN_SIDE || height < GRAINS_RENDER_MIN_SIDE || width > GRAINS_MOVIE_MAX_SIDE ||
+        height > GRAINS_MOVIE_MAX_SIDE || width % 2 || height % 2) {
+        snprintf(err, errlen, "--size wants even sides from %d to %d pixels (yuv420p), got %d x %d",
+                 GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE, width, height);
+        return 2;
+    }
+    if (fps < 1 || fps > GRAINS_MOVIE_MAX_FPS) {
+        snprintf(err, errlen, "--fps wants a whole number from 1 to %d, got %d", GRAINS_MOVIE_MAX_FPS, fps);
+        return 2;
+    }
+    if (!o->run_dir || !*o->run_dir) {
+        snprintf(err, errlen, "missing DIR (grains movie DIR [options])");
+        return 2;
+    }
+    /* the two output paths */
+    char movie[4096], png[4096];
+    if (!o->out) {
+        snprintf(movie, sizeof movie, "%s/movie.mp4", o->run_dir);
+        snprintf(png, sizeof png, "%s/last_frame.png", o->run_dir);
+    } else if (o->png_only) {
+        if (!ends_with(o->out, ".png") || strlen(o->out) >= sizeof png) {
+            snprintf(err, errlen, "--out '%.3000s': with --png-only, the PNG's path, ending in .png", o->out);
+            return 2;
+        }
+        snprintf(png, sizeof png, "%s", o->out);
+    } else {
+        if (!ends_with(o->out, ".mp4") || strlen(o->out) >= sizeof movie) {
+            snprintf(err, errlen, "--out '%.3000s': the movie's path, ending in .mp4 (the last frame goes beside "
+                     "it as .png)", o->out);
+            return 2;
+        }
+        snprintf(movie, sizeof movie, "%s", o->out);
+        snprintf(png, sizeof png, "%.*s.png", (int)(strlen(o->out) - 4), o->out);
+    }
+    grains_snapshots s;
+    int rc = grains_snapshots_load(o->run_dir, &s, err, errlen);
+    if (rc) return rc;
+    if (!o->png_only && s.frames < 2) {
+        snprintf(err, errlen, "'%.3000s/data.h5' holds only the final state: a movie needs snapshots, rerun with "
+                 "snapshot_every > 0 (or use --png-only)", o->run_dir);
+        grains_snapshots_free(&s);
+        return 2;
+    }
+    if ((rc = check_out_dir(png, "--out", err, errlen)) != 0 ||
+        (!o->png_only && (rc = check_out_dir(movie, "--out", err, errlen)) != 0)) {
+        grains_snapshots_free(&s);
+        return rc;
+    }
+    double line_scale = grains_render_line_scale(s.state, s.frames, s.n, s.circle, s.size);
+    grains_render_frame last = grains_snapshots_frame(&s, s.frames - 1, line_scale);
+    if (grains_render_png(&last, width, height, png, err, errlen) != 0) {
+        grains_snapshots_free(&s);
+        return 1;
+    }
+    if (o->png_only) {
+        grains_snapshots_free(&s);
+        return 0;
+    }
+    char dir[4096];
+    const char *base;
+    split_path(movie, dir, sizeof dir, &base);
+    grains_atomic_file af;
+    if (grains_atomic_begin(&af, dir, base) != 0) {
+        snprintf(err, errlen, "cannot write '%.3000s': path too long", movie);
+        grains_snapshots_free(&s);
+        return 1;
+    }
+    rc = encode(o, &s, line_scale, width, height, fps, af.tmp_path, movie, err, errlen);
+    grains_snapshots_free(&s);
+    if (rc == 0 && (sync_file(af.tmp_path) != 0 || grains_atomic_commit(&af) != 0)) {
+        snprintf(err, errlen, "cannot write '%.3000s': %s", movie, strerror(errno));
+        rc = -1;
+    }
+    if (rc != 0) {
+        grains_atomic_abort(&af);
+        return 1;
+    }
+    return 0;
+}
