@@ -18,6 +18,7 @@
  * them: the summaries first, so that no moment shows them beside other data. */
 static const char *const run_outputs[] = {
     "summary.json", "analysis.json", "data.h5", "snapshots.xyz", "snapshot.xyz",
+    "movie.mp4", "last_frame.png", /* grains movie DIR, drawn from the snapshots */
     "checkpoint-0.h5", "checkpoint-1.h5", GRAINS_RUN_IDENTITY_FILE, NULL};
 
 char *grains_run_identity(const char *command, const grains_param_spec *table, const void *params)

@@ -1,0 +1,402 @@
+/* grains movie: a tiny run with snapshots gives an MP4 that ffprobe reads as H.264,
+ * yuv420p, one frame per snapshot, at the asked size and length; the PNG of the last
+ * frame has disk-coloured pixels where the final state (data.h5's snapshot/x, y) puts
+ * disks and background where it puts nothing, red on the velocity lines, the wall and
+ * the time drawn; bad input exits 2 writing nothing; a missing or failing ffmpeg exits
+ * 1 leaving the PNG and no partial movie. */
+#include "test_support.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cairo.h>
+#include <hdf5.h>
+
+#include "grains/output.h"
+#include "grains/render.h"
+
+static char command[8192], err[8192];
+
+/* a run with 12 snapshots besides the final state (every 0.01 reaches the maximum) */
+static const char *tiny_run(const char *box, const char *tag, double *frames)
+{
+    const char *sets_circle[] = {"n=40", "phi=0.1", "box=circle", "drive=wall", "eta=0.8", "equilibrate=2",
+                                 "measure=10", "sample_dt=0.002", "snapshot_every=0.01", "max_snapshots=12", NULL};
+    const char *sets_periodic[] = {"n=40", "phi=0.15", "box=periodic", "drive=uniform", "eta=0.8", "equilibrate=2",
+                                   "measure=10", "snapshot_every=0.01", "max_snapshots=12", NULL};
+    const char *dir;
+    cJSON *s = ts_run_engine(!strcmp(box, "circle") ? sets_circle : sets_periodic, tag, &dir);
+    *frames = ts_json_number(s, "snapshots");
+    cJSON_Delete(s);
+    if (*frames != 13) fail_msg("%g snapshots, not 13", *frames);
+    return dir;
+}
+
+/* ffprobe's report on the video stream of path (static storage): KEY=VALUE lines */
+static const char *probe_file(const char *path)
+{
+    static char out[4096];
+    snprintf(command, sizeof command,
+             "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+             "stream=codec_name,pix_fmt,width,height,nb_read_frames,duration -of default=noprint_wrappers=1 '%s'",
+             path);
+    FILE *p = popen(command, "r");
+    assert_non_null(p);
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = '\0';
+    assert_int_equal(pclose(p), 0);
+    return out;
+}
+
+/* the value of KEY in a probe_file report (static storage); fails the test if absent */
+static const char *probe(const char *report, const char *key)
+{
+    static char value[256];
+    char pattern[64];
+    snprintf(pattern, sizeof pattern, "%s=", key);
+    for (const char *line = report; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL)
+        if (!strncmp(line, pattern, strlen(pattern))) {
+            snprintf(value, sizeof value, "%.*s", (int)strcspn(line + strlen(pattern), "\n"), line + strlen(pattern));
+            return value;
+        }
+    fail_msg("ffprobe gives no %s: %s", key, report);
+    return NULL;
+}
+
+/* entries of dir whose name contains part */
+static int count_entries(const char *dir, const char *part)
+{
+    DIR *d = opendir(dir);
+    if (!d) return -1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, part)) ++n;
+    closedir(d);
+    return n;
+}
+
+static int exists_in(const char *dir, const char *name)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return ts_exists(path);
+}
+
+/* ---- the PNG against the final state ------------------------------------------ */
+
+typedef struct state {
+    int circle;
+    double size, radius;
+    int n;
+    double *x, *y, *vx, *vy; /* the final state, from snapshot/x ... (not snapshots/state) */
+    double line_scale;       /* from snapshots/state, every frame: 0.05 box widths at the rms speed */
+    double time;
+} state;
+
+static double *read_doubles(hid_t f, const char *path, size_t *n)
+{
+    double *x = NULL;
+    assert_int_equal(grains_h5_read_doubles(f, path, &x, n), 0);
+    return x;
+}
+
+static void read_state(const char *dir, state *s)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    size_t n, m, frames;
+    s->x = read_doubles(f, "snapshot/x", &n);
+    s->y = read_doubles(f, "snapshot/y", &m);
+    assert_int_equal(m, n);
+    s->vx = read_doubles(f, "snapshot/vx", &m);
+    s->vy = read_doubles(f, "snapshot/vy", &m);
+    s->n = (int)n;
+    assert_int_equal(grains_h5_get_attr_double(f, "snapshot/x", "radius", &s->radius), 0);
+    assert_int_equal(grains_h5_get_attr_double(f, "snapshot/x", "time", &s->time), 0);
+    assert_int_equal(grains_h5_get_attr_double(f, ".", "size", &s->size), 0);
+    double *t = read_doubles(f, "snapshots/time", &frames);
+    double *all = read_doubles(f, "snapshots/state", &m);
+    assert_int_equal(m, frames * 4 * n);
+    double sum = 0;
+    for (size_t k = 0; k < frames; ++k)
+        for (size_t i = 0; i < n; ++i) {
+            double vx = all[k * 4 * n + 2 * n + i], vy = all[k * 4 * n + 3 * n + i];
+            sum += vx * vx + vy * vy;
+        }
+    double box_width = s->circle ? 2 * s->size : s->size;
+    s->line_scale = 0.05 * box_width / sqrt(sum / (double)(frames * n));
+    free(t);
+    free(all);
+    H5Fclose(f);
+}
+
+static void free_state(state *s)
+{
+    free(s->x); free(s->y); free(s->vx); free(s->vy);
+}
+
+/* distance from p to the segment a-b */
+static double segment_distance(double px, double py, double ax, double ay, double bx, double by)
+{
+    double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
+    double t = len2 > 0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    return hypot(px - ax - t * dx, py - ay - t * dy);
+}
+
+static unsigned pixel(const unsigned char *data, int stride, int i, int j)
+{
+    uint32_t p;
+    memcpy(&p, data + (size_t)j * (size_t)stride + 4 * (size_t)i, sizeof p);
+    return p & 0xffffffu;
+}
+
+static int reddish(unsigned p)
+{
+    int r = (int)(p >> 16) & 0xff, g = (int)(p >> 8) & 0xff, b = (int)p & 0xff;
+    return r > g + 50 && r > b + 50;
+}
+
+/* Classify every pixel of the box from the final state alone and compare. */
+static void check_png(const char *png, const state *s, int width, int height)
+{
+    cairo_surface_t *img = cairo_image_surface_create_from_png(png);
+    assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+    assert_int_equal(cairo_image_surface_get_width(img), width);
+    assert_int_equal(cairo_image_surface_get_height(img), height);
+    cairo_surface_flush(img);
+    const unsigned char *data = cairo_image_surface_get_data(img);
+    int stride = cairo_image_surface_get_stride(img);
+
+    grains_render_frame f = {.circle = s->circle, .size = s->size, .radius = s->radius, .n = s->n};
+    grains_render_view v = grains_render_view_of(&f, width, height);
+    double box_width = s->circle ? 2 * s->size : s->size, half = 0.5 * v.scale * box_width;
+    /* the box fills most of the image below the label strip */
+    assert_true(2 * half <= width && 2 * half <= height - v.label_height);
+    assert_true(2 * half >= 0.85 * (width < height - v.label_height ? width : height - v.label_height));
+    double r_px = s->radius * v.scale, line_tol = 0.5 * v.line_width + 1.5;
+    assert_true(r_px > 4); /* disks large enough to have an interior */
+
+    /* disk centres and line tips in pixels, with the 8 periodic images */
+    int images = s->circle ? 1 : 9, m = s->n * images;
+    double *cx = malloc(m * sizeof *cx), *cy = malloc(m * sizeof *cy);
+    double *tx = malloc(m * sizeof *tx), *ty = malloc(m * sizeof *ty);
+    double xc = s->circle ? 0 : 0.5 * s->size;
+    for (int i = 0, k = 0; i < s->n; ++i)
+        for (int im = 0; im < images; ++im, ++k) {
+            double x = s->x[i], y = s->y[i];
+            if (!s->circle) {
+                x = fmod(x, s->size); if (x < 0) x += s->size;
+                y = fmod(y, s->size); if (y < 0) y += s->size;
+                x += (im % 3 - 1) * s->size;
+                y += (im / 3 - 1) * s->size;
+            }
+            cx[k] = v.cx + v.scale * (x - xc);
+            cy[k] = v.cy - v.scale * (y - xc);
+            tx[k] = cx[k] + v.scale * s->line_scale * s->vx[i];
+            ty[k] = cy[k] - v.scale * s->line_scale * s->vy[i];
+        }
+    int disk = 0, background = 0, line = 0, wrong = 0;
+    for (int j = 0; j < height; ++j)
+        for (int i = 0; i < width; ++i) {
+            double px = i + 0.5, py = j + 0.5;
+            double edge = v.wall_width / 2 + 1.5;
+            int inside = s->circle ? hypot(px - v.cx, py - v.cy) < half - edge
+                                   : fabs(px - v.cx) < half - edge && fabs(py - v.cy) < half - edge;
+            if (!inside) continue;
+            double nearest = INFINITY, to_line = INFINITY, to_ends = 0;
+            for (int k = 0; k < m; ++k) {
+                double d = hypot(px - cx[k], py - cy[k]);
+                if (d < nearest) nearest = d;
+                double l = segment_distance(px, py, cx[k], cy[k], tx[k], ty[k]);
+                if (l < to_line) {
+                    to_line = l;
+                    to_ends = fmin(d, hypot(px - tx[k], py - ty[k]));
+                }
+            }
+            unsigned p = pixel(data, stride, i, j);
+            if (to_line > line_tol && nearest < r_px - 1.5) {
+                ++disk;
+                if (p != GRAINS_RENDER_DISK && wrong++ < 5)
+                    print_message("pixel (%d, %d) inside a disk is %06x\n", i, j, p);
+            } else if (to_line > line_tol && nearest > r_px + 1.5) {
+                ++background;
+                if (p != GRAINS_RENDER_BACKGROUND && wrong++ < 5)
+                    print_message("pixel (%d, %d) away from every disk is %06x\n", i, j, p);
+            } else if (to_line < 0.25 && to_ends > 1.5) {
+                ++line; /* on a line's axis, away from its ends: mostly the line's red */
+                if (!reddish(p) && wrong++ < 5) print_message("pixel (%d, %d) on a velocity line is %06x\n", i, j, p);
+            }
+        }
+    print_message("%s: %d disk, %d background, %d line pixels checked\n", png, disk, background, line);
+    assert_int_equal(wrong, 0);
+    assert_true(disk > 15 * s->n);
+    assert_true(background > width * height / 10);
+    assert_true(line > 20);
+    /* the wall (circle) or box edge: dark where it is drawn */
+    unsigned w = pixel(data, stride, (int)floor(v.cx + half), (int)floor(v.cy));
+    assert_true(((w >> 16) & 0xff) < 160 && ((w >> 8) & 0xff) < 160 && (w & 0xff) < 160);
+    /* the time: dark text in the strip above the box */
+    int text = 0;
+    for (int j = 0; j < (int)v.label_height; ++j)
+        for (int i = 0; i < width / 2; ++i) text += (pixel(data, stride, i, j) & 0xff) < 100;
+    assert_true(text > 20);
+    free(cx); free(cy); free(tx); free(ty);
+    cairo_surface_destroy(img);
+}
+
+static void movie_of(const char *box)
+{
+    double frames;
+    const char *dir = tiny_run(box, box, &frames);
+    snprintf(command, sizeof command, "movie %s --size 256 --fps 5 --quiet", dir);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    char mp4[4096], png[4096];
+    snprintf(mp4, sizeof mp4, "%s/movie.mp4", dir);
+    snprintf(png, sizeof png, "%s/last_frame.png", dir);
+    const char *report = probe_file(mp4);
+    assert_string_equal(probe(report, "codec_name"), "h264");
+    assert_string_equal(probe(report, "pix_fmt"), "yuv420p");
+    assert_int_equal(atoi(probe(report, "width")), 256);
+    assert_int_equal(atoi(probe(report, "height")), 256);
+    assert_int_equal(atoi(probe(report, "nb_read_frames")), (int)frames);
+    assert_true(fabs(atof(probe(report, "duration")) - frames / 5.0) < 1e-3);
+    assert_int_equal(count_entries(dir, ".tmp."), 0);
+    state s = {.circle = !strcmp(box, "circle")};
+    read_state(dir, &s);
+    check_png(png, &s, 256, 256);
+    free_state(&s);
+    /* --out elsewhere, not square: the movie there, its last frame beside it */
+    const char *other = ts_tmpdir("movie-out");
+    snprintf(command, sizeof command, "movie %s --out %s/clip.mp4 --size 320x240 --fps 13 --quiet", dir, other);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    snprintf(mp4, sizeof mp4, "%s/clip.mp4", other);
+    snprintf(png, sizeof png, "%s/clip.png", other);
+    report = probe_file(mp4);
+    assert_int_equal(atoi(probe(report, "width")), 320);
+    assert_int_equal(atoi(probe(report, "height")), 240);
+    assert_int_equal(atoi(probe(report, "nb_read_frames")), (int)frames);
+    assert_true(fabs(atof(probe(report, "duration")) - frames / 13.0) < 1e-3);
+    s = (state){.circle = !strcmp(box, "circle")};
+    read_state(dir, &s);
+    check_png(png, &s, 320, 240);
+    free_state(&s);
+    ts_rmtree(other);
+    ts_rmtree(dir);
+}
+
+static void movie_of_circle_box(void **st) { (void)st; movie_of("circle"); }
+static void movie_of_periodic_box(void **st) { (void)st; movie_of("periodic"); }
+
+/* ---- bad input and failures ------------------------------------------------------ */
+
+static void expect_bad(const char *args, const char *dir, const char *says)
+{
+    snprintf(command, sizeof command, "movie %s", args);
+    int rc = ts_run_cli(command, err, sizeof err);
+    if (rc != 2 || !strstr(err, says)) fail_msg("'%s': exit %d, '%s' (wanted 2 and '%s')", args, rc, err, says);
+    int lines = 0;
+    for (const char *c = err; *c; ++c) lines += *c == '\n';
+    if (lines != 1) fail_msg("'%s': %d lines of message: '%s'", args, lines, err);
+    if (dir) {
+        assert_false(exists_in(dir, "movie.mp4"));
+        assert_false(exists_in(dir, "last_frame.png"));
+        assert_int_equal(count_entries(dir, ".tmp."), 0);
+    }
+}
+
+static void bad_input_exits_2_writing_nothing(void **st)
+{
+    (void)st;
+    expect_bad("", NULL, "missing DIR");
+    expect_bad("/nonexistent/run", NULL, "not a directory");
+    const char *empty = ts_tmpdir("movie-empty");
+    expect_bad(empty, empty, "data.h5");
+    /* a run without snapshots: only the final state */
+    const char *sets[] = {"n=30", "phi=0.1", "box=circle", "drive=wall", "equilibrate=1", "measure=2", NULL};
+    const char *dir;
+    cJSON *s = ts_run_engine(sets, "movie-nosnap", &dir);
+    cJSON_Delete(s);
+    expect_bad(dir, dir, "snapshot_every");
+    char args[4600];
+    const char *bad[][2] = {{"--fps 0", "--fps"},        {"--fps 2.5", "--fps"},     {"--fps 1000", "--fps"},
+                            {"--size 65", "--size"},     {"--size 32", "--size"},    {"--size 100x", "--size"},
+                            {"--size 5000", "--size"},   {"--out x.avi", "--out"},   {"--bogus", "unknown option"},
+                            {"--fps", "missing value"}, {"--png-only --out /nonexistent/dir/m.png", "no such directory"},
+                            {"--png-only --out x.mp4", "--out"}};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
+        snprintf(args, sizeof args, "%s %s", dir, bad[k][0]);
+        expect_bad(args, dir, bad[k][1]);
+    }
+    /* a damaged data.h5 */
+    snprintf(args, sizeof args, "%s/data.h5", empty);
+    FILE *f = fopen(args, "w");
+    fputs("not HDF5", f);
+    fclose(f);
+    expect_bad(empty, NULL, "not an HDF5 file");
+    /* the final state alone still gives the PNG */
+    snprintf(command, sizeof command, "movie %s --png-only --size 128", dir);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    assert_true(exists_in(dir, "last_frame.png"));
+    assert_false(exists_in(dir, "movie.mp4"));
+    ts_rmtree(dir);
+    ts_rmtree(empty);
+}
+
+static void missing_or_failing_ffmpeg_exits_1(void **st)
+{
+    (void)st;
+    double frames;
+    const char *dir = tiny_run("circle", "movie-noffmpeg", &frames);
+    snprintf(command, sizeof command, "movie %s --size 128 --quiet", dir);
+    setenv("GRAINS_FFMPEG", "/nonexistent/ffmpeg", 1);
+    int rc = ts_run_cli(command, err, sizeof err);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(err, "not found"));
+    assert_non_null(strstr(err, "install ffmpeg"));
+    assert_true(exists_in(dir, "last_frame.png")); /* the PNG is still made */
+    assert_false(exists_in(dir, "movie.mp4"));
+    /* an ffmpeg that fails: no movie, no temporary file */
+    setenv("GRAINS_FFMPEG", "false", 1);
+    rc = ts_run_cli(command, err, sizeof err);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(err, "movie.mp4"));
+    assert_false(exists_in(dir, "movie.mp4"));
+    assert_int_equal(count_entries(dir, ".tmp."), 0);
+    unsetenv("GRAINS_FFMPEG");
+    ts_rmtree(dir);
+}
+
+/* A forced rerun into the folder removes the old movie with the old outputs. */
+static void forced_rerun_removes_the_movie(void **st)
+{
+    (void)st;
+    double frames;
+    const char *dir = tiny_run("circle", "movie-rerun", &frames);
+    snprintf(command, sizeof command, "movie %s --png-only --size 128", dir);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    assert_true(exists_in(dir, "last_frame.png"));
+    snprintf(command, sizeof command, "run --set n=20 --set measure=1 --set equilibrate=1 --out %s --force --quiet", dir);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    assert_false(exists_in(dir, "last_frame.png"));
+    ts_rmtree(dir);
+}
+
+int main(void)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(movie_of_circle_box),
+        cmocka_unit_test(movie_of_periodic_box),
+        cmocka_unit_test(bad_input_exits_2_writing_nothing),
+        cmocka_unit_test(missing_or_failing_ffmpeg_exits_1),
+        cmocka_unit_test(forced_rerun_removes_the_movie),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
