@@ -12,6 +12,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "grains/movie.h"
+#include "grains/render.h"
 #include "grains/tables.h"
 #include "reproduce_internal.h"
 
@@ -192,6 +194,10 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
     }
 }
 
+/* The final state of the panel's run, from its data.h5 (movie.h reads it): the table
+ * data/snapshot.tsv for gnuplot, and <figure>_snapshot.png drawn by render.h (what
+ * `grains movie DIR --png-only` draws), which the report shows beside the gnuplot
+ * figure. Velocity lines in both: a disk at the rms speed gets 0.05 box widths (0.1 R). */
 static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const char *figdir, plot_list *pl)
 {
     rp_group *g = rp_find_group(fig, p->groups[0]);
@@ -200,44 +206,50 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
         return;
     }
     rp_run *r = &ctx->runs[g->runs[0]];
-    char from[RP_PATH + 64], to[RP_PATH + 64];
-    snprintf(from, sizeof from, "%s/snapshot.xyz", r->dir);
-    snprintf(to, sizeof to, "%s/data/snapshot.tsv", figdir);
-    grains_out o;
-    FILE *in = fopen(from, "r"), *out = in ? rp_out_open(&o, to) : NULL;
-    if (!in || !out) {
-        if (in) fclose(in);
-        add_problem(fig, "%s", "no snapshot.xyz; ");
+    grains_snapshots snaps;
+    char why[GRAINS_ERR_LEN];
+    if (grains_snapshots_load(r->dir, &snaps, why, sizeof why) != 0) {
+        add_problem(fig, "no snapshot (%.300s); ", why);
         return;
     }
-    fprintf(out, "# x\ty\tv_x\tv_y\tradius (final state of the run, from snapshot.xyz)\n");
-    char line[1024];
-    double sum_v2 = 0;
-    int n = 0;
-    while (fgets(line, sizeof line, in)) {
-        double x, y, z, vx, vy, vz, rad;
-        if (sscanf(line, "D %lf %lf %lf %lf %lf %lf %lf", &x, &y, &z, &vx, &vy, &vz, &rad) == 7) {
-            fprintf(out, "%.9g\t%.9g\t%.9g\t%.9g\t%.9g\n", x, y, vx, vy, rad);
-            sum_v2 += vx * vx + vy * vy;
-            ++n;
-        }
-    }
-    fclose(in);
-    if (rp_out_close(&o) != 0) {
+    char to[RP_PATH + 64];
+    snprintf(to, sizeof to, "%s/data/snapshot.tsv", figdir);
+    grains_out o;
+    FILE *out = rp_out_open(&o, to);
+    if (!out) {
+        grains_snapshots_free(&snaps);
         add_problem(fig, "%s", "cannot write data/snapshot.tsv; ");
         return;
     }
-    /* arrows: the rms speed drawn as 0.1 R */
-    double scale = n && sum_v2 > 0 ? 0.1 / sqrt(sum_v2 / n) : 1.0;
-    const char *size = rp_param_get(r->params, r->nparams, "size");
-    double radius = size && strcmp(size, "auto") ? strtod(size, NULL) : 1.0;
-    plot_add(pl, "set size ratio -1\nset object 1 circle at 0,0 size %g fs empty border lc rgb 'gray40' lw 1.5\n"
-                 "arrow_scale = %.6g\n",
-             radius, scale);
+    double scale = grains_render_line_scale(snaps.state, snaps.frames, snaps.n, snaps.circle, snaps.size);
+    grains_render_frame last = grains_snapshots_frame(&snaps, snaps.frames - 1, scale);
+    fprintf(out, "# x\ty\tv_x\tv_y\tradius (final state of the run, t = %.9g, from data.h5)\n", last.time);
+    for (int32_t i = 0; i < last.n; ++i)
+        fprintf(out, "%.9g\t%.9g\t%.9g\t%.9g\t%.9g\n", last.x[i], last.y[i], last.vx[i], last.vy[i], snaps.radius);
+    if (rp_out_close(&o) != 0) {
+        grains_snapshots_free(&snaps);
+        add_problem(fig, "%s", "cannot write data/snapshot.tsv; ");
+        return;
+    }
+    char png[RP_PATH + 160];
+    snprintf(png, sizeof png, "%s/%s_snapshot.png", figdir, fig->name);
+    if (grains_render_png(&last, 720, 720, png, why, sizeof why) == 0)
+        snprintf(fig->rendered_png, sizeof fig->rendered_png, "%s_snapshot.png", fig->name);
+    else
+        add_problem(fig, "%.300s; ", why);
+    if (!(scale > 0.0)) scale = 1.0;
+    if (snaps.circle)
+        plot_add(pl, "set size ratio -1\nset object 1 circle at 0,0 size %g fs empty border lc rgb 'gray40' lw 1.5\n",
+                 snaps.size);
+    else
+        plot_add(pl, "set size ratio -1\nset object 1 rect from 0,0 to %g,%g fs empty border lc rgb 'gray40' lw 1.5\n",
+                 snaps.size, snaps.size);
+    plot_add(pl, "arrow_scale = %.6g\n", scale);
     plot_add(pl, "plot 'data/snapshot.tsv' using 1:2:5 with circles lc rgb 'black' notitle, \\\n"
                  "     '' using 1:2:($3*arrow_scale):($4*arrow_scale) with vectors nohead lc rgb 'red' notitle\n"
                  "unset object 1\nset size noratio\n");
     pl->curves = 1;
+    grains_snapshots_free(&snaps);
 }
 
 static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const char *figdir, plot_list *pl)
@@ -419,6 +431,7 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
         return -1;
     }
     fig->problem[0] = '\0';
+    fig->rendered_png[0] = '\0';
     int rows = 1, cols = 1;
     sscanf(fig->layout, "%d,%d", &rows, &cols);
     plot_list *pl = calloc(1, sizeof *pl);

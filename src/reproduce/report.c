@@ -699,6 +699,9 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                     fig->name, fig->name, fig->name, fig->name);
         else
             fprintf(f, "<p class=bad>Figure not made.</p>\n");
+        if (fig->rendered_png[0]) /* the disks to scale, drawn as `grains movie` draws a frame */
+            fprintf(f, "<a href=\"../figures/%s/%s\"><img src=\"../figures/%s/%s\" width=440 alt=\"%s: the disks "
+                       "to scale\"></a>\n", fig->name, fig->rendered_png, fig->name, fig->rendered_png, fig->name);
         fprintf(f, "<figcaption><p><b>");
         html_text(f, fig->title);
         fprintf(f, ".</b> ");

@@ -70,6 +70,7 @@ typedef struct rp_figure {
     rp_panel panels[RP_MAX_PANELS];
     int npanels;
     int made;            /* 1 when the PNG was written */
+    char rendered_png[96]; /* a PNG drawn by render.h in the figure's folder (snapshot panels), or "" */
     char problem[512];   /* why not, or which runs are missing */
 } rp_figure;
 

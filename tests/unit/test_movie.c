@@ -388,6 +388,61 @@ static void forced_rerun_removes_the_movie(void **st)
     ts_rmtree(dir);
 }
 
+/* grains reproduce draws the cluster snapshot with the renderer and the report embeds
+ * it: every <img> of report/index.html names a PNG that exists, the rendered one among
+ * them. The presets are the real figure.conf of `cluster` with a tiny run. */
+static void report_embeds_the_rendered_snapshot(void **st)
+{
+    (void)st;
+    const char *presets = ts_tmpdir("movie-presets"), *out = ts_tmpdir("movie-report");
+    snprintf(command, sizeof command,
+             "mkdir -p '%s/cluster' && cp '" GRAINS_SOURCE_DIR "/presets/cluster/figure.conf' '%s/cluster/' && "
+             "cp '" GRAINS_SOURCE_DIR "/presets/paper_values.tsv' '%s/' && echo cluster > '%s/figures.list' && "
+             "printf 'command = run\\nbox = circle\\ndrive = wall\\nn = 60\\nphi = 0.05\\neta = 0.6\\n"
+             "tc = 1e-5\\nequilibrate = 2\\nmeasure = 5\\n' > '%s/cluster/main.spec'",
+             presets, presets, presets, presets, presets);
+    assert_int_equal(system(command), 0);
+    snprintf(command, sizeof command, "reproduce --presets %s --figure cluster --jobs 1 --quiet --out %s", presets, out);
+    int rc = ts_run_cli(command, err, sizeof err);
+    if (rc != 0) fail_msg("reproduce: exit %d: %s", rc, err);
+    char path[4600];
+    snprintf(path, sizeof path, "%s/report/index.html", out);
+    char *html = ts_read_file(path, NULL);
+    assert_non_null(html);
+    int images = 0, rendered = 0;
+    for (const char *c = html; (c = strstr(c, "<img src=\"")); ++images) {
+        c += strlen("<img src=\"");
+        char rel[1024];
+        snprintf(rel, sizeof rel, "%.*s", (int)strcspn(c, "\""), c);
+        snprintf(path, sizeof path, "%s/report/%s", out, rel);
+        cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+        if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) fail_msg("the report shows '%s', not a PNG", rel);
+        if (strstr(rel, "cluster_snapshot.png")) {
+            ++rendered;
+            assert_int_equal(cairo_image_surface_get_width(img), 720);
+            assert_int_equal(cairo_image_surface_get_height(img), 720);
+            /* drawn by the renderer: disk-coloured pixels */
+            cairo_surface_flush(img);
+            const unsigned char *data = cairo_image_surface_get_data(img);
+            int stride = cairo_image_surface_get_stride(img), disk = 0;
+            for (int j = 0; j < 720; ++j)
+                for (int i = 0; i < 720; ++i) disk += pixel(data, stride, i, j) == GRAINS_RENDER_DISK;
+            assert_true(disk > 60 * 10);
+        }
+        cairo_surface_destroy(img);
+    }
+    assert_int_equal(rendered, 1);
+    assert_true(images >= 2); /* the gnuplot figure beside it */
+    /* the gnuplot figure and its table are still made */
+    snprintf(path, sizeof path, "%s/figures/cluster/cluster.png", out);
+    assert_true(ts_exists(path));
+    snprintf(path, sizeof path, "%s/figures/cluster/data/snapshot.tsv", out);
+    assert_true(ts_exists(path));
+    free(html);
+    ts_rmtree(presets);
+    ts_rmtree(out);
+}
+
 int main(void)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -397,6 +452,7 @@ int main(void)
         cmocka_unit_test(bad_input_exits_2_writing_nothing),
         cmocka_unit_test(missing_or_failing_ffmpeg_exits_1),
         cmocka_unit_test(forced_rerun_removes_the_movie),
+        cmocka_unit_test(report_embeds_the_rendered_snapshot),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
