@@ -15,6 +15,7 @@
 #include <cairo.h>
 #include <hdf5.h>
 
+#include "grains/movie.h"
 #include "grains/output.h"
 #include "grains/render.h"
 
@@ -443,6 +444,86 @@ static void report_embeds_the_rendered_snapshot(void **st)
     ts_rmtree(out);
 }
 
+/* A data.h5 written here with one thing wrong at a time: the loader refuses it
+ * (status 2, naming the file and what is wrong) and allocates nothing. */
+typedef struct fake_h5 {
+    const char *command, *box;
+    double size, n, radius, every;
+    size_t frames, state_len;
+    double bad_value; /* put into state[0] */
+} fake_h5;
+
+static void write_fake(const char *dir, const fake_h5 *k)
+{
+    char path[4096], why[512];
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    hid_t f = grains_h5_create(path);
+    assert_true(f >= 0);
+    hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
+    if (k->command) grains_h5_set_attr_string(root, "command", k->command);
+    if (k->box) grains_h5_set_attr_string(root, "box", k->box);
+    grains_h5_set_attr_double(root, "size", k->size);
+    grains_h5_set_attr_double(root, "n", k->n);
+    grains_h5_set_attr_double(root, "snapshot_every", k->every);
+    H5Gclose(root);
+    double zero[4] = {0, 0, 0, 0};
+    grains_h5_write_doubles(f, "snapshot/x", zero, 1);
+    hid_t ds = H5Dopen2(f, "snapshot/x", H5P_DEFAULT);
+    grains_h5_set_attr_double(ds, "radius", k->radius);
+    H5Dclose(ds);
+    double *t = calloc(k->frames + 1, sizeof *t), *x = calloc(k->state_len + 1, sizeof *x);
+    for (size_t i = 0; i < k->state_len; ++i) x[i] = 0.1 * (double)(i % 7);
+    x[0] = k->bad_value;
+    grains_h5_write_doubles(f, "snapshots/time", t, k->frames);
+    grains_h5_write_doubles(f, "snapshots/state", x, k->state_len);
+    free(t);
+    free(x);
+    assert_int_equal(grains_h5_commit(f, 1, path, why, sizeof why), 0);
+}
+
+static void damaged_data_is_refused(void **st)
+{
+    (void)st;
+    const char *dir = ts_tmpdir("movie-fake");
+    const fake_h5 good = {"run", "circle", 1.0, 3, 0.05, 0.1, 2, 2 * 4 * 3, 0.0};
+    grains_snapshots s;
+    write_fake(dir, &good);
+    assert_int_equal(grains_snapshots_load(dir, &s, err, sizeof err), 0);
+    assert_int_equal(s.frames, 2);
+    assert_int_equal(s.n, 3);
+    assert_true(s.circle);
+    grains_snapshots_free(&s);
+    struct { fake_h5 h; const char *says; } bad[] = {
+        {{"model", "circle", 1.0, 3, 0.05, 0.1, 2, 24, 0.0}, "command = run"},
+        {{NULL, "circle", 1.0, 3, 0.05, 0.1, 2, 24, 0.0}, "command = run"},
+        {{"run", "hexagon", 1.0, 3, 0.05, 0.1, 2, 24, 0.0}, "box"},
+        {{"run", NULL, 1.0, 3, 0.05, 0.1, 2, 24, 0.0}, "box"},
+        {{"run", "circle", -1.0, 3, 0.05, 0.1, 2, 24, 0.0}, "size"},
+        {{"run", "circle", NAN, 3, 0.05, 0.1, 2, 24, 0.0}, "size"},
+        {{"run", "circle", 1.0, 2.5, 0.05, 0.1, 2, 20, 0.0}, "whole number"},
+        {{"run", "circle", 1.0, 1e12, 0.05, 0.1, 2, 24, 0.0}, "whole number"},
+        {{"run", "circle", 1.0, 3, 0.0, 0.1, 2, 24, 0.0}, "radius"},
+        {{"run", "circle", 1.0, 3, INFINITY, 0.1, 2, 24, 0.0}, "radius"},
+        {{"run", "circle", 1.0, 3, 0.05, NAN, 2, 24, 0.0}, "snapshot_every"},
+        {{"run", "circle", 1.0, 3, 0.05, 0.1, 0, 0, 0.0}, "snapshots/time"},
+        {{"run", "circle", 1.0, 3, 0.05, 0.1, 2, 23, 0.0}, "snapshots/state"},
+        {{"run", "circle", 1.0, 3, 0.05, 0.1, 2, 48, 0.0}, "snapshots/state"},
+        {{"run", "circle", 1.0, 3, 0.05, 0.1, 2, 24, NAN}, "not finite"},
+        {{"run", "circle", 1.0, 3, 0.05, 0.1, 2, 24, -INFINITY}, "not finite"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
+        write_fake(dir, &bad[k].h);
+        int rc = grains_snapshots_load(dir, &s, err, sizeof err);
+        if (rc != 2 || !strstr(err, bad[k].says) || !strstr(err, "data.h5"))
+            fail_msg("case %zu: status %d, '%s' (wanted 2 and '%s')", k, rc, err, bad[k].says);
+        assert_null(s.state);
+        assert_null(s.time);
+    }
+    /* through the command: exit 2, nothing written */
+    expect_bad(dir, dir, "not finite");
+    ts_rmtree(dir);
+}
+
 int main(void)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -453,6 +534,7 @@ int main(void)
         cmocka_unit_test(missing_or_failing_ffmpeg_exits_1),
         cmocka_unit_test(forced_rerun_removes_the_movie),
         cmocka_unit_test(report_embeds_the_rendered_snapshot),
+        cmocka_unit_test(damaged_data_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
