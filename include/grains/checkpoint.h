@@ -32,7 +32,20 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
 int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen);
 int grains_sim_check_state(const grains_sim *sim, char *err, size_t errlen);
 
-/* Histograms (counts and moments). Load requires the same binning as at save. */
+/* Fields of a plug-in's state (observers, observer_kind.h): one dataset per field,
+ * GROUP/NAME, stored with its type, no struct bytes. The readers require exactly the
+ * count asked for (a field missing or of another size fails). All return 0 or -1. */
+int grains_ckpt_put_u64(hid_t file, const char *group, const char *name, uint64_t v);
+int grains_ckpt_get_u64(hid_t file, const char *group, const char *name, uint64_t *v);
+int grains_ckpt_put_double(hid_t file, const char *group, const char *name, double v);
+int grains_ckpt_get_double(hid_t file, const char *group, const char *name, double *v);
+int grains_ckpt_put_u64s(hid_t file, const char *group, const char *name, const uint64_t *x, size_t n);
+int grains_ckpt_get_u64s(hid_t file, const char *group, const char *name, uint64_t *x, size_t n);
+int grains_ckpt_put_doubles(hid_t file, const char *group, const char *name, const double *x, size_t n);
+int grains_ckpt_get_doubles(hid_t file, const char *group, const char *name, double *x, size_t n);
+
+/* Histograms (counts and moments) as fields in group PATH (lo, hi, nbins, underflow,
+ * overflow, n, sum1, sum2, sum4, counts). Load requires the same binning as at save. */
 int grains_histogram_save(hid_t file, const char *path, const grains_histogram *h);
 int grains_histogram_load(hid_t file, const char *path, grains_histogram *h);
 

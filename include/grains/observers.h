@@ -1,6 +1,8 @@
-/* Observers recorded during a run: each one concept, each a grains_observer.
- * They only read the simulation, so adding or removing one never changes the
- * trajectory. */
+/* Observers recorded during a run: each one concept, each a grains_observer (the
+ * engine's hooks) and a grains_observer_kind (its lifecycle in a run: create, checkpoint
+ * save/load, data.h5 write, destroy; observer_kind.h), registered in the run's table
+ * (src/run/run.c). They only read the simulation, so adding or removing one never
+ * changes the trajectory. */
 #ifndef GRAINS_OBSERVERS_H
 #define GRAINS_OBSERVERS_H
 
@@ -8,6 +10,7 @@
 #include <stdint.h>
 
 #include "grains/histogram.h"
+#include "grains/observer_kind.h"
 #include "grains/sim.h"
 
 /* Velocity components v_x and v_y pooled (the gas is isotropic), in the
@@ -22,6 +25,7 @@ typedef struct grains_velocity_obs {
 int grains_velocity_obs_init(grains_velocity_obs *o, double sigma, double range_sigma, double bin_sigma);
 void grains_velocity_obs_free(grains_velocity_obs *o);
 grains_observer grains_velocity_observer(grains_velocity_obs *o);
+extern const grains_observer_kind grains_velocity_observer_kind;   /* data.h5: velocity/histogram */
 
 /* Centre-of-mass velocity at the current time. */
 grains_vec2 grains_sim_cm_velocity(const grains_sim *sim);
@@ -38,6 +42,7 @@ typedef struct grains_timeseries_obs {
 int grains_timeseries_obs_init(grains_timeseries_obs *o, size_t cap);
 void grains_timeseries_obs_free(grains_timeseries_obs *o);
 grains_observer grains_timeseries_observer(grains_timeseries_obs *o);
+extern const grains_observer_kind grains_timeseries_observer_kind; /* data.h5: timeseries/ */
 
 /* Spatial measurements about the box centre (circle: the origin; periodic: (L/2, L/2)),
  * out to r_max (circle: R; periodic: L/2, the inscribed circle):
@@ -66,6 +71,7 @@ int grains_spatial_obs_init(grains_spatial_obs *o, const grains_sim *sim, double
                             double bin_sigma, int64_t profile_bins);
 void grains_spatial_obs_free(grains_spatial_obs *o);
 grains_observer grains_spatial_observer(grains_spatial_obs *o);
+extern const grains_observer_kind grains_spatial_observer_kind;    /* data.h5: velocity/rings/, profiles/ */
 /* Ring index of a position, or -1 beyond r_max. */
 int grains_spatial_ring_of(const grains_spatial_obs *o, grains_vec2 x);
 
@@ -80,6 +86,7 @@ typedef struct grains_neighbour_obs {
 int grains_neighbour_obs_init(grains_neighbour_obs *o, uint64_t every);
 void grains_neighbour_obs_free(grains_neighbour_obs *o);
 grains_observer grains_neighbour_observer(grains_neighbour_obs *o);
+extern const grains_observer_kind grains_neighbour_observer_kind;  /* data.h5: neighbours/n6r */
 /* N_6r of disk i at the current time (exposed for tests). */
 int32_t grains_neighbour_count(const grains_sim *sim, int32_t i, double range);
 
@@ -98,6 +105,7 @@ typedef struct grains_cluster_obs {
 int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every);
 void grains_cluster_obs_free(grains_cluster_obs *o);
 grains_observer grains_cluster_observer(grains_cluster_obs *o);
+extern const grains_observer_kind grains_cluster_observer_kind;    /* data.h5: neighbours/largest_cluster */
 /* Size of the largest cluster at the current time, linking centres at most `link`
  * apart, through the cell list (grains_largest_cluster_positions is the O(N^2)
  * reference). parent, size: workspace of sim->n each. */
@@ -118,7 +126,42 @@ typedef struct grains_snapshot_obs {
 int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, double every, size_t max_frames);
 void grains_snapshot_obs_free(grains_snapshot_obs *o);
 grains_observer grains_snapshot_observer(grains_snapshot_obs *o);
+extern const grains_observer_kind grains_snapshot_observer_kind;   /* data.h5: snapshots/, snapshot/ */
 /* Record the current state as a frame (the final one; room for it is reserved). */
 void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim);
+
+/* Free-flight times: the time between successive collisions of a disk, for both
+ * partners of every collision (the first collision of a disk in the measurement only
+ * starts its clock). Histogram over [0, 20 time_scale) in 2000 bins; its moments cover
+ * every interval. Per disk the mean free time is 1/omega, omega = disk_collisions /
+ * (disks x duration) the per-disk collision frequency. */
+typedef struct grains_free_flight_obs {
+    grains_histogram hist;
+    double time_scale;        /* the bins' unit (the Enskog mean free time at the start) */
+    double t_start;           /* time of the start of the observation */
+    int32_t n;
+    double *last;             /* [n]: time of disk i's last collision, < 0 before its first */
+    uint64_t disk_collisions; /* 2 per collision */
+} grains_free_flight_obs;
+
+int grains_free_flight_obs_init(grains_free_flight_obs *o, const grains_sim *sim, double time_scale);
+void grains_free_flight_obs_free(grains_free_flight_obs *o);
+grains_observer grains_free_flight_observer(grains_free_flight_obs *o);
+extern const grains_observer_kind grains_free_flight_observer_kind; /* data.h5: free_flight/ */
+
+/* Energy lost per collision, (1 - eta^2)/4 (g.n)^2 for unit masses (0 for a collision
+ * the TC model makes elastic). Histogram over [0, 20 energy_scale) in 2000 bins, with
+ * energy_scale = (1 - eta^2) T at the start (T if eta = 1): the mean loss of a Maxwellian
+ * gas at T, whose losses are exponentially distributed (docs/analysis.md). The sum of
+ * its values is the energy lost in the collisions observed. */
+typedef struct grains_collision_loss_obs {
+    grains_histogram hist;
+    double energy_scale, temperature_start;
+} grains_collision_loss_obs;
+
+int grains_collision_loss_obs_init(grains_collision_loss_obs *o, double eta, double temperature);
+void grains_collision_loss_obs_free(grains_collision_loss_obs *o);
+grains_observer grains_collision_loss_observer(grains_collision_loss_obs *o);
+extern const grains_observer_kind grains_collision_loss_observer_kind; /* data.h5: collision_loss/ */
 
 #endif

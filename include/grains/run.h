@@ -34,6 +34,10 @@ extern const char *const grains_drive_names[];
 extern const char *const grains_wall_kick_names[];
 extern const char *const grains_init_angular_momentum_names[];
 
+/* The observer kinds every run records (observer_kind.h), NULL-terminated, in the
+ * order their results go into data.h5. */
+extern const struct grains_observer_kind *const grains_run_observer_kinds[];
+
 /* Defaults of every parameter. */
 void grains_run_params_defaults(grains_run_params *p);
 

@@ -97,23 +97,99 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     return 0;
 }
 
+static int field_path(char *buf, size_t len, const char *group, const char *name)
+{
+    return snprintf(buf, len, "%s/%s", group, name) < (int)len ? 0 : -1;
+}
+
+int grains_ckpt_put_u64s(hid_t file, const char *group, const char *name, const uint64_t *x, size_t n)
+{
+    char path[512];
+    return field_path(path, sizeof path, group, name) ? -1 : grains_h5_write_u64s(file, path, x, n);
+}
+
+int grains_ckpt_put_doubles(hid_t file, const char *group, const char *name, const double *x, size_t n)
+{
+    char path[512];
+    return field_path(path, sizeof path, group, name) ? -1 : grains_h5_write_doubles(file, path, x, n);
+}
+
+int grains_ckpt_get_u64s(hid_t file, const char *group, const char *name, uint64_t *x, size_t n)
+{
+    char path[512];
+    uint64_t *buf = NULL;
+    size_t got = 0;
+    if (field_path(path, sizeof path, group, name) || grains_h5_read_u64s(file, path, &buf, &got) != 0) return -1;
+    int rc = got == n ? 0 : -1;
+    if (!rc && n) memcpy(x, buf, n * sizeof *x);
+    free(buf);
+    return rc;
+}
+
+int grains_ckpt_get_doubles(hid_t file, const char *group, const char *name, double *x, size_t n)
+{
+    char path[512];
+    double *buf = NULL;
+    size_t got = 0;
+    if (field_path(path, sizeof path, group, name) || grains_h5_read_doubles(file, path, &buf, &got) != 0) return -1;
+    int rc = got == n ? 0 : -1;
+    if (!rc && n) memcpy(x, buf, n * sizeof *x);
+    free(buf);
+    return rc;
+}
+
+int grains_ckpt_put_u64(hid_t file, const char *group, const char *name, uint64_t v)
+{
+    return grains_ckpt_put_u64s(file, group, name, &v, 1);
+}
+
+int grains_ckpt_get_u64(hid_t file, const char *group, const char *name, uint64_t *v)
+{
+    return grains_ckpt_get_u64s(file, group, name, v, 1);
+}
+
+int grains_ckpt_put_double(hid_t file, const char *group, const char *name, double v)
+{
+    return grains_ckpt_put_doubles(file, group, name, &v, 1);
+}
+
+int grains_ckpt_get_double(hid_t file, const char *group, const char *name, double *v)
+{
+    return grains_ckpt_get_doubles(file, group, name, v, 1);
+}
+
 int grains_histogram_save(hid_t file, const char *path, const grains_histogram *h)
 {
-    char p[512];
-    snprintf(p, sizeof p, "%s_struct", path);
-    if (grains_h5_write_blob(file, p, h, sizeof *h) != 0) return -1;
-    return grains_h5_write_blob(file, path, h->counts, (size_t)h->nbins * sizeof *h->counts);
+    int rc = 0;
+    rc |= grains_ckpt_put_double(file, path, "lo", h->lo);
+    rc |= grains_ckpt_put_double(file, path, "hi", h->hi);
+    rc |= grains_ckpt_put_u64(file, path, "nbins", (uint64_t)h->nbins);
+    rc |= grains_ckpt_put_u64(file, path, "underflow", h->underflow);
+    rc |= grains_ckpt_put_u64(file, path, "overflow", h->overflow);
+    rc |= grains_ckpt_put_u64(file, path, "n", h->n);
+    rc |= grains_ckpt_put_double(file, path, "sum1", h->sum1);
+    rc |= grains_ckpt_put_double(file, path, "sum2", h->sum2);
+    rc |= grains_ckpt_put_double(file, path, "sum4", h->sum4);
+    rc |= grains_ckpt_put_u64s(file, path, "counts", h->counts, (size_t)h->nbins);
+    return rc ? -1 : 0;
 }
 
 int grains_histogram_load(hid_t file, const char *path, grains_histogram *h)
 {
-    char p[512];
-    grains_histogram saved;
-    snprintf(p, sizeof p, "%s_struct", path);
-    if (grains_h5_read_blob(file, p, &saved, sizeof saved) != 0) return -1;
-    if (saved.nbins != h->nbins || saved.lo != h->lo || saved.hi != h->hi) return -1;
-    uint64_t *counts = h->counts;
-    *h = saved;
-    h->counts = counts;
-    return grains_h5_read_blob(file, path, h->counts, (size_t)h->nbins * sizeof *h->counts);
+    double lo, hi;
+    uint64_t nbins;
+    if (grains_ckpt_get_double(file, path, "lo", &lo) || grains_ckpt_get_double(file, path, "hi", &hi) ||
+        grains_ckpt_get_u64(file, path, "nbins", &nbins))
+        return -1;
+    /* the binning comes from create (the same parameters): a checkpoint of another one is not ours */
+    if (nbins != (uint64_t)h->nbins || lo != h->lo || hi != h->hi) return -1;
+    int rc = 0;
+    rc |= grains_ckpt_get_u64(file, path, "underflow", &h->underflow);
+    rc |= grains_ckpt_get_u64(file, path, "overflow", &h->overflow);
+    rc |= grains_ckpt_get_u64(file, path, "n", &h->n);
+    rc |= grains_ckpt_get_double(file, path, "sum1", &h->sum1);
+    rc |= grains_ckpt_get_double(file, path, "sum2", &h->sum2);
+    rc |= grains_ckpt_get_double(file, path, "sum4", &h->sum4);
+    rc |= grains_ckpt_get_u64s(file, path, "counts", h->counts, (size_t)h->nbins);
+    return rc ? -1 : 0;
 }

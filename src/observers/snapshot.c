@@ -1,7 +1,10 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "grains/checkpoint.h"
+#include "grains/datafile.h"
 #include "grains/observers.h"
+#include "grains/output.h"
 
 int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, double every, size_t max_frames)
 {
@@ -57,9 +60,87 @@ static void snapshot_on_sample(void *self, const grains_sim *sim)
     grains_snapshot_take(o, sim);
 }
 
+static const grains_observer_ops snapshot_ops = {.on_sample = snapshot_on_sample};
+
 grains_observer grains_snapshot_observer(grains_snapshot_obs *o)
 {
-    static const grains_observer_ops ops = {.on_sample = snapshot_on_sample};
-    grains_observer obs = {&ops, o};
+    grains_observer obs = {&snapshot_ops, o};
     return obs;
 }
+
+/* ---- the kind: every snapshot_every of the measurement, at most max_snapshots ---- */
+
+static void *snapshot_create(const grains_observer_setup *s)
+{
+    const grains_run_params *p = s->params;
+    grains_snapshot_obs *o = calloc(1, sizeof *o);
+    if (o && grains_snapshot_obs_init(o, s->sim, p->snapshot_every,
+                                      p->snapshot_every > 0.0 ? (size_t)p->max_snapshots : 0) != 0) {
+        free(o);
+        o = NULL;
+    }
+    return o;
+}
+
+static void snapshot_destroy(void *self)
+{
+    if (!self) return;
+    grains_snapshot_obs_free(self);
+    free(self);
+}
+
+static int snapshot_save(const void *self, hid_t file, const char *group)
+{
+    const grains_snapshot_obs *o = self;
+    int rc = 0;
+    rc |= grains_ckpt_put_double(file, group, "next", o->next);
+    rc |= grains_ckpt_put_u64(file, group, "frames", (uint64_t)o->frames);
+    rc |= grains_ckpt_put_u64(file, group, "skipped", o->skipped);
+    rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->frames);
+    rc |= grains_ckpt_put_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
+    return rc ? -1 : 0;
+}
+
+static int snapshot_load(void *self, hid_t file, const char *group)
+{
+    grains_snapshot_obs *o = self;
+    uint64_t frames;
+    /* room for max_frames, and one more reserved for the final state */
+    if (grains_ckpt_get_u64(file, group, "frames", &frames) || frames > o->max_frames) return -1;
+    o->frames = (size_t)frames;
+    int rc = 0;
+    rc |= grains_ckpt_get_double(file, group, "next", &o->next);
+    rc |= grains_ckpt_get_u64(file, group, "skipped", &o->skipped);
+    rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->frames);
+    rc |= grains_ckpt_get_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
+    return rc ? -1 : 0;
+}
+
+static void snapshot_finish(void *self, const grains_sim *sim) { grains_snapshot_take(self, sim); }
+
+/* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy); the final
+ * state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy */
+static int snapshot_write(const void *self, const grains_sim *sim, hid_t f)
+{
+    const grains_snapshot_obs *o = self;
+    if (o->frames == 0) return -1; /* finish takes the final state */
+    int rc = 0;
+    rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOTS_TIME, o->time, o->frames);
+    rc |= grains_h5_write_doubles_2d(f, GRAINS_DF_SNAPSHOTS_STATE, o->state, o->frames, 4 * (size_t)o->n);
+    const double *last = o->state + (o->frames - 1) * 4 * (size_t)o->n;
+    rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_X, last, (size_t)sim->n);
+    rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_Y, last + sim->n, (size_t)sim->n);
+    rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_VX, last + 2 * sim->n, (size_t)sim->n);
+    rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_VY, last + 3 * sim->n, (size_t)sim->n);
+    hid_t ds = H5Dopen2(f, GRAINS_DF_SNAPSHOT_X, H5P_DEFAULT);
+    if (ds >= 0) {
+        rc |= grains_h5_set_attr_double(ds, GRAINS_DF_ATTR_TIME, o->time[o->frames - 1]);
+        rc |= grains_h5_set_attr_double(ds, GRAINS_DF_ATTR_RADIUS, sim->radius);
+        H5Dclose(ds);
+    }
+    return rc ? -1 : 0;
+}
+
+const grains_observer_kind grains_snapshot_observer_kind = {
+    .name = "snapshots", .ops = &snapshot_ops, .create = snapshot_create, .destroy = snapshot_destroy,
+    .save = snapshot_save, .load = snapshot_load, .finish = snapshot_finish, .write = snapshot_write};

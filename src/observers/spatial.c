@@ -1,8 +1,12 @@
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "grains/analysis.h"
+#include "grains/checkpoint.h"
+#include "grains/datafile.h"
 #include "grains/observers.h"
+#include "grains/output.h"
 
 int grains_spatial_obs_init(grains_spatial_obs *o, const grains_sim *sim, double sigma, double range_sigma,
                             double bin_sigma, int64_t profile_bins)
@@ -92,13 +96,108 @@ static void spatial_on_wall(void *self, const grains_sim *sim, int32_t i, double
     if (ring >= 0) o->ring_wall_heatings[ring]++;
 }
 
+static const grains_observer_ops spatial_ops = {
+    .on_sample = spatial_on_sample, .on_collision = spatial_on_collision, .on_wall = spatial_on_wall};
+
 grains_observer grains_spatial_observer(grains_spatial_obs *o)
 {
-    static const grains_observer_ops ops = {
-        .on_sample = spatial_on_sample, .on_collision = spatial_on_collision, .on_wall = spatial_on_wall};
-    grains_observer obs = {&ops, o};
+    grains_observer obs = {&spatial_ops, o};
     return obs;
 }
+
+/* ---- the kind: velocity bins of 0.01 sigma over +-40 sigma, 100 annuli ---- */
+
+static void *spatial_create(const grains_observer_setup *s)
+{
+    grains_spatial_obs *o = calloc(1, sizeof *o);
+    if (o && grains_spatial_obs_init(o, s->sim, s->sigma, 40.0, 0.01, 100) != 0) {
+        free(o);
+        o = NULL;
+    }
+    return o;
+}
+
+static void spatial_destroy(void *self)
+{
+    if (!self) return;
+    grains_spatial_obs_free(self);
+    free(self);
+}
+
+/* the geometry (centre, r_max, bins) comes from create; saved: what the events counted */
+static int spatial_save(const void *self, hid_t file, const char *group)
+{
+    const grains_spatial_obs *o = self;
+    int rc = 0;
+    rc |= grains_ckpt_put_u64(file, group, "samples", o->samples);
+    rc |= grains_ckpt_put_u64s(file, group, "ring_collisions", o->ring_collisions, GRAINS_RINGS);
+    rc |= grains_ckpt_put_u64s(file, group, "ring_wall_heatings", o->ring_wall_heatings, GRAINS_RINGS);
+    for (int k = 0; k < GRAINS_RINGS; ++k) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/ring%d", group, k);
+        rc |= grains_histogram_save(file, path, &o->ring_hist[k]);
+    }
+    rc |= grains_ckpt_put_doubles(file, group, "profile_count", o->profile_count, (size_t)o->profile_bins);
+    rc |= grains_ckpt_put_doubles(file, group, "profile_v2", o->profile_v2, (size_t)o->profile_bins);
+    return rc ? -1 : 0;
+}
+
+static int spatial_load(void *self, hid_t file, const char *group)
+{
+    grains_spatial_obs *o = self;
+    int rc = 0;
+    rc |= grains_ckpt_get_u64(file, group, "samples", &o->samples);
+    rc |= grains_ckpt_get_u64s(file, group, "ring_collisions", o->ring_collisions, GRAINS_RINGS);
+    rc |= grains_ckpt_get_u64s(file, group, "ring_wall_heatings", o->ring_wall_heatings, GRAINS_RINGS);
+    for (int k = 0; k < GRAINS_RINGS; ++k) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/ring%d", group, k);
+        rc |= grains_histogram_load(file, path, &o->ring_hist[k]);
+    }
+    rc |= grains_ckpt_get_doubles(file, group, "profile_count", o->profile_count, (size_t)o->profile_bins);
+    rc |= grains_ckpt_get_doubles(file, group, "profile_v2", o->profile_v2, (size_t)o->profile_bins);
+    return rc ? -1 : 0;
+}
+
+/* velocity/rings/k and the profiles: per annulus the mean disks per sample, their
+ * density (count / annulus area) and mean v^2 */
+static int spatial_write(const void *self, const grains_sim *sim, hid_t f)
+{
+    (void)sim;
+    const grains_spatial_obs *sp = self;
+    int rc = 0;
+    for (int k = 0; k < GRAINS_RINGS; ++k) {
+        char path[64];
+        snprintf(path, sizeof path, GRAINS_DF_VELOCITY_RING_FMT, k);
+        rc |= grains_h5_write_histogram(f, path, &sp->ring_hist[k]);
+    }
+    int64_t nb = sp->profile_bins;
+    double *edges = malloc((size_t)(nb + 1) * sizeof *edges), *density = malloc((size_t)nb * sizeof *density);
+    double *v2 = malloc((size_t)nb * sizeof *v2), *counts = malloc((size_t)nb * sizeof *counts);
+    if (!edges || !density || !v2 || !counts) rc = -1;
+    else {
+        for (int64_t k = 0; k <= nb; ++k) edges[k] = sp->r_max * (double)k / (double)nb;
+        for (int64_t k = 0; k < nb; ++k) {
+            double area = GRAINS_PI * (edges[k + 1] * edges[k + 1] - edges[k] * edges[k]);
+            counts[k] = sp->samples ? sp->profile_count[k] / (double)sp->samples : 0.0;
+            density[k] = counts[k] / area;
+            v2[k] = sp->profile_count[k] > 0 ? sp->profile_v2[k] / sp->profile_count[k] : 0.0;
+        }
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_R_EDGES, edges, (size_t)nb + 1);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_DENSITY, density, (size_t)nb);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_V2, v2, (size_t)nb);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_COUNTS, counts, (size_t)nb);
+        /* the total number of disk positions counted in each annulus (the counting
+         * statistics behind density and v2) */
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_OBSERVATIONS, sp->profile_count, (size_t)nb);
+    }
+    free(edges); free(density); free(v2); free(counts);
+    return rc ? -1 : 0;
+}
+
+const grains_observer_kind grains_spatial_observer_kind = {
+    .name = "spatial", .ops = &spatial_ops, .create = spatial_create, .destroy = spatial_destroy,
+    .save = spatial_save, .load = spatial_load, .write = spatial_write};
 
 /* ---- N_6r ---- */
 
@@ -159,12 +258,60 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
     for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->hist, (double)grains_neighbour_count(sim, i, 6.0 * sim->radius));
 }
 
+static const grains_observer_ops neighbour_ops = {.on_sample = neighbour_on_sample};
+
 grains_observer grains_neighbour_observer(grains_neighbour_obs *o)
 {
-    static const grains_observer_ops ops = {.on_sample = neighbour_on_sample};
-    grains_observer obs = {&ops, o};
+    grains_observer obs = {&neighbour_ops, o};
     return obs;
 }
+
+/* ---- the kind: N_6r at every sample ---- */
+
+static void *neighbour_create(const grains_observer_setup *s)
+{
+    (void)s;
+    grains_neighbour_obs *o = calloc(1, sizeof *o);
+    if (o && grains_neighbour_obs_init(o, 1) != 0) {
+        free(o);
+        o = NULL;
+    }
+    return o;
+}
+
+static void neighbour_destroy(void *self)
+{
+    if (!self) return;
+    grains_neighbour_obs_free(self);
+    free(self);
+}
+
+static int neighbour_save(const void *self, hid_t file, const char *group)
+{
+    const grains_neighbour_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/n6r", group);
+    return grains_ckpt_put_u64(file, group, "seen", o->seen) | grains_histogram_save(file, path, &o->hist);
+}
+
+static int neighbour_load(void *self, hid_t file, const char *group)
+{
+    grains_neighbour_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/n6r", group);
+    return grains_ckpt_get_u64(file, group, "seen", &o->seen) | grains_histogram_load(file, path, &o->hist);
+}
+
+static int neighbour_write(const void *self, const grains_sim *sim, hid_t file)
+{
+    (void)sim;
+    const grains_neighbour_obs *o = self;
+    return grains_h5_write_histogram(file, GRAINS_DF_NEIGHBOURS_N6R, &o->hist);
+}
+
+const grains_observer_kind grains_neighbour_observer_kind = {
+    .name = "neighbours", .ops = &neighbour_ops, .create = neighbour_create, .destroy = neighbour_destroy,
+    .save = neighbour_save, .load = neighbour_load, .write = neighbour_write};
 
 /* ---- clusters of near neighbours ---- */
 
@@ -220,9 +367,63 @@ static void cluster_on_sample(void *self, const grains_sim *sim)
     grains_histogram_add(&o->hist, (double)grains_largest_cluster(sim, o->link_radii * sim->radius, o->parent, o->size));
 }
 
+static const grains_observer_ops cluster_ops = {.on_sample = cluster_on_sample};
+
 grains_observer grains_cluster_observer(grains_cluster_obs *o)
 {
-    static const grains_observer_ops ops = {.on_sample = cluster_on_sample};
-    grains_observer obs = {&ops, o};
+    grains_observer obs = {&cluster_ops, o};
     return obs;
 }
+
+/* ---- the kind: at every 4th sample (a cluster lives far longer than a sample
+ * interval, and the union-find costs about what N_6r does) ---- */
+
+static void *cluster_create(const grains_observer_setup *s)
+{
+    grains_cluster_obs *o = calloc(1, sizeof *o);
+    if (o && grains_cluster_obs_init(o, s->sim, GRAINS_CLUSTER_LINK_RADII, 4) != 0) {
+        free(o);
+        o = NULL;
+    }
+    return o;
+}
+
+static void cluster_destroy(void *self)
+{
+    if (!self) return;
+    grains_cluster_obs_free(self);
+    free(self);
+}
+
+static int cluster_save(const void *self, hid_t file, const char *group)
+{
+    const grains_cluster_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/largest_cluster", group);
+    return grains_ckpt_put_u64(file, group, "seen", o->seen) | grains_histogram_save(file, path, &o->hist);
+}
+
+static int cluster_load(void *self, hid_t file, const char *group)
+{
+    grains_cluster_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/largest_cluster", group);
+    return grains_ckpt_get_u64(file, group, "seen", &o->seen) | grains_histogram_load(file, path, &o->hist);
+}
+
+/* the largest cluster of near neighbours (docs/analysis.md), with its link length */
+static int cluster_write(const void *self, const grains_sim *sim, hid_t f)
+{
+    (void)sim;
+    const grains_cluster_obs *o = self;
+    int rc = grains_h5_write_histogram(f, GRAINS_DF_LARGEST_CLUSTER, &o->hist);
+    hid_t ds = H5Dopen2(f, GRAINS_DF_LARGEST_CLUSTER, H5P_DEFAULT);
+    if (ds < 0) return -1;
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_ATTR_LINK_RADII, o->link_radii);
+    H5Dclose(ds);
+    return rc ? -1 : 0;
+}
+
+const grains_observer_kind grains_cluster_observer_kind = {
+    .name = "clusters", .ops = &cluster_ops, .create = cluster_create, .destroy = cluster_destroy,
+    .save = cluster_save, .load = cluster_load, .write = cluster_write};

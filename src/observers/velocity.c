@@ -1,6 +1,11 @@
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 
+#include "grains/checkpoint.h"
+#include "grains/datafile.h"
 #include "grains/observers.h"
+#include "grains/output.h"
 
 grains_vec2 grains_sim_cm_velocity(const grains_sim *sim)
 {
@@ -26,9 +31,56 @@ static void velocity_on_sample(void *self, const grains_sim *sim)
     }
 }
 
+static const grains_observer_ops velocity_ops = {.on_sample = velocity_on_sample};
+
 grains_observer grains_velocity_observer(grains_velocity_obs *o)
 {
-    static const grains_observer_ops ops = {.on_sample = velocity_on_sample};
-    grains_observer obs = {&ops, o};
+    grains_observer obs = {&velocity_ops, o};
     return obs;
 }
+
+/* ---- the kind: one histogram, bins of 0.01 sigma over +-40 sigma ---- */
+
+static void *velocity_create(const grains_observer_setup *s)
+{
+    grains_velocity_obs *o = calloc(1, sizeof *o);
+    if (o && grains_velocity_obs_init(o, s->sigma, 40.0, 0.01) != 0) {
+        free(o);
+        o = NULL;
+    }
+    return o;
+}
+
+static void velocity_destroy(void *self)
+{
+    if (!self) return;
+    grains_velocity_obs_free(self);
+    free(self);
+}
+
+static int velocity_save(const void *self, hid_t file, const char *group)
+{
+    const grains_velocity_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/histogram", group);
+    return grains_histogram_save(file, path, &o->hist);
+}
+
+static int velocity_load(void *self, hid_t file, const char *group)
+{
+    grains_velocity_obs *o = self;
+    char path[512];
+    snprintf(path, sizeof path, "%s/histogram", group);
+    return grains_histogram_load(file, path, &o->hist);
+}
+
+static int velocity_write(const void *self, const grains_sim *sim, hid_t file)
+{
+    (void)sim;
+    const grains_velocity_obs *o = self;
+    return grains_h5_write_histogram(file, GRAINS_DF_VELOCITY_HISTOGRAM, &o->hist);
+}
+
+const grains_observer_kind grains_velocity_observer_kind = {
+    .name = "velocity", .ops = &velocity_ops, .create = velocity_create, .destroy = velocity_destroy,
+    .save = velocity_save, .load = velocity_load, .write = velocity_write};

@@ -13,8 +13,10 @@
 
 #include "grains/analysis.h"
 #include "grains/checkpoint.h"
+#include "grains/datafile.h"
 
 #include "grains/drivers.h"
+#include "grains/observer_kind.h"
 #include "grains/observers.h"
 #include "grains/output.h"
 #include "grains/rundir.h"
@@ -32,7 +34,7 @@ const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL
 #define P(field) offsetof(grains_run_params, field)
 
 /* the root attribute of a checkpoint holding the CRC-32 of everything else in it */
-#define CHECKPOINT_CRC_ATTR "state_crc32"
+#define CHECKPOINT_CRC_ATTR GRAINS_CK_ATTR_CRC
 const grains_param_spec grains_run_param_table[] = {
     {"n", GRAINS_PARAM_INT, P(n), "350", 2, 1e8, NULL, "", "number of disks", 0},
     {"phi", GRAINS_PARAM_DOUBLE, P(phi), "0.02", 1e-9, 0.9, NULL, "", "area fraction N pi r^2 / A (sets the radius r)", 0},
@@ -242,15 +244,36 @@ static int print_progress(void *ctx, const grains_sim *sim)
 
 /* ---- outputs ----------------------------------------------------------------- */
 
+/* The observer kinds of a run (observer_kind.h), one line each. The run creates,
+ * attaches, checkpoints, writes and frees them through this table and knows none of
+ * their fields. Their results go into data.h5 in this order, which fixes the file's
+ * bytes: append new kinds at the end. */
+const grains_observer_kind *const grains_run_observer_kinds[] = {
+    &grains_velocity_observer_kind,
+    &grains_timeseries_observer_kind,
+    &grains_spatial_observer_kind,
+    &grains_neighbour_observer_kind,
+    &grains_cluster_observer_kind,
+    &grains_snapshot_observer_kind,
+    &grains_free_flight_observer_kind,
+    &grains_collision_loss_observer_kind,
+    NULL,
+};
+#define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
+_Static_assert(RUN_OBSERVER_KINDS <= GRAINS_MAX_OBSERVERS, "more observer kinds than the engine takes");
+
+/* The observers of a run: self[k] is the object of kind grains_run_observer_kinds[k]. */
 typedef struct run_observers {
-    grains_velocity_obs vel;
-    grains_timeseries_obs ts;
-    grains_spatial_obs spatial;
-    grains_neighbour_obs neighbours;
-    grains_cluster_obs clusters;
-    int clusters_incomplete;  /* resumed from a checkpoint that did not record them */
-    grains_snapshot_obs snapshots;
+    void *self[RUN_OBSERVER_KINDS];
 } run_observers;
+
+/* The observer of a kind of the table (the summary reads a few of their results). */
+static void *run_observer(const run_observers *o, const grains_observer_kind *kind)
+{
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
+        if (grains_run_observer_kinds[k] == kind) return o->self[k];
+    return NULL;
+}
 
 /* Snapshots as extended XYZ (readable by OVITO), one frame per snapshot: all of
  * them in snapshots.xyz, the final state alone in snapshot.xyz. */
@@ -277,8 +300,6 @@ static int write_xyz(const char *dir, const char *name, const grains_sim *sim, c
 static int write_data_h5(const char *dir, const grains_run_params *p, const run_observers *obs,
                          const grains_sim *sim, char *err, size_t errlen)
 {
-    const grains_velocity_obs *vel = &obs->vel;
-    const grains_timeseries_obs *ts = &obs->ts;
     char path[4200];
     snprintf(path, sizeof path, "%s/data.h5", dir);
     hid_t f = grains_h5_create(path);
@@ -290,68 +311,9 @@ static int write_data_h5(const char *dir, const grains_run_params *p, const run_
     int rc = 0;
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, p, (uint64_t)p->seed);
     H5Gclose(root);
-    rc |= grains_h5_write_histogram(f, "velocity/histogram", &vel->hist);
-    rc |= grains_h5_write_doubles(f, "timeseries/time", ts->time, ts->len);
-    rc |= grains_h5_write_doubles(f, "timeseries/energy", ts->energy, ts->len);
-    rc |= grains_h5_write_u64s(f, "timeseries/collisions", ts->collisions, ts->len);
-    rc |= grains_h5_write_u64s(f, "timeseries/heatings", ts->heatings, ts->len);
-    const grains_spatial_obs *sp = &obs->spatial;
-    for (int k = 0; k < GRAINS_RINGS; ++k) {
-        char path[64];
-        snprintf(path, sizeof path, "velocity/rings/%d", k);
-        rc |= grains_h5_write_histogram(f, path, &sp->ring_hist[k]);
-    }
-    {
-        int64_t nb = sp->profile_bins;
-        double *edges = malloc((size_t)(nb + 1) * sizeof *edges), *density = malloc((size_t)nb * sizeof *density);
-        double *v2 = malloc((size_t)nb * sizeof *v2), *counts = malloc((size_t)nb * sizeof *counts);
-        if (!edges || !density || !v2 || !counts) rc = -1;
-        else {
-            for (int64_t k = 0; k <= nb; ++k) edges[k] = sp->r_max * (double)k / (double)nb;
-            for (int64_t k = 0; k < nb; ++k) {
-                double area = GRAINS_PI * (edges[k + 1] * edges[k + 1] - edges[k] * edges[k]);
-                counts[k] = sp->samples ? sp->profile_count[k] / (double)sp->samples : 0.0;
-                density[k] = counts[k] / area;
-                v2[k] = sp->profile_count[k] > 0 ? sp->profile_v2[k] / sp->profile_count[k] : 0.0;
-            }
-            rc |= grains_h5_write_doubles(f, "profiles/r_edges", edges, (size_t)nb + 1);
-            rc |= grains_h5_write_doubles(f, "profiles/density", density, (size_t)nb);
-            rc |= grains_h5_write_doubles(f, "profiles/v2", v2, (size_t)nb);
-            rc |= grains_h5_write_doubles(f, "profiles/counts", counts, (size_t)nb);
-            /* the total number of disk positions counted in each annulus (the counting
-             * statistics behind density and v2) */
-            rc |= grains_h5_write_doubles(f, "profiles/observations", sp->profile_count, (size_t)nb);
-        }
-        free(edges); free(density); free(v2); free(counts);
-    }
-    rc |= grains_h5_write_histogram(f, "neighbours/n6r", &obs->neighbours.hist);
-    if (!obs->clusters_incomplete) {
-        /* the largest cluster of near neighbours at every 4th sample (docs/analysis.md) */
-        rc |= grains_h5_write_histogram(f, "neighbours/largest_cluster", &obs->clusters.hist);
-        hid_t ds = H5Dopen2(f, "neighbours/largest_cluster", H5P_DEFAULT);
-        if (ds >= 0) {
-            rc |= grains_h5_set_attr_double(ds, "link_radii", obs->clusters.link_radii);
-            H5Dclose(ds);
-        } else rc = -1;
-    }
-    {
-        /* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy); the
-         * final state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy */
-        const grains_snapshot_obs *o = &obs->snapshots;
-        rc |= grains_h5_write_doubles(f, "snapshots/time", o->time, o->frames);
-        rc |= grains_h5_write_doubles_2d(f, "snapshots/state", o->state, o->frames, 4 * (size_t)o->n);
-        const double *last = o->state + (o->frames - 1) * 4 * (size_t)o->n;
-        rc |= grains_h5_write_doubles(f, "snapshot/x", last, (size_t)sim->n);
-        rc |= grains_h5_write_doubles(f, "snapshot/y", last + sim->n, (size_t)sim->n);
-        rc |= grains_h5_write_doubles(f, "snapshot/vx", last + 2 * sim->n, (size_t)sim->n);
-        rc |= grains_h5_write_doubles(f, "snapshot/vy", last + 3 * sim->n, (size_t)sim->n);
-        hid_t ds = H5Dopen2(f, "snapshot/x", H5P_DEFAULT);
-        if (ds >= 0) {
-            rc |= grains_h5_set_attr_double(ds, "time", o->time[o->frames - 1]);
-            rc |= grains_h5_set_attr_double(ds, "radius", sim->radius);
-            H5Dclose(ds);
-        }
-    }
+    /* each observer its own groups (docs/analysis.md), in table order */
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
+        rc |= grains_run_observer_kinds[k]->write(obs->self[k], sim, f);
     return grains_h5_commit(f, rc == 0, path, err, errlen);
 }
 
@@ -429,43 +391,42 @@ static int run_progress(void *ctx, const grains_sim *sim)
     return 0;
 }
 
+/* Every observer of the table, fresh, from the parameters and the state at the start of
+ * the measurement (also on resume, before the checkpoint's fields are loaded into them). */
 static int observers_init(run_context *c)
 {
     run_observers *o = &c->obs;
     memset(o, 0, sizeof *o);
     c->have_obs = 1;
-    if (grains_velocity_obs_init(&o->vel, c->b.sigma, 40.0, 0.01) != 0 ||
-        grains_timeseries_obs_init(&o->ts, 1u << 16) != 0 ||
-        grains_spatial_obs_init(&o->spatial, &c->sim, c->b.sigma, 40.0, 0.01, 100) != 0 ||
-        grains_neighbour_obs_init(&o->neighbours, 1) != 0 ||
-        /* every 4th sample: a cluster lives far longer than a sample interval, and the
-         * union-find costs about what N_6r does */
-        grains_cluster_obs_init(&o->clusters, &c->sim, GRAINS_CLUSTER_LINK_RADII, 4) != 0 ||
-        grains_snapshot_obs_init(&o->snapshots, &c->sim, c->p.snapshot_every,
-                                 c->p.snapshot_every > 0.0 ? (size_t)c->p.max_snapshots : 0) != 0)
-        return -1;
+    double T = c->b.sigma * c->b.sigma;
+    grains_observer_setup setup = {
+        .params = &c->p, .sim = &c->sim, .sigma = c->b.sigma,
+        .mean_free_time = 1.0 / enskog_rate(geometry_of(&c->p).density, c->sim.diameter, c->p.phi, T)};
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
+        if (!(o->self[k] = grains_run_observer_kinds[k]->create(&setup))) return -1;
     return 0;
 }
 
 static void observers_attach(run_context *c)
 {
     c->sim.n_observers = 0;
-    grains_sim_add_observer(&c->sim, grains_velocity_observer(&c->obs.vel));
-    grains_sim_add_observer(&c->sim, grains_timeseries_observer(&c->obs.ts));
-    grains_sim_add_observer(&c->sim, grains_spatial_observer(&c->obs.spatial));
-    grains_sim_add_observer(&c->sim, grains_neighbour_observer(&c->obs.neighbours));
-    if (!c->obs.clusters_incomplete) grains_sim_add_observer(&c->sim, grains_cluster_observer(&c->obs.clusters));
-    grains_sim_add_observer(&c->sim, grains_snapshot_observer(&c->obs.snapshots));
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k) {
+        grains_observer obs = {grains_run_observer_kinds[k]->ops, c->obs.self[k]};
+        grains_sim_add_observer(&c->sim, obs);
+    }
 }
 
 static void observers_free(run_observers *o)
 {
-    grains_velocity_obs_free(&o->vel);
-    grains_timeseries_obs_free(&o->ts);
-    grains_spatial_obs_free(&o->spatial);
-    grains_neighbour_obs_free(&o->neighbours);
-    grains_cluster_obs_free(&o->clusters);
-    grains_snapshot_obs_free(&o->snapshots);
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
+        if (o->self[k]) grains_run_observer_kinds[k]->destroy(o->self[k]);
+    memset(o, 0, sizeof *o);
+}
+
+/* Checkpoint group of observer kind k: observers/<name> */
+static void observer_group(char *buf, size_t len, size_t k)
+{
+    snprintf(buf, len, "%s/%s", GRAINS_CK_OBSERVERS, grains_run_observer_kinds[k]->name);
 }
 
 static void start_measurement(run_context *c)
@@ -510,45 +471,23 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     int rc = 0;
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, &c->p, (uint64_t)c->p.seed);
-    rc |= grains_h5_set_attr_double(root, "sequence", (double)seq);
+    rc |= grains_h5_set_attr_double(root, GRAINS_CK_ATTR_SEQUENCE, (double)seq);
     /* the run this checkpoint belongs to (grains/rundir.h): resume uses only the
      * checkpoints of the run that owns the directory */
     char *identity = grains_run_identity("run", grains_run_param_table, &c->p);
-    rc |= identity ? grains_h5_set_attr_string(root, "run_identity", identity) : -1;
+    rc |= identity ? grains_h5_set_attr_string(root, GRAINS_CK_ATTR_RUN_IDENTITY, identity) : -1;
     free(identity);
-    rc |= grains_h5_write_blob(f, "run/params", &c->p, sizeof c->p);
-    rc |= grains_h5_write_blob(f, "run/baseline", &b, sizeof b);
-    rc |= grains_sim_save(f, "engine", &c->sim);
-    rc |= grains_h5_write_blob(f, "drive/state", &c->drive, sizeof c->drive);
-    if (b.phase) {
-        const run_observers *o = &c->obs;
-        rc |= grains_histogram_save(f, "observers/velocity", &o->vel.hist);
-        rc |= grains_h5_write_blob(f, "observers/timeseries", &o->ts, sizeof o->ts);
-        rc |= grains_h5_write_blob(f, "observers/timeseries_time", o->ts.time, o->ts.cap * sizeof(double));
-        rc |= grains_h5_write_blob(f, "observers/timeseries_energy", o->ts.energy, o->ts.cap * sizeof(double));
-        rc |= grains_h5_write_blob(f, "observers/timeseries_collisions", o->ts.collisions, o->ts.cap * sizeof(uint64_t));
-        rc |= grains_h5_write_blob(f, "observers/timeseries_heatings", o->ts.heatings, o->ts.cap * sizeof(uint64_t));
-        rc |= grains_h5_write_blob(f, "observers/spatial", &o->spatial, sizeof o->spatial);
-        for (int k = 0; k < GRAINS_RINGS; ++k) {
-            char path[64];
-            snprintf(path, sizeof path, "observers/ring%d", k);
-            rc |= grains_histogram_save(f, path, &o->spatial.ring_hist[k]);
+    rc |= grains_h5_write_blob(f, GRAINS_CK_RUN_PARAMS, &c->p, sizeof c->p);
+    rc |= grains_h5_write_blob(f, GRAINS_CK_RUN_BASELINE, &b, sizeof b);
+    rc |= grains_sim_save(f, GRAINS_CK_ENGINE, &c->sim);
+    rc |= grains_h5_write_blob(f, GRAINS_CK_DRIVE_STATE, &c->drive, sizeof c->drive);
+    rc |= grains_h5_set_attr_double(root, GRAINS_CK_ATTR_LAYOUT, GRAINS_CK_LAYOUT);
+    if (b.phase)
+        for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k) {
+            char group[256];
+            observer_group(group, sizeof group, k);
+            rc |= grains_run_observer_kinds[k]->save(c->obs.self[k], f, group);
         }
-        size_t nb = (size_t)o->spatial.profile_bins;
-        rc |= grains_h5_write_blob(f, "observers/profile_count", o->spatial.profile_count, nb * sizeof(double));
-        rc |= grains_h5_write_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
-        rc |= grains_h5_write_blob(f, "observers/neighbours", &o->neighbours, sizeof o->neighbours);
-        rc |= grains_histogram_save(f, "observers/n6r", &o->neighbours.hist);
-        if (!o->clusters_incomplete) {
-            rc |= grains_histogram_save(f, "observers/largest_cluster", &o->clusters.hist);
-            rc |= grains_h5_write_u64s(f, "observers/largest_cluster_seen", &o->clusters.seen, 1);
-        }
-        rc |= grains_h5_write_blob(f, "observers/snapshots", &o->snapshots, sizeof o->snapshots);
-        size_t frames = o->snapshots.frames;
-        rc |= grains_h5_write_blob(f, "observers/snapshot_time", o->snapshots.time, frames * sizeof(double));
-        rc |= grains_h5_write_blob(f, "observers/snapshot_state", o->snapshots.state,
-                                   frames * 4 * (size_t)o->snapshots.n * sizeof(double));
-    }
     /* last: a CRC-32 over every byte written above (engine, drive, observers,
      * parameters, identity), checked before a resume uses the file; computed and
      * stamped on the in-memory file, before its image goes to disk */
@@ -614,16 +553,19 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
         return -1;
     }
     int rc = -1;
-    double stored = -1, seq = -1;
+    double stored = -1, seq = -1, layout = -1;
     uint32_t crc = 0;
     char *owner = NULL;
     if (grains_h5_get_attr_double(f, "/", CHECKPOINT_CRC_ATTR, &stored) != 0)
         snprintf(why, whylen, "it has no checksum (written by an older grains?)");
     else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
         snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
-    else if (!(owner = read_root_string(f, "run_identity")) || strcmp(owner, identity))
+    else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_LAYOUT, &layout) != 0 || layout != GRAINS_CK_LAYOUT)
+        snprintf(why, whylen, "it has the layout of an older grains (observers saved as raw structs), which this "
+                 "grains does not read; run again");
+    else if (!(owner = read_root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY)) || strcmp(owner, identity))
         snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
-    else if (grains_h5_get_attr_double(f, "/", "sequence", &seq) != 0)
+    else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_SEQUENCE, &seq) != 0)
         snprintf(why, whylen, "it has no sequence number");
     else
         rc = 0;
@@ -702,14 +644,14 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         if (*refused[k]) fprintf(stderr, "grains resume: %s; using '%s'\n", refused[k], best_path);
     hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     int rc = 0;
-    rc |= grains_h5_read_blob(f, "run/params", &c->p, sizeof c->p);
-    rc |= grains_h5_read_blob(f, "run/baseline", &c->b, sizeof c->b);
+    rc |= grains_h5_read_blob(f, GRAINS_CK_RUN_PARAMS, &c->p, sizeof c->p);
+    rc |= grains_h5_read_blob(f, GRAINS_CK_RUN_BASELINE, &c->b, sizeof c->b);
     if (rc || !params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s' is unreadable or from another build of grains", best_path);
         return 2;
     }
-    if (grains_sim_load(f, "engine", &c->sim, err, errlen) != 0) {
+    if (grains_sim_load(f, GRAINS_CK_ENGINE, &c->sim, err, errlen) != 0) {
         H5Fclose(f);
         return 2;
     }
@@ -720,7 +662,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     grains_drive_state saved;
-    if (grains_h5_read_blob(f, "drive/state", &saved, sizeof saved) != 0 ||
+    if (grains_h5_read_blob(f, GRAINS_CK_DRIVE_STATE, &saved, sizeof saved) != 0 ||
         (int)saved.kind != c->p.drive ||
         grains_drive_init(&c->drive, saved.kind, saved.h, saved.dt, saved.heat_radius, 0, c->sim.n) != 0) {
         H5Fclose(f);
@@ -734,62 +676,13 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     /* re-plug the driver without re-predicting: the saved predictions are the state */
     c->sim.driver = grains_drive_driver(&c->drive);
     if (c->b.phase) {
+        /* each observer fresh from the saved parameters and state, then its saved fields */
         if (observers_init(c) != 0) rc = -1;
-        run_observers *o = &c->obs;
-        rc |= grains_histogram_load(f, "observers/velocity", &o->vel.hist);
-        grains_timeseries_obs ts;
-        rc |= grains_h5_read_blob(f, "observers/timeseries", &ts, sizeof ts);
-        if (!rc && ts.cap == o->ts.cap && ts.len <= ts.cap && ts.stride >= 1) {
-            o->ts.len = ts.len;
-            o->ts.stride = ts.stride;
-            o->ts.seen = ts.seen;
-            rc |= grains_h5_read_blob(f, "observers/timeseries_time", o->ts.time, ts.cap * sizeof(double));
-            rc |= grains_h5_read_blob(f, "observers/timeseries_energy", o->ts.energy, ts.cap * sizeof(double));
-            rc |= grains_h5_read_blob(f, "observers/timeseries_collisions", o->ts.collisions, ts.cap * sizeof(uint64_t));
-            rc |= grains_h5_read_blob(f, "observers/timeseries_heatings", o->ts.heatings, ts.cap * sizeof(uint64_t));
-        } else rc = -1;
-        grains_spatial_obs sp;
-        rc |= grains_h5_read_blob(f, "observers/spatial", &sp, sizeof sp);
-        if (!rc) {
-            o->spatial.samples = sp.samples;
-            memcpy(o->spatial.ring_collisions, sp.ring_collisions, sizeof sp.ring_collisions);
-            memcpy(o->spatial.ring_wall_heatings, sp.ring_wall_heatings, sizeof sp.ring_wall_heatings);
+        for (size_t k = 0; k < RUN_OBSERVER_KINDS && !rc; ++k) {
+            char group[256];
+            observer_group(group, sizeof group, k);
+            rc |= grains_run_observer_kinds[k]->load(c->obs.self[k], f, group);
         }
-        for (int k = 0; k < GRAINS_RINGS; ++k) {
-            char path[64];
-            snprintf(path, sizeof path, "observers/ring%d", k);
-            rc |= grains_histogram_load(f, path, &o->spatial.ring_hist[k]);
-        }
-        size_t nb = (size_t)o->spatial.profile_bins;
-        rc |= grains_h5_read_blob(f, "observers/profile_count", o->spatial.profile_count, nb * sizeof(double));
-        rc |= grains_h5_read_blob(f, "observers/profile_v2", o->spatial.profile_v2, nb * sizeof(double));
-        grains_neighbour_obs nbo;
-        rc |= grains_h5_read_blob(f, "observers/neighbours", &nbo, sizeof nbo);
-        if (!rc && nbo.every < 1) rc = -1;
-        if (!rc) { o->neighbours.every = nbo.every; o->neighbours.seen = nbo.seen; }
-        rc |= grains_histogram_load(f, "observers/n6r", &o->neighbours.hist);
-        /* checkpoints written before the cluster observer existed lack it: the run goes
-         * on without it rather than record a partial count */
-        if (H5Lexists(f, "observers/largest_cluster", H5P_DEFAULT) > 0) {
-            uint64_t *seen = NULL;
-            size_t nseen = 0;
-            rc |= grains_histogram_load(f, "observers/largest_cluster", &o->clusters.hist);
-            if (grains_h5_read_u64s(f, "observers/largest_cluster_seen", &seen, &nseen) == 0 && nseen == 1)
-                o->clusters.seen = seen[0];
-            else rc = -1;
-            free(seen);
-        } else o->clusters_incomplete = 1;
-        grains_snapshot_obs so;
-        rc |= grains_h5_read_blob(f, "observers/snapshots", &so, sizeof so);
-        if (!rc && so.max_frames == o->snapshots.max_frames && so.frames <= so.max_frames &&
-            so.n == o->snapshots.n) {
-            o->snapshots.next = so.next;
-            o->snapshots.frames = so.frames;
-            o->snapshots.skipped = so.skipped;
-            rc |= grains_h5_read_blob(f, "observers/snapshot_time", o->snapshots.time, so.frames * sizeof(double));
-            rc |= grains_h5_read_blob(f, "observers/snapshot_state", o->snapshots.state,
-                                      so.frames * 4 * (size_t)so.n * sizeof(double));
-        } else rc = -1;
         if (!rc) observers_attach(c);
     }
     H5Fclose(f);
@@ -819,10 +712,15 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     run_observers *obs = &c->obs;
     const run_baseline *b = &c->b;
     double wall = b->wall_measured + grains_now_seconds() - c->session_wall0;
-    grains_snapshot_take(&obs->snapshots, sim);
+    for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
+        if (grains_run_observer_kinds[k]->finish) grains_run_observer_kinds[k]->finish(obs->self[k], sim);
+    const grains_velocity_obs *vel = run_observer(obs, &grains_velocity_observer_kind);
+    const grains_snapshot_obs *snap = run_observer(obs, &grains_snapshot_observer_kind);
+    const grains_neighbour_obs *nbr = run_observer(obs, &grains_neighbour_observer_kind);
+    const grains_spatial_obs *sp = run_observer(obs, &grains_spatial_observer_kind);
     double time = sim->time - b->t0;
     uint64_t collisions = sim->collisions - b->c0, events = sim->events - b->e0, heatings = sim->heatings - b->h0;
-    double T = grains_histogram_mean_square(&obs->vel.hist);
+    double T = grains_histogram_mean_square(&vel->hist);
     geometry g = geometry_of(p);
 
     cJSON *s = grains_summary_new("run", grains_run_param_table, p, (uint64_t)p->seed);
@@ -839,7 +737,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "enskog_collision_rate", enskog_rate(g.density, sim->diameter, p->phi, T));
     cJSON_AddNumberToObject(s, "temperature", T);
     cJSON_AddNumberToObject(s, "sigma_x", sqrt(T));
-    cJSON_AddNumberToObject(s, "kurtosis_x", grains_histogram_kurtosis(&obs->vel.hist));
+    cJSON_AddNumberToObject(s, "kurtosis_x", grains_histogram_kurtosis(&vel->hist));
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
@@ -870,14 +768,13 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "overlaps", (double)(sim->overlaps + grains_sim_count_overlaps_fast(sim)));
     cJSON_AddNumberToObject(s, "stale_events", (double)(sim->stale_events - b->stale0));
     cJSON_AddNumberToObject(s, "tc_elastic_collisions", (double)(sim->tc_elastic - b->tc0));
-    cJSON_AddNumberToObject(s, "snapshots", (double)obs->snapshots.frames);
-    cJSON_AddNumberToObject(s, "snapshots_skipped", (double)obs->snapshots.skipped);
-    cJSON_AddNumberToObject(s, "n6r_mean", grains_histogram_mean(&obs->neighbours.hist));
+    cJSON_AddNumberToObject(s, "snapshots", (double)snap->frames);
+    cJSON_AddNumberToObject(s, "snapshots_skipped", (double)snap->skipped);
+    cJSON_AddNumberToObject(s, "n6r_mean", grains_histogram_mean(&nbr->hist));
     /* per ring (concentric, width r_max/5 about the box centre): disks, temperature,
      * kurtosis, collisions and wall heatings counted where they happen */
     cJSON *rings = cJSON_AddArrayToObject(s, "rings");
     for (int k = 0; k < GRAINS_RINGS; ++k) {
-        const grains_spatial_obs *sp = &obs->spatial;
         const grains_histogram *hk = &sp->ring_hist[k];
         cJSON *r = cJSON_CreateObject();
         double r0 = sp->r_max * k / GRAINS_RINGS, r1 = sp->r_max * (k + 1) / GRAINS_RINGS;
@@ -901,8 +798,8 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     static const char *const written[] = {"data.h5", "snapshots.xyz", "snapshot.xyz"};
     int nwritten = 0, rc = 0;
     if (write_data_h5(c->dir, p, obs, sim, err, errlen) != 0 || (++nwritten,
-        write_xyz(c->dir, "snapshots.xyz", sim, &obs->snapshots, 0, err, errlen) != 0) || (++nwritten,
-        write_xyz(c->dir, "snapshot.xyz", sim, &obs->snapshots, obs->snapshots.frames - 1, err, errlen) != 0) ||
+        write_xyz(c->dir, "snapshots.xyz", sim, snap, 0, err, errlen) != 0) || (++nwritten,
+        write_xyz(c->dir, "snapshot.xyz", sim, snap, snap->frames - 1, err, errlen) != 0) ||
         (++nwritten, grains_summary_write(s, c->dir, err, errlen) != 0)) {
         rc = 1;
         for (int k = 0; k < nwritten; ++k) {

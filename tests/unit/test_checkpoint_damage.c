@@ -100,29 +100,58 @@ static void damaged_engine_states_are_refused(void **state)
     ts_rmtree(dir);
 }
 
-/* Rewrite dataset name of the HDF5 file at path with new bytes. */
-static void rewrite_blob(const char *path, const char *name, const void *data, size_t bytes)
+/* A damage that keeps the checksum (a file edited by hand): restamp the CRC-32
+ * (run.c's "state_crc32"), so that the checks behind the checksum are exercised. */
+static void restamp_crc(hid_t f)
 {
-    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
-    assert_true(f >= 0);
-    assert_true(H5Ldelete(f, name, H5P_DEFAULT) >= 0);
-    assert_int_equal(grains_h5_write_blob(f, name, data, bytes), 0);
-    /* a damage that keeps the checksum (a file edited by hand): restamp the CRC-32
-     * (run.c's "state_crc32"), so that the checks behind the checksum are exercised */
     uint32_t crc;
     assert_int_equal(grains_h5_state_crc32(f, "state_crc32", &crc), 0);
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     assert_true(H5Adelete(root, "state_crc32") >= 0);
     assert_int_equal(grains_h5_set_attr_double(root, "state_crc32", (double)crc), 0);
     H5Gclose(root);
+}
+
+enum field_type { FIELD_BYTES, FIELD_DOUBLES, FIELD_U64S };
+
+/* Rewrite dataset name of the HDF5 file at path with new contents (data NULL: delete it). */
+static void rewrite_field(const char *path, const char *name, enum field_type type, const void *data, size_t n)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    if (H5Lexists(f, name, H5P_DEFAULT) > 0) assert_true(H5Ldelete(f, name, H5P_DEFAULT) >= 0);
+    if (data) {
+        int rc = type == FIELD_BYTES     ? grains_h5_write_blob(f, name, data, n)
+                 : type == FIELD_DOUBLES ? grains_h5_write_doubles(f, name, data, n)
+                                         : grains_h5_write_u64s(f, name, data, n);
+        assert_int_equal(rc, 0);
+    }
+    restamp_crc(f);
     H5Fclose(f);
 }
 
-static void read_blob(const char *path, const char *name, void *data, size_t bytes)
+static void rewrite_blob(const char *path, const char *name, const void *data, size_t bytes)
 {
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    rewrite_field(path, name, FIELD_BYTES, data, bytes);
+}
+static void rewrite_doubles(const char *path, const char *name, const double *x, size_t n)
+{
+    rewrite_field(path, name, FIELD_DOUBLES, x, n);
+}
+static void rewrite_u64s(const char *path, const char *name, const uint64_t *x, size_t n)
+{
+    rewrite_field(path, name, FIELD_U64S, x, n);
+}
+
+/* Remove the root attribute naming the checkpoint's layout, as an older grains wrote it. */
+static void remove_layout(const char *path)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
     assert_true(f >= 0);
-    assert_int_equal(grains_h5_read_blob(f, name, data, bytes), 0);
+    hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
+    assert_true(H5Adelete(root, "checkpoint_layout") >= 0);
+    H5Gclose(root);
+    restamp_crc(f);
     H5Fclose(f);
 }
 
@@ -187,14 +216,12 @@ static void resume_refuses_damaged_run_state(void **state)
     f = fopen(ck, "wb");
     assert_int_equal(fwrite(intact, 1, len, f), len);
     fclose(f);
-    grains_snapshot_obs so;
-    read_blob(ck, "observers/snapshots", &so, sizeof so);
-    so.frames = so.max_frames + 5;
-    rewrite_blob(ck, "observers/snapshots", &so, sizeof so);
-    double *zeros = calloc(so.frames * 4 * (size_t)so.n, sizeof *zeros);
+    uint64_t frames = (uint64_t)p.max_snapshots + 5;
+    rewrite_u64s(ck, "observers/snapshots/frames", &frames, 1);
+    double *zeros = calloc(frames * 4 * (size_t)p.n, sizeof *zeros);
     assert_non_null(zeros);
-    rewrite_blob(ck, "observers/snapshot_time", zeros, so.frames * sizeof(double));
-    rewrite_blob(ck, "observers/snapshot_state", zeros, so.frames * 4 * (size_t)so.n * sizeof(double));
+    rewrite_doubles(ck, "observers/snapshots/time", zeros, frames);
+    rewrite_doubles(ck, "observers/snapshots/state", zeros, frames * 4 * (size_t)p.n);
     free(zeros);
     assert_int_equal(resume(ck, err, sizeof err), 2);
     assert_non_null(strstr(err, "observations"));
@@ -202,11 +229,35 @@ static void resume_refuses_damaged_run_state(void **state)
     f = fopen(ck, "wb");
     assert_int_equal(fwrite(intact, 1, len, f), len);
     fclose(f);
-    grains_timeseries_obs ts;
-    read_blob(ck, "observers/timeseries", &ts, sizeof ts);
-    ts.len = ts.cap + 1;
-    rewrite_blob(ck, "observers/timeseries", &ts, sizeof ts);
+    uint64_t ts_len = (1u << 16) + 1; /* the capacity the run gives it, plus one */
+    rewrite_u64s(ck, "observers/timeseries/len", &ts_len, 1);
+    double *series = calloc(ts_len, sizeof *series);
+    uint64_t *counts = calloc(ts_len, sizeof *counts);
+    assert_true(series && counts);
+    rewrite_doubles(ck, "observers/timeseries/time", series, ts_len);
+    rewrite_doubles(ck, "observers/timeseries/energy", series, ts_len);
+    rewrite_u64s(ck, "observers/timeseries/collisions", counts, ts_len);
+    rewrite_u64s(ck, "observers/timeseries/heatings", counts, ts_len);
+    free(series);
+    free(counts);
     assert_int_equal(resume(ck, err, sizeof err), 2);
+    assert_non_null(strstr(err, "observations"));
+
+    /* an observer's field missing (a save without its load, or the reverse) */
+    f = fopen(ck, "wb");
+    assert_int_equal(fwrite(intact, 1, len, f), len);
+    fclose(f);
+    rewrite_blob(ck, "observers/free_flight/last", NULL, 0);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    assert_non_null(strstr(err, "observations"));
+
+    /* a checkpoint of the layout before observers saved their fields */
+    f = fopen(ck, "wb");
+    assert_int_equal(fwrite(intact, 1, len, f), len);
+    fclose(f);
+    remove_layout(ck);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    assert_non_null(strstr(err, "older grains"));
 
     /* the intact checkpoint still resumes */
     f = fopen(ck, "wb");
