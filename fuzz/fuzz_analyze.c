@@ -12,6 +12,7 @@
 
 #include <math.h>
 
+#include "grains/datafile.h"
 #include "grains/output.h"
 #include "grains/analyze.h"
 
@@ -42,7 +43,9 @@ static void write_histogram(hid_t f, const char *path, recipe *r)
     free(counts);
     hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
     if (ds < 0) return;
-    static const char *const attrs[] = {"lo", "hi", "underflow", "overflow", "n", "sum1", "sum2", "sum4"};
+    static const char *const attrs[] = {GRAINS_DF_HIST_LO, GRAINS_DF_HIST_HI, GRAINS_DF_HIST_UNDERFLOW,
+                                        GRAINS_DF_HIST_OVERFLOW, GRAINS_DF_HIST_N, GRAINS_DF_HIST_SUM1,
+                                        GRAINS_DF_HIST_SUM2, GRAINS_DF_HIST_SUM4};
     for (size_t a = 0; a < sizeof attrs / sizeof *attrs; ++a) {
         double v;
         take(r, &v, sizeof v);
@@ -67,20 +70,20 @@ static void write_recipe(const char *path, const uint8_t *data, size_t size)
     hid_t f = grains_h5_create(path);
     if (f < 0) abort();
     uint8_t present = take_byte(&r);
-    if (present & 1) write_histogram(f, "velocity/histogram", &r);
+    if (present & 1) write_histogram(f, GRAINS_DF_VELOCITY_HISTOGRAM, &r);
     for (int k = 0; k < 5; ++k)
         if (present & (2 << k)) {
             char ring[32];
-            snprintf(ring, sizeof ring, "velocity/rings/%d", k);
+            snprintf(ring, sizeof ring, GRAINS_DF_VELOCITY_RING_FMT, k);
             write_histogram(f, ring, &r);
         }
     if (present & 64) {
-        write_doubles(f, "profiles/r_edges", &r);
-        write_doubles(f, "profiles/density", &r);
-        write_doubles(f, "profiles/v2", &r);
-        write_doubles(f, "profiles/observations", &r);
+        write_doubles(f, GRAINS_DF_PROFILES_R_EDGES, &r);
+        write_doubles(f, GRAINS_DF_PROFILES_DENSITY, &r);
+        write_doubles(f, GRAINS_DF_PROFILES_V2, &r);
+        write_doubles(f, GRAINS_DF_PROFILES_OBSERVATIONS, &r);
     }
-    if (present & 128) write_histogram(f, "neighbours/n6r", &r);
+    if (present & 128) write_histogram(f, GRAINS_DF_NEIGHBOURS_N6R, &r);
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     double v;
     take(&r, &v, sizeof v);

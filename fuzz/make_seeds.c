@@ -8,6 +8,7 @@
 #include <hdf5.h>
 
 #include "grains/histogram.h"
+#include "grains/datafile.h"
 #include "grains/output.h"
 #include "grains/run.h"
 
@@ -38,11 +39,11 @@ static void write_file(const char *dir, const char *name, int velocity, int prof
     grains_histogram h;
     if (velocity) {
         gaussian(&h, -6.0, 6.0, 48, 400.0);
-        rc |= grains_h5_write_histogram(f, "velocity/histogram", &h);
+        rc |= grains_h5_write_histogram(f, GRAINS_DF_VELOCITY_HISTOGRAM, &h);
         grains_histogram_free(&h);
         for (int k = 0; k < 5; ++k) {
             char ring[64];
-            snprintf(ring, sizeof ring, "velocity/rings/%d", k);
+            snprintf(ring, sizeof ring, GRAINS_DF_VELOCITY_RING_FMT, k);
             gaussian(&h, -6.0, 6.0, 24, 40.0 * (k + 1));
             rc |= grains_h5_write_histogram(f, ring, &h);
             grains_histogram_free(&h);
@@ -52,17 +53,17 @@ static void write_file(const char *dir, const char *name, int velocity, int prof
         double edges[6], density[5], v2[5], obs[5];
         for (int k = 0; k <= 5; ++k) edges[k] = 0.2 * k;
         for (int k = 0; k < 5; ++k) { density[k] = 10.0 + k; v2[k] = 1.0 - 0.1 * k; obs[k] = 100.0 * (k + 1); }
-        rc |= grains_h5_write_doubles(f, "profiles/r_edges", edges, 6);
-        rc |= grains_h5_write_doubles(f, "profiles/density", density, 5);
-        rc |= grains_h5_write_doubles(f, "profiles/v2", v2, 5);
-        rc |= grains_h5_write_doubles(f, "profiles/counts", obs, 5);
-        rc |= grains_h5_write_doubles(f, "profiles/observations", obs, 5);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_R_EDGES, edges, 6);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_DENSITY, density, 5);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_V2, v2, 5);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_COUNTS, obs, 5);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_PROFILES_OBSERVATIONS, obs, 5);
     }
     if (n6r) {
         if (grains_histogram_init(&h, -0.5, 20.5, 21) != 0) exit(1);
         for (int k = 0; k < 21; ++k)
             for (int t = 0; t < 3 + (k % 5) * 4; ++t) grains_histogram_add(&h, k);
-        rc |= grains_h5_write_histogram(f, "neighbours/n6r", &h);
+        rc |= grains_h5_write_histogram(f, GRAINS_DF_NEIGHBOURS_N6R, &h);
         grains_histogram_free(&h);
     }
     char err[512];

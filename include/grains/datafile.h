@@ -17,6 +17,9 @@
 #define GRAINS_DF_ATTR_GRAINS_VERSION "grains_version"
 #define GRAINS_DF_ATTR_GIT_REVISION "git_revision"
 #define GRAINS_DF_ATTR_SEED "seed"
+/* the model's data.h5 (grains model) adds these root attributes */
+#define GRAINS_DF_ATTR_REPLICAS "replicas"
+#define GRAINS_DF_ATTR_SIGMA_REF "sigma_ref"
 
 /* A histogram is a dataset of uint64 counts with these attributes
  * (grains_h5_write_histogram / grains_h5_read_histogram). */

@@ -14,6 +14,7 @@
 #include <hdf5.h>
 
 #include "grains/analysis.h"
+#include "grains/datafile.h"
 #include "grains/analyze.h"
 #include "grains/observers.h"
 #include "grains/vec2.h"
@@ -419,7 +420,7 @@ static void cluster_json(cJSON *root, const cluster_input *ci, const profiles_da
         largest_sd = sqrt(fmax(0.0, ms - mean * mean)) / (double)n;
         samples = (double)ci->hist.n;
         link = ci->link_radii;
-        largest_from = "neighbours/largest_cluster";
+        largest_from = GRAINS_DF_LARGEST_CLUSTER;
     } else if (ci->frames && geometry && ci->nframes_values >= 4 * (size_t)n && n > 0) {
         /* older files: the recorded snapshots (at least the final state) */
         size_t frames = ci->nframes_values / (4 * (size_t)n);
@@ -437,7 +438,7 @@ static void cluster_json(cJSON *root, const cluster_input *ci, const profiles_da
             cs.largest_fraction = s1 / (double)frames;
             largest_sd = sqrt(fmax(0.0, s2 / (double)frames - cs.largest_fraction * cs.largest_fraction));
             samples = (double)frames;
-            largest_from = "snapshots/state";
+            largest_from = GRAINS_DF_SNAPSHOTS_STATE;
         }
         free(parent);
         free(sz);
@@ -633,16 +634,16 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     cJSON *missing = cJSON_CreateArray();
 
     /* Read everything first so that bad input leaves nothing behind. */
-    int r = read_optional_histogram(file, "velocity/histogram", &whole.hist);
+    int r = read_optional_histogram(file, GRAINS_DF_VELOCITY_HISTOGRAM, &whole.hist);
     if (r < 0) {
         snprintf(err, errlen, "%s: velocity/histogram is unreadable", path);
         goto out;
     }
     whole.present = (r == 0);
-    if (!whole.present) cJSON_AddItemToArray(missing, cJSON_CreateString("velocity/histogram"));
+    if (!whole.present) cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_VELOCITY_HISTOGRAM));
     for (int i = 0; i < GRAINS_RINGS; ++i) {
         char ring_path[64];
-        snprintf(ring_path, sizeof ring_path, "velocity/rings/%d", i);
+        snprintf(ring_path, sizeof ring_path, GRAINS_DF_VELOCITY_RING_FMT, i);
         r = read_optional_histogram(file, ring_path, &rings[i].hist);
         if (r < 0) {
             snprintf(err, errlen, "%s: %s is unreadable", path, ring_path);
@@ -651,11 +652,11 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         rings[i].present = (r == 0);
         if (!rings[i].present) cJSON_AddItemToArray(missing, cJSON_CreateString(ring_path));
     }
-    r = read_optional_doubles(file, "profiles/r_edges", &prof.r_edges, &prof.nedges);
+    r = read_optional_doubles(file, GRAINS_DF_PROFILES_R_EDGES, &prof.r_edges, &prof.nedges);
     if (r == 0) {
-        if (read_optional_doubles(file, "profiles/density", &prof.density, &prof.ndensity) < 0 ||
-            read_optional_doubles(file, "profiles/v2", &prof.v2, &prof.nv2) < 0 ||
-            read_optional_doubles(file, "profiles/observations", &prof.observations, &prof.nobservations) < 0) {
+        if (read_optional_doubles(file, GRAINS_DF_PROFILES_DENSITY, &prof.density, &prof.ndensity) < 0 ||
+            read_optional_doubles(file, GRAINS_DF_PROFILES_V2, &prof.v2, &prof.nv2) < 0 ||
+            read_optional_doubles(file, GRAINS_DF_PROFILES_OBSERVATIONS, &prof.observations, &prof.nobservations) < 0) {
             snprintf(err, errlen, "%s: profiles are unreadable", path);
             goto out;
         }
@@ -664,24 +665,24 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         snprintf(err, errlen, "%s: profiles/r_edges is unreadable", path);
         goto out;
     }
-    if (!prof.present) cJSON_AddItemToArray(missing, cJSON_CreateString("profiles"));
-    r = read_optional_histogram(file, "neighbours/n6r", &n6r_hist);
+    if (!prof.present) cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_PROFILES));
+    r = read_optional_histogram(file, GRAINS_DF_NEIGHBOURS_N6R, &n6r_hist);
     if (r < 0) {
         snprintf(err, errlen, "%s: neighbours/n6r is unreadable", path);
         goto out;
     }
     have_n6r = (r == 0);
-    if (!have_n6r) cJSON_AddItemToArray(missing, cJSON_CreateString("neighbours/n6r"));
-    r = read_optional_histogram(file, "neighbours/largest_cluster", &clusters.hist);
-    if (r < 0 || (r == 0 && grains_h5_get_attr_double(file, "neighbours/largest_cluster", "link_radii",
+    if (!have_n6r) cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_NEIGHBOURS_N6R));
+    r = read_optional_histogram(file, GRAINS_DF_LARGEST_CLUSTER, &clusters.hist);
+    if (r < 0 || (r == 0 && grains_h5_get_attr_double(file, GRAINS_DF_LARGEST_CLUSTER, GRAINS_DF_ATTR_LINK_RADII,
                                                       &clusters.link_radii) != 0)) {
         snprintf(err, errlen, "%s: neighbours/largest_cluster is unreadable", path);
         goto out;
     }
     clusters.have_hist = (r == 0);
     if (!clusters.have_hist) {
-        cJSON_AddItemToArray(missing, cJSON_CreateString("neighbours/largest_cluster"));
-        if (read_optional_doubles(file, "snapshots/state", &clusters.frames, &clusters.nframes_values) < 0) {
+        cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_LARGEST_CLUSTER));
+        if (read_optional_doubles(file, GRAINS_DF_SNAPSHOTS_STATE, &clusters.frames, &clusters.nframes_values) < 0) {
             snprintf(err, errlen, "%s: snapshots/state is unreadable", path);
             goto out;
         }

@@ -1,4 +1,5 @@
 #include "grains/output.h"
+#include "grains/datafile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -552,12 +553,12 @@ int grains_h5_write_params(hid_t loc, const char *command, const grains_param_sp
                            const void *params, uint64_t seed)
 {
     int rc = 0;
-    rc |= grains_h5_set_attr_string(loc, "command", command);
-    rc |= grains_h5_set_attr_string(loc, "grains_version", grains_version());
-    rc |= grains_h5_set_attr_string(loc, "git_revision", grains_git_revision());
+    rc |= grains_h5_set_attr_string(loc, GRAINS_DF_ATTR_COMMAND, command);
+    rc |= grains_h5_set_attr_string(loc, GRAINS_DF_ATTR_GRAINS_VERSION, grains_version());
+    rc |= grains_h5_set_attr_string(loc, GRAINS_DF_ATTR_GIT_REVISION, grains_git_revision());
     char seedbuf[32];
     snprintf(seedbuf, sizeof seedbuf, "%llu", (unsigned long long)seed);
-    rc |= grains_h5_set_attr_string(loc, "seed", seedbuf);
+    rc |= grains_h5_set_attr_string(loc, GRAINS_DF_ATTR_SEED, seedbuf);
     for (; table->name; ++table) {
         const char *p = (const char *)params + table->offset;
         if (H5Aexists(loc, table->name) > 0) continue; /* "seed" is written above, exactly */
@@ -577,15 +578,15 @@ int grains_h5_write_histogram(hid_t file, const char *path, const grains_histogr
     hid_t ds = H5Dopen2(file, path, H5P_DEFAULT);
     if (ds < 0) return -1;
     int rc = 0;
-    rc |= grains_h5_set_attr_double(ds, "lo", h->lo);
-    rc |= grains_h5_set_attr_double(ds, "hi", h->hi);
-    rc |= grains_h5_set_attr_double(ds, "nbins", (double)h->nbins);
-    rc |= grains_h5_set_attr_double(ds, "underflow", (double)h->underflow);
-    rc |= grains_h5_set_attr_double(ds, "overflow", (double)h->overflow);
-    rc |= grains_h5_set_attr_double(ds, "n", (double)h->n);
-    rc |= grains_h5_set_attr_double(ds, "sum1", h->sum1);
-    rc |= grains_h5_set_attr_double(ds, "sum2", h->sum2);
-    rc |= grains_h5_set_attr_double(ds, "sum4", h->sum4);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_LO, h->lo);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_HI, h->hi);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_NBINS, (double)h->nbins);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_UNDERFLOW, (double)h->underflow);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_OVERFLOW, (double)h->overflow);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_N, (double)h->n);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_SUM1, h->sum1);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_SUM2, h->sum2);
+    rc |= grains_h5_set_attr_double(ds, GRAINS_DF_HIST_SUM4, h->sum4);
     H5Dclose(ds);
     return rc ? -1 : 0;
 }
@@ -646,15 +647,15 @@ int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h)
     double v;
     int rc = 0;
     h->nbins = (int64_t)n;
-    rc |= grains_h5_get_attr_double(file, path, "lo", &h->lo);
-    rc |= grains_h5_get_attr_double(file, path, "hi", &h->hi);
-    rc |= grains_h5_get_attr_double(file, path, "underflow", &v) || count_from_double(v, &h->underflow);
-    rc |= grains_h5_get_attr_double(file, path, "overflow", &v) || count_from_double(v, &h->overflow);
-    rc |= grains_h5_get_attr_double(file, path, "n", &v) || count_from_double(v, &h->n);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_LO, &h->lo);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_HI, &h->hi);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_UNDERFLOW, &v) || count_from_double(v, &h->underflow);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_OVERFLOW, &v) || count_from_double(v, &h->overflow);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_N, &v) || count_from_double(v, &h->n);
     if (!isfinite(h->lo) || !isfinite(h->hi)) rc = -1;
-    rc |= grains_h5_get_attr_double(file, path, "sum1", &h->sum1);
-    rc |= grains_h5_get_attr_double(file, path, "sum2", &h->sum2);
-    rc |= grains_h5_get_attr_double(file, path, "sum4", &h->sum4);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_SUM1, &h->sum1);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_SUM2, &h->sum2);
+    rc |= grains_h5_get_attr_double(file, path, GRAINS_DF_HIST_SUM4, &h->sum4);
     if (rc) { grains_histogram_free(h); return -1; }
     return 0;
 }

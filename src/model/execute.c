@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "grains/analysis.h"
+#include "grains/datafile.h"
 #include "grains/model.h"
 #include "grains/output.h"
 #include "grains/rundir.h"
@@ -223,14 +224,14 @@ static int write_data(const char *dir, const grains_model_params *p, long replic
     hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
     int rc = 0;
     rc |= grains_h5_write_params(root, "model", grains_model_param_table, p, (uint64_t)p->seed);
-    rc |= grains_h5_set_attr_double(root, "replicas", (double)replicas);
-    rc |= grains_h5_set_attr_double(root, "sigma_ref", r->sigma_ref);
+    rc |= grains_h5_set_attr_double(root, GRAINS_DF_ATTR_REPLICAS, (double)replicas);
+    rc |= grains_h5_set_attr_double(root, GRAINS_DF_ATTR_SIGMA_REF, r->sigma_ref);
     H5Gclose(root);
-    rc |= grains_h5_write_histogram(file, "velocity/histogram", &r->hist);
-    rc |= grains_h5_write_u64s(file, "timeseries/step", r->series_step, r->series_len);
-    rc |= grains_h5_write_doubles(file, "timeseries/energy", r->series_energy, r->series_len);
-    rc |= grains_h5_write_u64s(file, "timeseries/collisions", r->series_collisions, r->series_len);
-    rc |= grains_h5_write_u64s(file, "timeseries/heatings", r->series_heatings, r->series_len);
+    rc |= grains_h5_write_histogram(file, GRAINS_DF_VELOCITY_HISTOGRAM, &r->hist);
+    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_STEP, r->series_step, r->series_len);
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_TIMESERIES_ENERGY, r->series_energy, r->series_len);
+    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_COLLISIONS, r->series_collisions, r->series_len);
+    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_HEATINGS, r->series_heatings, r->series_len);
     return grains_h5_commit(file, rc == 0, path, err, errlen);
 }
 
