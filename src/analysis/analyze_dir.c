@@ -528,6 +528,17 @@ static int write_json(const cJSON *root, const char *dir, char *err, size_t errl
     return grains_out_commit(&out, err, errlen);
 }
 
+/* collision statistics tables (defined at the end of this file) */
+typedef struct collision_tables {
+    grains_histogram free_flight, loss;
+    int have_free_flight, have_loss;
+    double time_scale, disk_collisions, disks, duration, energy_scale;
+} collision_tables;
+static int collision_tables_read(hid_t file, const char *path, collision_tables *t, char *err, size_t errlen);
+static int collision_tables_write(const collision_tables *t, const char *dir, cJSON *files, char *err,
+                                  size_t errlen);
+static void collision_tables_free(collision_tables *t);
+
 /* ---- the call ------------------------------------------------------------- */
 
 grains_analyze_options grains_analyze_defaults(void)
@@ -630,6 +641,8 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     int have_n6r = 0;
     cluster_input clusters;
     memset(&clusters, 0, sizeof clusters);
+    collision_tables collision;
+    memset(&collision, 0, sizeof collision);
     cJSON *root = cJSON_CreateObject();
     cJSON *missing = cJSON_CreateArray();
 
@@ -687,6 +700,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
             goto out;
         }
     }
+    if (collision_tables_read(file, path, &collision, err, errlen) != 0) goto out;
     if (!whole.present && !prof.present && !have_n6r) {
         int any_ring = 0;
         for (int i = 0; i < GRAINS_RINGS; ++i) any_ring |= rings[i].present;
@@ -786,6 +800,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         if (write_n6r_table(&n6r_hist, dir, files, err, errlen) != 0) goto write_failed;
     }
     if (have_n6r || clusters.have_hist || clusters.frames) cluster_json(root, &clusters, &prof, &s, source, o.cluster_threshold);
+    if (collision_tables_write(&collision, dir, files, err, errlen) != 0) goto write_failed;
     cJSON_AddItemToObject(root, "files", files);
     files = NULL;
     if (write_json(root, dir, err, errlen) != 0) goto write_failed;
@@ -817,5 +832,93 @@ out:
     grains_histogram_free(&n6r_hist);
     grains_histogram_free(&clusters.hist);
     free(clusters.frames);
+    collision_tables_free(&collision);
     return status;
 }
+
+/* ==== collision statistics: free-flight times and energy lost per collision ==========
+ * From free_flight/histogram and collision_loss/histogram (the observers of those names,
+ * src/observers/); runs from before them and the model have neither: no table. Tables
+ * free_flight.tsv and collision_loss.tsv (docs/analysis.md): per bin its range, count and
+ * the probability density count / (all values x bin width), with its Poisson error. */
+
+static int collision_tables_read(hid_t file, const char *path, collision_tables *t, char *err, size_t errlen)
+{
+    int r = read_optional_histogram(file, GRAINS_DF_FREE_FLIGHT_HISTOGRAM, &t->free_flight);
+    if (r == 0) {
+        const char *h = GRAINS_DF_FREE_FLIGHT_HISTOGRAM;
+        if (grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_MEAN_FREE_TIME_SCALE, &t->time_scale) != 0 ||
+            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DISK_COLLISIONS, &t->disk_collisions) != 0 ||
+            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DISKS, &t->disks) != 0 ||
+            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DURATION, &t->duration) != 0)
+            r = -1;
+    }
+    if (r < 0) {
+        snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_FREE_FLIGHT_HISTOGRAM);
+        return -1;
+    }
+    t->have_free_flight = r == 0;
+    r = read_optional_histogram(file, GRAINS_DF_COLLISION_LOSS_HISTOGRAM, &t->loss);
+    if (r == 0 && grains_h5_get_attr_double(file, GRAINS_DF_COLLISION_LOSS_HISTOGRAM, GRAINS_DF_ATTR_ENERGY_SCALE,
+                                            &t->energy_scale) != 0)
+        r = -1;
+    if (r < 0) {
+        snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_COLLISION_LOSS_HISTOGRAM);
+        return -1;
+    }
+    t->have_loss = r == 0;
+    return 0;
+}
+
+/* count, density and its error per bin; every bin, also the empty ones */
+static void write_density_rows(FILE *f, const grains_histogram *h)
+{
+    double w = grains_histogram_bin_width(h), all = h->n ? (double)h->n : 1.0;
+    for (int64_t k = 0; k < h->nbins; ++k) {
+        double lo = h->lo + (double)k * w, c = (double)h->counts[k];
+        fprintf(f, "%.10g\t%.10g\t%.10g\t%llu\t%.10g\t%.6g\n", lo, lo + w, lo + 0.5 * w,
+                (unsigned long long)h->counts[k], c / (all * w), sqrt(c) / (all * w));
+    }
+}
+
+static int collision_tables_write(const collision_tables *t, const char *dir, cJSON *files, char *err,
+                                  size_t errlen)
+{
+    char header[1024];
+    if (t->have_free_flight) {
+        const grains_histogram *h = &t->free_flight;
+        /* per-disk collision frequency omega = disk_collisions / (disks x duration) */
+        double omega = t->disks > 0 && t->duration > 0 ? t->disk_collisions / (t->disks * t->duration) : NAN;
+        snprintf(header, sizeof header,
+                 "# time between successive collisions of a disk: %llu intervals, mean %.10g, 1/omega %.10g "
+                 "(omega = %.10g collisions per disk per time), %llu beyond the last bin; time scale %.10g "
+                 "(Enskog mean free time at the start)\n# t_lo\tt_hi\tt_mid\tcount\tpdf\tpdf_err",
+                 (unsigned long long)h->n, grains_histogram_mean(h), 1.0 / omega, omega,
+                 (unsigned long long)h->overflow, t->time_scale);
+        table tb;
+        FILE *f = table_open(&tb, dir, "free_flight.tsv", header);
+        if (f) write_density_rows(f, h);
+        if (table_close(&tb, files, err, errlen) != 0) return -1;
+    }
+    if (t->have_loss) {
+        const grains_histogram *h = &t->loss;
+        snprintf(header, sizeof header,
+                 "# kinetic energy lost per collision: %llu collisions, mean %.10g, total %.10g, %llu beyond the "
+                 "last bin; energy scale %.10g ((1 - eta^2) T at the start)\n"
+                 "# dE_lo\tdE_hi\tdE_mid\tcount\tpdf\tpdf_err",
+                 (unsigned long long)h->n, grains_histogram_mean(h), h->sum1, (unsigned long long)h->overflow,
+                 t->energy_scale);
+        table tb;
+        FILE *f = table_open(&tb, dir, "collision_loss.tsv", header);
+        if (f) write_density_rows(f, h);
+        if (table_close(&tb, files, err, errlen) != 0) return -1;
+    }
+    return 0;
+}
+
+static void collision_tables_free(collision_tables *t)
+{
+    grains_histogram_free(&t->free_flight);
+    grains_histogram_free(&t->loss);
+}
+/* ==== end of collision statistics ==================================================== */
