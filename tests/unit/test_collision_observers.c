@@ -19,6 +19,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "grains/observers.h"
 #include "grains/run.h"
@@ -173,12 +174,71 @@ static void maxwellian_losses_are_exponential(void **state)
     measured_free(&m);
 }
 
+/* The value after `key` in text. */
+static double number_after(const char *text, const char *key)
+{
+    const char *at = strstr(text, key);
+    if (!at) fail_msg("no '%s' in the table header", key);
+    return strtod(at + strlen(key), NULL);
+}
+
+/* grains run + grains analyze: data.h5's groups become free_flight.tsv and
+ * collision_loss.tsv, whose totals agree with summary.json's counters. */
+static void run_and_analyze_write_the_tables(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("colltables");
+    char dir[1200], cmd[2048], err[4096], path[1300];
+    snprintf(dir, sizeof dir, "%s/run", base);
+    snprintf(cmd, sizeof cmd, "run --quiet --out '%s' --set n=200 --set eta=0.9 --set measure=20", dir);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    snprintf(cmd, sizeof cmd, "analyze --quiet '%s'", dir);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    cJSON *s = ts_read_json(dir, "summary.json");
+    double rate = ts_json_number(s, "collision_rate"), lost = ts_json_number(s, "energy_lost");
+    double collisions = ts_json_number(s, "collisions");
+    cJSON_Delete(s);
+    size_t len;
+    snprintf(path, sizeof path, "%s/free_flight.tsv", dir);
+    char *ff = ts_read_file(path, &len);
+    assert_non_null(ff);
+    double omega = number_after(ff, "(omega = ");
+    printf("free_flight.tsv: omega %.10g, summary collision_rate %.10g\n", omega, rate);
+    assert_true(fabs(omega / rate - 1.0) < 1e-8);
+    /* rows: one per bin; counts in range + beyond = intervals */
+    double intervals = number_after(ff, "collisions of a disk: ");
+    uint64_t rows = 0, counted = 0;
+    for (const char *line = strchr(ff, '\n'); line && line[1]; line = strchr(line + 1, '\n')) {
+        if (line[1] == '#') continue;
+        double lo, hi, mid;
+        unsigned long long count;
+        assert_int_equal(sscanf(line + 1, "%lf %lf %lf %llu", &lo, &hi, &mid, &count), 4);
+        rows++;
+        counted += count;
+    }
+    assert_int_equal(rows, 2000);
+    assert_true((double)counted <= intervals && (double)counted > 0.9 * intervals);
+    /* every disk collided: intervals = 2C - N */
+    assert_true(intervals == 2.0 * collisions - 200.0);
+    free(ff);
+    snprintf(path, sizeof path, "%s/collision_loss.tsv", dir);
+    char *cl = ts_read_file(path, &len);
+    assert_non_null(cl);
+    double total = number_after(cl, "total ");
+    printf("collision_loss.tsv: total %.10g, summary energy_lost %.10g\n", total, lost);
+    assert_true(fabs(total / lost - 1.0) < 1e-8);
+    assert_true(number_after(cl, "per collision: ") == collisions);
+    free(cl);
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(bookkeeping_is_exact),
         cmocka_unit_test(elastic_mean_free_time_is_enskog),
         cmocka_unit_test(maxwellian_losses_are_exponential),
+        cmocka_unit_test(run_and_analyze_write_the_tables),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
