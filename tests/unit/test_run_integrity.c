@@ -140,7 +140,8 @@ static void flipped_bits_are_refused_or_harmless(void **state)
     size_t offsets[48];
     int noff = 0, ntargeted = 0;
     const char *parts[] = {"engine/sim", "engine/particles", "engine/calendar_key", "drive/state", "run/baseline",
-                           "run/params", "observers/velocity", "observers/n6r"};
+                           "run/params", "observers/velocity/histogram/counts",
+                           "observers/neighbours/n6r/counts"};
     for (size_t k = 0; k < sizeof parts / sizeof *parts; ++k) {
         size_t off, size;
         dataset_extent(ck, parts[k], &off, &size);
