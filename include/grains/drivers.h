@@ -1,4 +1,6 @@
-/* The driving mechanisms of the paper, each a grains_driver.
+/* The driving mechanisms of the paper, each a grains_driver and/or a wall rule
+ * (wall_rules.h), each described once: its row of GRAINS_DRIVES below and its
+ * grains_drive_desc in its own file under src/drivers/ (docs/extending.md).
  *
  * All kicks use f: a vector whose components are independent and uniform on
  * [-1/2, 1/2], drawn from the driver's own named stream "drive".
@@ -41,6 +43,16 @@
  *   wall-gaussian circle box: a thermal wall at temperature h: the disk leaves with a
  *                 Gaussian tangential component (variance h) and an inward normal
  *                 component from the flux-weighted (Rayleigh) law p(v) ~ v exp(-v^2/2h).
+ *   poisson       each disk is kicked at its own Poisson times of rate 1/dt with the uniform
+ *                 kick v += sqrt(h dt) f, the continuous-time counterpart of uniform heating
+ *                 (no global step). The N processes superpose to one of rate N/dt whose
+ *                 events pick a disk uniformly: one timed event, next at t + Exp(mean dt/N).
+ *                 The centre-of-mass momentum is not removed (a kick is one disk's; removing
+ *                 it would touch all N): it random-walks, <|P|^2> = N h t / 6, so the
+ *                 centre of mass takes the fraction 1/N of the power in, h t / 12 in all,
+ *                 never dissipated (collisions conserve P). The observers measure in the
+ *                 centre-of-mass frame, where the power in is h/12 (1 - 1/N) per disk, the
+ *                 same as uniform heating's after its removal. Periodic or circle box.
  *   none          free cooling.
  * Heatings are counted per disk kicked (a two-point event counts two); at the wall one per
  * kick, so a vector-reheat contact with k re-heats counts 1 + k heatings (the engine's
@@ -48,37 +60,80 @@
 #ifndef GRAINS_DRIVERS_H
 #define GRAINS_DRIVERS_H
 
+#include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "grains/rng.h"
 #include "grains/sim.h"
+#include "grains/wall_rules.h"
+
+/* The drives: one row each, X(KIND, "name", descriptor). The order is the `drive`
+ * parameter's (a contract: indices are stored in checkpoints); a new drive goes at the end.
+ * From this list come grains_drive_kind, grains_drive_names and grains_drive_table. */
+#define GRAINS_DRIVES(X)                                         \
+    X(NONE, "none", grains_drive_none_desc)                      \
+    X(UNIFORM, "uniform", grains_drive_uniform_desc)             \
+    X(WALL, "wall", grains_drive_wall_desc)                      \
+    X(WALL_GAUSSIAN, "wall-gaussian", grains_drive_wall_gaussian_desc) \
+    X(CENTRAL_DISC, "central-disc", grains_drive_central_disc_desc) \
+    X(TWO_POINT, "two-point", grains_drive_two_point_desc)       \
+    X(POISSON, "poisson", grains_drive_poisson_desc)
 
 typedef enum grains_drive_kind {
-    GRAINS_DRIVE_NONE = 0,
-    GRAINS_DRIVE_UNIFORM,
-    GRAINS_DRIVE_WALL,
-    GRAINS_DRIVE_WALL_GAUSSIAN,
-    GRAINS_DRIVE_CENTRAL_DISC,
-    GRAINS_DRIVE_TWO_POINT
+#define GRAINS_DRIVE_ENUM(kind, name, desc) GRAINS_DRIVE_##kind,
+    GRAINS_DRIVES(GRAINS_DRIVE_ENUM)
+#undef GRAINS_DRIVE_ENUM
+    GRAINS_DRIVE_COUNT
 } grains_drive_kind;
 
-/* The wall drive's kick (see above); order = grains_wall_kick_names of the run. */
-typedef enum grains_wall_kick {
-    GRAINS_WALL_KICK_NORMAL = 0,
-    GRAINS_WALL_KICK_VECTOR_ABS,
-    GRAINS_WALL_KICK_VECTOR_REHEAT,
-    GRAINS_WALL_KICK_NORMAL_BEFORE,
-    GRAINS_WALL_KICK_VECTOR_BEFORE
-} grains_wall_kick;
+/* "none", "uniform", ..., NULL: the `drive` parameter's choices. */
+extern const char *const grains_drive_names[GRAINS_DRIVE_COUNT + 1];
 
 typedef struct grains_drive_state {
     grains_drive_kind kind;
     grains_wall_kick wall_kick; /* the wall drive's reading (ignored by the others) */
     double h, dt, heat_radius;
     uint64_t steps;      /* timed events done */
+    double next_event;   /* poisson: the time of the next kick */
     grains_rng rng;
     double *kick;        /* 2N scratch for the kicks of one step (allocated once) */
 } grains_drive_state;
+
+/* What a drive's parameter check sees (resolved values). */
+typedef struct grains_drive_check {
+    grains_box_kind box;
+    double size, h, dt, heat_radius;
+} grains_drive_check;
+
+/* One drive, described once (the run's resolve, its help and the docs read these). */
+typedef struct grains_drive_desc {
+    const char *doc;          /* one line: `grains run --help` and the README's drive list */
+    unsigned boxes;           /* the boxes it runs in: GRAINS_BOXES_PERIODIC | GRAINS_BOXES_CIRCLE */
+    grains_wall_kind wall;    /* the wall rule it is (ELASTIC: none, the `wall` parameter decides) */
+    int uses_dt;              /* timed events every dt (on average): dt auto is resolved for it */
+    int samples_at_steps;     /* samples at its heating steps instead of every sample_dt */
+    double cell_occupancy;    /* default of cell_occupancy */
+    int kick_scratch;         /* needs 2N doubles of scratch (grains_drive_state.kick) */
+    const grains_driver_ops *ops;              /* NULL: none. A wall drive's ops have only .wall */
+    const grains_driver_ops *ops_full_rebuild; /* the simple reference form (NULL: ops) */
+    void (*init)(grains_drive_state *d, int32_t n); /* set-up after the common one (NULL: none) */
+    /* checks of its own parameters (NULL: none): 0, or -1 with a one-line message */
+    int (*check)(const grains_drive_check *c, char *err, size_t errlen);
+} grains_drive_desc;
+
+#define GRAINS_BOXES_PERIODIC (1u << GRAINS_BOX_PERIODIC)
+#define GRAINS_BOXES_CIRCLE (1u << GRAINS_BOX_CIRCLE)
+
+#define GRAINS_DRIVE_DECLARE(kind, name, desc) extern const grains_drive_desc desc;
+GRAINS_DRIVES(GRAINS_DRIVE_DECLARE)
+#undef GRAINS_DRIVE_DECLARE
+
+/* Indexed by grains_drive_kind. */
+extern const grains_drive_desc *const grains_drive_table[GRAINS_DRIVE_COUNT];
+
+/* One line per drive, "  name  (boxes) doc", for help texts. */
+void grains_drives_print_help(FILE *stream);
 
 int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, double dt,
                       double heat_radius, uint64_t seed, int32_t n);
@@ -89,8 +144,13 @@ void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick);
  * calls this; exposed for tests. */
 int grains_drive_wall_kick(grains_drive_state *d, grains_vec2 n, grains_vec2 *v);
 void grains_drive_free(grains_drive_state *d);
-/* The driver to plug into a simulation ({NULL, NULL} for none). */
+/* The driver to plug into a simulation ({NULL, NULL} for none). For wall and wall-gaussian
+ * it is the single-driver form (a driver with only a wall hook); a run plugs the timed part
+ * and the wall rule into their own slots instead (grains_drive_timed_driver, wall_rules.h),
+ * and a test pins the two forms to the same bits. */
 grains_driver grains_drive_driver(grains_drive_state *d);
+/* The timed part only: {NULL, NULL} for none, wall and wall-gaussian. */
+grains_driver grains_drive_timed_driver(grains_drive_state *d);
 /* The same drive with every prediction rebuilt at every heating step (central-disc: the
  * unkicked disks too): the simple reference the incremental step is tested against. */
 grains_driver grains_drive_driver_full_rebuild(grains_drive_state *d);

@@ -26,6 +26,7 @@ typedef struct grains_run_params {
     double cell_occupancy;
     int wall_kick;        /* index into grains_wall_kick_names (grains_wall_kick, drivers.h) */
     int init_angular_momentum; /* index into grains_init_angular_momentum_names: random, zero */
+    int wall;             /* index into grains_wall_names (grains_wall_kind, wall_rules.h); auto until resolved */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];

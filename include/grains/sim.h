@@ -4,10 +4,11 @@
  * Event kinds (after DynamO's split):
  *   - pair interactions: inelastic hard-disk collisions (kinematics.h);
  *   - local objects: the circular wall, whose contacts go through the
- *     driver's wall rule (elastic reflection by default);
+ *     wall rule (elastic reflection by default);
  *   - global helpers: the cell list, whose crossings are internal events;
  *   - timed system events: the driver's heating steps and the samples.
- * A simulation is this state plus a driver and a list of observers.
+ * A simulation is this state plus a timed driver, a wall rule and a list of observers;
+ * the driver and the wall rule are independent slots (a run may have one of each).
  *
  * Lazy clocks: particle i stores its position at its own time t_i; it is
  * brought up to date only when it takes part in an event, so an event costs
@@ -48,7 +49,7 @@ typedef struct grains_sim_config {
 
 struct grains_sim;
 
-/* A driver: timed global events (heating steps) and the wall rule. */
+/* A driver: timed global events (heating steps). */
 typedef struct grains_driver_ops {
     const char *name;
     /* Time of the next timed event after the current one (INFINITY: none). Called once at
@@ -56,8 +57,9 @@ typedef struct grains_driver_ops {
     double (*next_time)(void *self, const struct grains_sim *sim);
     /* Carry out the event at sim->time, changing velocities only through grains_sim_set_velocity. */
     void (*apply)(void *self, struct grains_sim *sim);
-    /* Circle box wall contact: replace *v (incoming) by the outgoing velocity; n is the outward
-     * unit normal. NULL: elastic reflection. */
+    /* A driver that also owns the wall (the single-driver form, kept for library users and as
+     * the reference the wall-rule slot is tested against): as grains_wall_rule_ops.contact.
+     * NULL: none. Used only when no wall rule is set (grains_sim_set_wall_rule). */
     void (*wall)(void *self, struct grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v);
     /* 1 if apply changes every velocity: the engine then rebuilds all predictions at once and
      * predicts no further than the next event (all later predictions would be thrown away).
@@ -72,6 +74,19 @@ typedef struct grains_driver {
     const grains_driver_ops *ops;
     void *self;
 } grains_driver;
+
+/* A wall rule: what happens at a contact of a disk with the circle box's wall. */
+typedef struct grains_wall_rule_ops {
+    const char *name;
+    /* Replace *v (incoming, v.n > 0) by the outgoing velocity; n is the outward unit normal.
+     * Count heatings in sim->heatings; the engine counts the energy change. */
+    void (*contact)(void *self, struct grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v);
+} grains_wall_rule_ops;
+
+typedef struct grains_wall_rule {
+    const grains_wall_rule_ops *ops; /* NULL: elastic reflection */
+    void *self;
+} grains_wall_rule;
 
 /* An observer: called on every collision, wall contact and sample. Any hook may be NULL. */
 typedef struct grains_observer_ops {
@@ -149,6 +164,7 @@ typedef struct grains_sim {
     double sample_dt, next_sample_time, next_driver_time;
 
     grains_driver driver;
+    grains_wall_rule wall_rule;
     grains_observer observers[GRAINS_MAX_OBSERVERS];
     int n_observers;
 
@@ -194,8 +210,10 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
 grains_particle *grains_particles_alloc(int32_t n);
 void grains_sim_free(grains_sim *sim);
 
-/* Plug in a driver (before the first advance) and observers. */
+/* Plug in a driver (before the first advance), a wall rule and observers. A wall rule set
+ * here takes the contacts even if the driver has a wall hook. */
 void grains_sim_set_driver(grains_sim *sim, grains_driver driver);
+void grains_sim_set_wall_rule(grains_sim *sim, grains_wall_rule rule);
 int grains_sim_add_observer(grains_sim *sim, grains_observer obs);
 
 /* Process events until `collisions` reaches collision_target or the time reaches

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "grains/drivers.h"
 #include "grains/output.h"
 #include "grains/run.h"
 
@@ -18,6 +19,8 @@ static void run_usage(FILE *f)
                "--force: replace the run DIR holds (without it, such a DIR is refused with status 2).\n"
                "parameters:\n");
     grains_params_print_help(grains_run_param_table, f);
+    fprintf(f, "drives (f: components uniform on [-1/2, 1/2]):\n");
+    grains_drives_print_help(f);
 }
 
 static int parse_option_number(const char *name, const char *value, grains_run_options *opt)

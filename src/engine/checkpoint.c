@@ -65,6 +65,8 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     sim->is_dirty = calloc((size_t)sim->n, 1);
     sim->driver.ops = NULL;
     sim->driver.self = NULL;
+    sim->wall_rule.ops = NULL;
+    sim->wall_rule.self = NULL;
     sim->n_observers = 0;
     sim->progress = NULL;
     sim->progress_ctx = NULL;

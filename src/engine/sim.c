@@ -463,7 +463,8 @@ static void process_wall(grains_sim *sim, int32_t i)
     grains_vec2 n = vec2(p->x / r, p->y / r);
     grains_vec2 v = vec2(p->vx, p->vy);
     double old_v2 = vec2_norm2(v);
-    if (sim->driver.ops && sim->driver.ops->wall) sim->driver.ops->wall(sim->driver.self, sim, i, n, &v);
+    if (sim->wall_rule.ops) sim->wall_rule.ops->contact(sim->wall_rule.self, sim, i, n, &v);
+    else if (sim->driver.ops && sim->driver.ops->wall) sim->driver.ops->wall(sim->driver.self, sim, i, n, &v);
     else v = reflect_velocity(v, n);
     p->vx = v.x;
     p->vy = v.y;
@@ -753,6 +754,8 @@ void grains_sim_set_driver(grains_sim *sim, grains_driver driver)
         }
     }
 }
+
+void grains_sim_set_wall_rule(grains_sim *sim, grains_wall_rule rule) { sim->wall_rule = rule; }
 
 int grains_sim_add_observer(grains_sim *sim, grains_observer obs)
 {

@@ -22,8 +22,6 @@
 #include "grains/util.h"
 
 const char *const grains_box_names[] = {"periodic", "circle", NULL};
-const char *const grains_drive_names[] = {"none", "uniform", "wall", "wall-gaussian", "central-disc",
-                                          "two-point", NULL};
 /* the order of grains_wall_kick (drivers.h) */
 const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
                                               "vector-before", NULL};
@@ -39,15 +37,16 @@ const grains_param_spec grains_run_param_table[] = {
     {"eta", GRAINS_PARAM_DOUBLE, P(eta), "0.8", 0.0, 1.0, NULL, "", "coefficient of normal restitution", 0},
     {"box", GRAINS_PARAM_CHOICE, P(box), "periodic", 0, 0, grains_box_names, "", "periodic square box or circular box with a hard wall", 0},
     {"size", GRAINS_PARAM_DOUBLE, P(size), "auto", 1e-6, 1e9, NULL, "length", "periodic: side L (auto = 2); circle: radius R (auto = 1)", 1},
-    {"drive", GRAINS_PARAM_CHOICE, P(drive), "none", 0, 0, grains_drive_names, "", "driving mechanism (none = free cooling)", 0},
+    {"drive", GRAINS_PARAM_CHOICE, P(drive), "none", 0, 0, grains_drive_names, "", "driving mechanism (none = free cooling; the drives: grains run --help, README)", 0},
     {"seed", GRAINS_PARAM_INT, P(seed), "1", 0, 9.2e18, NULL, "", "seed of every random stream of the run", 0},
     {"equilibrate", GRAINS_PARAM_DOUBLE, P(equilibrate), "10", 0, 1e12, NULL, "collisions per particle", "length of the unmeasured start", 0},
     {"measure", GRAINS_PARAM_DOUBLE, P(measure), "100", 1e-9, 1e12, NULL, "collisions per particle", "length of the measured part", 0},
     {"sample_dt", GRAINS_PARAM_DOUBLE, P(sample_dt), "auto", 1e-12, 1e12, NULL, "time", "time between samples (auto: the Enskog mean free time at init_temperature; uniform and central-disc sample at every heating step)", 1},
     {"tc", GRAINS_PARAM_DOUBLE, P(tc), "0", 0, 1e12, NULL, "time", "TC model: a collision is elastic if either disk collided less than tc ago (0 = off)", 0},
     {"h", GRAINS_PARAM_DOUBLE, P(h), "1", 0, 1e12, NULL, "velocity^2 / time (wall: velocity^2)", "heating strength", 0},
-    {"dt", GRAINS_PARAM_DOUBLE, P(dt), "auto", 1e-12, 1e12, NULL, "time", "heating interval of uniform, central-disc and two-point (auto: about half a collision in the whole system per step, from the Enskog rate at the expected steady temperature)", 1},
+    {"dt", GRAINS_PARAM_DOUBLE, P(dt), "auto", 1e-12, 1e12, NULL, "time", "heating interval of uniform, central-disc and two-point, mean interval between one disk's kicks of poisson (auto: about half a collision in the whole system per step, from the Enskog rate at the expected steady temperature)", 1},
     {"wall_kick", GRAINS_PARAM_CHOICE, P(wall_kick), "normal", 0, 0, grains_wall_kick_names, "", "wall: the reading of the paper's kick v' = v - 2 v_perp + sqrt(h) f (normal: inward normal push sqrt(h) u, u in [0,1); vector-abs: + sqrt(h) f, f's outward normal part turned inward; vector-reheat: + sqrt(h) f, an outward result is reflected and kicked again, each kick a heating; normal-before: sqrt(h) f_n added to the incoming normal part, then reflected; vector-before: sqrt(h) f added to the incoming velocity, then reflected; exact rules in docs/reproduce.md)", 0},
+    {"wall", GRAINS_PARAM_CHOICE, P(wall), "auto", 0, 0, grains_wall_names, "", "circle box: the wall rule, independent of the timed drive (auto: the drive's, heated for wall, thermal for wall-gaussian, else elastic; heated: drive = wall's kick, read by wall_kick; thermal: drive = wall-gaussian's thermal wall at temperature h). E.g. drive = two-point with wall = heated", 0},
     {"heat_radius", GRAINS_PARAM_DOUBLE, P(heat_radius), "auto", 1e-9, 1e9, NULL, "length", "central-disc: radius of the heated disc (auto = L/4)", 1},
     {"init_temperature", GRAINS_PARAM_DOUBLE, P(init_temperature), "1", 1e-300, 1e300, NULL, "velocity^2", "initial <v^2>/2", 0},
     {"init_angular_momentum", GRAINS_PARAM_CHOICE, P(init_angular_momentum), "random", 0, 0, grains_init_angular_momentum_names, "", "circle box: random keeps the angular momentum about the centre that the random initial velocities carry; zero removes their rigid rotation (L = 0) before scaling to init_temperature. Collisions, walls and radial wall kicks conserve L", 0},
@@ -109,7 +108,7 @@ static geometry geometry_of(const grains_run_params *p)
 
 static int check_sampling_can_finish(const grains_run_params *p, geometry g, char *err, size_t errlen)
 {
-    int at_steps = p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_CENTRAL_DISC;
+    int at_steps = grains_drive_table[p->drive]->samples_at_steps;
     const char *name = at_steps ? "dt" : "sample_dt";
     double interval = at_steps ? p->dt : p->sample_dt;
     if (isnan(interval)) return 0; /* dt auto: half a collision in the system per step */
@@ -128,21 +127,33 @@ static int check_sampling_can_finish(const grains_run_params *p, geometry g, cha
 int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
 {
     if (isnan(p->size)) p->size = p->box == GRAINS_BOX_PERIODIC ? 2.0 : 1.0;
-    int needs_circle = p->drive == GRAINS_DRIVE_WALL || p->drive == GRAINS_DRIVE_WALL_GAUSSIAN;
-    int needs_periodic = p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_CENTRAL_DISC ||
-                         p->drive == GRAINS_DRIVE_TWO_POINT;
-    if (needs_circle && p->box != GRAINS_BOX_CIRCLE) {
-        snprintf(err, errlen, "parameter 'drive': '%s' heats at the circular wall and needs box = circle",
-                 grains_drive_names[p->drive]);
+    const grains_drive_desc *drive = grains_drive_table[p->drive];
+    if (!(drive->boxes & (1u << p->box))) {
+        if (drive->boxes == GRAINS_BOXES_CIRCLE)
+            snprintf(err, errlen, "parameter 'drive': '%s' heats at the circular wall and needs box = circle",
+                     grains_drive_names[p->drive]);
+        else
+            snprintf(err, errlen, "parameter 'drive': '%s' needs box = %s", grains_drive_names[p->drive],
+                     grains_box_names[drive->boxes == GRAINS_BOXES_PERIODIC ? GRAINS_BOX_PERIODIC : GRAINS_BOX_CIRCLE]);
         return -1;
     }
-    if (needs_periodic && p->box != GRAINS_BOX_PERIODIC) {
-        snprintf(err, errlen, "parameter 'drive': '%s' needs box = periodic", grains_drive_names[p->drive]);
+    /* the wall rule: the drive's own (wall, wall-gaussian) or the `wall` parameter's */
+    if (p->wall == GRAINS_WALL_AUTO) p->wall = (int)drive->wall;
+    if (drive->wall != GRAINS_WALL_ELASTIC && p->wall != (int)drive->wall) {
+        snprintf(err, errlen, "parameter 'wall': '%s' contradicts drive = %s (which is the %s wall): leave wall = auto "
+                 "or choose a timed drive", grains_wall_names[p->wall], grains_drive_names[p->drive],
+                 grains_wall_names[drive->wall]);
         return -1;
     }
-    if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->drive != GRAINS_DRIVE_WALL) {
-        snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall, not of drive = %s",
-                 grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive]);
+    if (p->wall != GRAINS_WALL_ELASTIC && p->box != GRAINS_BOX_CIRCLE) {
+        snprintf(err, errlen, "parameter 'wall': '%s' needs box = circle (the periodic box has no wall)",
+                 grains_wall_names[p->wall]);
+        return -1;
+    }
+    if (p->wall_kick != GRAINS_WALL_KICK_NORMAL && p->wall != GRAINS_WALL_HEATED) {
+        snprintf(err, errlen, "parameter 'wall_kick': '%s' is a reading of drive = wall (or wall = heated), not of "
+                 "drive = %s with wall = %s", grains_wall_kick_names[p->wall_kick], grains_drive_names[p->drive],
+                 grains_wall_names[p->wall]);
         return -1;
     }
     if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
@@ -151,6 +162,10 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
         snprintf(err, errlen, "parameter 'h': drive '%s' needs h > 0", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->wall != GRAINS_WALL_ELASTIC && p->h <= 0.0) {
+        snprintf(err, errlen, "parameter 'h': wall '%s' needs h > 0", grains_wall_names[p->wall]);
         return -1;
     }
     /* collision counts are 64-bit integers: n x length / 2 must fit, with room to add them */
@@ -175,14 +190,12 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     double s = 2.0 * g.radius;
     if (isnan(p->sample_dt)) p->sample_dt = 1.0 / enskog_rate(g.density, s, p->phi, p->init_temperature);
     if (isnan(p->heat_radius)) p->heat_radius = 0.25 * p->size;
-    /* Measured (bench_heating, README): with a heating step every dt only contacts within
-     * one step matter, and smaller cells make the rebuild about 2x faster from N = 350 to
-     * 10^5; between steps larger cells mean fewer crossings. */
-    if (isnan(p->cell_occupancy))
-        p->cell_occupancy = (p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_CENTRAL_DISC) ? 0.3 : 1.0;
-    if (p->drive == GRAINS_DRIVE_CENTRAL_DISC && p->heat_radius > 0.5 * p->size) {
-        snprintf(err, errlen, "parameter 'heat_radius': %g is larger than half the box side", p->heat_radius);
-        return -1;
+    /* the drive's default (uniform, central-disc: 0.3, measured in bench_heating, README) */
+    if (isnan(p->cell_occupancy)) p->cell_occupancy = drive->cell_occupancy;
+    if (drive->check) {
+        grains_drive_check dc = {.box = (grains_box_kind)p->box, .size = p->size, .h = p->h, .dt = p->dt,
+                                 .heat_radius = p->heat_radius};
+        if (drive->check(&dc, err, errlen) != 0) return -1;
     }
     if (check_sampling_can_finish(p, g, err, errlen) != 0) return -1;
     if (isnan(p->dt)) {
@@ -197,14 +210,14 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
         /* a heating far too weak for the initial temperature: the first step would
          * come long after the whole run (estimated at init_temperature) is over */
         double run_time = (p->equilibrate + p->measure) / enskog_rate(g.density, s, p->phi, p->init_temperature);
-        if (needs_periodic && !(p->dt < 1e3 * run_time)) {
+        if (drive->uses_dt && !(p->dt < 1e3 * run_time)) {
             snprintf(err, errlen, "parameter 'h': %g is too weak for init_temperature = %g: the automatic heating "
                      "step dt = %.3g is longer than the whole run (about %.3g); raise h or set dt", p->h,
                      p->init_temperature, p->dt, run_time);
             return -1;
         }
     }
-    if (p->drive == GRAINS_DRIVE_NONE && p->eta == 1.0) {
+    if (p->drive == GRAINS_DRIVE_NONE && p->wall == GRAINS_WALL_ELASTIC && p->eta == 1.0) {
         /* elastic, undriven: the temperature stays init_temperature, so the length of
          * the measurement is known (measure mean free times) */
         double run_time = p->measure / enskog_rate(g.density, s, p->phi, p->init_temperature);
@@ -381,7 +394,8 @@ typedef struct run_baseline {
 typedef struct run_context {
     grains_run_params p;
     grains_sim sim;
-    grains_drive_state drive;
+    grains_drive_state drive;   /* the timed driver's state (wall drives: unused but for its kind) */
+    grains_wall_state wall;     /* the wall rule's */
     run_observers obs;
     run_baseline b;
     int have_sim, have_drive, have_obs;
@@ -520,6 +534,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     rc |= grains_h5_write_blob(f, "run/baseline", &b, sizeof b);
     rc |= grains_sim_save(f, "engine", &c->sim);
     rc |= grains_h5_write_blob(f, "drive/state", &c->drive, sizeof c->drive);
+    rc |= grains_h5_write_blob(f, "drive/wall", &c->wall, sizeof c->wall);
     if (b.phase) {
         const run_observers *o = &c->obs;
         rc |= grains_histogram_save(f, "observers/velocity", &o->vel.hist);
@@ -730,9 +745,16 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     c->have_drive = 1;
     grains_drive_set_wall_kick(&c->drive, saved.wall_kick);
     c->drive.steps = saved.steps;
+    c->drive.next_event = saved.next_event;
     c->drive.rng = saved.rng;
+    if (grains_h5_read_blob(f, "drive/wall", &c->wall, sizeof c->wall) != 0 || (int)c->wall.kind != c->p.wall) {
+        H5Fclose(f);
+        snprintf(err, errlen, "checkpoint: cannot restore the wall rule");
+        return 2;
+    }
     /* re-plug the driver without re-predicting: the saved predictions are the state */
-    c->sim.driver = grains_drive_driver(&c->drive);
+    c->sim.driver = grains_drive_timed_driver(&c->drive);
+    grains_sim_set_wall_rule(&c->sim, grains_wall_rule_of(&c->wall));
     if (c->b.phase) {
         if (observers_init(c) != 0) rc = -1;
         run_observers *o = &c->obs;
@@ -1079,7 +1101,13 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     }
     c->have_drive = 1;
     grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
-    grains_sim_set_driver(&c->sim, grains_drive_driver(&c->drive));
+    grains_sim_set_driver(&c->sim, grains_drive_timed_driver(&c->drive));
+    /* the wall rule in its own slot; its stream is "drive" when it is the only drive (so
+     * drive = wall is drive = none with wall = heated, bit for bit), else "wall" */
+    grains_driver timed = grains_drive_timed_driver(&c->drive);
+    grains_wall_init(&c->wall, (grains_wall_kind)p->wall, (grains_wall_kick)p->wall_kick, p->h, (uint64_t)p->seed,
+                     timed.ops ? "wall" : "drive");
+    grains_sim_set_wall_rule(&c->sim, grains_wall_rule_of(&c->wall));
     c->b.eq_target = (uint64_t)ceil(p->equilibrate * (double)p->n / 2.0);
     /* the directory exists from here on (checkpoints live in it); results appear in it
      * only when complete */

@@ -1,0 +1,58 @@
+/* uniform: every dt every disk gets v += sqrt(h dt) f, then the centre-of-mass velocity is
+ * removed (the paper's eq. (2)). The step is shared with central-disc (central_disc.c). */
+#include <math.h>
+
+#include "drive_internal.h"
+
+static int in_heated_disc(const grains_drive_state *d, const grains_sim *sim, int32_t i)
+{
+    if (d->kind != GRAINS_DRIVE_CENTRAL_DISC) return 1;
+    grains_vec2 x = grains_sim_position(sim, i);
+    double dx = x.x - 0.5 * sim->size, dy = x.y - 0.5 * sim->size;
+    return dx * dx + dy * dy < d->heat_radius * d->heat_radius;
+}
+
+/* uniform and central-disc: kick (all or the disks in the disc), then remove the
+ * centre-of-mass velocity of the whole system. Each disk's velocity is set once. With
+ * changes_all = 0 (central-disc) a disk not kicked only gets the common shift -mean,
+ * through grains_sim_shift_velocity: its pair predictions stay (a Galilean shift), so
+ * the step costs full predictions of the kicked disks only. The velocities are the
+ * same bits either way: an unkicked disk's (vx + 0.0) - mean is vx - mean. */
+void grains_drive_heat_step(void *self, grains_sim *sim)
+{
+    grains_drive_state *d = self;
+    double amp = sqrt(d->h * d->dt);
+    grains_vec2 mean = vec2(0.0, 0.0);
+    for (int32_t i = 0; i < sim->n; ++i) {
+        double kx = 0.0, ky = 0.0;
+        if (in_heated_disc(d, sim, i)) {
+            kx = amp * grains_rng_centered(&d->rng);
+            ky = amp * grains_rng_centered(&d->rng);
+            sim->heatings++;
+        }
+        d->kick[2 * i] = sim->p[i].vx + kx;
+        d->kick[2 * i + 1] = sim->p[i].vy + ky;
+        mean.x += d->kick[2 * i];
+        mean.y += d->kick[2 * i + 1];
+    }
+    mean.x /= sim->n;
+    mean.y /= sim->n;
+    int shift = !sim->driver.ops->changes_all;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        grains_vec2 v = vec2(d->kick[2 * i] - mean.x, d->kick[2 * i + 1] - mean.y);
+        if (shift && !in_heated_disc(d, sim, i)) grains_sim_shift_velocity(sim, i, v);
+        else grains_sim_set_velocity(sim, i, v);
+    }
+    d->steps++;
+}
+
+static const grains_driver_ops uniform_ops = {
+    .name = "uniform", .next_time = grains_drive_periodic_next_time, .apply = grains_drive_heat_step,
+    .changes_all = 1, .samples_at_events = 1};
+
+/* Measured (bench_heating, README): with a heating step every dt only contacts within one
+ * step matter, and smaller cells (occupancy 0.3) make the rebuild about 2x faster. */
+const grains_drive_desc grains_drive_uniform_desc = {
+    .doc = "every dt every disk gets v += sqrt(h dt) f, then the centre-of-mass velocity is removed (eq. (2))",
+    .boxes = GRAINS_BOXES_PERIODIC, .wall = GRAINS_WALL_ELASTIC, .uses_dt = 1, .samples_at_steps = 1,
+    .cell_occupancy = 0.3, .kick_scratch = 1, .ops = &uniform_ops};

@@ -1,0 +1,31 @@
+/* wall-gaussian: a thermal wall at temperature h. The contact law is shared by the wall
+ * rule `thermal` (wall_rules.c) and the single-driver form of drive = wall-gaussian. */
+#include <math.h>
+
+#include "drive_internal.h"
+
+void grains_wall_thermal_velocity(double h, grains_rng *rng, grains_vec2 n, grains_vec2 *v)
+{
+    double sd = sqrt(h);
+    double vt = sd * grains_rng_gaussian(rng);
+    /* flux-weighted normal speed: inverse CDF of 1 - exp(-v^2 / 2h) */
+    double vn = sd * sqrt(-2.0 * log(1.0 - grains_rng_uniform(rng)));
+    grains_vec2 t = vec2(-n.y, n.x);
+    *v = vec2(-vn * n.x + vt * t.x, -vn * n.y + vt * t.y);
+}
+
+static void wall_thermal(void *self, grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v)
+{
+    (void)i;
+    grains_drive_state *d = self;
+    grains_wall_thermal_velocity(d->h, &d->rng, n, v);
+    sim->heatings++;
+}
+
+/* the single-driver form (drivers.h): a driver with only a wall hook */
+static const grains_driver_ops wall_gaussian_ops = {
+    .name = "wall-gaussian", .next_time = grains_drive_no_timed_events, .wall = wall_thermal};
+
+const grains_drive_desc grains_drive_wall_gaussian_desc = {
+    .doc = "thermal wall at temperature h: Gaussian tangential, Rayleigh (flux-weighted) inward normal component; = wall thermal",
+    .boxes = GRAINS_BOXES_CIRCLE, .wall = GRAINS_WALL_THERMAL, .cell_occupancy = 1.0, .ops = &wall_gaussian_ops};

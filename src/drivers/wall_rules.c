@@ -1,0 +1,42 @@
+/* The wall rules (wall_rules.h): the run's wall slot, independent of its timed driver. */
+#include "grains/wall_rules.h"
+
+#include <stddef.h>
+
+const char *const grains_wall_names[GRAINS_WALL_COUNT + 1] = {"auto", "elastic", "heated", "thermal", NULL};
+
+void grains_wall_init(grains_wall_state *w, grains_wall_kind kind, grains_wall_kick kick, double h,
+                      uint64_t seed, const char *stream)
+{
+    w->kind = kind;
+    w->kick = kick;
+    w->h = h;
+    grains_rng_init(&w->rng, seed, stream);
+}
+
+static void heated_contact(void *self, grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v)
+{
+    (void)i;
+    grains_wall_state *w = self;
+    sim->heatings += (uint64_t)grains_wall_kick_velocity(w->kick, w->h, &w->rng, n, v);
+}
+
+static void thermal_contact(void *self, grains_sim *sim, int32_t i, grains_vec2 n, grains_vec2 *v)
+{
+    (void)i;
+    grains_wall_state *w = self;
+    grains_wall_thermal_velocity(w->h, &w->rng, n, v);
+    sim->heatings++;
+}
+
+grains_wall_rule grains_wall_rule_of(grains_wall_state *w)
+{
+    static const grains_wall_rule_ops heated_ops = {.name = "heated", .contact = heated_contact};
+    static const grains_wall_rule_ops thermal_ops = {.name = "thermal", .contact = thermal_contact};
+    grains_wall_rule rule = {NULL, NULL};
+    if (w->kind == GRAINS_WALL_HEATED) rule.ops = &heated_ops;
+    else if (w->kind == GRAINS_WALL_THERMAL) rule.ops = &thermal_ops;
+    else return rule;
+    rule.self = w;
+    return rule;
+}
