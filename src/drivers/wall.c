@@ -77,5 +77,5 @@ static const grains_driver_ops wall_ops = {
     .name = "wall", .next_time = grains_drive_no_timed_events, .wall = wall_push};
 
 const grains_drive_desc grains_drive_wall_desc = {
-    .doc = "heated wall: the normal component is reflected and the disk kicked (eq. (3); reading: wall_kick); = wall heated",
+    .doc = "heated wall: the normal component is reflected and the disk kicked (eq. (3); reading: wall_kick); the same as drive = none with wall = heated",
     .boxes = GRAINS_BOXES_CIRCLE, .wall = GRAINS_WALL_HEATED, .cell_occupancy = 1.0, .ops = &wall_ops};

@@ -27,5 +27,5 @@ static const grains_driver_ops wall_gaussian_ops = {
     .name = "wall-gaussian", .next_time = grains_drive_no_timed_events, .wall = wall_thermal};
 
 const grains_drive_desc grains_drive_wall_gaussian_desc = {
-    .doc = "thermal wall at temperature h: Gaussian tangential, Rayleigh (flux-weighted) inward normal component; = wall thermal",
+    .doc = "thermal wall at temperature h: Gaussian tangential, Rayleigh (flux-weighted) inward normal component; the same as drive = none with wall = thermal",
     .boxes = GRAINS_BOXES_CIRCLE, .wall = GRAINS_WALL_THERMAL, .cell_occupancy = 1.0, .ops = &wall_gaussian_ops};
