@@ -113,6 +113,8 @@ typedef struct grains_drive_desc {
     grains_wall_kind wall;    /* the wall rule it is (ELASTIC: none, the `wall` parameter decides) */
     int uses_dt;              /* timed events every dt (on average): dt auto is resolved for it */
     int samples_at_steps;     /* samples at its heating steps instead of every sample_dt */
+    int random_heatings;      /* its number of heatings in a time is random (a wall rule's always is):
+                                 the error of q counts it as a Poisson number */
     double cell_occupancy;    /* default of cell_occupancy */
     int kick_scratch;         /* needs 2N doubles of scratch (grains_drive_state.kick) */
     const grains_driver_ops *ops;              /* NULL: none. A wall drive's ops have only .wall */

@@ -49,4 +49,4 @@ const grains_drive_desc grains_drive_poisson_desc = {
     .doc = "each disk gets v += sqrt(h dt) f at its own Poisson times of rate 1/dt (continuous-time uniform); "
            "the centre-of-mass momentum is not removed",
     .boxes = GRAINS_BOXES_PERIODIC | GRAINS_BOXES_CIRCLE, .wall = GRAINS_WALL_ELASTIC, .uses_dt = 1,
-    .cell_occupancy = 1.0, .ops = &poisson_ops, .init = poisson_init};
+    .random_heatings = 1, .cell_occupancy = 1.0, .ops = &poisson_ops, .init = poisson_init};

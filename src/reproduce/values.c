@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/drivers.h"
 #include "grains/run.h"
 #include "reproduce_internal.h"
 
@@ -37,7 +38,13 @@ double rp_run_q(const rp_run *r, double *err)
     double heatings = rp_json_number(r->summary, "heatings");
     double collisions = rp_json_number(r->summary, "collisions");
     const char *drive = rp_param_get(r->params, r->nparams, "drive");
-    int heat_counted = drive && (!strcmp(drive, "wall") || !strcmp(drive, "wall-gaussian"));
+    const char *wall = rp_param_get(r->params, r->nparams, "wall");
+    /* random counts: a heated or thermal wall's contacts (drive = wall, wall-gaussian or
+     * the wall parameter), poisson's kicks */
+    int heat_counted = wall && (!strcmp(wall, "heated") || !strcmp(wall, "thermal"));
+    for (int k = 0; drive && k < GRAINS_DRIVE_COUNT; ++k)
+        if (!strcmp(drive, grains_drive_names[k]))
+            heat_counted |= grains_drive_table[k]->random_heatings || grains_drive_table[k]->wall != GRAINS_WALL_ELASTIC;
     int model = !strcmp(r->command, "model");
     double rel2 = 0;
     if (!model && collisions > 0) rel2 += 1.0 / collisions;
