@@ -5,7 +5,8 @@
  *     beside timed two-point kicks; nonsense combinations are refused naming `wall`;
  *   - poisson: the power in is exactly h/12 per disk (derivation in src/drivers/poisson.c),
  *     per-disk kick counts are Poisson (mean = variance = T/dt), the gaps between kicks
- *     exponential, a seed gives the same bits, and `grains run --set drive=poisson` runs. */
+ *     exponential, a seed gives the same bits, and `grains run --set drive=poisson` runs;
+ *   - poisson and a heated wall beside two-point resume from a checkpoint bit for bit. */
 #include "test_support.h"
 
 #include <math.h>
@@ -312,6 +313,37 @@ static void poisson_through_cli(void **state)
     ts_rmtree(dir);
 }
 
+/* The new state (poisson's next kick time, the wall rule's stream) survives a checkpoint:
+ * stopped at the first progress tick and resumed, a run ends with the same summary. */
+static void new_drives_resume_bit_for_bit(void **state)
+{
+    (void)state;
+    const char *configs[] = {
+        "--set n=200 --set drive=poisson --set dt=0.05 --set equilibrate=100 --set measure=50",
+        "--set n=200 --set box=circle --set drive=two-point --set wall=heated --set wall_kick=vector-abs --set dt=0.01 "
+        "--set equilibrate=100 --set measure=50",
+    };
+    for (size_t k = 0; k < sizeof configs / sizeof *configs; ++k) {
+        const char *base = ts_tmpdir("drive-resume");
+        char a[600], b[600], cmd[2048], err[4096];
+        snprintf(a, sizeof a, "%s/a", base);
+        snprintf(b, sizeof b, "%s/b", base);
+        snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s", a, configs[k]);
+        assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+        snprintf(cmd, sizeof cmd, "run --quiet --out '%s' %s --stop-after-events 1", b, configs[k]);
+        int rc = ts_run_cli(cmd, err, sizeof err);
+        if (rc != 3) fail_msg("%s: expected exit 3, got %d: %s", configs[k], rc, err);
+        snprintf(cmd, sizeof cmd, "resume --quiet '%s'", b);
+        rc = ts_run_cli(cmd, err, sizeof err);
+        if (rc != 0) fail_msg("%s: resume exit %d: %s", configs[k], rc, err);
+        char *sa = ts_summary_without_timing(a), *sb = ts_summary_without_timing(b);
+        assert_string_equal(sa, sb);
+        free(sa);
+        free(sb);
+        ts_rmtree(base);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -323,6 +355,7 @@ int main(void)
         cmocka_unit_test(poisson_power_in),
         cmocka_unit_test(poisson_reproducible),
         cmocka_unit_test(poisson_through_cli),
+        cmocka_unit_test(new_drives_resume_bit_for_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
