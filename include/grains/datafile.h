@@ -96,6 +96,7 @@
 #define GRAINS_CK_RUN_BASELINE "run/baseline"
 #define GRAINS_CK_ENGINE "engine"
 #define GRAINS_CK_DRIVE_STATE "drive/state"
+#define GRAINS_CK_DRIVE_WALL "drive/wall"  /* the wall rule's state (wall_rules.h) */
 /* observer kind NAME saves its fields in group GRAINS_CK_OBSERVERS "/" NAME */
 #define GRAINS_CK_OBSERVERS "observers"
 
