@@ -66,9 +66,18 @@ typedef struct grains_transformed {
     int *nsides;            /* 1, or 2 when the mirror bin was folded in */
     double *p, *p_err;      /* p_err = P/sqrt(count): the bin's own Poisson error */
     double *y, *y_err;      /* y_err = p_err/(P |ln P|); NAN where not valid */
-    int *valid;             /* 0 < P < 1 and count >= min_count */
+    int *valid;             /* 0 < P < 1, count >= min_count and u^2/2 >= MIN_LNP_SIGMA x
+                               P's relative error (own and normalisation's, in quadrature) */
     size_t nvalid;
 } grains_transformed;
+
+/* A bin enters the transform only where -ln P (that of a Gaussian, u^2/2, so that the
+ * cut does not select on the bin's own noise) is at least this many times P's relative
+ * error sqrt(1/count + norm_rel_err^2): closer to the peak, y = -ln(-ln P) is not linear
+ * in P's error and the bins with P >= 1 drop out. On exact Gaussian samples (1e6 values
+ * in bins of 0.006 sigma) the bins below u = 0.25 gave chi2/point = 11 against the
+ * exact curve. */
+#define GRAINS_TRANSFORM_MIN_LNP_SIGMA 3.0
 
 int grains_transform(const grains_vdist *d, grains_side side, uint64_t min_count, grains_transformed *t);
 void grains_transform_free(grains_transformed *t);
@@ -147,6 +156,21 @@ typedef struct grains_two_regime_fit {
 } grains_two_regime_fit;
 
 #define GRAINS_TWO_REGIME_MIN_POINTS 3
+
+/* Where a crossover is looked for (two- and three-regime fits). Not below u =
+ * v_x/sigma_x = GRAINS_CROSSOVER_MIN_U: there -ln P < 0.125 and y = -ln(-ln P) is
+ * dominated by the common normalisation (the peak height, an error shared by every
+ * point that the chi2 of independent points cannot see) and by the second-order bias of
+ * a log of a small noisy number; the paper's crossovers are those of the high-velocity
+ * tail, v_c > sigma_x. And each regime spans at least GRAINS_REGIME_MIN_SPAN of
+ * x = ln u (a factor 1.35 in velocity; the paper reads its slopes over about one unit
+ * of ln v). On exact Gaussian samples of the size and binning of a uniform-heating run
+ * (1e7 values, bins of 0.01 sigma_x) the unrestricted scan called 4 of 10 "two
+ * regimes", with x_c at u = 0.1-0.2 and alpha_1 between -0.2 and 0.9, or in the last
+ * 0.15 of ln u with alpha_2 = 0.4-0.95 +- 0.4 (tests/unit/test_analysis_samples.c,
+ * docs/analysis.md "The regime test on exact samples"). */
+#define GRAINS_CROSSOVER_MIN_U 0.5
+#define GRAINS_REGIME_MIN_SPAN 0.3
 
 int grains_fit_two_regime(const double *x, const double *y, const double *y_err, size_t n,
                           grains_two_regime_fit *fit);

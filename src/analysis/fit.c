@@ -117,7 +117,12 @@ int grains_fit_two_regime(const double *x, const double *y, const double *y_err,
      * least m points; chi2(x_c) is smooth between points, so a grid much
      * finer than the spacing of the points finds the minimum. */
     const size_t ngrid = 800;
-    double lo = x[m - 1], hi = x[n - m];
+    double lo = fmax(fmax(x[m - 1], log(GRAINS_CROSSOVER_MIN_U)), x[0] + GRAINS_REGIME_MIN_SPAN);
+    double hi = fmin(x[n - m], x[n - 1] - GRAINS_REGIME_MIN_SPAN);
+    if (!(lo < hi)) {
+        piecewise_work_free(&k);
+        return -1;
+    }
     double *chi2 = malloc(ngrid * sizeof *chi2);
     double *a1 = malloc(ngrid * sizeof *a1);
     double *a2 = malloc(ngrid * sizeof *a2);
@@ -351,7 +356,12 @@ int grains_fit_three_regime(const double *x, const double *y, const double *y_er
     /* a coarse grid of pairs, then a finer one about the best: chi2 is smooth between
      * points, and a full fine grid in two dimensions would cost G^2 fits */
     enum { COARSE = 64, FINE = 25 };
-    const double lo = x[m - 1], hi = x[n - m], step = (hi - lo) / (COARSE - 1);
+    const double lo = fmax(fmax(x[m - 1], log(GRAINS_CROSSOVER_MIN_U)), x[0] + GRAINS_REGIME_MIN_SPAN);
+    const double hi = fmin(x[n - m], x[n - 1] - GRAINS_REGIME_MIN_SPAN), step = (hi - lo) / (COARSE - 1);
+    if (!(lo < hi)) {
+        piecewise_work_free(&k);
+        return -1;
+    }
     size_t cap = COARSE * COARSE / 2 + FINE * FINE + 1, np = 0;
     three_regime_point *pts = malloc(cap * sizeof *pts);
     int rc = -1;

@@ -222,7 +222,14 @@ int grains_transform(const grains_vdist *d, grains_side side, uint64_t min_count
         t->nsides[i] = ns;
         t->p[i] = P;
         t->p_err[i] = c > 0 ? P / sqrt(cd) : NAN;
-        t->valid[i] = (P > 0.0 && P < 1.0 && c >= min_count && c > 0);
+        /* y = -ln(-ln P) is linearised in P's error: near the peak -ln P is smaller than
+         * that error (the bin's own and the common normalisation's), y's error is not
+         * Gaussian and the bins with P >= 1 drop out, biasing the rest. The cut uses
+         * -ln P of a Gaussian, u^2/2, not the bin's noisy P: a cut on P itself keeps
+         * the bins that fluctuated down and biases them in turn. */
+        double rel = c > 0 ? sqrt(1.0 / cd + t->norm_rel_err * t->norm_rel_err) : INFINITY;
+        t->valid[i] = (P > 0.0 && P < 1.0 && c >= min_count && c > 0 &&
+                       0.5 * d->u[k] * d->u[k] >= GRAINS_TRANSFORM_MIN_LNP_SIGMA * rel);
         if (t->valid[i]) {
             double L = -log(P);
             t->y[i] = -log(L);

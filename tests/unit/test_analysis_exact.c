@@ -12,12 +12,17 @@
 
 /* Bins of width 1 centred on -2 ... 2 with counts 1, 4, 9, 4, 1, entered at the
  * bin centres so that sigma_x^2 = (4 + 4 + 4 + 4)/19 exactly. */
-static void small_histogram(grains_histogram *h)
+static void scaled_small_histogram(grains_histogram *h, int scale)
 {
     assert_int_equal(grains_histogram_init(h, -2.5, 2.5, 5), 0);
     const int counts[5] = {1, 4, 9, 4, 1};
     for (int k = 0; k < 5; ++k)
-        for (int i = 0; i < counts[k]; ++i) grains_histogram_add(h, (double)(k - 2));
+        for (int i = 0; i < counts[k] * scale; ++i) grains_histogram_add(h, (double)(k - 2));
+}
+
+static void small_histogram(grains_histogram *h)
+{
+    scaled_small_histogram(h, 1);
 }
 
 /* Checks pdf normalisation, density, scaling by sigma_x and the Poisson errors. */
@@ -51,12 +56,15 @@ static void test_small_histogram_distribution(void **state)
     grains_histogram_free(&h);
 }
 
-/* Checks y = -ln(-ln P), its propagated error, and folding with the mirror bin. */
+/* Checks y = -ln(-ln P), its propagated error, and folding with the mirror bin, on the
+ * small histogram with every count times 10^4 (so that both bins pass the
+ * linearisation cut, next test). */
 static void test_small_histogram_transform(void **state)
 {
     (void)state;
+    const int S = 10000;
     grains_histogram h;
-    small_histogram(&h);
+    scaled_small_histogram(&h, S);
     grains_vdist d;
     assert_int_equal(grains_vdist_from_histogram(&h, &d), 0);
     double sigma = d.sigma_x;
@@ -65,11 +73,11 @@ static void test_small_histogram_transform(void **state)
         assert_int_equal(grains_transform(&d, side ? GRAINS_SIDE_FOLDED : GRAINS_SIDE_POSITIVE, 1, &t), 0);
         assert_int_equal(t.n, 2); /* the bins at +1 and +2 */
         assert_int_equal(t.nvalid, 2);
-        assert_float_equal(t.norm, 9.0, 1e-12);
+        assert_float_equal(t.norm, 9.0 * S, 1e-9);
         for (int i = 0; i < 2; ++i) {
-            double cnt = i == 0 ? 4.0 : 1.0;
+            double cnt = (i == 0 ? 4.0 : 1.0) * S;
             double total = side ? 2.0 * cnt : cnt; /* folded: both sides summed */
-            double P = cnt / 9.0;
+            double P = cnt / (9.0 * S);
             double L = -log(P);
             assert_float_equal(t.u[i], (i + 1) / sigma, 1e-12);
             assert_float_equal(t.x[i], log((i + 1) / sigma), 1e-12);
@@ -80,13 +88,37 @@ static void test_small_histogram_transform(void **state)
             /* dy = dP / (P ln(1/P)) */
             assert_float_equal(t.y_err[i], (P / sqrt(total)) / (P * L), 1e-12);
         }
-        /* min_count removes the bin with a single count */
+        /* min_count removes the bin with the fewest counts */
         grains_transform_free(&t);
-        assert_int_equal(grains_transform(&d, side ? GRAINS_SIDE_FOLDED : GRAINS_SIDE_POSITIVE, 3, &t), 0);
+        assert_int_equal(grains_transform(&d, side ? GRAINS_SIDE_FOLDED : GRAINS_SIDE_POSITIVE, 3 * S, &t), 0);
         assert_int_equal(t.nvalid, 1);
         assert_true(t.valid[0] && !t.valid[1]);
         grains_transform_free(&t);
     }
+    grains_vdist_free(&d);
+    grains_histogram_free(&h);
+}
+
+/* Checks the linearisation cut (GRAINS_TRANSFORM_MIN_LNP_SIGMA): with the unscaled
+ * counts the folded bin at u = 1/sigma = 1.09 holds 8 counts against a peak of 9 (its
+ * own mirror, relative error 1/3), so P's relative error is sqrt(1/8 + 1/9) = 0.49
+ * against u^2/2 = 0.59: dropped (3 x 0.49 > 0.59); the bin at u = 2.18 (u^2/2 = 2.38,
+ * relative error sqrt(1/2 + 1/9) = 0.78, 3 x 0.78 = 2.35) is kept. */
+static void test_transform_drops_bins_near_the_peak(void **state)
+{
+    (void)state;
+    grains_histogram h;
+    small_histogram(&h);
+    grains_vdist d;
+    assert_int_equal(grains_vdist_from_histogram(&h, &d), 0);
+    grains_transformed t;
+    assert_int_equal(grains_transform(&d, GRAINS_SIDE_FOLDED, 1, &t), 0);
+    assert_int_equal(t.n, 2);
+    assert_float_equal(t.norm_rel_err, 1.0 / 3.0, 1e-12);
+    assert_false(t.valid[0]);
+    assert_true(t.valid[1]);
+    assert_int_equal(t.nvalid, 1);
+    grains_transform_free(&t);
     grains_vdist_free(&d);
     grains_histogram_free(&h);
 }
@@ -386,6 +418,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_small_histogram_distribution),
         cmocka_unit_test(test_small_histogram_transform),
+        cmocka_unit_test(test_transform_drops_bins_near_the_peak),
         cmocka_unit_test(test_peak_height_between_bins),
         cmocka_unit_test(test_noiseless_gaussian),
         cmocka_unit_test(test_noiseless_two_regime),

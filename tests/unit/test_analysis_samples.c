@@ -170,12 +170,53 @@ static void test_two_regime_law_recovered(void **state)
     grains_histogram_free(&h);
 }
 
+/* Checks the one/two-regime test's false positives on exact samples with one exponent:
+ * 10 independent Gaussians and 5 of exp(-|v|^1.5), each of 1e6 values in bins of 0.01
+ * sigma_x (the binning of a run's ring histogram: 8000 bins over +-40 sigma_x). Every
+ * one must be "one exponent". Before the linearisation cut of the transform and the
+ * bounds on the crossover (GRAINS_TRANSFORM_MIN_LNP_SIGMA, GRAINS_CROSSOVER_MIN_U,
+ * GRAINS_REGIME_MIN_SPAN) the test called 36 of 100 such Gaussians "two regimes" (x_c
+ * at u = 0.1-0.5 with alpha_1 = 0.2-1.6 from the bins next to the peak); with them, 0
+ * of 60 Gaussians and 0 of 40 stretched exponentials (docs/analysis.md). */
+static void test_one_exponent_is_not_called_two_regimes(void **state)
+{
+    (void)state;
+    const int ngauss = 10, nstretched = 5, n = 1000000;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    for (int s = 0; s < ngauss + nstretched; ++s) {
+        const int gauss = s < ngauss;
+        const double alpha = gauss ? 2.0 : 1.5;
+        /* sigma_x of exp(-|v|^alpha): sqrt(Gamma(3/alpha)/Gamma(1/alpha)) */
+        const double sigma = gauss ? 1.0 : sqrt(gsl_sf_gamma(3.0 / alpha) / gsl_sf_gamma(1.0 / alpha));
+        gsl_rng_set(g, 1000 + (unsigned long)s);
+        grains_histogram h;
+        assert_int_equal(grains_histogram_init(&h, -40.0 * sigma, 40.0 * sigma, 8000), 0);
+        for (int i = 0; i < n; ++i) {
+            double v = gauss ? gsl_ran_gaussian_ziggurat(g, 1.0)
+                             : pow(gsl_ran_gamma(g, 1.0 / alpha, 1.0), 1.0 / alpha) * (gsl_rng_uniform(g) < 0.5 ? -1 : 1);
+            grains_histogram_add(&h, v);
+        }
+        fitted f;
+        analyse(&h, &f);
+        if (!f.cmp.one_exponent_enough)
+            print_error("sample %d (alpha = %g): two regimes, alpha_1 = %.3f +- %.3f, alpha_2 = %.3f +- %.3f, "
+                        "v_c = %.3f\n", s, alpha, f.two.alpha_1, f.two.alpha_1_err, f.two.alpha_2,
+                        f.two.alpha_2_err, f.two.v_c);
+        assert_true(f.cmp.one_exponent_enough);
+        assert_within(f.one.alpha, alpha, f.one.alpha_err, 4.0);
+        release(&f);
+        grains_histogram_free(&h);
+    }
+    gsl_rng_free(g);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_gaussian_gives_alpha_2),
         cmocka_unit_test(test_stretched_gives_alpha_1_5),
         cmocka_unit_test(test_two_regime_law_recovered),
+        cmocka_unit_test(test_one_exponent_is_not_called_two_regimes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
