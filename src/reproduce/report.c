@@ -105,6 +105,41 @@ static void format_value(const point_value *pv, char *out, size_t len)
     else snprintf(out, len, "%.3g", pv->value);
 }
 
+/* alpha_1 - alpha_2 over the finished replicas of a "verdict" source (path ...verdict):
+ * the mean, its s.e. over replicas and the mean fit-range systematic
+ * hypot(alpha_1_sys, alpha_2_sys). Returns the number of replicas with both exponents. */
+static int regime_difference(const rp_context *ctx, const int *reps, int n, const source_ref *ref, double *mean,
+                             double *se, double *sys)
+{
+    size_t len = strlen(ref->path), tail = strlen("verdict");
+    *mean = *se = *sys = NAN;
+    if (len < tail || strcmp(ref->path + len - tail, "verdict")) return 0;
+    char prefix[128], path[160];
+    snprintf(prefix, sizeof prefix, "%.*s", (int)(len - tail), ref->path);
+    double d[RP_MAX_GROUP_RUNS], sy[RP_MAX_GROUP_RUNS];
+    int m = 0;
+    for (int i = 0; i < n && m < RP_MAX_GROUP_RUNS; ++i) {
+        const cJSON *a = run_file(&ctx->runs[reps[i]], ref->file);
+        snprintf(path, sizeof path, "%salpha_1", prefix);
+        double a1 = rp_json_number(a, path);
+        snprintf(path, sizeof path, "%salpha_2", prefix);
+        double a2 = rp_json_number(a, path);
+        snprintf(path, sizeof path, "%salpha_1_sys", prefix);
+        double s1 = rp_json_number(a, path);
+        snprintf(path, sizeof path, "%salpha_2_sys", prefix);
+        double s2 = rp_json_number(a, path);
+        if (!isfinite(a1) || !isfinite(a2)) continue;
+        d[m] = a1 - a2;
+        sy[m] = hypot(isfinite(s1) ? s1 : 0.0, isfinite(s2) ? s2 : 0.0);
+        ++m;
+    }
+    rp_stat st = rp_stat_of(d, m), ss = rp_stat_of(sy, m);
+    *mean = st.mean;
+    *se = st.n > 1 ? st.sem : NAN;
+    *sys = ss.n ? ss.mean : NAN;
+    return st.n;
+}
+
 typedef struct statement_result {
     char ours[256], verdict[640], method[256];
     int agrees; /* 1 agrees, 0 differs, -1 not evaluated */
@@ -232,6 +267,38 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         else snprintf(res->ours, sizeof res->ours, "%s (%d of %d replicas)", first, ndone - match, ndone);
         snprintf(res->method + mu, sizeof res->method - mu, "the majority of %d replica%s", ndone, ndone > 1 ? "s" : "");
         snprintf(res->verdict, sizeof res->verdict, res->agrees ? "agrees" : "(ours: %s)", first);
+        /* one exponent or two: the difference of the two regimes' exponents over the replicas */
+        double dm, dse, dsys;
+        int one = !strcmp(paper, "one exponent"), two = !strcmp(paper, "two regimes");
+        if ((one || two) && regime_difference(ctx, done, ndone, &ref, &dm, &dse, &dsys) > 0) {
+            double own = sqrt((isfinite(dse) ? dse * dse : 0.0) + (isfinite(dsys) ? dsys * dsys : 0.0));
+            size_t ou = strlen(res->ours);
+            snprintf(res->ours + ou, sizeof res->ours - ou, "; α₁ - α₂ = %.3g ± %.2g ± %.2g", dm, dse, dsys);
+            mu = strlen(res->method);
+            snprintf(res->method + mu, sizeof res->method - mu,
+                     "; α₁ - α₂: mean ± s.e. over replicas ± fit-range systematic");
+            if (two && res->agrees && ndone > 1 && !(fabs(dm) > 2.0 * own)) {
+                /* two regimes in the majority, but not a difference the replicas resolve */
+                res->agrees = 0;
+                snprintf(res->verdict, sizeof res->verdict, "(α₁ - α₂ = %.3g not resolved over the replicas, %.1f σ)",
+                         dm, own > 0 ? fabs(dm) / own : 0.0);
+            }
+            if (one && !res->agrees && paper_unc > 0) {
+                /* "one exponent" read off a figure: two slopes each read to the reading rule's
+                 * uncertainty, so a difference within it is one exponent on the paper's plot */
+                double comb = sqrt(own * own + paper_unc * paper_unc);
+                if (fabs(dm) <= 2.0 * comb) {
+                    res->agrees = 1;
+                    snprintf(res->verdict, sizeof res->verdict,
+                             "agrees: our crossover (α₁ - α₂ = %.3g) is within what reading two slopes off the "
+                             "figure resolves (± %.2g, 2σ = %.2g)",
+                             dm, paper_unc, 2.0 * comb);
+                } else
+                    snprintf(res->verdict, sizeof res->verdict,
+                             "(ours: two regimes, α₁ - α₂ = %.3g, beyond the figure's reading: %.1f σ)", dm,
+                             fabs(dm) / comb);
+            }
+        }
         return;
     }
     point_value pv;
@@ -444,6 +511,20 @@ static void collapse_section(rp_context *ctx, FILE *f)
         fprintf(f, "<p id=collapse-q-law>The q law over all %d points of the figure (inset and panels): ln q against "
                    "ln(N φ) has slope %.3f ± %.3f; ln(q g(σ)) has slope %.3f ± %.3f (mean field: -0.5).</p>\n",
                 used, b, b_err, bg, bg_err);
+    /* the slope against the range of N phi fitted: the mean field assumes a homogeneous gas */
+    static const double upto[] = {1, 2, 5, 10, 20, 40, INFINITY};
+    fprintf(f, "<p id=collapse-q-law-range>The fitted exponent against the range of N φ (points with N φ at most "
+               "the bound); the paper's own values imply (0.013/0.13) = (40/8)<sup>b</sup>, b = %.2f, between its "
+               "panels (b) and (c):</p>\n<table><tr><th>N φ ≤</th><th>points</th><th>exponent b</th></tr>\n",
+            log(0.013 / 0.13) / log(40.0 / 8.0));
+    for (size_t k = 0; k < sizeof upto / sizeof upto[0]; ++k) {
+        double bk, bk_err, ak;
+        int nk = rp_fit_q_law_upto(ctx, all, nall, upto[k], &bk, &bk_err, &ak);
+        if (nk < 3) continue;
+        if (isinf(upto[k])) fprintf(f, "<tr><td>all</td><td>%d</td><td>%.3f ± %.3f</td></tr>\n", nk, bk, bk_err);
+        else fprintf(f, "<tr><td>%g</td><td>%d</td><td>%.3f ± %.3f</td></tr>\n", upto[k], nk, bk, bk_err);
+    }
+    fprintf(f, "</table>\n");
     if (isfinite(ratio_q[1]))
         fprintf(f, "<p>Panels (a) and (b) for comparison (densest over most dilute point): q changes by %.2f and "
                    "%.2f; the disk contact alone predicts %.2f and %.2f, with the wall %.2f and %.2f.</p>\n",
@@ -555,6 +636,164 @@ static void n6r_section(rp_context *ctx, FILE *f)
                 36 * phi);
     }
     fprintf(f, "</table>\n");
+}
+
+/* ---- statements that depend on a reading (the summary tables in docs/data) ---------- */
+
+/* the column of a tab-separated header line named name, or -1 */
+static int tsv_column(const char *header, const char *name)
+{
+    int col = 0;
+    for (const char *p = header; *p; ++col) {
+        const char *end = strchr(p, '\t');
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        if (len == strlen(name) && !strncmp(p, name, len)) return col;
+        if (!end) break;
+        p = end + 1;
+    }
+    return -1;
+}
+
+/* field col of a tab-separated line into out */
+static void tsv_field(const char *line, int col, char *out, size_t len)
+{
+    out[0] = '\0';
+    for (int c = 0; line && c < col; ++c) {
+        line = strchr(line, '\t');
+        if (line) ++line;
+    }
+    if (!line || col < 0) return;
+    const char *end = strchr(line, '\t');
+    snprintf(out, len, "%.*s", (int)(end ? (size_t)(end - line) : strlen(line)), line);
+}
+
+/* the paper's quoted q at a wall-heated point (eta, N, phi), or NAN */
+static double paper_wall_q(double n, double phi, double eta)
+{
+    static const double points[][4] = {{350, 0.02, 0.4, 0.08}, {100, 1e-3, 0.8, 1.3}, {400, 0.02, 0.8, 0.13}};
+    for (size_t i = 0; i < sizeof points / sizeof points[0]; ++i)
+        if (n == points[i][0] && fabs(phi - points[i][1]) < 1e-12 && fabs(eta - points[i][2]) < 1e-12)
+            return points[i][3];
+    return NAN;
+}
+
+/* One summary table of scripts/readings_q.sh as rows = its first column's values (the
+ * reading, or h), columns = the (N, phi, eta[, h]) points, cells = q mean ± s.e. */
+static void readings_table(FILE *f, const char *path, const char *title, const char *row_key)
+{
+    char *text = rp_read_text(path);
+    if (!text) {
+        fprintf(f, "<p class=na>%s: <code>", title);
+        html_text(f, path);
+        fprintf(f, "</code> not found (scripts/readings_q.sh writes it).</p>\n");
+        return;
+    }
+    enum { MAXL = 64, MAXP = 8, MAXR = 12 };
+    char *lines[MAXL];
+    int nl = 0;
+    for (char *save = NULL, *l = strtok_r(text, "\n", &save); l && nl < MAXL; l = strtok_r(NULL, "\n", &save))
+        lines[nl++] = l;
+    if (nl < 2) {
+        free(text);
+        return;
+    }
+    const char *hdr = lines[0];
+    int c_row = tsv_column(hdr, row_key), c_n = tsv_column(hdr, "n"), c_phi = tsv_column(hdr, "phi");
+    int c_eta = tsv_column(hdr, "eta"), c_h = tsv_column(hdr, "h"), c_q = tsv_column(hdr, "q_mean");
+    int c_se = tsv_column(hdr, "q_se"), c_dt = tsv_column(hdr, "dt");
+    char points[MAXP][160], rows[MAXR][32];
+    int np = 0, nr = 0;
+    for (int i = 1; i < nl; ++i) {
+        char n[16], phi[16], eta[16], h[16], row[32], key[160];
+        tsv_field(lines[i], c_n, n, sizeof n);
+        tsv_field(lines[i], c_phi, phi, sizeof phi);
+        tsv_field(lines[i], c_eta, eta, sizeof eta);
+        tsv_field(lines[i], c_h, h, sizeof h);
+        tsv_field(lines[i], c_row, row, sizeof row);
+        if (!strcmp(row_key, "h")) snprintf(key, sizeof key, "N=%s, φ=%s, η=%s", n, phi, eta);
+        else snprintf(key, sizeof key, "N=%s, φ=%s, η=%s%s%s", n, phi, eta, strcmp(h, "1") ? ", h=" : "",
+                      strcmp(h, "1") ? h : "");
+        int k = 0, r = 0;
+        while (k < np && strcmp(points[k], key)) ++k;
+        if (k == np && np < MAXP) snprintf(points[np++], sizeof points[0], "%s", key);
+        while (r < nr && strcmp(rows[r], row)) ++r;
+        if (r == nr && nr < MAXR) snprintf(rows[nr++], sizeof rows[0], "%s", row);
+    }
+    fprintf(f, "<h3>%s</h3>\n<p><small>from <code>", title);
+    html_text(f, path);
+    fprintf(f, "</code> (mean ± s.e. over replicas)</small></p>\n<table><tr><th>%s</th>", row_key);
+    for (int k = 0; k < np; ++k) {
+        fprintf(f, "<th>%s", points[k]);
+        double n = NAN, phi = NAN, eta = NAN;
+        if (sscanf(points[k], "N=%lf, φ=%lf, η=%lf", &n, &phi, &eta) == 3 && !strstr(points[k], "h=")) {
+            double pq = paper_wall_q(n, phi, eta);
+            if (isfinite(pq) && strcmp(row_key, "h")) fprintf(f, "<br>(paper %g)", pq);
+        }
+        if (!strcmp(row_key, "h")) fprintf(f, "<br>(paper 0.012 at dt = 1)");
+        fprintf(f, "</th>");
+    }
+    if (c_dt >= 0) fprintf(f, "<th>dt</th>");
+    fprintf(f, "</tr>\n");
+    for (int r = 0; r < nr; ++r) {
+        fprintf(f, "<tr><td>");
+        html_text(f, rows[r]);
+        fprintf(f, "</td>");
+        char dt[32] = "";
+        for (int k = 0; k < np; ++k) {
+            int found = 0;
+            for (int i = 1; i < nl && !found; ++i) {
+                char n[16], phi[16], eta[16], h[16], row[32], key[160], q[32], se[32];
+                tsv_field(lines[i], c_n, n, sizeof n);
+                tsv_field(lines[i], c_phi, phi, sizeof phi);
+                tsv_field(lines[i], c_eta, eta, sizeof eta);
+                tsv_field(lines[i], c_h, h, sizeof h);
+                tsv_field(lines[i], c_row, row, sizeof row);
+                if (!strcmp(row_key, "h")) snprintf(key, sizeof key, "N=%s, φ=%s, η=%s", n, phi, eta);
+                else snprintf(key, sizeof key, "N=%s, φ=%s, η=%s%s%s", n, phi, eta, strcmp(h, "1") ? ", h=" : "",
+                              strcmp(h, "1") ? h : "");
+                if (strcmp(key, points[k]) || strcmp(row, rows[r])) continue;
+                found = 1;
+                tsv_field(lines[i], c_q, q, sizeof q);
+                tsv_field(lines[i], c_se, se, sizeof se);
+                if (c_dt >= 0) tsv_field(lines[i], c_dt, dt, sizeof dt);
+                double qv = strtod(q, NULL), nv = strtod(n, NULL), pv = strtod(phi, NULL), ev = strtod(eta, NULL);
+                double pq = strcmp(row_key, "h") ? (strstr(key, "h=") ? NAN : paper_wall_q(nv, pv, ev)) : 0.012;
+                fprintf(f, "<td>%.4g ± %.2g", qv, strtod(se, NULL));
+                if (isfinite(pq)) fprintf(f, " (%.0f%%)", 100.0 * qv / pq);
+                fprintf(f, "</td>");
+            }
+            if (!found) fprintf(f, "<td>—</td>");
+        }
+        if (c_dt >= 0) fprintf(f, "<td>%s</td>", dt);
+        fprintf(f, "</tr>\n");
+    }
+    fprintf(f, "</table>\n");
+    free(text);
+}
+
+/* The statements whose value depends on a reading of the paper, with the value under
+ * every reading: q of wall heating for each wall_kick (and start), q of two-point
+ * heating against h. Generated from the data tables of scripts/readings_q.sh. */
+static void readings_section(rp_context *ctx, FILE *f)
+{
+    char dir[RP_PATH + 32], path[RP_PATH + 96];
+    snprintf(dir, sizeof dir, "%s/../docs/data", ctx->opt->presets_dir);
+    fprintf(f, "<h2 id=readings>Statements that depend on a reading</h2>\n<p>Where the paper admits more than "
+               "one reading (docs/reproduce.md, \"Readings and choices\"), q under every reading, in %% of the "
+               "paper's value. Rows <a href=\"#q_wall\">q_wall</a>, <a href=\"#collapse_q_N100_phi1e-3\">collapse_q "
+               "(q = 1.3)</a> and <a href=\"#collapse_q_N400_phi0.02\">(q = 0.13)</a> depend on the wall kick; "
+               "<a href=\"#q_twopoint\">q_twopoint</a> on h. The presets use <code>wall_kick = normal-before</code> "
+               "from a start without rotation, and h = 9.4 for two-point heating. Regenerate with "
+               "<code>scripts/readings_q.sh all</code>.</p>\n");
+    snprintf(path, sizeof path, "%s/wall_readings_q_zero_summary.tsv", dir);
+    readings_table(f, path, "Wall kick, start without rotation (init_angular_momentum = zero: the presets')", "wall_kick");
+    snprintf(path, sizeof path, "%s/wall_readings_q_small_summary.tsv", dir);
+    readings_table(f, path, "Wall kick, small start (init_temperature = 1e-3: the paper's)", "wall_kick");
+    snprintf(path, sizeof path, "%s/wall_readings_q_summary.tsv", dir);
+    readings_table(f, path, "Wall kick, start with its random rotation (init_temperature = 1; the vector readings "
+                            "have no steady state)", "wall_kick");
+    snprintf(path, sizeof path, "%s/two_point_q_h_summary.tsv", dir);
+    readings_table(f, path, "Two-point heating: q against h (N = 350, φ = 0.02, η = 0.4)", "h");
 }
 
 int rp_write_report(rp_context *ctx, char *err, size_t errlen)
@@ -686,6 +925,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
     free(table);
     collapse_section(ctx, f);
     n6r_section(ctx, f);
+    readings_section(ctx, f);
 
     fprintf(f, "<h2>Figures</h2>\n");
     for (int i = 0; i < ctx->nfigures; ++i) {

@@ -132,6 +132,9 @@ int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, d
 /* The same for ln(q g(sigma)), g Henderson's contact value at the point's phi: the
  * mean-field law with the Enskog collision rate, q g(sigma) ~ (N phi)^b, b = -1/2. */
 int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a);
+/* the same over the points with N phi <= max_nphi only (the mean field's range) */
+int rp_fit_q_law_upto(const rp_context *ctx, const int *runs, int nruns, double max_nphi, double *b, double *b_err,
+                      double *a);
 
 /* Mean N_6r of a uniform hard-disk gas at area fraction phi to O(phi^2):
  * 32 phi + (12 sqrt(3)/pi) phi^2 (the ideal-gas 36 phi without the excluded core). */

@@ -131,19 +131,27 @@ rp_stat rp_q_stat(const rp_context *ctx, const int *runs, int nruns, double *cou
     return rp_stat_of(v, n);
 }
 
-static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double *b, double *b_err, double *a);
+static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double max_nphi, double *b,
+                     double *b_err, double *a);
 
 int rp_fit_q_law(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a)
 {
-    return fit_q_law(ctx, runs, nruns, 0, b, b_err, a);
+    return fit_q_law(ctx, runs, nruns, 0, INFINITY, b, b_err, a);
 }
 
 int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, double *b, double *b_err, double *a)
 {
-    return fit_q_law(ctx, runs, nruns, 1, b, b_err, a);
+    return fit_q_law(ctx, runs, nruns, 1, INFINITY, b, b_err, a);
 }
 
-static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double *b, double *b_err, double *a)
+int rp_fit_q_law_upto(const rp_context *ctx, const int *runs, int nruns, double max_nphi, double *b, double *b_err,
+                      double *a)
+{
+    return fit_q_law(ctx, runs, nruns, 0, max_nphi, b, b_err, a);
+}
+
+static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int enskog, double max_nphi, double *b,
+                     double *b_err, double *a)
 {
     double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     int used = 0;
@@ -164,7 +172,7 @@ static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int ensk
         const char *n_s = rp_param_get(r->params, r->nparams, "n");
         const char *phi_s = rp_param_get(r->params, r->nparams, "phi");
         double n = n_s ? strtod(n_s, NULL) : 350, phi = phi_s ? strtod(phi_s, NULL) : 0.02;
-        if (!(q.mean > 0) || !(n * phi > 0)) continue;
+        if (!(q.mean > 0) || !(n * phi > 0) || n * phi > max_nphi * (1 + 1e-12)) continue;
         /* equal weights in ln q: the scatter about the line sets the error */
         xs[used] = log(n * phi);
         ys[used] = log(enskog ? q.mean * grains_henderson_contact_value(phi) : q.mean);
