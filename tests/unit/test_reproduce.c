@@ -84,6 +84,27 @@ static void edit_analysis(const char *run, double alpha, double alpha_err, doubl
     free(text);
 }
 
+/* Overwrite a run's two-regime verdict and exponents (no fit-range systematic). */
+static void edit_regimes(const char *run, const char *verdict, double alpha_1, double alpha_2)
+{
+    cJSON *analysis = ts_read_json(run, "analysis.json");
+    assert_non_null(analysis);
+    cJSON_ReplaceItemInObject(analysis, "verdict", cJSON_CreateString(verdict));
+    cJSON_ReplaceItemInObject(analysis, "alpha_1", cJSON_CreateNumber(alpha_1));
+    cJSON_ReplaceItemInObject(analysis, "alpha_2", cJSON_CreateNumber(alpha_2));
+    cJSON_ReplaceItemInObject(analysis, "alpha_1_sys", cJSON_CreateNumber(0.0));
+    cJSON_ReplaceItemInObject(analysis, "alpha_2_sys", cJSON_CreateNumber(0.0));
+    char *text = cJSON_Print(analysis);
+    cJSON_Delete(analysis);
+    char path[4200];
+    snprintf(path, sizeof path, "%.4000s/analysis.json", run);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    free(text);
+}
+
 /* The summary counts at the top of index.html are the classes of values.tsv's rows. */
 static void check_counts(const char *out)
 {
@@ -203,6 +224,25 @@ static void end_to_end_and_values_from_runs(void **state)
     assert_int_equal(reproduce(out, "", err, sizeof err), 0);
     row = report_row(out, "model_gaussian_q50");
     assert_non_null(strstr(row, "\t1.85 ± 0.05\tagrees\tagrees\t"));
+    /* "one exponent" (model_one_exponent_q50, uncertainty 0.14): both replicas say two
+     * regimes with alpha_1 - alpha_2 = 0.1 and 0.2 (mean 0.15, s.e. 0.05): within
+     * 2 sqrt(0.05^2 + 0.14^2) = 0.30 of none, so it agrees; with 0.5 and 0.6 (mean 0.55)
+     * it does not: 0.55 / sqrt(0.05^2 + 0.14^2) = 3.7 sigma */
+    edit_regimes(run0, "two regimes", 1.9, 1.8);
+    edit_regimes(run1, "two regimes", 2.0, 1.8);
+    assert_int_equal(reproduce(out, "", err, sizeof err), 0);
+    row = report_row(out, "model_one_exponent_q50");
+    assert_non_null(row);
+    if (!strstr(row, "α₁ - α₂ = 0.15 ± 0.05 ± 0")) fprintf(stderr, "row '%s'\n", row);
+    assert_non_null(strstr(row, "α₁ - α₂ = 0.15 ± 0.05 ± 0"));
+    assert_non_null(strstr(row, "\tagrees: our crossover"));
+    edit_regimes(run0, "two regimes", 2.3, 1.8);
+    edit_regimes(run1, "two regimes", 2.4, 1.8);
+    assert_int_equal(reproduce(out, "", err, sizeof err), 0);
+    row = report_row(out, "model_one_exponent_q50");
+    if (!strstr(row, "beyond the figure's reading")) fprintf(stderr, "row '%s'\n", row);
+    assert_non_null(strstr(row, "(ours: two regimes, α₁ - α₂ = 0.55, beyond the figure's reading: 3.7 σ)"));
+    assert_null(strstr(row, "\tagrees\t"));
     snprintf(path, sizeof path, "%s/report/index.html", out);
     html = ts_read_file(path, NULL);
     assert_non_null(strstr(html, "14 reused"));
