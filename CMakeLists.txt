@@ -171,3 +171,43 @@ if(GRAINS_FUZZ)
   target_link_libraries(fuzz_make_seeds PRIVATE ${lib})
   add_custom_target(fuzz DEPENDS ${GRAINS_FUZZ_EXECUTABLES} fuzz_make_seeds)
 endif()
+
+# ==== BEGIN python-pkg: libgrains.so (the stable C API) and the Python tests ====
+# libgrains.so exports only include/grains/api.h (src/api/libgrains.map); it is linked
+# from the static library, which is therefore compiled position-independent.
+# (Issue 14; to be rewired onto the split core/app targets at merge.)
+if(NOT GRAINS_FUZZ)
+  set_target_properties(grains_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_library(grains_shared SHARED src/api/api.c)
+  set_target_properties(grains_shared PROPERTIES OUTPUT_NAME grains
+    VERSION ${PROJECT_VERSION} SOVERSION 1
+    LINK_DEPENDS ${CMAKE_SOURCE_DIR}/src/api/libgrains.map)
+  target_link_libraries(grains_shared PRIVATE grains_lib)
+  target_link_options(grains_shared PRIVATE -Wl,--version-script=${CMAKE_SOURCE_DIR}/src/api/libgrains.map
+    -Wl,--as-needed)
+  if(NOT GRAINS_SANITIZE)
+    target_link_options(grains_shared PRIVATE -Wl,-z,defs)  # every symbol resolved: loads on its own
+  endif()
+
+  # The C API through dlopen of the library itself (tests/unit/test_api.c, ctest -L unit).
+  target_compile_definitions(test_api PRIVATE GRAINS_SHARED_LIBRARY="$<TARGET_FILE:grains_shared>")
+  target_link_libraries(test_api PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(test_api grains_shared)
+
+  # The Python package (python/grains) with python3-pytest, in the default suite.
+  # Under the sanitizers the tests that load libgrains.so into python are skipped: an
+  # ASan library needs libasan preloaded into the interpreter (LD_PRELOAD), which is
+  # fragile (python's own allocations, leak reports at exit); test_api covers the
+  # library there, and the rest of the Python tests run against the ASan grains CLI.
+  set(GRAINS_PYTHON_ENV "GRAINS_CLI=$<TARGET_FILE:grains>" "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
+    "PYTHONDONTWRITEBYTECODE=1" "MPLBACKEND=Agg")
+  if(GRAINS_SANITIZE)
+    list(APPEND GRAINS_PYTHON_ENV "GRAINS_LIBRARY_SKIP=the sanitizer build's libgrains.so needs libasan preloaded into python (fragile), test_api covers the library in this build")
+    list(APPEND GRAINS_PYTHON_ENV "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/fuzz/lsan.supp:print_suppressions=0")
+  else()
+    list(APPEND GRAINS_PYTHON_ENV "GRAINS_LIBRARY=$<TARGET_FILE:grains_shared>")
+  endif()
+  add_test(NAME test_python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
+  set_tests_properties(test_python PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT "${GRAINS_PYTHON_ENV}")
+endif()
+# ==== END python-pkg ====

@@ -52,6 +52,11 @@ int grains_params_apply_defaults(const grains_param_spec *table, void *params, c
 int grains_params_load_file(const grains_param_spec *table, void *params, const char *path,
                             char *err, size_t errlen);
 
+/* The same rules for len bytes of text held in memory (the C API's parameter string,
+ * grains/api.h); messages name NAME and the line. Returns 0 or -1. */
+int grains_params_load_text(const grains_param_spec *table, void *params, const char *bytes, size_t len,
+                            const char *name, char *err, size_t errlen);
+
 /* Apply one `name=value` override (the argument of --set). */
 int grains_params_set(const grains_param_spec *table, void *params, const char *assignment,
                       char *err, size_t errlen);

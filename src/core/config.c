@@ -105,21 +105,32 @@ static int apply_pair(const grains_param_spec *table, void *params, const char *
     return 0;
 }
 
-int grains_params_load_file(const grains_param_spec *table, void *params, const char *path,
-                            char *err, size_t errlen)
+int grains_params_load_text(const grains_param_spec *table, void *params, const char *bytes, size_t len,
+                            const char *name, char *err, size_t errlen)
 {
     /* the shared reader (grains/keyvalue.h): any [section] header, no key twice */
     grains_kv_doc doc;
-    if (grains_kv_read_file(path, NULL, &doc, err, errlen) != 0) return -1;
+    if (grains_kv_parse(bytes, len, name, NULL, &doc, err, errlen) != 0) return -1;
     int rc = 0;
     for (size_t k = 0; k < doc.n && rc == 0; ++k) {
         const grains_kv_entry *e = &doc.entry[k];
         if (e->kind != GRAINS_KV_PAIR) continue;
         char where[1024];
-        snprintf(where, sizeof where, "%s:%d", path, e->line);
+        snprintf(where, sizeof where, "%s:%d", name ? name : "", e->line);
         rc = apply_pair(table, params, e->key, e->value, where, err, errlen);
     }
     grains_kv_free(&doc);
+    return rc;
+}
+
+int grains_params_load_file(const grains_param_spec *table, void *params, const char *path,
+                            char *err, size_t errlen)
+{
+    char *bytes;
+    size_t len;
+    if (grains_kv_read_bytes(path, &bytes, &len, err, errlen) != 0) return -1;
+    int rc = grains_params_load_text(table, params, bytes, len, path, err, errlen);
+    free(bytes);
     return rc;
 }
 
