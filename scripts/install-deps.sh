@@ -13,6 +13,8 @@ PKGS=(
   gnuplot-nox          # figures
   libopenmpi-dev openmpi-bin  # distributed sweeps (optional at build time)
   clang libclang-rt-dev       # fuzzing (scripts/fuzz.sh: libFuzzer and the sanitizer runtimes)
+  # python-pkg: the Python package python/grains and its tests (python/README.md)
+  python3-numpy python3-h5py python3-matplotlib python3-pytest
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -77,7 +77,8 @@ def plot_velocity_distribution(sources, labels=None, folded=True, min_count=vdis
     ax_t.set_title("(b)" + (" folded" if folded else ""))
     allx = np.concatenate(xs) if xs else np.array([])
     if references and allx.size:
-        x = np.linspace(float(allx.min()), float(allx.max()), 2)
+        # over the data, from u = e^-2.5 on (the paper's plots start near u = 0.1)
+        x = np.linspace(max(float(allx.min()), -2.5), float(allx.max()), 2)
         ax_t.plot(x, math.log(2.0) - 2.0 * x, "k-", lw=0.8, label="Gaussian (slope -2)")
         ax_t.plot(x, math.log(2.0) - 1.5 * x, "k--", lw=0.8, label="slope -1.5")
     ax_p.legend(fontsize="small")
