@@ -178,6 +178,9 @@ endif()
 # (Issue 14; to be rewired onto the split core/app targets at merge.)
 if(NOT GRAINS_FUZZ)
   set_target_properties(grains_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # -fPIC alone lets every global function be interposed, which stops GCC inlining them
+  # within their file; nothing is interposed here (the version script keeps them local)
+  target_compile_options(grains_lib PRIVATE -fno-semantic-interposition)
   add_library(grains_shared SHARED src/api/api.c)
   set_target_properties(grains_shared PROPERTIES OUTPUT_NAME grains
     VERSION ${PROJECT_VERSION} SOVERSION 1
@@ -207,7 +210,7 @@ if(NOT GRAINS_FUZZ)
   else()
     list(APPEND GRAINS_PYTHON_ENV "GRAINS_LIBRARY=$<TARGET_FILE:grains_shared>")
   endif()
-  add_test(NAME test_python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
+  add_test(NAME test_python COMMAND /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
   set_tests_properties(test_python PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT "${GRAINS_PYTHON_ENV}")
 endif()
 # ==== END python-pkg ====
