@@ -47,7 +47,7 @@ def _open():
             tried.append("%s (%s): no such file" % (path, how))
             continue
         try:
-            lib = ctypes.CDLL(path)
+            lib = ctypes.CDLL(os.path.abspath(path))  # a path, never a name for the loader to search
         except OSError as e:
             raise LibraryError("cannot load %s (%s): %s" % (path, how, e)) from None
         try:
