@@ -212,5 +212,9 @@ if(NOT GRAINS_FUZZ)
   endif()
   add_test(NAME test_python COMMAND /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
   set_tests_properties(test_python PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT "${GRAINS_PYTHON_ENV}")
+else()
+  # fuzzing builds (scripts/fuzz.sh builds only the fuzz targets) have no libgrains.so
+  set_target_properties(test_api PROPERTIES EXCLUDE_FROM_ALL ON)
+  set_tests_properties(test_api PROPERTIES DISABLED TRUE)
 endif()
 # ==== END python-pkg ====
