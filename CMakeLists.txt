@@ -174,18 +174,17 @@ endif()
 
 # ==== BEGIN python-pkg: libgrains.so (the stable C API) and the Python tests ====
 # libgrains.so exports only include/grains/api.h (src/api/libgrains.map); it is linked
-# from the static library, which is therefore compiled position-independent.
-# (Issue 14; to be rewired onto the split core/app targets at merge.)
+# from the static libraries (position-independent, above). Issue 14.
 if(NOT GRAINS_FUZZ)
-  set_target_properties(grains_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
   # -fPIC alone lets every global function be interposed, which stops GCC inlining them
   # within their file; nothing is interposed here (the version script keeps them local)
-  target_compile_options(grains_lib PRIVATE -fno-semantic-interposition)
+  target_compile_options(grains_core PRIVATE -fno-semantic-interposition)
+  target_compile_options(grains_app PRIVATE -fno-semantic-interposition)
   add_library(grains_shared SHARED src/api/api.c)
   set_target_properties(grains_shared PROPERTIES OUTPUT_NAME grains
     VERSION ${PROJECT_VERSION} SOVERSION 1
     LINK_DEPENDS ${CMAKE_SOURCE_DIR}/src/api/libgrains.map)
-  target_link_libraries(grains_shared PRIVATE grains_lib)
+  target_link_libraries(grains_shared PRIVATE grains_app)
   target_link_options(grains_shared PRIVATE -Wl,--version-script=${CMAKE_SOURCE_DIR}/src/api/libgrains.map
     -Wl,--as-needed)
   if(NOT GRAINS_SANITIZE)
