@@ -128,6 +128,8 @@ typedef struct grains_cell {
 
 typedef enum grains_status { GRAINS_RUNNING = 0, GRAINS_DONE = 1, GRAINS_COLLAPSE = 2, GRAINS_STOPPED = 3 } grains_status;
 
+struct grains_neighbours; /* the engine's neighbour lists for heating steps (src/engine/neighbour.h) */
+
 typedef struct grains_sim {
     /* geometry and material */
     int32_t n;
@@ -183,6 +185,14 @@ typedef struct grains_sim {
     /* 1: neighbour scans test four candidates at once (AVX2, chosen at init when the
      * machine has it); 0: the scalar form. Both give the same bits. */
     int scan_avx2;
+    /* 1 (the default): in the periodic box, heating steps that change every velocity
+     * (changes_all, or a Galilean shift) predict through neighbour lists with a skin,
+     * testing only listed pairs for the interval to the next step (src/engine/neighbour.h);
+     * 0: the reference path, every prediction rebuilt from the 3x3 cells (tests compare
+     * the two: the same collisions, states equal to round-off). */
+    int neighbour_lists;
+    int nbr_active;       /* the current step's predictions were made through the lists */
+    struct grains_neighbours *nbr; /* built when first needed (NULL until then) */
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted

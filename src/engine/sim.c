@@ -10,6 +10,7 @@
 
 #include "engine_internal.h"
 #include "grains/kinematics.h"
+#include "neighbour.h"
 #include "scan.h"
 
 /* ---- geometry ------------------------------------------------------------ */
@@ -177,6 +178,11 @@ static void predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
     if (at > sim->horizon) { at = INFINITY; kind = GRAINS_LOCAL_NONE; }
     sim->loc[i].local_time = at;
     sim->loc[i].local_kind = kind;
+}
+
+void grains_engine_predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
+{
+    predict_local(sim, i, cx, cy);
 }
 
 /* The candidates of one scan: up to 9 cells' slots, padded to a multiple of 4 with a
@@ -373,7 +379,8 @@ static void predict_full(grains_sim *sim, int32_t i, int32_t exclude)
     cell_xy(sim, sim->loc[i].cell, &cx, &cy);
     p->pair_time = INFINITY;
     p->partner = -1;
-    scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
+    if (!(sim->nbr_active && grains_nbr_predict_pairs(sim, i, exclude)))
+        scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
     predict_local(sim, i, cx, cy);
     schedule(sim, i);
 }
@@ -384,6 +391,7 @@ static void repredict_all(grains_sim *sim, int each_pair_once)
 {
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     int sparse = 2 * (size_t)sim->n < ncells;
+    sim->nbr_active = 0;
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_particle *p = &sim->p[i];
         p->pair_time = INFINITY;
@@ -451,6 +459,7 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     for (int k = 0; k < sim->n_observers; ++k)
         if (sim->observers[k].ops->on_collision)
             sim->observers[k].ops->on_collision(sim->observers[k].self, sim, i, j, lost);
+    if (sim->nbr_active) grains_nbr_collided(sim, i, j);
     predict_full(sim, i, j);
     predict_full(sim, j, i);
 }
@@ -506,6 +515,12 @@ static void process_cell_crossing(grains_sim *sim, int32_t i)
     cell_remove(sim, i);
     grains_sim_cell_insert(sim, i, cx + cy * m);
     sim->cell_crossings++;
+    if (sim->nbr_active) {
+        /* every pair that can meet before the horizon is listed and was tested */
+        predict_local(sim, i, cx, cy);
+        schedule(sim, i);
+        return;
+    }
     /* The trajectory is unchanged, so a still-valid pair prediction stays; only the
      * disks in the row of cells that just came into reach need checking. */
     int valid = p->partner < 0 || sim->p[p->partner].count == p->partner_count;
@@ -601,10 +616,13 @@ static void process_driver_event(grains_sim *sim)
     ops->apply(sim->driver.self, sim);
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
-    if (ops->changes_all) {
+    if (ops->changes_all || (sim->galilean_shift && grains_nbr_wanted(sim))) {
+        /* (a Galilean shift changes every velocity too: with the lists, rebuilding every
+         * prediction up to the next step costs less than keeping the shifted ones) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        grains_sim_repredict_all(sim);
+        if (!grains_nbr_step(sim)) grains_sim_repredict_all(sim);
+        sim->galilean_shift = 0;
     } else if (sim->galilean_shift) {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a
@@ -932,6 +950,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     }
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
     sim->scan_avx2 = grains_scan_avx2_available();
+    sim->neighbour_lists = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }
@@ -944,6 +963,7 @@ void grains_sim_free(grains_sim *sim)
     free(sim->is_dirty);
     free(sim->cells);
     grains_calendar_free(&sim->calendar);
+    grains_nbr_free(sim);
     sim->p = NULL;
     sim->loc = NULL;
     sim->dirty = NULL;

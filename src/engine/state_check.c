@@ -39,6 +39,9 @@ int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen)
         isnan(sim->next_sample_time) || isnan(sim->next_driver_time))
         return fail(err, errlen, "clock");
     if (sim->guard_window < 1) return fail(err, errlen, "collapse guard");
+    if ((sim->neighbour_lists != 0 && sim->neighbour_lists != 1) || (sim->nbr_active != 0 && sim->nbr_active != 1) ||
+        (sim->nbr_active && (sim->box != GRAINS_BOX_PERIODIC || !(sim->horizon < INFINITY))))
+        return fail(err, errlen, "neighbour lists");
     return 0;
 }
 

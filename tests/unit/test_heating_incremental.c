@@ -23,6 +23,7 @@ static void init_central(grains_sim *sim, grains_drive_state *d, grains_box_kind
                              .init_temperature = 0.05, .sample_dt = 0.0, .seed = seed, .cell_occupancy = 0.3};
     char err[256];
     assert_int_equal(grains_sim_init(sim, &cfg, err, sizeof err), 0);
+    sim->neighbour_lists = 0; /* the cell path (the lists: test_neighbour_lists.c) */
     assert_int_equal(grains_drive_init(d, GRAINS_DRIVE_CENTRAL_DISC, 1.0, 1e-3, 0.5, seed, sim->n), 0);
     grains_sim_set_driver(sim, full_rebuild ? grains_drive_driver_full_rebuild(d) : grains_drive_driver(d));
 }
@@ -96,6 +97,7 @@ static void large_shifts_match_brute_force_finder(grains_box_kind box, uint64_t 
     char err[256];
     grains_sim sim;
     assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
+    sim.neighbour_lists = 0; /* the shifted disks' kept predictions (the lists rebuild them all) */
     static const grains_driver_ops ops = {.name = "shifter", .next_time = shifter_next, .apply = shifter_apply};
     shifter sh = {.dt = 0.01, .steps = 0};
     grains_rng_init(&sh.rng, 5, "shifter");

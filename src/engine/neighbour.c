@@ -1,0 +1,348 @@
+/* Neighbour lists for heating steps: see neighbour.h.
+ *
+ * Why no collision is missed. A pair not in the list was farther apart than d + skin
+ * at the build. A disk moves on straight segments between its velocity changes, and the
+ * distance from its build position is convex along a segment, so it is largest at the
+ * segment's ends: the step start, a collision, the horizon. Those ends are measured (the
+ * step start and the horizon in grains_nbr_step, the new segment's end at each
+ * collision in grains_nbr_collided) and the two largest kept, drift1 + drift2 < skin, so
+ * until the horizon every pair not listed stays farther apart than d + skin - drift1 -
+ * drift2 > d. Listed pairs are tested at
+ * the step for [t, horizon] and again whenever one of the two changes velocity (its
+ * prediction against all its neighbours), which is the scan invariant of scan_cells
+ * (sim.c) with the list in place of the 3x3 cells, so the calendar always holds a key no
+ * later than the next collision. Cell crossings are still events (the cell list stays
+ * exact for its other readers and for the reference path), but they scan nothing.
+ * Turning the lists off within a step (grains_nbr_collided) is safe: until then every
+ * pair that can meet before the horizon was tested, and from then on the reference
+ * path scans the 3x3 cells at every velocity change and the new row at every crossing.
+ *
+ * The same bits as the cell scans: a pair is tested with scan_pair_time_early from
+ * the same state, the periodic image chosen as the minimum image of the difference
+ * (for a pair in neighbouring cells the image shift the cell wrap gives, +-L or 0).
+ * Which step takes which path depends only on the speeds (the two largest |v| dt against
+ * the skin), so
+ * the trajectory never depends on when the lists were built. */
+#include "neighbour.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scan.h"
+
+/* skin in diameters, at most the cell width less a diameter (the build scans 3x3 cells).
+ * Per step the pair tests grow as (d + skin)^2, the builds fall as 1/skin. */
+#define NBR_SKIN 2.0
+/* below this fraction of a diameter the lists would be rebuilt at nearly every step */
+#define NBR_SKIN_MIN 0.05
+
+int grains_nbr_wanted(const grains_sim *sim)
+{
+    return sim->neighbour_lists && sim->box == GRAINS_BOX_PERIODIC;
+}
+
+void grains_nbr_free(grains_sim *sim)
+{
+    grains_neighbours *nb = sim->nbr;
+    if (!nb) return;
+    free(nb->bx);
+    free(nb->by);
+    free(nb->start);
+    free(nb->list);
+    free(nb->pi);
+    free(nb->pj);
+    free(nb);
+    sim->nbr = NULL;
+}
+
+size_t grains_nbr_bytes(const grains_sim *sim)
+{
+    const grains_neighbours *nb = sim->nbr;
+    if (!nb) return 0;
+    return sizeof *nb + (size_t)nb->n * 2 * sizeof(double) + ((size_t)nb->n + 1) * sizeof(int32_t) +
+           nb->cap * 4 * sizeof(int32_t);
+}
+
+/* Allocated once, at the first step that uses it (never in a hot path after). */
+static grains_neighbours *nbr_get(grains_sim *sim)
+{
+    if (sim->nbr) return sim->nbr;
+    grains_neighbours *nb = calloc(1, sizeof *nb);
+    if (!nb) return NULL;
+    sim->nbr = nb;
+    nb->n = sim->n;
+    double room = (sim->cell_width - sim->diameter) * (1.0 - 1e-6);
+    nb->skin = fmin(NBR_SKIN * sim->diameter, room);
+    nb->cap = (size_t)sim->n + 16;
+    nb->bx = malloc((size_t)sim->n * sizeof *nb->bx);
+    nb->by = malloc((size_t)sim->n * sizeof *nb->by);
+    nb->start = malloc(((size_t)sim->n + 1) * sizeof *nb->start);
+    nb->list = malloc(2 * nb->cap * sizeof *nb->list);
+    nb->pi = malloc(nb->cap * sizeof *nb->pi);
+    nb->pj = malloc(nb->cap * sizeof *nb->pj);
+    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj) {
+        grains_nbr_free(sim);
+        return NULL;
+    }
+    return nb;
+}
+
+static inline double min_image(double d, double L)
+{
+    if (d > 0.5 * L) d -= L;
+    else if (d < -0.5 * L) d += L;
+    return d;
+}
+
+static int push_pair(grains_neighbours *nb, size_t *np, int32_t i, int32_t j)
+{
+    if (*np == nb->cap) {
+        size_t cap = 2 * nb->cap;
+        int32_t *pi = realloc(nb->pi, cap * sizeof *pi);
+        if (pi) nb->pi = pi;
+        int32_t *pj = realloc(nb->pj, cap * sizeof *pj);
+        if (pj) nb->pj = pj;
+        int32_t *list = realloc(nb->list, 2 * cap * sizeof *list);
+        if (list) nb->list = list;
+        if (!pi || !pj || !list) return -1;
+        nb->cap = cap;
+    }
+    nb->pi[*np] = i;
+    nb->pj[*np] = j;
+    ++*np;
+    return 0;
+}
+
+/* The two largest speeds, times the time left to the horizon: the two largest
+ * distances any disk can move before it on its current path (a function of the state
+ * only, so the choice of path it decides never depends on the lists' history). */
+static void reach_to_horizon(const grains_sim *sim, double *r1, double *r2)
+{
+    double s1 = 0.0, s2 = 0.0;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        double v2 = sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
+        if (v2 > s2) {
+            if (v2 > s1) { s2 = s1; s1 = v2; }
+            else s2 = v2;
+        }
+    }
+    double left = sim->horizon - sim->time;
+    *r1 = sqrt(s1) * left;
+    *r2 = sqrt(s2) * left;
+}
+
+/* the skin less a margin for round-off (the positions at the ends are computed) */
+static inline double usable_skin(const grains_neighbours *nb) { return nb->skin * (1.0 - 1e-9); }
+
+/* Every pair closer than d + skin at sim->time, from the cells: each disk against the
+ * later disks of its own cell and every disk of the forward half of its neighbour cells
+ * (each pair once; skin <= cell width - d). The state is not changed. */
+static int build(grains_sim *sim, grains_neighbours *nb)
+{
+    const int32_t n = sim->n, m = sim->cells_per_side;
+    const double L = sim->size, now = sim->time;
+    const double reach = sim->diameter + nb->skin, reach2 = reach * reach;
+    const grains_particle *P = sim->p;
+    nb->valid = 0;
+    for (int32_t i = 0; i < n; ++i) {
+        double dt = now - P[i].t;
+        nb->bx[i] = P[i].x + P[i].vx * dt;
+        nb->by[i] = P[i].y + P[i].vy * dt;
+    }
+    static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    size_t np = 0;
+    for (int32_t i = 0; i < n; ++i) {
+        int32_t c = sim->loc[i].cell, cy = c / m, cx = c - cy * m, cur;
+        double xi = nb->bx[i], yi = nb->by[i];
+        for (int k = -1; k < 4; ++k) {
+            int32_t cell = c;
+            if (k >= 0) {
+                int32_t x = cx + forward[k][0], y = cy + forward[k][1];
+                x = x < 0 ? x + m : x >= m ? x - m : x;
+                y = y >= m ? y - m : y;
+                cell = x + y * m;
+            }
+            if (sim->cells[cell].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
+                if (k < 0 && j <= i) continue;
+                double dx = min_image(xi - nb->bx[j], L), dy = min_image(yi - nb->by[j], L);
+                if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
+            }
+        }
+    }
+    /* both directions, grouped by disk (a counting sort) */
+    int32_t *start = nb->start;
+    memset(start, 0, ((size_t)n + 1) * sizeof *start);
+    for (size_t q = 0; q < np; ++q) { start[nb->pi[q] + 1]++; start[nb->pj[q] + 1]++; }
+    for (int32_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    for (size_t q = np; q-- > 0;) {
+        int32_t i = nb->pi[q], j = nb->pj[q];
+        nb->list[--start[i + 1]] = j;
+        nb->list[--start[j + 1]] = i;
+    }
+    /* start[i + 1] now points at disk i's first entry: shift back to offsets */
+    for (int32_t i = 0; i < n; ++i) start[i] = start[i + 1];
+    start[n] = (int32_t)(2 * np);
+    reach_to_horizon(sim, &nb->drift1, &nb->drift2);
+    nb->valid = 1;
+    nb->builds++;
+    return 0;
+}
+
+static inline pair_scan scan_of(const grains_sim *sim, int32_t i)
+{
+    const grains_particle *a = &sim->p[i];
+    const double dta = sim->time - a->t;
+    return (pair_scan){.ax = a->x + a->vx * dta, .ay = a->y + a->vy * dta, .avx = a->vx, .avy = a->vy,
+                       .now = sim->time, .horizon = sim->horizon, .s = sim->diameter,
+                       .i = i, .exclude = -1, .symmetric = 0, .acount = a->count,
+                       .best = INFINITY, .best_j = -1, .best_count = 0};
+}
+
+/* a's contact time with j, the image chosen as scan_cells' cell wrap chooses it */
+static inline double pair_time(const grains_sim *sim, const pair_scan *ps, int32_t j)
+{
+    const grains_particle *b = &sim->p[j];
+    const double L = sim->size, dtb = ps->now - b->t;
+    double rx = ps->ax - (b->x + b->vx * dtb), ry = ps->ay - (b->y + b->vy * dtb);
+    double sx = rx > 0.5 * L ? -L : rx < -0.5 * L ? L : 0.0;
+    double sy = ry > 0.5 * L ? -L : ry < -0.5 * L ? L : 0.0;
+    return scan_pair_time_early(sim, ps, j, sx, sy);
+}
+
+/* Distance^2 of disk i from its build position at time `at` on its current path. */
+static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb, int32_t i, double at)
+{
+    const grains_particle *p = &sim->p[i];
+    double dt = at - p->t;
+    double ex = min_image(p->x + p->vx * dt - nb->bx[i], sim->size);
+    double ey = min_image(p->y + p->vy * dt - nb->by[i], sim->size);
+    return ex * ex + ey * ey;
+}
+
+static inline void keep_two_largest(double v, double *a1, double *a2)
+{
+    if (v > *a2) {
+        if (v > *a1) { *a2 = *a1; *a1 = v; }
+        else *a2 = v;
+    }
+}
+
+int grains_nbr_step(grains_sim *sim)
+{
+    sim->nbr_active = 0;
+    if (!grains_nbr_wanted(sim) || !(sim->horizon < INFINITY)) return 0;
+    grains_neighbours *nb = nbr_get(sim);
+    if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter)) return 0;
+    grains_particle *P = sim->p;
+    const int32_t n = sim->n;
+    const double now = sim->time, horizon = sim->horizon, dt = horizon - now;
+    const double skin = usable_skin(nb);
+    /* the path taken depends on the speeds only: can a list built now last to the horizon? */
+    double r1, r2;
+    reach_to_horizon(sim, &r1, &r2);
+    if (!(r1 + r2 < skin)) return 0;
+    if (nb->valid) {
+        double a1 = 0.0, a2 = 0.0;
+        for (int32_t i = 0; i < n; ++i) {
+            double s0 = drift_sq(sim, nb, i, now), s1 = drift_sq(sim, nb, i, horizon);
+            keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
+        }
+        nb->drift1 = sqrt(a1);
+        nb->drift2 = sqrt(a2);
+        if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
+    }
+    if (!nb->valid && build(sim, nb) != 0) return 0;
+
+    /* pair predictions: each listed pair once, both disks keep it (times are symmetric
+     * to the bit), as scan_half_sparse */
+    for (int32_t i = 0; i < n; ++i) {
+        P[i].pair_time = INFINITY;
+        P[i].partner = -1;
+    }
+    const int32_t *start = nb->start, *list = nb->list;
+    for (int32_t i = 0; i < n; ++i) {
+        if (start[i] == start[i + 1]) continue;
+        pair_scan ps = scan_of(sim, i);
+        for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+            int32_t j = list[k];
+            if (j < i) continue;
+            double t = pair_time(sim, &ps, j);
+            if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
+            if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
+        }
+    }
+    /* cell crossings: only a disk whose straight path to the horizon leaves its cell's
+     * interior (less a margin for round-off) can cross one before the horizon; the others'
+     * next crossing is beyond it (as predict_local would find) */
+    const int32_t m = sim->cells_per_side;
+    const double w = sim->cell_width, margin = 1e-9 * w;
+    const double dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(horizon);
+    grains_calendar *cal = &sim->calendar;
+    for (int32_t i = 0; i < n; ++i) {
+        grains_particle *p = &P[i];
+        grains_particle_local *l = &sim->loc[i];
+        int32_t c = l->cell, cy = c / m, cx = c - cy * m;
+        double lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
+        double dtp = now - p->t;
+        double x0 = p->x + p->vx * dtp, y0 = p->y + p->vy * dtp;
+        double x1 = x0 + p->vx * dt_far, y1 = y0 + p->vy * dt_far;
+        double xa = x0 < x1 ? x0 : x1, xb = x0 < x1 ? x1 : x0;
+        double ya = y0 < y1 ? y0 : y1, yb = y0 < y1 ? y1 : y0;
+        int inside = (xa > lo_x + margin) & (xb < lo_x + w - margin) & (ya > lo_y + margin) & (yb < lo_y + w - margin);
+        if (inside) {
+            l->local_time = INFINITY;
+            l->local_kind = GRAINS_LOCAL_NONE;
+        } else grains_engine_predict_local(sim, i, cx, cy);
+        double key = p->pair_time < l->local_time ? p->pair_time : l->local_time;
+        if (key != cal->key[i]) grains_calendar_update(cal, i, key);
+    }
+    sim->nbr_active = 1;
+    return 1;
+}
+
+void grains_nbr_collided(grains_sim *sim, int32_t i, int32_t j)
+{
+    grains_neighbours *nb = nbr_get(sim);
+    double r1, r2;
+    reach_to_horizon(sim, &r1, &r2);
+    if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter) || !(r1 + r2 < usable_skin(nb))) {
+        sim->nbr_active = 0; /* too fast for a skin: the reference path for the rest of the step */
+        return;
+    }
+    if (nb->valid) {
+        /* the new segments' ends; the old ones are in drift1, drift2 already */
+        keep_two_largest(sqrt(drift_sq(sim, nb, i, sim->horizon)), &nb->drift1, &nb->drift2);
+        keep_two_largest(sqrt(drift_sq(sim, nb, j, sim->horizon)), &nb->drift1, &nb->drift2);
+        if (nb->drift1 + nb->drift2 < usable_skin(nb)) return;
+    }
+    /* a fresh build lasts to the horizon: r1 + r2 < skin */
+    if (build(sim, nb) != 0) sim->nbr_active = 0;
+}
+
+int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
+{
+    grains_neighbours *nb = nbr_get(sim);
+    /* not built in this process (a resumed checkpoint): build now; it lasts to the
+     * horizon (the speeds were checked at the step and at every collision since) */
+    if (!nb || (!nb->valid && build(sim, nb) != 0)) {
+        sim->nbr_active = 0;
+        return 0;
+    }
+    pair_scan ps = scan_of(sim, i);
+    for (int32_t k = nb->start[i]; k < nb->start[i + 1]; ++k) {
+        int32_t j = nb->list[k];
+        if (j == exclude) continue;
+        double t = pair_time(sim, &ps, j);
+        if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
+    }
+    grains_particle *a = &sim->p[i];
+    if (ps.best_j >= 0) {
+        a->pair_time = ps.best;
+        a->partner = ps.best_j;
+        a->partner_count = ps.best_count;
+    }
+    return 1;
+}

@@ -1,0 +1,69 @@
+/* Neighbour lists for heating steps (private to the engine; neighbour.c).
+ *
+ * A driver that changes every velocity every dt (uniform heating; central-disc with its
+ * Galilean shift) makes every prediction stale at every step, and only pairs that can
+ * meet before the next step matter. The lists hold every pair closer than d + skin
+ * (Verlet's skin; as in the neighbour-list EDMD of De Michele, Comput. Phys. Commun.
+ * 2011, or Isobe, Int. J. Mod. Phys. C 1999), built from the cells and kept while the
+ * two disks farthest from where they were at the build have moved less than the skin
+ * together: then every pair not listed stays farther apart than d. A heating step tests the listed pairs for the interval
+ * [t, t + dt] only and predicts exact cell crossings only for the disks that can leave
+ * their cell in it; the calendar is updated only where a key changes (a few disks per
+ * step instead of a rebuild of N keys). The lists are only an index: every prediction
+ * is computed by the same expressions from the same state as the cell scans compute it
+ * (the reference path, sim->neighbour_lists = 0), and whether or when a list was built
+ * never changes a trajectory (so a checkpoint need not hold them). */
+#ifndef GRAINS_ENGINE_NEIGHBOUR_H
+#define GRAINS_ENGINE_NEIGHBOUR_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "grains/sim.h"
+
+typedef struct grains_neighbours {
+    int32_t n;
+    double skin;          /* listed: pairs closer than diameter + skin at the build */
+    double *bx, *by;      /* every disk's position at the build */
+    int32_t *start;       /* n + 1 offsets: disk i's neighbours are list[start[i] .. start[i + 1] - 1] */
+    int32_t *list;        /* 2 * cap */
+    int32_t *pi, *pj;     /* the pairs found at the build, each once (cap) */
+    size_t cap;
+    int valid;            /* 0: to be built before use */
+    double drift1, drift2; /* the two largest distances a disk may reach from its build
+                              position by the horizon (a bound): while drift1 + drift2 < skin,
+                              no pair outside the list comes within d */
+    uint64_t builds;      /* statistics (tests, bench) */
+} grains_neighbours;
+
+/* 1 if heating steps of this simulation use the lists (periodic box, enabled). */
+int grains_nbr_wanted(const grains_sim *sim);
+
+/* At a heating step, after the driver changed the velocities, with every disk's clock
+ * at sim->time and sim->horizon the next step: every prediction for [time, horizon]
+ * through the lists. Returns 1 (sim->nbr_active = 1) or 0 when this step must take the
+ * reference path (grains_sim_repredict_all): a disk fast enough to cross its skin
+ * within one step, cells too small for a skin, or out of memory. Which path a step
+ * takes depends only on the physical state, never on the lists' history. */
+int grains_nbr_step(grains_sim *sim);
+
+/* After the collision of i and j in a step taken through the lists (before their new
+ * predictions): keeps the lists valid for their new paths to the horizon (rebuilt if
+ * needed; non-destructive), or, if one of them now moves too fast for a skin, turns
+ * the lists off for the rest of the step (the reference path takes over: every
+ * collision still to come is predicted, argument in neighbour.c). */
+void grains_nbr_collided(grains_sim *sim, int32_t i, int32_t j);
+
+/* Disk i's pair prediction (its pair_time must be +inf on entry) against its listed
+ * neighbours except `exclude`, up to the horizon, as scan_cells computes it. Returns 0
+ * (and turns the lists off) if the lists cannot be built (out of memory): the caller
+ * then scans the cells. */
+int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude);
+
+void grains_nbr_free(grains_sim *sim);
+size_t grains_nbr_bytes(const grains_sim *sim);
+
+/* From sim.c: disk i's local event (cell crossing) up to the horizon, disk in cell (cx, cy). */
+void grains_engine_predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t cy);
+
+#endif

@@ -1,0 +1,311 @@
+/* Heating steps through neighbour lists (src/engine/neighbour.c, sim->neighbour_lists = 1)
+ * against the references:
+ *   - the cell path (sim->neighbour_lists = 0: every prediction rebuilt from the 3x3 cells
+ *     at every step; for central-disc grains_drive_driver_full_rebuild), run beside it
+ *     from the same seed: after the first step every prediction is the same bits, then the
+ *     same collisions in the same order over thousands of steps with the same times and
+ *     states to the bit: both paths take the same cell crossings (so every clock is
+ *     advanced at the same moments) and compute every contact time by the same
+ *     expressions from the same state;
+ *   - the O(N^2) brute-force finder before every collision between steps, in the
+ *     uniform_phi and central_disc configurations and in a hot gas where steps take both
+ *     paths (a disk too fast for the skin) and the lists are turned off mid-step;
+ *   - a run whose lists are thrown away at random (as a resumed checkpoint has none):
+ *     the same trajectory to the bit (the lists are an index, never state);
+ *   - steady-state statistics (mean kinetic energy, collisions per step) of the two
+ *     paths within block-average errors, the check that would still hold were the
+ *     arithmetic to part in the last bits somewhere. */
+#include "test_support.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "../../src/engine/neighbour.h"
+#include "grains/drivers.h"
+#include "grains/run.h"
+#include "grains/sim.h"
+
+/* The workload's configurations (bench/bench_workload.c): uniform_phi and central_disc. */
+static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind kind, double dt, double phi,
+                       double eta, int lists, int full_rebuild, uint64_t seed)
+{
+    grains_run_params p;
+    grains_run_params_defaults(&p);
+    p.box = GRAINS_BOX_PERIODIC;
+    p.n = 350;
+    p.phi = phi;
+    p.eta = eta;
+    p.tc = 1e-5;
+    p.drive = kind;
+    if (dt > 0.0) p.dt = dt;
+    char err[512];
+    assert_int_equal(grains_run_params_resolve(&p, err, sizeof err), 0);
+    grains_sim_config cfg = {.n = (int32_t)p.n, .phi = p.phi, .eta = p.eta, .box = GRAINS_BOX_PERIODIC, .size = p.size,
+                             .tc = p.tc, .init_temperature = p.init_temperature, .sample_dt = 0.0, .seed = seed,
+                             .cell_occupancy = p.cell_occupancy};
+    assert_int_equal(grains_sim_init(sim, &cfg, err, sizeof err), 0);
+    sim->neighbour_lists = lists;
+    assert_int_equal(grains_drive_init(d, kind, p.h, p.dt, p.heat_radius, (uint64_t)seed, sim->n), 0);
+    grains_sim_set_driver(sim, full_rebuild ? grains_drive_driver_full_rebuild(d) : grains_drive_driver(d));
+}
+
+static void init_uniform(grains_sim *sim, grains_drive_state *d, int lists, uint64_t seed)
+{
+    init_drive(sim, d, GRAINS_DRIVE_UNIFORM, 0.0044, 0.02, 0.4, lists, 0, seed);
+}
+
+static double max_state_difference(const grains_sim *a, const grains_sim *b)
+{
+    double m = 0.0;
+    for (int32_t i = 0; i < a->n; ++i) {
+        grains_vec2 dr = grains_sim_position(a, i), ds = grains_sim_position(b, i);
+        m = fmax(m, fmax(fabs(dr.x - ds.x), fabs(dr.y - ds.y)));
+        m = fmax(m, fmax(fabs(a->p[i].vx - b->p[i].vx), fabs(a->p[i].vy - b->p[i].vy)));
+    }
+    return m;
+}
+
+/* After the first heating step (both runs take the cell path before it, so they reach
+ * it in the same state): the same state and the same predictions, bit for bit. */
+static void first_step_same_bits(grains_sim *fast, grains_sim *ref)
+{
+    grains_sim_advance(fast, UINT64_MAX, fast->next_driver_time);
+    grains_sim_advance(ref, UINT64_MAX, ref->next_driver_time);
+    assert_int_equal(fast->driver_events, 1);
+    assert_int_equal(ref->driver_events, 1);
+    assert_int_equal(fast->collisions, ref->collisions);
+    assert_true(fast->nbr_active);
+    assert_false(ref->nbr_active);
+    int hits = 0;
+    for (int32_t i = 0; i < fast->n; ++i) {
+        const grains_particle *a = &fast->p[i], *b = &ref->p[i];
+        assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+        assert_true(a->pair_time == b->pair_time);
+        if (a->pair_time < INFINITY) {
+            assert_int_equal(a->partner, b->partner);
+            ++hits;
+        }
+        assert_true(fast->loc[i].local_time == ref->loc[i].local_time);
+        assert_int_equal(fast->loc[i].local_kind, ref->loc[i].local_kind);
+        assert_true(fast->calendar.key[i] == ref->calendar.key[i]);
+    }
+    assert_true(fast->energy_in == ref->energy_in && fast->kinetic_energy == ref->kinetic_energy);
+    printf("first step: every prediction the same bits (%d disks with a pair event before the next step)\n", hits);
+}
+
+/* Both runs event by event: the same collisions, in the same order, between the same steps. */
+static void same_collisions(grains_sim *fast, grains_sim *ref, uint64_t steps, const char *what)
+{
+    double worst_time = 0.0;
+    int collisions = 0;
+    uint64_t listed_steps = 0, last_step = fast->driver_events;
+    while (fast->driver_events < steps) {
+        int32_t ai, aj, bi, bj;
+        assert_int_equal(grains_sim_step_physical(fast, &ai, &aj), GRAINS_RUNNING);
+        assert_int_equal(grains_sim_step_physical(ref, &bi, &bj), GRAINS_RUNNING);
+        if (ai > aj) { int32_t t = ai; ai = aj; aj = t; }
+        if (bi > bj) { int32_t t = bi; bi = bj; bj = t; }
+        if (ai != bi || aj != bj || fast->driver_events != ref->driver_events)
+            fail_msg("%s: collision %d differs: (%d,%d) after %llu steps vs (%d,%d) after %llu", what, collisions, ai,
+                     aj, (unsigned long long)fast->driver_events, bi, bj, (unsigned long long)ref->driver_events);
+        worst_time = fmax(worst_time, fabs(fast->time - ref->time));
+        if (fast->driver_events != last_step) { listed_steps += fast->nbr_active; last_step = fast->driver_events; }
+        ++collisions;
+    }
+    double worst_state = max_state_difference(fast, ref);
+    printf("%s, lists vs cells: %d collisions, %llu heating steps, worst time difference %.3g, final state "
+           "difference %.3g, %llu list builds; cell crossings %llu vs %llu\n", what, collisions,
+           (unsigned long long)fast->driver_events, worst_time, worst_state,
+           (unsigned long long)(fast->nbr ? fast->nbr->builds : 0), (unsigned long long)fast->cell_crossings,
+           (unsigned long long)ref->cell_crossings);
+    assert_true(collisions > 300);
+    assert_true(fast->nbr != NULL && fast->nbr->builds > 10 && fast->nbr->builds < steps);
+    assert_int_equal(fast->heatings, ref->heatings);
+    /* the same arithmetic: the same bits */
+    assert_true(worst_time == 0.0);
+    assert_true(worst_state == 0.0);
+    assert_true(fast->energy_in == ref->energy_in && fast->energy_lost == ref->energy_lost);
+    assert_int_equal(grains_sim_count_overlaps(fast), 0);
+}
+
+static void uniform_same_as_cells(void **state)
+{
+    (void)state;
+    grains_sim fast, ref;
+    grains_drive_state df, dr;
+    init_uniform(&fast, &df, 1, 11);
+    init_uniform(&ref, &dr, 0, 11);
+    first_step_same_bits(&fast, &ref);
+    same_collisions(&fast, &ref, 1000, "uniform");
+    grains_drive_free(&df);
+    grains_drive_free(&dr);
+    grains_sim_free(&fast);
+    grains_sim_free(&ref);
+}
+
+static void central_disc_same_as_full_rebuild(void **state)
+{
+    (void)state;
+    grains_sim fast, ref;
+    grains_drive_state df, dr;
+    init_drive(&fast, &df, GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 1, 0, 13);
+    init_drive(&ref, &dr, GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 0, 1, 13);
+    assert_false(fast.driver.ops->changes_all); /* the Galilean shift: treated as every velocity changed */
+    first_step_same_bits(&fast, &ref);
+    same_collisions(&fast, &ref, 2500, "central-disc");
+    grains_drive_free(&df);
+    grains_drive_free(&dr);
+    grains_sim_free(&fast);
+    grains_sim_free(&ref);
+}
+
+/* Before every collision between steps, the brute-force finder names the same one. */
+static void brute_force(grains_drive_kind kind, double dt, double phi, double eta, uint64_t steps, uint64_t seed,
+                        int expect_both_paths)
+{
+    grains_sim sim;
+    grains_drive_state d;
+    init_drive(&sim, &d, kind, dt, phi, eta, 1, 0, seed);
+    int checked = 0;
+    uint64_t listed = 0, cells = 0, switched = 0;
+    grains_rng pick;
+    grains_rng_init(&pick, seed, "test-switch");
+    double skin = 0.0;
+    while (sim.driver_events < steps) {
+        int32_t ri, rj, fi, fj;
+        double t_ref = grains_reference_next_event(&sim, &ri, &rj);
+        if (t_ref >= sim.next_driver_time - 1e-12) {
+            if (skin > 0.0) sim.nbr->skin = skin;
+            grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
+            if (sim.nbr_active) ++listed; else ++cells;
+            /* now and then a skin too small for the rest of the step: the next collision
+             * turns the lists off mid-step, as a disk made too fast by it would */
+            if (expect_both_paths && sim.nbr_active && grains_rng_uniform(&pick) < 0.2) {
+                skin = sim.nbr->skin;
+                sim.nbr->skin = 0.0;
+            }
+            continue;
+        }
+        int before = sim.nbr_active;
+        assert_int_equal(grains_sim_step_physical(&sim, &fi, &fj), GRAINS_RUNNING);
+        switched += before && !sim.nbr_active;
+        if (fi > fj) { int32_t t = fi; fi = fj; fj = t; }
+        if (fi != ri || fj != rj || fabs(sim.time - t_ref) > 1e-9 * (1.0 + fabs(t_ref)))
+            fail_msg("event %d differs: engine (%d,%d) at %.17g, reference (%d,%d) at %.17g", checked, fi, fj,
+                     sim.time, ri, rj, t_ref);
+        ++checked;
+    }
+    printf("%s dt = %g: %d collisions checked against the brute-force finder; steps through the lists %llu, "
+           "through the cells %llu; lists turned off mid-step %llu times; %llu builds\n",
+           kind == GRAINS_DRIVE_UNIFORM ? "uniform" : "central-disc", d.dt, checked, (unsigned long long)listed,
+           (unsigned long long)cells, (unsigned long long)switched,
+           (unsigned long long)(sim.nbr ? sim.nbr->builds : 0));
+    assert_true(checked > 500);
+    assert_true(listed > 0);
+    if (expect_both_paths) assert_true(cells > 10 && switched > 10);
+    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    grains_drive_free(&d);
+    grains_sim_free(&sim);
+}
+
+static void uniform_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_UNIFORM, 0.0044, 0.02, 0.4, 1500, 3, 0); }
+static void central_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 3000, 5, 0); }
+/* steps long enough that the fastest disks sometimes outrun the skin */
+static void hot_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_UNIFORM, 0.008, 0.05, 0.9, 500, 9, 1); }
+
+/* Lists thrown away at random moments, between steps and within them (a resumed
+ * checkpoint has none): the same trajectory, bit for bit. */
+static void lists_are_only_an_index(void **state)
+{
+    (void)state;
+    grains_sim a, b;
+    grains_drive_state da, db;
+    init_uniform(&a, &da, 1, 21);
+    init_uniform(&b, &db, 1, 21);
+    grains_rng pick;
+    grains_rng_init(&pick, 21, "test-drop");
+    int collisions = 0, drops = 0;
+    while (a.driver_events < 800) {
+        int32_t ai, aj, bi, bj;
+        assert_int_equal(grains_sim_step_physical(&a, &ai, &aj), GRAINS_RUNNING);
+        assert_int_equal(grains_sim_step_physical(&b, &bi, &bj), GRAINS_RUNNING);
+        assert_int_equal(ai, bi);
+        assert_int_equal(aj, bj);
+        assert_true(a.time == b.time);
+        if (grains_rng_uniform(&pick) < 0.3) { grains_nbr_free(&b); ++drops; }
+        ++collisions;
+    }
+    for (int32_t i = 0; i < a.n; ++i)
+        assert_true(a.p[i].x == b.p[i].x && a.p[i].y == b.p[i].y && a.p[i].vx == b.p[i].vx && a.p[i].vy == b.p[i].vy);
+    assert_true(a.energy_in == b.energy_in && a.energy_lost == b.energy_lost);
+    printf("lists dropped %d times in %d collisions: the same trajectory to the bit\n", drops, collisions);
+    assert_true(drops > 50);
+    grains_drive_free(&da);
+    grains_drive_free(&db);
+    grains_sim_free(&a);
+    grains_sim_free(&b);
+}
+
+/* Mean kinetic energy per disk and collisions per step in blocks of steps: mean and
+ * standard error over blocks (each block much longer than the energy's relaxation
+ * time, a few hundred steps here, so blocks are nearly independent). */
+static void block_statistics(int lists, double *e_mean, double *e_se, double *c_mean, double *c_se)
+{
+    grains_sim sim;
+    grains_drive_state d;
+    init_uniform(&sim, &d, lists, 31);
+    grains_sim_advance(&sim, UINT64_MAX, 2000.5 * d.dt); /* to the steady state */
+    enum { BLOCKS = 16, STEPS = 2000 };
+    double e[BLOCKS], c[BLOCKS];
+    for (int k = 0; k < BLOCKS; ++k) {
+        double sum = 0.0;
+        uint64_t c0 = sim.collisions;
+        for (int s = 0; s < STEPS; ++s) {
+            grains_sim_advance(&sim, UINT64_MAX, ((double)sim.driver_events + 1.5) * d.dt);
+            sum += sim.kinetic_energy / sim.n;
+        }
+        e[k] = sum / STEPS;
+        c[k] = (double)(sim.collisions - c0) / STEPS;
+    }
+    double se = 0.0, sc = 0.0, ve = 0.0, vc = 0.0;
+    for (int k = 0; k < BLOCKS; ++k) { se += e[k]; sc += c[k]; }
+    se /= BLOCKS; sc /= BLOCKS;
+    for (int k = 0; k < BLOCKS; ++k) { ve += (e[k] - se) * (e[k] - se); vc += (c[k] - sc) * (c[k] - sc); }
+    *e_mean = se; *c_mean = sc;
+    *e_se = sqrt(ve / (BLOCKS - 1) / BLOCKS);
+    *c_se = sqrt(vc / (BLOCKS - 1) / BLOCKS);
+    grains_drive_free(&d);
+    grains_sim_free(&sim);
+}
+
+static void same_statistics(void **state)
+{
+    (void)state;
+    double e1, se1, c1, sc1, e0, se0, c0, sc0;
+    block_statistics(1, &e1, &se1, &c1, &sc1);
+    block_statistics(0, &e0, &se0, &c0, &sc0);
+    printf("steady state over 32000 steps: <v^2/2> %.17g +- %.2g (lists) vs %.17g +- %.2g (cells); collisions per "
+           "step %.17g +- %.2g vs %.17g +- %.2g\n", e1, se1, e0, se0, c1, sc1, c0, sc0);
+    /* The arithmetic is the same (measured: the same bits over the whole run); were it
+     * to differ in the last bits somewhere (an exact tie, or a crossing's rescan finding
+     * a contact time one rounding earlier), the trajectories would part after a few
+     * hundred steps and remain samples of one law: */
+    assert_true(fabs(e1 - e0) < 4.0 * sqrt(se1 * se1 + se0 * se0));
+    assert_true(fabs(c1 - c0) < 4.0 * sqrt(sc1 * sc1 + sc0 * sc0));
+    assert_true(c1 > 1.0 && c1 < 2.0); /* the configuration the issue measures (~1.45 per step) */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(uniform_same_as_cells),
+        cmocka_unit_test(central_disc_same_as_full_rebuild),
+        cmocka_unit_test(uniform_brute_force),
+        cmocka_unit_test(central_brute_force),
+        cmocka_unit_test(hot_brute_force),
+        cmocka_unit_test(lists_are_only_an_index),
+        cmocka_unit_test(same_statistics),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
