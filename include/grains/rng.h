@@ -12,6 +12,7 @@
 #ifndef GRAINS_RNG_H
 #define GRAINS_RNG_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct grains_rng {
@@ -38,6 +39,10 @@ static inline double grains_rng_centered(grains_rng *rng)
 {
     return grains_rng_uniform(rng) - 0.5;
 }
+
+/* out[0 .. count-1] = the next count values of grains_rng_centered, the same values in
+ * the same order (the stream is the same), drawn in whole blocks at a time. */
+void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count);
 
 /* Uniform integer on [0, n), n > 0 (Lemire's multiply-shift, unbiased by rejection). */
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n);

@@ -47,6 +47,24 @@ uint64_t grains_rng_u64(grains_rng *rng)
     return out.v[0];
 }
 
+void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count)
+{
+    size_t k = 0;
+    if (count > 0 && rng->has_spare) out[k++] = grains_rng_centered(rng);
+    /* whole blocks: the loop's iterations are independent, so the multiplies of
+     * successive blocks overlap (one call per draw serialises them) */
+    philox2x64_key_t key = {{rng->key[0]}};
+    uint64_t counter = rng->counter;
+    for (; k + 1 < count; k += 2) {
+        philox2x64_ctr_t ctr = {{counter++, rng->key[1]}};
+        philox2x64_ctr_t r = philox2x64(ctr, key);
+        out[k] = (double)(r.v[0] >> 11) * 0x1.0p-53 - 0.5;
+        out[k + 1] = (double)(r.v[1] >> 11) * 0x1.0p-53 - 0.5;
+    }
+    rng->counter = counter;
+    if (k < count) out[k] = grains_rng_centered(rng); /* leaves the spare word, as one by one */
+}
+
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n)
 {
     /* Lemire (2019), "Fast random integer generation in an interval". */

@@ -66,9 +66,15 @@ static void heat_step(void *self, grains_sim *sim)
     grains_drive_state *d = self;
     double amp = sqrt(d->h * d->dt);
     grains_vec2 mean = vec2(0.0, 0.0);
+    int all = d->kind == GRAINS_DRIVE_UNIFORM;
+    if (all) grains_rng_centered_fill(&d->rng, d->kick, 2 * (size_t)sim->n); /* the same draws, at once */
     for (int32_t i = 0; i < sim->n; ++i) {
         double kx = 0.0, ky = 0.0;
-        if (in_heated_disc(d, sim, i)) {
+        if (all) {
+            kx = amp * d->kick[2 * i];
+            ky = amp * d->kick[2 * i + 1];
+            sim->heatings++;
+        } else if (in_heated_disc(d, sim, i)) {
             kx = amp * grains_rng_centered(&d->rng);
             ky = amp * grains_rng_centered(&d->rng);
             sim->heatings++;

@@ -123,6 +123,24 @@ static void rng_streams_are_reproducible_and_distinct(void **state)
     assert_true(fabs(sum2 / 1e5 - sum * sum / 1e10 - 1.0 / 12.0) < 3e-3);
 }
 
+/* grains_rng_centered_fill: the same values as grains_rng_centered one by one, from
+ * either parity of the spare word, and the stream continues the same after it. */
+static void rng_fill_same_stream(void **state)
+{
+    (void)state;
+    for (int odd = 0; odd <= 1; ++odd)
+        for (size_t count = 0; count < 9; ++count) {
+            grains_rng a, b;
+            grains_rng_init(&a, 7, "drive");
+            grains_rng_init(&b, 7, "drive");
+            if (odd) { (void)grains_rng_u64(&a); (void)grains_rng_u64(&b); }
+            double out[9];
+            grains_rng_centered_fill(&a, out, count);
+            for (size_t k = 0; k < count; ++k) assert_true(out[k] == grains_rng_centered(&b));
+            for (int k = 0; k < 5; ++k) assert_true(grains_rng_u64(&a) == grains_rng_u64(&b));
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -131,6 +149,7 @@ int main(void)
         cmocka_unit_test(pair_contact_time_branchless_same_bits),
         cmocka_unit_test(circle_wall_contact_time_exact),
         cmocka_unit_test(rng_streams_are_reproducible_and_distinct),
+        cmocka_unit_test(rng_fill_same_stream),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
