@@ -28,6 +28,7 @@
 #include "grains/drivers.h"
 #include "grains/run.h"
 #include "grains/sim.h"
+#include "../src/engine/neighbour.h" /* the lists' bytes */
 
 typedef struct workload {
     const char *name;
@@ -65,7 +66,8 @@ static double bytes_per_disk(const grains_sim *sim)
     double cells = (double)sim->cells_per_side * sim->cells_per_side * sizeof *sim->cells;
     double per = sizeof(grains_particle) + sizeof(grains_particle_local) + sizeof(int32_t) + 1 /* dirty list */;
     double calendar = (double)grains_calendar_bytes(&sim->calendar);
-    return per + (cells + calendar) / sim->n;
+    double lists = (double)grains_nbr_bytes(sim); /* heating steps' neighbour lists (0 if none) */
+    return per + (cells + calendar + lists) / sim->n;
 }
 
 /* The timed part, a function of its own so that callgrind can count only it. */
