@@ -186,7 +186,7 @@ typedef struct grains_sim {
      * machine has it); 0: the scalar form. Both give the same bits. */
     int scan_avx2;
     /* 1 (the default): in the periodic box, heating steps that change every velocity
-     * (changes_all, or a Galilean shift) predict through neighbour lists with a skin,
+     * (driver changes_all) predict through neighbour lists with a skin,
      * testing only listed pairs for the interval to the next step (src/engine/neighbour.h);
      * 0: the reference path, every prediction rebuilt from the 3x3 cells (tests compare
      * the two: the same collisions, states equal to round-off). */

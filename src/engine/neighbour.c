@@ -117,6 +117,14 @@ static int push_pair(grains_neighbours *nb, size_t *np, int32_t i, int32_t j)
     return 0;
 }
 
+/* (without branches: maxsd, minsd; a branch on v > a2 is mispredicted often) */
+static inline void keep_two_largest(double v, double *a1, double *a2)
+{
+    double lo = v < *a1 ? v : *a1;
+    *a1 = v > *a1 ? v : *a1;
+    *a2 = lo > *a2 ? lo : *a2;
+}
+
 /* The two largest speeds, times the time left to the horizon: the two largest
  * distances any disk can move before it on its current path (a function of the state
  * only, so the choice of path it decides never depends on the lists' history). */
@@ -125,10 +133,7 @@ static void reach_to_horizon(const grains_sim *sim, double *r1, double *r2)
     double s1 = 0.0, s2 = 0.0;
     for (int32_t i = 0; i < sim->n; ++i) {
         double v2 = sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
-        if (v2 > s2) {
-            if (v2 > s1) { s2 = s1; s1 = v2; }
-            else s2 = v2;
-        }
+        keep_two_largest(v2, &s1, &s2);
     }
     double left = sim->horizon - sim->time;
     *r1 = sqrt(s1) * left;
@@ -234,13 +239,7 @@ static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb
     return ex * ex + ey * ey;
 }
 
-static inline void keep_two_largest(double v, double *a1, double *a2)
-{
-    if (v > *a2) {
-        if (v > *a1) { *a2 = *a1; *a1 = v; }
-        else *a2 = v;
-    }
-}
+
 
 int grains_nbr_step(grains_sim *sim)
 {
@@ -252,24 +251,25 @@ int grains_nbr_step(grains_sim *sim)
     const int32_t n = sim->n;
     const double now = sim->time, horizon = sim->horizon, dt = horizon - now;
     const double skin = usable_skin(nb);
+    /* one pass: the two largest speeds, the two largest drifts (from the build position
+     * now and at the horizon, no wrap between the two) */
+    double v1 = 0.0, v2 = 0.0, a1 = 0.0, a2 = 0.0;
+    const double L = sim->size;
+    const double *bx = nb->bx, *by = nb->by;
+    for (int32_t i = 0; i < n; ++i) {
+        const double vx = P[i].vx, vy = P[i].vy, dtp = now - P[i].t;
+        keep_two_largest(vx * vx + vy * vy, &v1, &v2);
+        double ex = min_image(P[i].x + vx * dtp - bx[i], L);
+        double ey = min_image(P[i].y + vy * dtp - by[i], L);
+        double s0 = ex * ex + ey * ey;
+        ex += vx * dt;
+        ey += vy * dt;
+        double s1 = ex * ex + ey * ey;
+        keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
+    }
     /* the path taken depends on the speeds only: can a list built now last to the horizon? */
-    double r1, r2;
-    reach_to_horizon(sim, &r1, &r2);
-    if (!(r1 + r2 < skin)) return 0;
+    if (!((sqrt(v1) + sqrt(v2)) * dt < skin)) return 0;
     if (nb->valid) {
-        double a1 = 0.0, a2 = 0.0;
-        const double L = sim->size;
-        for (int32_t i = 0; i < n; ++i) {
-            /* from the build position now, and at the horizon (no wrap between the two) */
-            double dtp = now - P[i].t;
-            double ex = min_image(P[i].x + P[i].vx * dtp - nb->bx[i], L);
-            double ey = min_image(P[i].y + P[i].vy * dtp - nb->by[i], L);
-            double s0 = ex * ex + ey * ey;
-            ex += P[i].vx * dt;
-            ey += P[i].vy * dt;
-            double s1 = ex * ex + ey * ey;
-            keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
-        }
         nb->drift1 = sqrt(a1);
         nb->drift2 = sqrt(a2);
         if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;

@@ -1,8 +1,8 @@
 /* Neighbour lists for heating steps (private to the engine; neighbour.c).
  *
- * A driver that changes every velocity every dt (uniform heating; central-disc with its
- * Galilean shift) makes every prediction stale at every step, and only pairs that can
- * meet before the next step matter. The lists hold every pair closer than d + skin
+ * A driver that changes every velocity every dt (changes_all: uniform heating, and
+ * central-disc's full-rebuild form) makes every prediction stale at every step, and only
+ * pairs that can meet before the next step matter. The lists hold every pair closer than d + skin
  * (Verlet's skin; as in the neighbour-list EDMD of De Michele, Comput. Phys. Commun.
  * 2011, or Isobe, Int. J. Mod. Phys. C 1999), built from the cells and kept while the
  * two disks farthest from where they were at the build have moved less than the skin

@@ -616,13 +616,12 @@ static void process_driver_event(grains_sim *sim)
     ops->apply(sim->driver.self, sim);
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
-    if (ops->changes_all || (sim->galilean_shift && grains_nbr_wanted(sim))) {
-        /* (a Galilean shift changes every velocity too: with the lists, rebuilding every
-         * prediction up to the next step costs less than keeping the shifted ones) */
+    if (ops->changes_all) {
+        /* (a Galilean shift, central-disc, keeps the shifted disks' predictions instead:
+         * measured faster in time than the lists, though 10% more instructions) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         if (!grains_nbr_step(sim)) grains_sim_repredict_all(sim);
-        sim->galilean_shift = 0;
     } else if (sim->galilean_shift) {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a

@@ -1,7 +1,7 @@
 /* Heating steps through neighbour lists (src/engine/neighbour.c, sim->neighbour_lists = 1)
  * against the references:
  *   - the cell path (sim->neighbour_lists = 0: every prediction rebuilt from the 3x3 cells
- *     at every step; for central-disc grains_drive_driver_full_rebuild), run beside it
+ *     at every step; central-disc in its full-rebuild form), run beside it
  *     from the same seed: after the first step every prediction is the same bits, then the
  *     same collisions in the same order over thousands of steps with the same times and
  *     states to the bit: both paths take the same cell crossings (so every clock is
@@ -149,9 +149,11 @@ static void central_disc_same_as_full_rebuild(void **state)
     (void)state;
     grains_sim fast, ref;
     grains_drive_state df, dr;
-    init_drive(&fast, &df, GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 1, 0, 13);
+    /* the full-rebuild form (changes_all): the default central-disc driver keeps the
+     * shifted disks' predictions instead (test_heating_incremental.c) */
+    init_drive(&fast, &df, GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 1, 1, 13);
     init_drive(&ref, &dr, GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 0, 1, 13);
-    assert_false(fast.driver.ops->changes_all); /* the Galilean shift: treated as every velocity changed */
+    assert_true(fast.driver.ops->changes_all);
     first_step_same_bits(&fast, &ref);
     same_collisions(&fast, &ref, 2500, "central-disc");
     grains_drive_free(&df);
@@ -166,7 +168,7 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
 {
     grains_sim sim;
     grains_drive_state d;
-    init_drive(&sim, &d, kind, dt, phi, eta, 1, 0, seed);
+    init_drive(&sim, &d, kind, dt, phi, eta, 1, kind == GRAINS_DRIVE_CENTRAL_DISC, seed);
     int checked = 0;
     uint64_t listed = 0, cells = 0, switched = 0;
     grains_rng pick;
