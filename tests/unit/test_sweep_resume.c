@@ -222,24 +222,33 @@ static void killed_worker_is_completed_by_the_next_sweep(void **state)
 {
     fixture *fx = *state;
     char dir[700], errfile[700], ws[800];
-    snprintf(dir, sizeof dir, "%s/killed-worker", fx->base);
-    snprintf(errfile, sizeof errfile, "%s/killed-worker.stderr", fx->base);
-    snprintf(ws, sizeof ws, "%s/workspace", dir);
-    pid_t sweep = start_sweep(fx->spec, dir, errfile);
-    /* once a run has finished, kill -9 a worker that is running another */
-    pid_t victim = 0;
-    for (int tries = 0; tries < 6000 && !victim; ++tries) {
-        sleep_ms(10);
-        if (count_entries(ws) < 1) continue;
-        /* a worker is forked per run and runs it in itself (library calls): any
-         * worker alive is busy */
-        pid_t workers[8];
-        if (children_of(sweep, workers, 8) > 0) victim = workers[0];
+    int status = 0;
+    char *err = NULL;
+    /* A worker found alive may already have finished its run (under the sanitizers its
+     * exit, with the leak check, takes a while): then the kill misses, the sweep
+     * completes every run and exits 0. That says nothing about recovery, so the
+     * scenario is tried again in a fresh folder, a few times at most. */
+    for (int attempt = 0; attempt < 5; ++attempt) {
+        snprintf(dir, sizeof dir, "%s/killed-worker-%d", fx->base, attempt);
+        snprintf(errfile, sizeof errfile, "%s/killed-worker-%d.stderr", fx->base, attempt);
+        snprintf(ws, sizeof ws, "%s/workspace", dir);
+        pid_t sweep = start_sweep(fx->spec, dir, errfile);
+        /* once a run has finished, kill -9 a worker that is running another */
+        pid_t victim = 0;
+        for (int tries = 0; tries < 6000 && !victim; ++tries) {
+            sleep_ms(10);
+            if (count_entries(ws) < 1) continue;
+            /* a worker is forked per run and runs it in itself (library calls) */
+            pid_t workers[8];
+            if (children_of(sweep, workers, 8) > 0) victim = workers[0];
+        }
+        if (!victim) fail_msg("no busy worker found");
+        assert_int_equal(kill(victim, SIGKILL), 0);
+        status = wait_status(sweep);
+        free(err);
+        err = ts_read_file(errfile, NULL);
+        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0 && count_entries(ws) == 8)) break;
     }
-    if (!victim) fail_msg("no busy worker found");
-    assert_int_equal(kill(victim, SIGKILL), 0);
-    int status = wait_status(sweep);
-    char *err = ts_read_file(errfile, NULL);
     /* the sweep finished the other runs, reported the killed one and failed */
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 1) fail_msg("sweep status %d; stderr:\n%s", status, err);
     assert_non_null(strstr(err, "worker killed by signal 9"));
