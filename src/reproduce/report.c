@@ -679,6 +679,26 @@ static double paper_wall_q(double n, double phi, double eta)
 
 /* One summary table of scripts/readings_q.sh as rows = its first column's values (the
  * reading, or h), columns = the (N, phi, eta[, h]) points, cells = q mean ± s.e. */
+/* The columns of a readings table that name a point (N, phi, eta, h) and its row. */
+typedef struct reading_columns {
+    int row, n, phi, eta, h;
+} reading_columns;
+
+/* One line of a readings table: its N, phi, eta and row fields, and the point's key
+ * ("N=.., φ=.., η=.." and ", h=.." where h is not 1, unless the rows are h). */
+static void reading_point(const char *line, const reading_columns *c, const char *row_key, char n[16],
+                          char phi[16], char eta[16], char row[32], char key[160])
+{
+    char h[16];
+    tsv_field(line, c->n, n, 16);
+    tsv_field(line, c->phi, phi, 16);
+    tsv_field(line, c->eta, eta, 16);
+    tsv_field(line, c->h, h, sizeof h);
+    tsv_field(line, c->row, row, 32);
+    if (!strcmp(row_key, "h")) snprintf(key, 160, "N=%s, φ=%s, η=%s", n, phi, eta);
+    else snprintf(key, 160, "N=%s, φ=%s, η=%s%s%s", n, phi, eta, strcmp(h, "1") ? ", h=" : "", strcmp(h, "1") ? h : "");
+}
+
 static void readings_table(FILE *f, const char *path, const char *title, const char *row_key)
 {
     char *text = rp_read_text(path);
@@ -698,21 +718,15 @@ static void readings_table(FILE *f, const char *path, const char *title, const c
         return;
     }
     const char *hdr = lines[0];
-    int c_row = tsv_column(hdr, row_key), c_n = tsv_column(hdr, "n"), c_phi = tsv_column(hdr, "phi");
-    int c_eta = tsv_column(hdr, "eta"), c_h = tsv_column(hdr, "h"), c_q = tsv_column(hdr, "q_mean");
+    reading_columns cols = {tsv_column(hdr, row_key), tsv_column(hdr, "n"), tsv_column(hdr, "phi"),
+                            tsv_column(hdr, "eta"), tsv_column(hdr, "h")};
+    int c_q = tsv_column(hdr, "q_mean");
     int c_se = tsv_column(hdr, "q_se"), c_dt = tsv_column(hdr, "dt");
     char points[MAXP][160], rows[MAXR][32];
     int np = 0, nr = 0;
     for (int i = 1; i < nl; ++i) {
-        char n[16], phi[16], eta[16], h[16], row[32], key[160];
-        tsv_field(lines[i], c_n, n, sizeof n);
-        tsv_field(lines[i], c_phi, phi, sizeof phi);
-        tsv_field(lines[i], c_eta, eta, sizeof eta);
-        tsv_field(lines[i], c_h, h, sizeof h);
-        tsv_field(lines[i], c_row, row, sizeof row);
-        if (!strcmp(row_key, "h")) snprintf(key, sizeof key, "N=%s, φ=%s, η=%s", n, phi, eta);
-        else snprintf(key, sizeof key, "N=%s, φ=%s, η=%s%s%s", n, phi, eta, strcmp(h, "1") ? ", h=" : "",
-                      strcmp(h, "1") ? h : "");
+        char n[16], phi[16], eta[16], row[32], key[160];
+        reading_point(lines[i], &cols, row_key, n, phi, eta, row, key);
         int k = 0, r = 0;
         while (k < np && strcmp(points[k], key)) ++k;
         if (k == np && np < MAXP) snprintf(points[np++], sizeof points[0], "%s", key);
@@ -742,15 +756,8 @@ static void readings_table(FILE *f, const char *path, const char *title, const c
         for (int k = 0; k < np; ++k) {
             int found = 0;
             for (int i = 1; i < nl && !found; ++i) {
-                char n[16], phi[16], eta[16], h[16], row[32], key[160], q[32], se[32];
-                tsv_field(lines[i], c_n, n, sizeof n);
-                tsv_field(lines[i], c_phi, phi, sizeof phi);
-                tsv_field(lines[i], c_eta, eta, sizeof eta);
-                tsv_field(lines[i], c_h, h, sizeof h);
-                tsv_field(lines[i], c_row, row, sizeof row);
-                if (!strcmp(row_key, "h")) snprintf(key, sizeof key, "N=%s, φ=%s, η=%s", n, phi, eta);
-                else snprintf(key, sizeof key, "N=%s, φ=%s, η=%s%s%s", n, phi, eta, strcmp(h, "1") ? ", h=" : "",
-                              strcmp(h, "1") ? h : "");
+                char n[16], phi[16], eta[16], row[32], key[160], q[32], se[32];
+                reading_point(lines[i], &cols, row_key, n, phi, eta, row, key);
                 if (strcmp(key, points[k]) || strcmp(row, rows[r])) continue;
                 found = 1;
                 tsv_field(lines[i], c_q, q, sizeof q);
