@@ -87,6 +87,15 @@ enum {
 #define GRAINS_TABLE_N6R_HEADER "# N_6r\tcount\tP\tP_err"
 enum { GRAINS_N6R_COL_N6R = 1, GRAINS_N6R_COL_COUNT, GRAINS_N6R_COL_P, GRAINS_N6R_COL_P_ERR };
 
+/* Histograms of the collision observers (free_flight, collision_loss in data.h5): a
+ * comment line with the totals, then the column names, then one row per bin. */
+#define GRAINS_TABLE_FREE_FLIGHT "free_flight.tsv"
+#define GRAINS_TABLE_FREE_FLIGHT_COLUMNS "# t_lo\tt_hi\tt_mid\tcount\tpdf\tpdf_err"
+#define GRAINS_TABLE_COLLISION_LOSS "collision_loss.tsv"
+#define GRAINS_TABLE_COLLISION_LOSS_COLUMNS "# dE_lo\tdE_hi\tdE_mid\tcount\tpdf\tpdf_err"
+enum { GRAINS_DENSITY_COL_LO = 1, GRAINS_DENSITY_COL_HI, GRAINS_DENSITY_COL_MID, GRAINS_DENSITY_COL_COUNT,
+       GRAINS_DENSITY_COL_PDF, GRAINS_DENSITY_COL_PDF_ERR };
+
 /* ---- sweep tables (grains sweep SPEC --out DIR, into DIR/; docs/sweep.md) ----
  * A header line of column names without '#'. results.tsv: one row per finished run,
  * the fixed columns, then the swept parameters, then every number of the run's

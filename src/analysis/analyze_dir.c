@@ -892,11 +892,11 @@ static int collision_tables_write(const collision_tables *t, const char *dir, cJ
         snprintf(header, sizeof header,
                  "# time between successive collisions of a disk: %llu intervals, mean %.10g, 1/omega %.10g "
                  "(omega = %.10g collisions per disk per time), %llu beyond the last bin; time scale %.10g "
-                 "(Enskog mean free time at the start)\n# t_lo\tt_hi\tt_mid\tcount\tpdf\tpdf_err",
+                 "(Enskog mean free time at the start)\n" GRAINS_TABLE_FREE_FLIGHT_COLUMNS,
                  (unsigned long long)h->n, grains_histogram_mean(h), 1.0 / omega, omega,
                  (unsigned long long)h->overflow, t->time_scale);
         table tb;
-        FILE *f = table_open(&tb, dir, "free_flight.tsv", header);
+        FILE *f = table_open(&tb, dir, GRAINS_TABLE_FREE_FLIGHT, header);
         if (f) write_density_rows(f, h);
         if (table_close(&tb, files, err, errlen) != 0) return -1;
     }
@@ -904,12 +904,11 @@ static int collision_tables_write(const collision_tables *t, const char *dir, cJ
         const grains_histogram *h = &t->loss;
         snprintf(header, sizeof header,
                  "# kinetic energy lost per collision: %llu collisions, mean %.10g, total %.10g, %llu beyond the "
-                 "last bin; energy scale %.10g ((1 - eta^2) T at the start)\n"
-                 "# dE_lo\tdE_hi\tdE_mid\tcount\tpdf\tpdf_err",
+                 "last bin; energy scale %.10g ((1 - eta^2) T at the start)\n" GRAINS_TABLE_COLLISION_LOSS_COLUMNS,
                  (unsigned long long)h->n, grains_histogram_mean(h), h->sum1, (unsigned long long)h->overflow,
                  t->energy_scale);
         table tb;
-        FILE *f = table_open(&tb, dir, "collision_loss.tsv", header);
+        FILE *f = table_open(&tb, dir, GRAINS_TABLE_COLLISION_LOSS, header);
         if (f) write_density_rows(f, h);
         if (table_close(&tb, files, err, errlen) != 0) return -1;
     }
