@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "grains/movie.h"
+#include "grains/observers.h"
 #include "grains/render.h"
 #include "grains/tables.h"
 #include "reproduce_internal.h"
@@ -153,14 +154,15 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
     for (int k = 0; k < p->ngroups; ++k) {
         rp_group *g = rp_find_group(fig, p->groups[k]);
         int ring_lo = p->ring, ring_hi = p->ring;
-        if (p->ring == -2) { ring_lo = 0; ring_hi = 4; }
+        if (p->ring == -2) { ring_lo = 0; ring_hi = GRAINS_RINGS - 1; }
         for (int i = 0; i < g->nruns; ++i) {
             rp_run *r = &ctx->runs[g->runs[i]];
             if (r->replica != 0) continue;
             for (int ring = ring_lo; ring <= ring_hi; ++ring) {
                 char label[256], from[RP_PATH + 64], name[256], to[RP_PATH + 512], style[128];
                 if (p->ring == -2 || (p->ring >= 0 && !strcmp(p->label, "ring")))
-                    snprintf(label, sizeof label, "%.1f < r ≤ %.1f", 0.2 * ring, 0.2 * (ring + 1));
+                    snprintf(label, sizeof label, "%.1f < r ≤ %.1f", (double)ring / GRAINS_RINGS,
+                             (double)(ring + 1) / GRAINS_RINGS);
                 else
                     curve_label(r, p->label, g->name, label, sizeof label);
                 if (r->state != RP_DONE) {

@@ -12,6 +12,7 @@
 
 #include "grains/keyvalue.h"
 #include "grains/sweep.h"
+#include "grains/observers.h"
 #include "reproduce_internal.h"
 
 const char *rp_param_get(const rp_param *params, int n, const char *name)
@@ -134,7 +135,14 @@ static int parse_panel(char *spec, rp_panel *p)
         } else if (!strcmp(key, "label")) {
             snprintf(p->label, sizeof p->label, "%s", value);
         } else if (!strcmp(key, "ring")) {
-            p->ring = !strcmp(value, "all") ? -2 : atoi(value);
+            if (!strcmp(value, "all")) p->ring = -2;
+            else {
+                /* a ring index 0 .. GRAINS_RINGS - 1: anything else names no table */
+                char *end;
+                long r = strtol(value, &end, 10);
+                if (end == value || *end || r < 0 || r >= GRAINS_RINGS) return -1;
+                p->ring = (int)r;
+            }
         } else if (!strcmp(key, "slopes")) {
             for (char *save = NULL, *s = strtok_r(value, ",", &save); s && p->nslopes < 4; s = strtok_r(NULL, ",", &save))
                 p->slopes[p->nslopes++] = strtod(s, NULL);

@@ -267,6 +267,26 @@ static void preset_quick_lines(void **state)
         assert_true(found);
         rp_free_figure(fig);
     }
+    /* a panel's ring is an index 0 .. GRAINS_RINGS - 1 or "all": any other value names no
+     * table and is refused when the preset is read, not when the figure is drawn */
+    {
+        char conf[600];
+        snprintf(conf, sizeof conf, "%s/fig/figure.conf", dir);
+        const char *rings[] = {"4", "all", "5", "-1", "x", "2x", ""};
+        const int ok[] = {1, 1, 0, 0, 0, 0, 0};
+        for (int k = 0; k < 7; ++k) {
+            f = fopen(conf, "w");
+            fprintf(f, "title = r\npanel = pdf groups=main ring=%s\n", rings[k]);
+            fclose(f);
+            int rc = rp_load_figure(dir, "fig", 1, 1.0, fig, err, sizeof err);
+            if ((rc == 0) != ok[k]) fail_msg("ring=%s: status %d (%s)", rings[k], rc, rc ? err : "");
+            if (rc == 0) assert_int_equal(fig->panels[0].ring, k == 0 ? 4 : -2);
+            rp_free_figure(fig);
+        }
+        f = fopen(conf, "w");
+        fprintf(f, "# x\ntitle = #1\npanel = pdf groups=main\n");
+        fclose(f);
+    }
     /* an error in the spec names its line in the file */
     f = fopen(path, "w");
     fprintf(f, "command = run\nquick.measure = 5\nmeasure = 50\nn = abc\n");
