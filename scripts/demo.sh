@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Set up, build and reproduce the paper at reduced statistics: every figure and the
 # table of the paper's numbers beside ours, in out/reproduce/report/index.html
-# (measured: 3-4 minutes on 2 idle cores, about 10 under load; finished runs are
-# reused when repeated).
+# (measured 2026-12-15: 899 s for its 198 runs on 2 cores shared with a CI run;
+# finished runs are reused when repeated).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
