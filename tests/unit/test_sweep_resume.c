@@ -225,8 +225,8 @@ static void killed_worker_is_completed_by_the_next_sweep(void **state)
     int status = 0;
     char *err = NULL;
     /* A worker found alive may already have finished its run (under the sanitizers its
-     * exit, with the leak check, takes a while): then the kill misses, the sweep
-     * completes every run and exits 0. That says nothing about recovery, so the
+     * exit, with the leak check, takes a while): then the kill misses, and every run
+     * is in place. That says nothing about recovery, so the
      * scenario is tried again in a fresh folder, a few times at most. */
     for (int attempt = 0; attempt < 5; ++attempt) {
         snprintf(dir, sizeof dir, "%s/killed-worker-%d", fx->base, attempt);
@@ -238,16 +238,19 @@ static void killed_worker_is_completed_by_the_next_sweep(void **state)
         for (int tries = 0; tries < 6000 && !victim; ++tries) {
             sleep_ms(10);
             if (count_entries(ws) < 1) continue;
-            /* a worker is forked per run and runs it in itself (library calls) */
+            /* a worker is forked per run and runs it in itself (library calls); one seen
+             * in /proc may be gone (reaped) by the time of the kill: look again */
             pid_t workers[8];
-            if (children_of(sweep, workers, 8) > 0) victim = workers[0];
+            int nw = children_of(sweep, workers, 8);
+            for (int k = 0; k < nw && !victim; ++k)
+                if (kill(workers[k], SIGKILL) == 0) victim = workers[k];
         }
         if (!victim) fail_msg("no busy worker found");
-        assert_int_equal(kill(victim, SIGKILL), 0);
         status = wait_status(sweep);
         free(err);
         err = ts_read_file(errfile, NULL);
-        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0 && count_entries(ws) == 8)) break;
+        /* all 8 runs in place: the kill landed after the victim's run was finished */
+        if (count_entries(ws) != 8) break;
     }
     /* the sweep finished the other runs, reported the killed one and failed */
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 1) fail_msg("sweep status %d; stderr:\n%s", status, err);
