@@ -105,3 +105,17 @@ char *ts_summary_without_timing(const char *dir)
     cJSON_Delete(s);
     return text;
 }
+
+int ts_step_against_reference(grains_sim *sim, int index, int32_t *fi, int32_t *fj)
+{
+    int32_t ri, rj;
+    double t_ref = grains_reference_next_event(sim, &ri, &rj);
+    if (t_ref >= sim->next_driver_time - 1e-12) return 0;
+    assert_int_equal(grains_sim_step_physical(sim, fi, fj), GRAINS_RUNNING);
+    /* order the pair the same way */
+    if (*fj >= 0 && *fi > *fj) { int32_t t = *fi; *fi = *fj; *fj = t; }
+    if (*fi != ri || *fj != rj || fabs(sim->time - t_ref) > 1e-9 * (1.0 + fabs(t_ref)))
+        fail_msg("event %d differs: engine (%d,%d) at %.17g, reference (%d,%d) at %.17g", index, *fi, *fj,
+                 sim->time, ri, rj, t_ref);
+    return 1;
+}

@@ -9,6 +9,8 @@
 #include <cmocka.h>
 #include <cjson/cJSON.h>
 
+#include "grains/sim.h"
+
 /* Run `build/grains ARGS` through /bin/sh; stderr is captured into err (may be NULL).
  * Returns the exit status (or -1 if it did not exit normally). */
 int ts_run_cli(const char *args, char *err, size_t errlen);
@@ -41,5 +43,13 @@ cJSON *ts_run_engine(const char *const *sets, const char *tag, const char **dir_
 
 /* Read a whole file (malloc'ed, NUL-terminated); NULL if it cannot be read. */
 char *ts_read_file(const char *path, size_t *len);
+
+/* One physical event of sim checked against the O(N^2) brute-force finder
+ * (src/engine/reference.c): the same pair, or disk and wall, at the same time to 1e-9
+ * (a failure names event `index`). If the next timed driver event comes first (the
+ * reference's time >= sim->next_driver_time), nothing is stepped and 0 is returned, for
+ * the caller to carry out the driver event; else 1, with the partners in *fi, *fj
+ * (fi < fj; fj < 0 for a wall contact). */
+int ts_step_against_reference(grains_sim *sim, int index, int32_t *fi, int32_t *fj);
 
 #endif

@@ -22,15 +22,9 @@ static void compare_engines_in_cells(grains_box_kind box, int32_t n, double phi,
     assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
     int walls = 0, pairs = 0, crowded = 0;
     for (int k = 0; k < events; ++k) {
-        int32_t ri, rj, fi, fj;
-        double t_ref = grains_reference_next_event(&sim, &ri, &rj);
-        assert_int_equal(grains_sim_step_physical(&sim, &fi, &fj), GRAINS_RUNNING);
-        /* order the pair the same way */
-        if (fj >= 0 && fi > fj) { int32_t t = fi; fi = fj; fj = t; }
-        if (fi != ri || fj != rj || fabs(sim.time - t_ref) > 1e-9 * (1.0 + fabs(t_ref))) {
-            fail_msg("event %d differs: fast (%d,%d) at %.17g, reference (%d,%d) at %.17g", k, fi, fj,
-                     sim.time, ri, rj, t_ref);
-        }
+        int32_t fi, fj;
+        /* no driver: every event is a physical one */
+        assert_int_equal(ts_step_against_reference(&sim, k, &fi, &fj), 1);
         if (fj < 0) ++walls; else ++pairs;
         if (occupancy > GRAINS_CELL_SLOTS && k % 100 == 0)
             for (int32_t c = 0; c < sim.cells_per_side * sim.cells_per_side; ++c)

@@ -43,19 +43,10 @@ static void matches_brute_force_finder(void **state)
     assert_false(sim.driver.ops->changes_all);
     int checked = 0;
     while (sim.driver_events < 2000) {
-        int32_t ri, rj, fi, fj;
-        double t_ref = grains_reference_next_event(&sim, &ri, &rj);
-        if (t_ref >= sim.next_driver_time - 1e-12) {
-            /* a heating step comes first: do it (and nothing after it) */
-            grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
-            continue;
-        }
-        assert_int_equal(grains_sim_step_physical(&sim, &fi, &fj), GRAINS_RUNNING);
-        if (fj >= 0 && fi > fj) { int32_t t = fi; fi = fj; fj = t; }
-        if (fi != ri || fj != rj || fabs(sim.time - t_ref) > 1e-9 * (1.0 + fabs(t_ref)))
-            fail_msg("event %d differs: engine (%d,%d) at %.17g, reference (%d,%d) at %.17g", checked, fi, fj,
-                     sim.time, ri, rj, t_ref);
-        ++checked;
+        int32_t fi, fj;
+        if (ts_step_against_reference(&sim, checked, &fi, &fj)) ++checked;
+        /* a heating step comes first: do it (and nothing after it) */
+        else grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
     }
     printf("incremental central-disc: %d events checked against the brute-force finder over %llu heating steps "
            "(%llu stale events)\n", checked, (unsigned long long)sim.driver_events, (unsigned long long)sim.stale_events);
@@ -104,18 +95,9 @@ static void large_shifts_match_brute_force_finder(grains_box_kind box, uint64_t 
     grains_sim_set_driver(&sim, (grains_driver){&ops, &sh});
     int checked = 0;
     while (sim.driver_events < steps) {
-        int32_t ri, rj, fi, fj;
-        double t_ref = grains_reference_next_event(&sim, &ri, &rj);
-        if (t_ref >= sim.next_driver_time - 1e-12) {
-            grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
-            continue;
-        }
-        assert_int_equal(grains_sim_step_physical(&sim, &fi, &fj), GRAINS_RUNNING);
-        if (fj >= 0 && fi > fj) { int32_t t = fi; fi = fj; fj = t; }
-        if (fi != ri || fj != rj || fabs(sim.time - t_ref) > 1e-9 * (1.0 + fabs(t_ref)))
-            fail_msg("event %d differs: engine (%d,%d) at %.17g, reference (%d,%d) at %.17g", checked, fi, fj,
-                     sim.time, ri, rj, t_ref);
-        ++checked;
+        int32_t fi, fj;
+        if (ts_step_against_reference(&sim, checked, &fi, &fj)) ++checked;
+        else grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
     }
     printf("large Galilean shifts (%s box): %d events checked against the brute-force finder, %llu cell crossings\n",
            box == GRAINS_BOX_PERIODIC ? "periodic" : "circle", checked, (unsigned long long)sim.cell_crossings);

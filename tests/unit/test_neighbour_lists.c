@@ -175,9 +175,9 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
     grains_rng_init(&pick, seed, "test-switch");
     double skin = 0.0;
     while (sim.driver_events < steps) {
-        int32_t ri, rj, fi, fj;
-        double t_ref = grains_reference_next_event(&sim, &ri, &rj);
-        if (t_ref >= sim.next_driver_time - 1e-12) {
+        int32_t fi, fj;
+        int before = sim.nbr_active;
+        if (!ts_step_against_reference(&sim, checked, &fi, &fj)) {
             if (skin > 0.0) sim.nbr->skin = skin;
             grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
             if (sim.nbr_active) ++listed; else ++cells;
@@ -189,13 +189,7 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
             }
             continue;
         }
-        int before = sim.nbr_active;
-        assert_int_equal(grains_sim_step_physical(&sim, &fi, &fj), GRAINS_RUNNING);
         switched += before && !sim.nbr_active;
-        if (fi > fj) { int32_t t = fi; fi = fj; fj = t; }
-        if (fi != ri || fj != rj || fabs(sim.time - t_ref) > 1e-9 * (1.0 + fabs(t_ref)))
-            fail_msg("event %d differs: engine (%d,%d) at %.17g, reference (%d,%d) at %.17g", checked, fi, fj,
-                     sim.time, ri, rj, t_ref);
         ++checked;
     }
     printf("%s dt = %g: %d collisions checked against the brute-force finder; steps through the lists %llu, "
