@@ -68,6 +68,13 @@ typedef struct grains_driver_ops {
     int changes_all;
     /* 1 if samples are taken at the driver's events (after apply) instead of every sample_dt. */
     int samples_at_events;
+    /* Optional (NULL: none), for changes_all drivers whose event gives every disk i the
+     * velocity w_i - mean (uniform heating): the event as apply carries it out, except that
+     * instead of calling grains_sim_set_velocity for every disk it returns w (2 n values,
+     * disk i's at 2 i, 2 i + 1, valid until the next call) and sets *mean. The engine then
+     * sets the velocities in one pass with the step's predictions (sim->heating_fused), the
+     * same bits as apply's grains_sim_set_velocity calls in index order. */
+    const double *(*new_velocities)(void *self, struct grains_sim *sim, grains_vec2 *mean);
 } grains_driver_ops;
 
 typedef struct grains_driver {
@@ -207,6 +214,12 @@ typedef struct grains_sim {
      * 0: the reference path, every prediction rebuilt from the 3x3 cells (tests compare
      * the two: the same collisions, states equal to round-off). */
     int neighbour_lists;
+    /* 1 (the default): with the lists, a driver with new_velocities has its velocities set
+     * in the same pass over the disks as the step's speeds, drifts and crossing tests, and
+     * the calendar keys in the pass of the pair tests (grains_nbr_step_fused); 0: apply
+     * and grains_sim_set_velocity, then grains_nbr_step (the reference it is tested
+     * against: the same bits). */
+    int heating_fused;
     int nbr_active;       /* the current step's predictions were made through the lists */
     struct grains_neighbours *nbr; /* built when first needed (NULL until then) */
 } grains_sim;

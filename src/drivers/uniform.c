@@ -52,9 +52,33 @@ void grains_drive_heat_step(void *self, grains_sim *sim)
     d->steps++;
 }
 
+/* uniform's step for the engine's fused pass (grains_driver_ops.new_velocities): the
+ * kicked velocities w = v + sqrt(h dt) f and their mean, the same expressions in the
+ * same order as grains_drive_heat_step; the engine sets v = w - mean. */
+static const double *uniform_new_velocities(void *self, grains_sim *sim, grains_vec2 *mean)
+{
+    grains_drive_state *d = self;
+    double amp = sqrt(d->h * d->dt);
+    double *w = d->kick;
+    const int32_t n = sim->n;
+    grains_rng_centered_fill(&d->rng, w, 2 * (size_t)n);
+    grains_vec2 m = vec2(0.0, 0.0);
+    for (int32_t i = 0; i < n; ++i) {
+        w[2 * i] = sim->p[i].vx + amp * w[2 * i];
+        w[2 * i + 1] = sim->p[i].vy + amp * w[2 * i + 1];
+        m.x += w[2 * i];
+        m.y += w[2 * i + 1];
+    }
+    mean->x = m.x / n;
+    mean->y = m.y / n;
+    sim->heatings += (uint64_t)n;
+    d->steps++;
+    return w;
+}
+
 static const grains_driver_ops uniform_ops = {
     .name = "uniform", .next_time = grains_drive_periodic_next_time, .apply = grains_drive_heat_step,
-    .changes_all = 1, .samples_at_events = 1};
+    .changes_all = 1, .samples_at_events = 1, .new_velocities = uniform_new_velocities};
 
 /* Measured (bench_heating, README): with a heating step every dt only contacts within one
  * step matter, and smaller cells (occupancy 0.3) make the rebuild about 2x faster. */

@@ -98,19 +98,25 @@ static inline double min_image(double d, double L)
     return d;
 }
 
+/* room for `need` pairs (the pair and list arrays grown together) */
+static int reserve_pairs(grains_neighbours *nb, size_t need)
+{
+    if (need <= nb->cap) return 0;
+    size_t cap = 2 * nb->cap > need ? 2 * nb->cap : need;
+    int32_t *pi = realloc(nb->pi, cap * sizeof *pi);
+    if (pi) nb->pi = pi;
+    int32_t *pj = realloc(nb->pj, cap * sizeof *pj);
+    if (pj) nb->pj = pj;
+    int32_t *list = realloc(nb->list, 2 * cap * sizeof *list);
+    if (list) nb->list = list;
+    if (!pi || !pj || !list) return -1;
+    nb->cap = cap;
+    return 0;
+}
+
 static int push_pair(grains_neighbours *nb, size_t *np, int32_t i, int32_t j)
 {
-    if (*np == nb->cap) {
-        size_t cap = 2 * nb->cap;
-        int32_t *pi = realloc(nb->pi, cap * sizeof *pi);
-        if (pi) nb->pi = pi;
-        int32_t *pj = realloc(nb->pj, cap * sizeof *pj);
-        if (pj) nb->pj = pj;
-        int32_t *list = realloc(nb->list, 2 * cap * sizeof *list);
-        if (list) nb->list = list;
-        if (!pi || !pj || !list) return -1;
-        nb->cap = cap;
-    }
+    if (reserve_pairs(nb, *np + 1) != 0) return -1;
     nb->pi[*np] = i;
     nb->pj[*np] = j;
     ++*np;
@@ -125,19 +131,33 @@ static inline void keep_two_largest(double v, double *a1, double *a2)
     *a2 = lo > *a2 ? lo : *a2;
 }
 
-/* The two largest speeds, times the time left to the horizon: the two largest
- * distances any disk can move before it on its current path (a function of the state
- * only, so the choice of path it decides never depends on the lists' history). */
-static void reach_to_horizon(const grains_sim *sim, double *r1, double *r2)
+/* The two largest distances any disk can move before the horizon on its current path:
+ * the bound on the two largest speeds (nb->speed2_*: the step's and every collision's
+ * since; a scan of every speed when not known) times the time left. A function of the
+ * state and the speeds since the step only, so the choice of path it decides never
+ * depends on the lists' history (and either path gives the same bits). */
+static void reach_to_horizon(const grains_sim *sim, grains_neighbours *nb, double *r1, double *r2)
 {
-    double s1 = 0.0, s2 = 0.0;
-    for (int32_t i = 0; i < sim->n; ++i) {
-        double v2 = sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
-        keep_two_largest(v2, &s1, &s2);
+    if (!nb->speeds_known) {
+        double s1 = 0.0, s2 = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            double v2 = sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
+            keep_two_largest(v2, &s1, &s2);
+        }
+        nb->speed2_1 = s1;
+        nb->speed2_2 = s2;
+        nb->speeds_known = 1;
     }
     double left = sim->horizon - sim->time;
-    *r1 = sqrt(s1) * left;
-    *r2 = sqrt(s2) * left;
+    *r1 = sqrt(nb->speed2_1) * left;
+    *r2 = sqrt(nb->speed2_2) * left;
+}
+
+static inline void speeds_at_step(grains_neighbours *nb, double v1, double v2)
+{
+    nb->speed2_1 = v1;
+    nb->speed2_2 = v2;
+    nb->speeds_known = 1;
 }
 
 /* the skin less a margin for round-off (the positions at the ends are computed) */
@@ -159,32 +179,56 @@ static int build(grains_sim *sim, grains_neighbours *nb)
         nb->by[i] = P[i].y + P[i].vy * dt;
     }
     static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    const double *bx = nb->bx, *by = nb->by;
     size_t np = 0;
     for (int32_t i = 0; i < n; ++i) {
         int32_t c = sim->loc[i].cell, cy = c / m, cx = c - cy * m, cur;
-        double xi = nb->bx[i], yi = nb->by[i];
-        for (int k = -1; k < 4; ++k) {
-            int32_t cell = c;
-            if (k >= 0) {
-                int32_t x = cx + forward[k][0], y = cy + forward[k][1];
-                x = x < 0 ? x + m : x >= m ? x - m : x;
-                y = y >= m ? y - m : y;
-                cell = x + y * m;
+        double xi = bx[i], yi = by[i];
+        /* the own cell and (inner cells) the forward cells need no image: a disk lies in
+         * its cell, so a difference within the 2 x 2 cells is below 2 w <= L / 2 (m >= 4) */
+        if (sim->cells[c].count > 1)
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
+                if (j <= i) continue;
+                double dx = xi - bx[j], dy = yi - by[j];
+                if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
             }
-            const grains_cell *cl = &sim->cells[cell];
-            if (cl->count == 0) continue;
-            if (cl->count <= GRAINS_CELL_SLOTS) {
-                for (int32_t q = 0; q < cl->count; ++q) {
-                    int32_t j = cl->slot[q];
-                    if (k < 0 && j <= i) continue;
-                    double dx = min_image(xi - nb->bx[j], L), dy = min_image(yi - nb->by[j], L);
-                    if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
-                }
-                continue;
+        if (cx > 0 && cx + 1 < m && cy + 1 < m) {
+            /* an inner cell: the forward cells' slots gathered without a branch per cell
+             * (as scan_half_sparse), the pairs kept without a branch per candidate */
+            const int32_t next[4] = {c + 1, c + m - 1, c + m, c + m + 1};
+            int32_t cand[4 * GRAINS_CELL_SLOTS];
+            int nc = 0, crowded = 0;
+            for (int k = 0; k < 4; ++k) {
+                const grains_cell *cell = &sim->cells[next[k]];
+                memcpy(cand + nc, cell->slot, sizeof cell->slot);
+                nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+                crowded |= cell->overflow >= 0;
             }
+            if (reserve_pairs(nb, np + (size_t)nc) != 0) return -1;
+            int32_t *pi = nb->pi, *pj = nb->pj;
+            for (int q = 0; q < nc; ++q) {
+                int32_t j = cand[q];
+                double dx = xi - bx[j], dy = yi - by[j];
+                pi[np] = i;
+                pj[np] = j;
+                np += dx * dx + dy * dy < reach2;
+            }
+            if (crowded)
+                for (int k = 0; k < 4; ++k)
+                    for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = P[j].cell_next) {
+                        double dx = xi - bx[j], dy = yi - by[j];
+                        if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
+                    }
+            continue;
+        }
+        for (int k = 0; k < 4; ++k) {
+            int32_t x = cx + forward[k][0], y = cy + forward[k][1];
+            x = x < 0 ? x + m : x >= m ? x - m : x;
+            y = y >= m ? y - m : y;
+            int32_t cell = x + y * m;
+            if (sim->cells[cell].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
-                if (k < 0 && j <= i) continue;
-                double dx = min_image(xi - nb->bx[j], L), dy = min_image(yi - nb->by[j], L);
+                double dx = min_image(xi - bx[j], L), dy = min_image(yi - by[j], L);
                 if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
             }
         }
@@ -202,7 +246,7 @@ static int build(grains_sim *sim, grains_neighbours *nb)
     /* start[i + 1] now points at disk i's first entry: shift back to offsets */
     for (int32_t i = 0; i < n; ++i) start[i] = start[i + 1];
     start[n] = (int32_t)(2 * np);
-    reach_to_horizon(sim, &nb->drift1, &nb->drift2);
+    reach_to_horizon(sim, nb, &nb->drift1, &nb->drift2);
     nb->valid = 1;
     nb->builds++;
     return 0;
@@ -267,6 +311,7 @@ int grains_nbr_step(grains_sim *sim)
         double s1 = ex * ex + ey * ey;
         keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
     }
+    speeds_at_step(nb, v1, v2);
     /* the path taken depends on the speeds only: can a list built now last to the horizon? */
     if (!((sqrt(v1) + sqrt(v2)) * dt < skin)) return 0;
     if (nb->valid) {
@@ -323,11 +368,152 @@ int grains_nbr_step(grains_sim *sim)
     return 1;
 }
 
+/* What the fused step's first pass reads of sim, in locals: the stores to the disks
+ * (doubles) could alias sim's doubles, so the compiler would load them again for
+ * every disk. */
+typedef struct fused_step {
+    grains_particle *P;
+    grains_particle_local *loc;
+    const double *w, *bx, *by;
+    double mx, my;           /* the mean removed */
+    double now, dt, L;
+    double origin, cw, lo_margin, hi_margin, dt_far;
+    int32_t m;
+    double ke, ein, v1, v2, a1, a2; /* the sums and the two largest speeds^2, drifts^2 */
+} fused_step;
+
+/* The fused step's first pass over disk i: its clock brought to now (as
+ * process_driver_event's advance), its velocity set (as grains_sim_set_velocity: that
+ * call's own advance is by 0, no change), its energy terms added in index order, its
+ * speed and (with_drift) its drift from the build position now and at the horizon
+ * kept; its pair prediction reset and its next cell crossing predicted up to the
+ * horizon (grains_nbr_step's crossing test: predict_local only where the straight path
+ * to the horizon leaves the cell's interior less a margin, a conservative test: any
+ * other disk's crossing is beyond the horizon, where predict_local finds none). Inlined
+ * into two loops (with and without the drift: the build positions are not read before
+ * the first build). */
+static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fused_step *f, int32_t i, int with_drift)
+{
+    grains_particle *p = &f->P[i];
+    grains_particle_local *l = &f->loc[i];
+    double dtp = f->now - p->t;
+    double x = p->x + p->vx * dtp, y = p->y + p->vy * dtp;
+    double old_v2 = p->vx * p->vx + p->vy * p->vy;
+    double vx = f->w[2 * i] - f->mx, vy = f->w[2 * i + 1] - f->my;
+    p->x = x;
+    p->y = y;
+    p->t = f->now;
+    p->vx = vx;
+    p->vy = vy;
+    p->count++;
+    p->pair_time = INFINITY;
+    p->partner = -1;
+    double new_v2 = vx * vx + vy * vy;
+    f->ke += 0.5 * (new_v2 - old_v2);
+    f->ein += 0.5 * (new_v2 - old_v2);
+    keep_two_largest(new_v2, &f->v1, &f->v2);
+    if (with_drift) {
+        double ex = min_image(x - f->bx[i], f->L), ey = min_image(y - f->by[i], f->L);
+        double s0 = ex * ex + ey * ey;
+        ex += vx * f->dt;
+        ey += vy * f->dt;
+        double s1 = ex * ex + ey * ey;
+        keep_two_largest(s0 > s1 ? s0 : s1, &f->a1, &f->a2);
+    }
+    int32_t c = l->cell, cy = c / f->m, cx = c - cy * f->m;
+    double lo_x = f->origin + cx * f->cw, lo_y = f->origin + cy * f->cw;
+    double x1 = x + vx * f->dt_far, y1 = y + vy * f->dt_far;
+    double xa = x < x1 ? x : x1, xb = x < x1 ? x1 : x;
+    double ya = y < y1 ? y : y1, yb = y < y1 ? y1 : y;
+    int inside = (xa > lo_x + f->lo_margin) & (xb < lo_x + f->hi_margin) & (ya > lo_y + f->lo_margin) &
+                 (yb < lo_y + f->hi_margin);
+    if (inside) {
+        l->local_time = INFINITY;
+        l->local_kind = GRAINS_LOCAL_NONE;
+    } else grains_engine_predict_local(sim, i, cx, cy);
+}
+
+int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
+{
+    sim->nbr_active = 0;
+    grains_neighbours *nb = grains_nbr_wanted(sim) && sim->horizon < INFINITY ? nbr_get(sim) : NULL;
+    grains_particle *P = sim->p;
+    const int32_t n = sim->n;
+    const double now = sim->time, dt = sim->horizon - now;
+    if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter)) {
+        /* no lists: the velocities only, as grains_sim_set_velocity (the caller rebuilds) */
+        for (int32_t i = 0; i < n; ++i) {
+            grains_particle *p = &P[i];
+            double dtp = now - p->t;
+            p->x += p->vx * dtp;
+            p->y += p->vy * dtp;
+            p->t = now;
+            grains_sim_set_velocity(sim, i, vec2(w[2 * i] - mean.x, w[2 * i + 1] - mean.y));
+        }
+        for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+        sim->n_dirty = 0;
+        return 0;
+    }
+    /* pass 1: velocities, energies, the two largest speeds and drifts, crossings */
+    const double cw = sim->cell_width, margin = 1e-9 * cw;
+    fused_step f = {.P = P, .loc = sim->loc, .w = w, .bx = nb->bx, .by = nb->by, .mx = mean.x, .my = mean.y,
+                    .now = now, .dt = dt, .L = sim->size, .origin = sim->cell_origin, .cw = cw,
+                    .lo_margin = margin, .hi_margin = cw - margin,
+                    .dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(sim->horizon),
+                    .m = sim->cells_per_side, .ke = sim->kinetic_energy, .ein = sim->energy_in};
+    if (nb->valid)
+        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 1);
+    else
+        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 0);
+    sim->kinetic_energy = f.ke;
+    sim->energy_in = f.ein;
+    double v1 = f.v1, v2 = f.v2, a1 = f.a1, a2 = f.a2;
+    speeds_at_step(nb, v1, v2);
+    const double skin = usable_skin(nb);
+    if (!((sqrt(v1) + sqrt(v2)) * dt < skin)) return 0;
+    if (nb->valid) {
+        nb->drift1 = sqrt(a1);
+        nb->drift2 = sqrt(a2);
+        if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
+    }
+    if (!nb->valid && build(sim, nb) != 0) return 0;
+    /* pass 2: the listed pairs, each once (as grains_nbr_step); disk i's prediction is
+     * final after its row (its pairs with lower disks came in their rows), so its key
+     * is updated there, in index order as grains_nbr_step updates them */
+    const int32_t *start = nb->start, *list = nb->list;
+    grains_calendar *cal = &sim->calendar;
+    for (int32_t i = 0; i < n; ++i) {
+        if (start[i] != start[i + 1]) {
+            pair_scan ps = scan_of(sim, i);
+            for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+                int32_t j = list[k];
+                if (j < i) continue;
+                double t = pair_time(sim, &ps, j);
+                if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
+                if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
+            }
+        }
+        double local = sim->loc[i].local_time;
+        double key = P[i].pair_time < local ? P[i].pair_time : local;
+        if (key != cal->key[i]) grains_calendar_update(cal, i, key);
+    }
+    sim->nbr_active = 1;
+    return 1;
+}
+
 void grains_nbr_collided(grains_sim *sim, int32_t i, int32_t j)
 {
     grains_neighbours *nb = nbr_get(sim);
-    double r1, r2;
-    reach_to_horizon(sim, &r1, &r2);
+    double r1 = INFINITY, r2 = INFINITY;
+    if (nb) {
+        if (nb->speeds_known) {
+            /* the bound: the two new velocities join the others, unchanged */
+            const grains_particle *a = &sim->p[i], *b = &sim->p[j];
+            keep_two_largest(a->vx * a->vx + a->vy * a->vy, &nb->speed2_1, &nb->speed2_2);
+            keep_two_largest(b->vx * b->vx + b->vy * b->vy, &nb->speed2_1, &nb->speed2_2);
+        }
+        reach_to_horizon(sim, nb, &r1, &r2);
+    }
     if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter) || !(r1 + r2 < usable_skin(nb))) {
         sim->nbr_active = 0; /* too fast for a skin: the reference path for the rest of the step */
         return;

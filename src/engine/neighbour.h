@@ -33,6 +33,12 @@ typedef struct grains_neighbours {
     double drift1, drift2; /* the two largest distances a disk may reach from its build
                               position by the horizon (a bound): while drift1 + drift2 < skin,
                               no pair outside the list comes within d */
+    /* a bound on the two largest |v|^2 since the step's start (the largest at the step
+     * and every velocity a collision gave since: the other disks' are unchanged), so that
+     * a collision need not scan every speed; speeds_known = 0 (fresh lists, e.g. after a
+     * resumed checkpoint): not known, found by a scan */
+    double speed2_1, speed2_2;
+    int speeds_known;
     uint64_t builds;      /* statistics (tests, bench) */
 } grains_neighbours;
 
@@ -46,6 +52,14 @@ int grains_nbr_wanted(const grains_sim *sim);
  * within one step, cells too small for a skin, or out of memory. Which path a step
  * takes depends only on the physical state, never on the lists' history. */
 int grains_nbr_step(grains_sim *sim);
+
+/* grains_nbr_step, with the velocities set in its first pass (process_driver_event's
+ * fused heating step, driver op new_velocities): every disk's clock brought to
+ * sim->time, v_i = w_i - mean, count++ and the energy sums in index order, the same
+ * bits as grains_sim_set_velocity for each disk in turn followed by grains_nbr_step;
+ * the calendar keys are updated in the pass of the pair tests. The velocities are set
+ * even when it returns 0 (the caller then rebuilds every prediction). */
+int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean);
 
 /* After the collision of i and j in a step taken through the lists (before their new
  * predictions): keeps the lists valid for their new paths to the horizon (rebuilt if

@@ -606,10 +606,33 @@ static void sample(grains_sim *sim)
         if (sim->observers[k].ops->on_sample) sim->observers[k].ops->on_sample(sim->observers[k].self, sim);
 }
 
+/* A heating step that sets every velocity to w_i - mean (ops->new_velocities), the
+ * velocities set in the passes of the predictions (grains_nbr_step_fused). The same
+ * state, bit for bit, as process_driver_event's apply path: every disk's clock brought
+ * to the step, v = w - mean, count++, the energy sums in index order, no dirty list
+ * (nothing is left to re-predict), then the same predictions. */
+static void process_fused_heating_step(grains_sim *sim)
+{
+    const grains_driver_ops *ops = sim->driver.ops;
+    grains_vec2 mean;
+    sim->n_dirty = 0;
+    sim->galilean_shift = 0;
+    const double *w = ops->new_velocities(sim->driver.self, sim, &mean);
+    sim->driver_events++;
+    sim->next_driver_time = ops->next_time(sim->driver.self, sim);
+    sim->horizon = sim->next_driver_time;
+    if (!grains_nbr_step_fused(sim, w, mean)) grains_sim_repredict_all(sim);
+    if (ops->samples_at_events) sample(sim);
+}
+
 static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
+    if (ops->changes_all && ops->new_velocities && sim->heating_fused && grains_nbr_wanted(sim)) {
+        process_fused_heating_step(sim);
+        return;
+    }
     if (ops->changes_all)
         for (int32_t i = 0; i < sim->n; ++i) advance_particle(sim, &sim->p[i]);
     sim->n_dirty = 0;
@@ -953,6 +976,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
     sim->scan_avx2 = grains_scan_avx2_available();
     sim->neighbour_lists = 1;
+    sim->heating_fused = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

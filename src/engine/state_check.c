@@ -40,6 +40,7 @@ int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen)
         return fail(err, errlen, "clock");
     if (sim->guard_window < 1) return fail(err, errlen, "collapse guard");
     if ((sim->neighbour_lists != 0 && sim->neighbour_lists != 1) || (sim->nbr_active != 0 && sim->nbr_active != 1) ||
+        (sim->heating_fused != 0 && sim->heating_fused != 1) ||
         (sim->nbr_active && (sim->box != GRAINS_BOX_PERIODIC || !(sim->horizon < INFINITY))))
         return fail(err, errlen, "neighbour lists");
     return 0;
