@@ -273,6 +273,31 @@ static inline double pair_time(const grains_sim *sim, const pair_scan *ps, int32
     return scan_pair_time_early(sim, ps, j, sx, sy);
 }
 
+/* pair_time when every clock is at `now` (the fused step after its first pass): the
+ * same bits. There a disk's position x + v (now - t) is x + v 0, which is x except
+ * for x = -0 (then +0); the difference and its image choice do not see that, and the
+ * shift added, +-L or +0, turns a -0 into +0: dr is the same bits, and the rest is
+ * scan_pair_time_early's expressions (a pair of two different disks, no exclusion). */
+static inline double pair_time_at_step(const grains_particle *P, int32_t i, int32_t j, double s, double L,
+                                       double now, double horizon)
+{
+    const grains_particle *a = &P[i], *b = &P[j];
+    double rx = a->x - b->x, ry = a->y - b->y;
+    double sx = rx > 0.5 * L ? -L : rx < -0.5 * L ? L : 0.0;
+    double sy = ry > 0.5 * L ? -L : ry < -0.5 * L ? L : 0.0;
+    grains_vec2 dr = vec2(rx + sx, ry + sy);
+    grains_vec2 dv = vec2(a->vx - b->vx, a->vy - b->vy);
+    double bb = dr.x * dv.x + dr.y * dv.y;
+    double r2 = dr.x * dr.x + dr.y * dr.y;
+    double c = r2 - s * s;
+    double v2 = dv.x * dv.x + dv.y * dv.y;
+    double d = bb * bb - v2 * c;
+    if (!((bb < 0.0) & ((c <= 0.0) | (d > 0.0)))) return INFINITY;
+    double t = c / (-bb + sqrt(d));
+    t = now + (c <= 0.0 ? 0.0 : t);
+    return t <= horizon ? t : INFINITY;
+}
+
 /* Distance^2 of disk i from its build position at time `at` on its current path. */
 static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb, int32_t i, double at)
 {
@@ -477,23 +502,22 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
         if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
     }
     if (!nb->valid && build(sim, nb) != 0) return 0;
-    /* pass 2: the listed pairs, each once (as grains_nbr_step); disk i's prediction is
-     * final after its row (its pairs with lower disks came in their rows), so its key
-     * is updated there, in index order as grains_nbr_step updates them */
-    const int32_t *start = nb->start, *list = nb->list;
+    /* pass 2: the listed pairs, each once, in the order of the build; both disks keep
+     * the result (as grains_nbr_step; only exact ties could tell the orders apart) */
+    const size_t np = (size_t)nb->start[n] / 2;
+    const int32_t *pi = nb->pi, *pj = nb->pj;
+    const double s = sim->diameter, horizon = sim->horizon;
+    for (size_t q = 0; q < np; ++q) {
+        int32_t i = pi[q], j = pj[q];
+        double t = pair_time_at_step(P, i, j, s, sim->size, now, horizon);
+        if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
+        if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
+    }
+    /* the keys, in index order as grains_nbr_step updates them */
     grains_calendar *cal = &sim->calendar;
+    const grains_particle_local *loc = sim->loc;
     for (int32_t i = 0; i < n; ++i) {
-        if (start[i] != start[i + 1]) {
-            pair_scan ps = scan_of(sim, i);
-            for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-                int32_t j = list[k];
-                if (j < i) continue;
-                double t = pair_time(sim, &ps, j);
-                if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
-                if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
-            }
-        }
-        double local = sim->loc[i].local_time;
+        double local = loc[i].local_time;
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);
     }
