@@ -32,6 +32,10 @@
 
 #include "scan.h"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 /* skin in diameters, at most the cell width less a diameter (the build scans 3x3 cells).
  * Per step the pair tests grow as (d + skin)^2, the builds fall as 1/skin; the builds
  * cost more (uniform_phi, callgrind: 424M, 405M, 398M instructions at skin 1.5, 2, 2.4),
@@ -277,7 +281,8 @@ static inline double pair_time(const grains_sim *sim, const pair_scan *ps, int32
  * same bits. There a disk's position x + v (now - t) is x + v 0, which is x except
  * for x = -0 (then +0); the difference and its image choice do not see that, and the
  * shift added, +-L or +0, turns a -0 into +0: dr is the same bits, and the rest is
- * scan_pair_time_early's expressions (a pair of two different disks, no exclusion). */
+ * scan_pair_time's expressions (a pair of two different disks, no exclusion), which
+ * give the same bits as scan_pair_time_early's for a hit. */
 static inline double pair_time_at_step(const grains_particle *P, int32_t i, int32_t j, double s, double L,
                                        double now, double horizon)
 {
@@ -287,15 +292,28 @@ static inline double pair_time_at_step(const grains_particle *P, int32_t i, int3
     double sy = ry > 0.5 * L ? -L : ry < -0.5 * L ? L : 0.0;
     grains_vec2 dr = vec2(rx + sx, ry + sy);
     grains_vec2 dv = vec2(a->vx - b->vx, a->vy - b->vy);
+#ifdef __SSE2__
+    /* pair_contact_time_branchless's expressions, its selections as masks: GCC compiles
+     * them (and the early form's test) to branches, which were mispredicted at every other
+     * pair here (callgrind); the square roots and divisions of independent pairs overlap.
+     * (-b + sqrt(d) is sqrt(d) - b exactly.) */
     double bb = dr.x * dv.x + dr.y * dv.y;
     double r2 = dr.x * dr.x + dr.y * dr.y;
     double c = r2 - s * s;
     double v2 = dv.x * dv.x + dv.y * dv.y;
     double d = bb * bb - v2 * c;
-    if (!((bb < 0.0) & ((c <= 0.0) | (d > 0.0)))) return INFINITY;
-    double t = c / (-bb + sqrt(d));
-    t = now + (c <= 0.0 ? 0.0 : t);
+    const __m128d zero = _mm_setzero_pd(), B = _mm_set_sd(bb), C = _mm_set_sd(c), D = _mm_set_sd(d);
+    __m128d t = _mm_div_sd(C, _mm_sub_sd(_mm_sqrt_sd(D, D), B));
+    __m128d touching = _mm_cmple_sd(C, zero);
+    t = _mm_andnot_pd(touching, t); /* c <= 0: 0 */
+    __m128d hit = _mm_and_pd(_mm_cmplt_sd(B, zero), _mm_or_pd(touching, _mm_cmpgt_sd(D, zero)));
+    __m128d at = _mm_add_sd(_mm_set_sd(now), t);
+    __m128d keep = _mm_and_pd(hit, _mm_cmple_sd(at, _mm_set_sd(horizon)));
+    return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(keep, at), _mm_andnot_pd(keep, _mm_set_sd(INFINITY))));
+#else
+    double t = now + pair_contact_time_branchless(dr, dv, s);
     return t <= horizon ? t : INFINITY;
+#endif
 }
 
 /* Distance^2 of disk i from its build position at time `at` on its current path. */
@@ -448,10 +466,9 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
     int32_t c = l->cell, cy = c / f->m, cx = c - cy * f->m;
     double lo_x = f->origin + cx * f->cw, lo_y = f->origin + cy * f->cw;
     double x1 = x + vx * f->dt_far, y1 = y + vy * f->dt_far;
-    double xa = x < x1 ? x : x1, xb = x < x1 ? x1 : x;
-    double ya = y < y1 ? y : y1, yb = y < y1 ? y1 : y;
-    int inside = (xa > lo_x + f->lo_margin) & (xb < lo_x + f->hi_margin) & (ya > lo_y + f->lo_margin) &
-                 (yb < lo_y + f->hi_margin);
+    /* both ends inside (min > lo and max < hi, without the selections' branches) */
+    double xl = lo_x + f->lo_margin, xh = lo_x + f->hi_margin, yl = lo_y + f->lo_margin, yh = lo_y + f->hi_margin;
+    int inside = (x > xl) & (x1 > xl) & (x < xh) & (x1 < xh) & (y > yl) & (y1 > yl) & (y < yh) & (y1 < yh);
     if (inside) {
         l->local_time = INFINITY;
         l->local_kind = GRAINS_LOCAL_NONE;
