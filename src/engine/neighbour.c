@@ -538,6 +538,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);
     }
+    nb->fused_steps++;
     sim->nbr_active = 1;
     return 1;
 }

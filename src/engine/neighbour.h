@@ -40,6 +40,7 @@ typedef struct grains_neighbours {
     double speed2_1, speed2_2;
     int speeds_known;
     uint64_t builds;      /* statistics (tests, bench) */
+    uint64_t fused_steps; /* steps taken through grains_nbr_step_fused's lists (tests) */
 } grains_neighbours;
 
 /* 1 if heating steps of this simulation use the lists (periodic box, enabled). */

@@ -1,5 +1,11 @@
 /* Heating steps through neighbour lists (src/engine/neighbour.c, sim->neighbour_lists = 1)
  * against the references:
+ *   (uniform's steps take the fused form, grains_nbr_step_fused: the velocities set in
+ *   the pass of the step's speeds, drifts and crossing tests, sim->heating_fused = 1, the
+ *   default; its reference is the unfused form, the driver's apply with
+ *   grains_sim_set_velocity and then grains_nbr_step, sim->heating_fused = 0)
+ *   - the unfused list path beside the fused one: the same bits event for event, also
+ *     with cells too small for a skin (the fused step then only sets the velocities);
  *   - the cell path (sim->neighbour_lists = 0: every prediction rebuilt from the 3x3 cells
  *     at every step; central-disc in its full-rebuild form), run beside it
  *     from the same seed: after the first step every prediction is the same bits, then the
@@ -9,7 +15,9 @@
  *     expressions from the same state;
  *   - the O(N^2) brute-force finder before every collision between steps, in the
  *     uniform_phi and central_disc configurations and in a hot gas where steps take both
- *     paths (a disk too fast for the skin) and the lists are turned off mid-step;
+ *     paths (a disk too fast for the skin) and the lists are turned off mid-step (fused
+ *     and unfused); there also the bound on the two largest speeds kept for the
+ *     collisions (never below the true two, checked at every collision);
  *   - a run whose lists are thrown away at random (as a resumed checkpoint has none):
  *     the same trajectory to the bit (the lists are an index, never state);
  *   - steady-state statistics (mean kinetic energy, collisions per step) of the two
@@ -27,6 +35,10 @@
 #include "grains/sim.h"
 
 /* The workload's configurations (bench/bench_workload.c): uniform_phi and central_disc. */
+/* the step's form (sim->heating_fused) and the cell occupancy (0: the run default) */
+static int fused_form = 1;
+static double occupancy_override = 0.0;
+
 static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind kind, double dt, double phi,
                        double eta, int lists, int full_rebuild, uint64_t seed)
 {
@@ -39,6 +51,7 @@ static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind
     p.tc = 1e-5;
     p.drive = kind;
     if (dt > 0.0) p.dt = dt;
+    if (occupancy_override > 0.0) p.cell_occupancy = occupancy_override;
     char err[512];
     assert_int_equal(grains_run_params_resolve(&p, err, sizeof err), 0);
     grains_sim_config cfg = {.n = (int32_t)p.n, .phi = p.phi, .eta = p.eta, .box = GRAINS_BOX_PERIODIC, .size = p.size,
@@ -46,6 +59,7 @@ static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind
                              .cell_occupancy = p.cell_occupancy};
     assert_int_equal(grains_sim_init(sim, &cfg, err, sizeof err), 0);
     sim->neighbour_lists = lists;
+    sim->heating_fused = fused_form;
     assert_int_equal(grains_drive_init(d, kind, p.h, p.dt, p.heat_radius, (uint64_t)seed, sim->n), 0);
     grains_sim_set_driver(sim, full_rebuild ? grains_drive_driver_full_rebuild(d) : grains_drive_driver(d));
 }
@@ -144,6 +158,57 @@ static void uniform_same_as_cells(void **state)
     grains_sim_free(&ref);
 }
 
+/* The fused step against the unfused list path (its reference): the same bits. */
+static void fused_against_unfused(double occupancy, uint64_t steps, uint64_t seed, const char *what)
+{
+    grains_sim fast, ref;
+    grains_drive_state df, dr;
+    occupancy_override = occupancy;
+    init_uniform(&fast, &df, 1, seed);
+    fused_form = 0;
+    init_uniform(&ref, &dr, 1, seed);
+    fused_form = 1;
+    occupancy_override = 0.0;
+    int collisions = 0;
+    while (fast.driver_events < steps) {
+        int32_t ai, aj, bi, bj;
+        assert_int_equal(grains_sim_step_physical(&fast, &ai, &aj), GRAINS_RUNNING);
+        assert_int_equal(grains_sim_step_physical(&ref, &bi, &bj), GRAINS_RUNNING);
+        if (ai != bi || aj != bj || fast.driver_events != ref.driver_events || fast.time != ref.time)
+            fail_msg("%s: collision %d differs", what, collisions);
+        ++collisions;
+    }
+    for (int32_t i = 0; i < fast.n; ++i) {
+        const grains_particle *a = &fast.p[i], *b = &ref.p[i];
+        assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+        assert_true(a->count == b->count);
+    }
+    assert_true(fast.energy_in == ref.energy_in && fast.energy_lost == ref.energy_lost);
+    assert_true(fast.kinetic_energy == ref.kinetic_energy);
+    assert_int_equal(fast.heatings, ref.heatings);
+    assert_int_equal(fast.cell_crossings, ref.cell_crossings);
+    uint64_t fused = fast.nbr ? fast.nbr->fused_steps : 0, unfused = ref.nbr ? ref.nbr->fused_steps : 0;
+    printf("%s: %d collisions, %llu steps, %llu of them through the fused lists (reference: %llu): the same bits\n",
+           what, collisions, (unsigned long long)fast.driver_events, (unsigned long long)fused,
+           (unsigned long long)unfused);
+    assert_true(collisions > 300);
+    assert_int_equal(unfused, 0);
+    if (occupancy == 0.0) assert_true(fused + 5 > steps); /* all but the first steps */
+    else assert_int_equal(fused, 0);                     /* no room for a skin: velocities only */
+    grains_drive_free(&df);
+    grains_drive_free(&dr);
+    grains_sim_free(&fast);
+    grains_sim_free(&ref);
+}
+
+static void uniform_fused_same_as_unfused(void **state)
+{
+    (void)state;
+    fused_against_unfused(0.0, 1000, 17, "uniform, fused vs unfused lists");
+    /* cells one diameter wide: no skin fits, every step rebuilt from the cells */
+    fused_against_unfused(0.01, 300, 19, "uniform, cells too small for a skin, fused vs unfused");
+}
+
 static void central_disc_same_as_full_rebuild(void **state)
 {
     (void)state;
@@ -170,7 +235,7 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
     grains_drive_state d;
     init_drive(&sim, &d, kind, dt, phi, eta, 1, kind == GRAINS_DRIVE_CENTRAL_DISC, seed);
     int checked = 0;
-    uint64_t listed = 0, cells = 0, switched = 0;
+    uint64_t listed = 0, cells = 0, switched = 0, bounded = 0;
     grains_rng pick;
     grains_rng_init(&pick, seed, "test-switch");
     double skin = 0.0;
@@ -191,13 +256,26 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
         }
         switched += before && !sim.nbr_active;
         ++checked;
+        if (sim.nbr_active && sim.nbr->speeds_known) {
+            /* the bound on the two largest speeds the collisions use (no scan) */
+            double s1 = 0.0, s2 = 0.0;
+            for (int32_t k = 0; k < sim.n; ++k) {
+                double v2 = sim.p[k].vx * sim.p[k].vx + sim.p[k].vy * sim.p[k].vy;
+                if (v2 > s1) { s2 = s1; s1 = v2; } else if (v2 > s2) s2 = v2;
+            }
+            assert_true(sim.nbr->speed2_1 >= s1 && sim.nbr->speed2_2 >= s2);
+            ++bounded;
+        }
     }
     printf("%s dt = %g: %d collisions checked against the brute-force finder; steps through the lists %llu, "
            "through the cells %llu; lists turned off mid-step %llu times; %llu builds\n",
            kind == GRAINS_DRIVE_UNIFORM ? "uniform" : "central-disc", d.dt, checked, (unsigned long long)listed,
            (unsigned long long)cells, (unsigned long long)switched,
            (unsigned long long)(sim.nbr ? sim.nbr->builds : 0));
+    printf("  steps through the fused step %llu; the speed bound checked at %llu collisions\n",
+           (unsigned long long)(sim.nbr ? sim.nbr->fused_steps : 0), (unsigned long long)bounded);
     assert_true(checked > 500);
+    assert_true(bounded > 100);
     assert_true(listed > 0);
     if (expect_both_paths) assert_true(cells > 10 && switched > 10);
     assert_int_equal(grains_sim_count_overlaps(&sim), 0);
@@ -209,6 +287,13 @@ static void uniform_brute_force(void **state) { (void)state; brute_force(GRAINS_
 static void central_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 3000, 5, 0); }
 /* steps long enough that the fastest disks sometimes outrun the skin */
 static void hot_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_UNIFORM, 0.008, 0.05, 0.9, 500, 9, 1); }
+static void hot_brute_force_unfused(void **state)
+{
+    (void)state;
+    fused_form = 0;
+    brute_force(GRAINS_DRIVE_UNIFORM, 0.008, 0.05, 0.9, 500, 10, 1);
+    fused_form = 1;
+}
 
 /* Lists thrown away at random moments, between steps and within them (a resumed
  * checkpoint has none): the same trajectory, bit for bit. */
@@ -296,10 +381,12 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(uniform_same_as_cells),
+        cmocka_unit_test(uniform_fused_same_as_unfused),
         cmocka_unit_test(central_disc_same_as_full_rebuild),
         cmocka_unit_test(uniform_brute_force),
         cmocka_unit_test(central_brute_force),
         cmocka_unit_test(hot_brute_force),
+        cmocka_unit_test(hot_brute_force_unfused),
         cmocka_unit_test(lists_are_only_an_index),
         cmocka_unit_test(same_statistics),
     };
