@@ -22,7 +22,10 @@
  * (for a pair in neighbouring cells the image shift the cell wrap gives, +-L or 0).
  * Which step takes which path depends only on the speeds (the two largest |v| dt against
  * the skin), so
- * the trajectory never depends on when the lists were built. */
+ * the trajectory never depends on when the lists were built. At a collision the two
+ * largest speeds are a bound, not a scan: the two largest at the step and every velocity
+ * a collision gave since (the other disks' speeds are unchanged between), tested in
+ * test_neighbour_lists.c never to fall below the true two. */
 #include "neighbour.h"
 
 #include <float.h>

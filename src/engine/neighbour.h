@@ -12,7 +12,14 @@
  * step instead of a rebuild of N keys). The lists are only an index: every prediction
  * is computed by the same expressions from the same state as the cell scans compute it
  * (the reference path, sim->neighbour_lists = 0), and whether or when a list was built
- * never changes a trajectory (so a checkpoint need not hold them). */
+ * never changes a trajectory (so a checkpoint need not hold them).
+ *
+ * Uniform heating takes the fused form of the step (grains_nbr_step_fused, driver op
+ * new_velocities, sim->heating_fused): one pass over the disks sets the velocities
+ * (v = w - mean), the energy sums, the two largest speeds and drifts and the crossing
+ * tests; a second tests the listed pairs from the build's pair array; a third updates
+ * the calendar keys. The same bits as the unfused form (the driver's apply, then
+ * grains_nbr_step), which is kept as its reference (tests/unit/test_neighbour_lists.c). */
 #ifndef GRAINS_ENGINE_NEIGHBOUR_H
 #define GRAINS_ENGINE_NEIGHBOUR_H
 
