@@ -72,33 +72,6 @@ static void curve_label(const rp_run *r, const char *label, const char *group, c
     if (!out[0]) snprintf(out, len, "%s", group);
 }
 
-/* Copy a table, keeping the header and the rows whose column `positive_col`
- * (1-based; 0 = none) is > 0. Returns the number of data rows kept, -1 if missing. */
-static int copy_table(const char *from, const char *to, int positive_col, double at_least)
-{
-    FILE *in = fopen(from, "r");
-    if (!in) return -1;
-    grains_out o;
-    FILE *out = rp_out_open(&o, to);
-    if (!out) { fclose(in); return -1; }
-    char line[4096];
-    int rows = 0;
-    while (fgets(line, sizeof line, in)) {
-        if (line[0] == '#') { fputs(line, out); continue; }
-        if (positive_col > 0) {
-            char copy[4096];
-            snprintf(copy, sizeof copy, "%s", line);
-            char *save = NULL, *tok = strtok_r(copy, "\t\n", &save);
-            for (int c = 1; tok && c < positive_col; ++c) tok = strtok_r(NULL, "\t\n", &save);
-            if (!tok || !(strtod(tok, NULL) >= at_least)) continue;
-        }
-        fputs(line, out);
-        ++rows;
-    }
-    fclose(in);
-    return rp_out_close(&o) == 0 ? rows : -1;
-}
-
 static void add_problem(rp_figure *fig, const char *fmt, const char *what)
 {
     size_t used = strlen(fig->problem);
@@ -124,75 +97,216 @@ static void plot_add(plot_list *pl, const char *fmt, ...)
     va_end(ap);
 }
 
-static void curve_style(char *out, size_t len, const char *style, int index)
+
+/* What a panel kind reads from each replica's analysis table, and how. */
+typedef struct curve_source {
+    const char *table;              /* analysis table (ring<k>_ prefixed for a ring) */
+    int xcol, ycol, countcol;       /* columns of that table (grains/tables.h) */
+    double max_gap;                 /* rp_mean_over_replicas: 0 same bins, else interpolate in u */
+    double min_count_each;          /* a replica's rows below this count give no value */
+    double min_count_mean;          /* keep a grid point when the summed count is >= this x replicas */
+    int log_x;                      /* plot against ln(x) (the transform), x kept as column 7 */
+    const char *xname, *yname;      /* column names of the figure table */
+    const char *ydesc;              /* what y is, for the table's first line */
+} curve_source;
+
+static curve_source source_of(const char *kind)
 {
-    if (!strcmp(style, "lines"))
-        snprintf(out, len, "with lines lw 2 dt %d lc %d", 1 + index % 5, 1 + index);
-    else
-        snprintf(out, len, "with points pt %d ps 0.8 lc %d", point_types[index % NPOINT_TYPES], 1 + index);
+    curve_source s = {0};
+    if (!strcmp(kind, "pdf")) /* every bin, zeros included (an unbiased mean); the floor of single counts cut after */
+        s = (curve_source){GRAINS_TABLE_PDF, GRAINS_PDF_COL_U, GRAINS_PDF_COL_P, GRAINS_PDF_COL_COUNT, 1.5, 0, 3, 0,
+                           "u=v_x/sigma_x", "P", "P(v_x/sigma_x), maximum 1"};
+    else if (!strcmp(kind, "transform")) /* usable bins only: a grid point needs every replica's */
+        s = (curve_source){GRAINS_TABLE_TRANSFORM_FOLDED, GRAINS_TRANSFORM_COL_U, GRAINS_TRANSFORM_COL_Y,
+                           GRAINS_TRANSFORM_COL_COUNT, 1.5, 0, 0, 1, "u", "y", "y = -ln(-ln P) against x = ln(u), u = v_x/sigma_x"};
+    else if (!strcmp(kind, "n6r"))
+        s = (curve_source){GRAINS_TABLE_N6R, GRAINS_N6R_COL_N6R, GRAINS_N6R_COL_P, GRAINS_N6R_COL_COUNT, 0, 0, 0, 0,
+                           "N_6r", "P", "P(N_6r)"};
+    else if (!strcmp(kind, "density")) /* annuli every replica visited */
+        s = (curve_source){GRAINS_TABLE_PROFILES, GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_DENSITY,
+                           GRAINS_PROFILES_COL_COUNT, 0, 1, 0, 0, "r_mid", "density", "the density of the annulus"};
+    else if (!strcmp(kind, "v2"))
+        s = (curve_source){GRAINS_TABLE_PROFILES, GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_V2,
+                           GRAINS_PROFILES_COL_COUNT, 0, 1, 0, 0, "r_mid", "v2", "<v^2> in the annulus"};
+    return s;
 }
 
-/* One curve per point (or per ring of each point) of the panel's groups: the point's
- * first replica (replica 0; the others give the report's error bars). */
+/* Drop the rows of s whose count is below k. */
+static void drop_below(rp_series *s, double k)
+{
+    size_t m = 0;
+    for (size_t i = 0; i < s->n; ++i)
+        if (s->count[i] >= k) {
+            s->x[m] = s->x[i];
+            s->y[m] = s->y[i];
+            s->count[m] = s->count[i];
+            ++m;
+        }
+    s->n = m;
+}
+
+/* The mean over the replicas reps[0..nrep-1] (indices into ctx->runs) of one table,
+ * written to data/<name> (the figure table, RP_CURVE_COL_*). Returns the rows written,
+ * -1 when a replica's table is missing or the file cannot be written. */
+static int mean_curve_table(const rp_context *ctx, const int *reps, int nrep, const char *table, int ring,
+                            const curve_source *src, const char *what, const char *to)
+{
+    rp_series series[RP_MAX_GROUP_RUNS] = {{0}};
+    int nread = 0, rc = -1;
+    for (; nread < nrep; ++nread) {
+        char from[RP_PATH + 64];
+        const rp_run *r = &ctx->runs[reps[nread]];
+        if (ring >= 0) snprintf(from, sizeof from, "%s/" GRAINS_TABLE_RING_PREFIX "%s", r->dir, ring, table);
+        else snprintf(from, sizeof from, "%s/%s", r->dir, table);
+        if (rp_read_series(from, src->xcol, src->ycol, src->countcol, &series[nread])) break;
+        if (src->min_count_each > 0) drop_below(&series[nread], src->min_count_each);
+    }
+    rp_mean_series m = {0};
+    if (nread == nrep && rp_mean_over_replicas(series, nrep, src->max_gap, &m) == 0) {
+        grains_out o;
+        FILE *out = rp_out_open(&o, to);
+        if (out) {
+            fprintf(out, "# %s; %s: the mean over %d independent replica%s of the point (own seeds); ", what,
+                    src->ydesc, nrep, nrep == 1 ? "" : "s");
+            if (nrep > 1)
+                fprintf(out, "%s_sem is the standard error over the replicas, s/sqrt(%d) (s: their sample "
+                             "standard deviation, %s_sd)\n", src->yname, nrep, src->yname);
+            else
+                fprintf(out, "ONE replica: %s_sem and %s_sd are nan (no error from replicas)\n", src->yname,
+                        src->yname);
+            fprintf(out, "# count: the replicas' counts summed (nan: the table has none); replicas (workspace ids):");
+            for (int k = 0; k < nrep; ++k) fprintf(out, " %s", ctx->runs[reps[k]].hash);
+            fprintf(out, "\n# %s\t%s\t%s_sem\treplicas\t%s_sd\tcount%s\n", src->log_x ? "x=ln(u)" : src->xname,
+                    src->yname, src->yname, src->yname, src->log_x ? "\tu=v_x/sigma_x" : "");
+            int rows = 0;
+            for (size_t j = 0; j < m.n; ++j) {
+                if (src->min_count_mean > 0 && !(m.count[j] >= src->min_count_mean * nrep)) continue;
+                if (src->log_x && !(m.x[j] > 0)) continue;
+                fprintf(out, "%.10g\t%.10g\t%.6g\t%d\t%.6g\t%.10g", src->log_x ? log(m.x[j]) : m.x[j], m.y[j], m.sem[j],
+                        nrep, m.sd[j], m.count[j]);
+                if (src->log_x) fprintf(out, "\t%.10g", m.x[j]);
+                fputc('\n', out);
+                ++rows;
+            }
+            rc = rp_out_close(&o) == 0 ? rows : -1;
+        }
+    }
+    rp_mean_series_free(&m);
+    for (int k = 0; k < nread; ++k) rp_series_free(&series[k]);
+    return rc;
+}
+
+/* gnuplot's style of curve `index` of the panel: error bars from the replicas when
+ * there are two or more, plain points or lines for one. */
+static void curve_style(char *out, size_t len, const char *style, int index, int nrep, int joined)
+{
+    if (!strcmp(style, "lines"))
+        snprintf(out, len, "using 1:2%s with %s lw 2 dt %d lc %d%s", nrep > 1 ? ":3" : "",
+                 nrep > 1 ? "yerrorlines" : "lines", 1 + index % 5, 1 + index, nrep > 1 ? " ps 0" : "");
+    else
+        snprintf(out, len, "using 1:2%s with %s pt %d ps 0.8 lc %d", nrep > 1 ? ":3" : "",
+                 nrep > 1 ? (joined ? "yerrorlines" : "yerrorbars") : (joined ? "linespoints" : "points"),
+                 point_types[index % NPOINT_TYPES], 1 + index);
+}
+
+/* Note on the figure how its curves use the replicas (the report's caption). */
+static void note_replicas(rp_figure *fig, int nrep)
+{
+    if (nrep < fig->min_replicas || fig->min_replicas == 0) fig->min_replicas = nrep;
+    if (nrep > fig->max_replicas) fig->max_replicas = nrep;
+}
+
+/* One curve per point (or per ring of each point) of the panel's groups: the mean over
+ * the point's finished replicas with error bars ± the standard error over them; with
+ * fit=one|two (transform panels) also the mean of the replicas' fitted lines (fit.tsv),
+ * the fits whose exponents the report quotes as replica means. */
 static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel *p, int panel_index,
                                 const char *figdir, plot_list *pl)
 {
-    const int is_pdf = !strcmp(p->kind, "pdf");
-    const int is_n6r = !strcmp(p->kind, "n6r"), is_density = !strcmp(p->kind, "density"),
-              is_v2 = !strcmp(p->kind, "v2");
-    const char *table = is_pdf ? GRAINS_TABLE_PDF : is_n6r ? GRAINS_TABLE_N6R
-                        : (is_density || is_v2) ? GRAINS_TABLE_PROFILES : GRAINS_TABLE_TRANSFORM_FOLDED;
-    /* gnuplot's `using X:Y` (grains/tables.h) */
-    char columns[32];
-    if (is_pdf) snprintf(columns, sizeof columns, "%d:%d", GRAINS_PDF_COL_U, GRAINS_PDF_COL_P);
-    else if (is_n6r) snprintf(columns, sizeof columns, "%d:%d", GRAINS_N6R_COL_N6R, GRAINS_N6R_COL_P);
-    else if (is_density)
-        snprintf(columns, sizeof columns, "%d:%d", GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_DENSITY);
-    else if (is_v2) snprintf(columns, sizeof columns, "%d:%d", GRAINS_PROFILES_COL_R_MID, GRAINS_PROFILES_COL_V2);
-    else snprintf(columns, sizeof columns, "%d:%d", GRAINS_TRANSFORM_COL_X, GRAINS_TRANSFORM_COL_Y);
-    int curve = 0;
+    const curve_source src = source_of(p->kind);
+    const int velocity = !strcmp(p->kind, "pdf") || !strcmp(p->kind, "transform");
+    const int joined = !strcmp(p->kind, "n6r");
+    const int with_fit = !strcmp(p->kind, "transform") && p->fit[0];
+    int curve = 0, fit_titled = 0;
+    plot_list *fits = with_fit ? calloc(1, sizeof *fits) : NULL;
     for (int k = 0; k < p->ngroups; ++k) {
         rp_group *g = rp_find_group(fig, p->groups[k]);
         int ring_lo = p->ring, ring_hi = p->ring;
         if (p->ring == -2) { ring_lo = 0; ring_hi = GRAINS_RINGS - 1; }
-        for (int i = 0; i < g->nruns; ++i) {
-            rp_run *r = &ctx->runs[g->runs[i]];
-            if (r->replica != 0) continue;
+        int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
+        int npoints = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
+        for (int pt = 0; pt < npoints; ++pt) {
+            int reps[RP_MAX_GROUP_RUNS], total = 0;
+            int nrep = rp_replicas_of(ctx, g->runs, g->nruns, first[pt], reps, RP_MAX_GROUP_RUNS);
+            for (int i = 0; i < g->nruns; ++i) total += point_of[i] == pt;
+            /* the label from a finished replica (a model's q is read from its summary.json) */
+            const rp_run *r = nrep ? &ctx->runs[reps[0]] : &ctx->runs[g->runs[first[pt]]];
             for (int ring = ring_lo; ring <= ring_hi; ++ring) {
-                char label[256], from[RP_PATH + 64], name[256], to[RP_PATH + 512], style[128];
+                char label[256], name[256], to[RP_PATH + 512], style[160], what[512];
                 if (p->ring == -2 || (p->ring >= 0 && !strcmp(p->label, "ring")))
                     snprintf(label, sizeof label, "%.1f < r ≤ %.1f", (double)ring / GRAINS_RINGS,
                              (double)(ring + 1) / GRAINS_RINGS);
                 else
                     curve_label(r, p->label, g->name, label, sizeof label);
-                if (r->state != RP_DONE) {
-                    add_problem(fig, "missing curve (%s: run failed); ", label);
+                if (!nrep) {
+                    add_problem(fig, "missing curve (%s: every replica failed); ", label);
                     continue;
                 }
-                if (ring >= 0 && (is_pdf || !strcmp(p->kind, "transform")))
-                    snprintf(from, sizeof from, "%s/" GRAINS_TABLE_RING_PREFIX "%s", r->dir, ring, table);
-                else
-                    snprintf(from, sizeof from, "%s/%s", r->dir, table);
-                if (ring >= 0)
-                    snprintf(name, sizeof name, "%c_%s_%d_ring%d.tsv", 'a' + panel_index, g->name, i, ring);
-                else
-                    snprintf(name, sizeof name, "%c_%s_%d.tsv", 'a' + panel_index, g->name, i);
+                if (nrep < total) {
+                    char missing[300];
+                    snprintf(missing, sizeof missing, "curve %.200s: %d of %d replicas failed; ", label, total - nrep,
+                             total);
+                    add_problem(fig, "%s", missing);
+                }
+                const int tag = first[pt];
+                if (ring >= 0) snprintf(name, sizeof name, "%c_%s_%d_ring%d.tsv", 'a' + panel_index, g->name, tag, ring);
+                else snprintf(name, sizeof name, "%c_%s_%d.tsv", 'a' + panel_index, g->name, tag);
                 snprintf(to, sizeof to, "%s/data/%s", figdir, name);
-                /* pdf: bins with a few counts at least (single counts make a floor of noise); density: annuli visited */
-                int rows = copy_table(from, to, is_pdf ? GRAINS_PDF_COL_COUNT : is_density ? GRAINS_PROFILES_COL_COUNT : 0,
-                                      is_pdf ? 3 : 1);
+                snprintf(what, sizeof what, "%s of %s (%s), %s%s", p->kind, fig->name, g->name, label,
+                         velocity && ring < 0 ? ", whole system" : "");
+                int rows = mean_curve_table(ctx, reps, nrep, src.table, velocity ? ring : -1, &src, what, to);
                 if (rows <= 0) {
-                    add_problem(fig, "empty curve (%s); ", label);
+                    add_problem(fig, rows < 0 ? "curve %s: a replica's table is missing; " : "empty curve (%s); ", label);
                     if (rows == 0) unlink(to);
                     continue;
                 }
-                curve_style(style, sizeof style, p->styles[k], curve);
-                plot_add(pl, "%s'data/%s' using %s %s title \"%s\"", pl->curves ? ", \\\n     " : "plot ", name,
-                         columns, style, label);
+                note_replicas(fig, nrep);
+                char title[400];
+                if (nrep == 1) snprintf(title, sizeof title, "%s (1 replica: no error bars)", label);
+                else if (nrep < total) snprintf(title, sizeof title, "%s (%d of %d replicas)", label, nrep, total);
+                else snprintf(title, sizeof title, "%s", label);
+                curve_style(style, sizeof style, p->styles[k], curve, nrep, joined);
+                plot_add(pl, "%s'data/%s' %s title \"%s\"", pl->curves ? ", \\\n     " : "plot ", name, style, title);
                 ++pl->curves;
+                if (fits) {
+                    /* the mean of the replicas' fitted lines over the range every fit covers */
+                    curve_source fs = {GRAINS_TABLE_FIT, GRAINS_FIT_COL_U,
+                                       !strcmp(p->fit, "one") ? GRAINS_FIT_COL_Y_ONE : GRAINS_FIT_COL_Y_TWO, 0,
+                                       INFINITY, 0, 0, 1, "u", "y_fit",
+                                       "the fitted line y = -ln(-ln P) against x = ln(u)"};
+                    char fname[300], fto[RP_PATH + 600], fwhat[600];
+                    snprintf(fname, sizeof fname, "%.*s_fit.tsv", (int)strlen(name) - 4, name);
+                    snprintf(fto, sizeof fto, "%s/data/%s", figdir, fname);
+                    snprintf(fwhat, sizeof fwhat, "%s-exponent fit to %s", !strcmp(p->fit, "one") ? "one" : "two-regime",
+                             what);
+                    if (mean_curve_table(ctx, reps, nrep, fs.table, ring, &fs, fwhat, fto) > 0) {
+                        plot_add(fits, ", \\\n     'data/%s' using 1:2 with lines lw 1.5 dt 2 lc %d %s", fname,
+                                 1 + curve, fit_titled ? "notitle" : !strcmp(p->fit, "one")
+                                     ? "title \"fits (mean over replicas)\"" : "title \"two-regime fits (mean over replicas)\"");
+                        fit_titled = 1;
+                        fig->has_fits = 1;
+                    } else {
+                        unlink(fto);
+                        add_problem(fig, "no fit line for %s; ", label);
+                    }
+                }
                 ++curve;
             }
         }
+    }
+    if (fits) {
+        if (pl->curves && fits->used) plot_add(pl, "%s", fits->text);
+        free(fits);
     }
 }
 
@@ -251,6 +365,7 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
                  "     '' using 1:2:($3*arrow_scale):($4*arrow_scale) with vectors nohead lc rgb 'red' notitle\n"
                  "unset object 1\nset size noratio\n");
     pl->curves = 1;
+    fig->has_snapshot = 1;
     grains_snapshots_free(&snaps);
 }
 
@@ -317,6 +432,7 @@ static void qlaw_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, const
                  b, b_err);
     plot_add(pl, "\nunset logscale\nset format x '%%g'\nset format y '%%g'\n");
     pl->curves = written;
+    fig->has_qlaw = written > 0;
 }
 
 /* The clustering diagram: one point per run, its style the class of analysis.json
@@ -339,38 +455,63 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
             for (int j = 0; j < k; ++j) grains_out_discard(&o[j]);
             return;
         }
+        fprintf(out[k], "# one row per point: its class is the one most of its finished replicas have (class_votes: "
+                        "those replicas / all replicas of the point), the numbers are means over the finished "
+                        "replicas, dense_fraction_sem the standard error over them\n");
         fprintf(out[k], "# phi\teta\tclass\tlargest_fraction\tlargest_fraction_sd\tdense_fraction\tdense_reference"
-                        "\tcentre_density_ratio\tbimodality_coefficient\tn6r_bimodal\tn6r_mean\n");
+                        "\tcentre_density_ratio\tbimodality_coefficient\tn6r_bimodal\tn6r_mean\treplicas"
+                        "\tclass_votes\tdense_fraction_sem\n");
     }
     int count[NFILES] = {0};
-    for (int i = 0; i < g->nruns; ++i) {
-        rp_run *r = &ctx->runs[g->runs[i]];
-        if (r->replica != 0) continue; /* one square per point: its first replica */
-        double phi = strtod(rp_param_get(r->params, r->nparams, "phi"), NULL);
-        double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
-        int k = FAILED;
-        const char *cls = "failed";
-        double lf = NAN, lsd = NAN, df = NAN, dref = NAN, cr = NAN, b = NAN, mean = NAN;
+    /* one symbol per point: the class most of its finished replicas have (a tie: the
+     * first replica's among the tied), the numbers their means */
+    int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
+    int npoints = rp_group_points(ctx, g->runs, g->nruns, point_of, first);
+    static const char *const class_names[] = {"uniform gas", "gas beside a cluster", "mostly cluster"};
+    for (int pt = 0; pt < npoints; ++pt) {
+        const rp_run *r0 = &ctx->runs[g->runs[first[pt]]];
+        double phi = strtod(rp_param_get(r0->params, r0->nparams, "phi"), NULL);
+        double eta = strtod(rp_param_get(r0->params, r0->nparams, "eta"), NULL);
+        int reps[RP_MAX_GROUP_RUNS], total = 0;
+        int nrep = rp_replicas_of(ctx, g->runs, g->nruns, first[pt], reps, RP_MAX_GROUP_RUNS);
+        for (int i = 0; i < g->nruns; ++i) total += point_of[i] == pt;
+        int votes[3] = {0}, first_vote[3] = {-1, -1, -1};
+        double lf[RP_MAX_GROUP_RUNS], lsd[RP_MAX_GROUP_RUNS], df[RP_MAX_GROUP_RUNS], dref[RP_MAX_GROUP_RUNS],
+            cr[RP_MAX_GROUP_RUNS], b[RP_MAX_GROUP_RUNS], mean[RP_MAX_GROUP_RUNS];
         int bimodal = 0;
-        if (r->state == RP_DONE) {
+        for (int j = 0; j < nrep; ++j) {
+            const rp_run *r = &ctx->runs[reps[j]];
             const cJSON *c = rp_json_path(r->analysis, "cluster.class");
-            cls = cJSON_IsString(c) ? c->valuestring : "undetermined";
-            k = !strcmp(cls, "mostly cluster") ? MOSTLY : !strcmp(cls, "gas beside a cluster") ? MIXED
-              : !strcmp(cls, "uniform gas") ? GAS : FAILED;
-            lf = rp_json_number(r->analysis, "cluster.largest_fraction");
-            lsd = rp_json_number(r->analysis, "cluster.largest_fraction_sd");
-            df = rp_json_number(r->analysis, "cluster.dense_fraction");
-            dref = rp_json_number(r->analysis, "cluster.dense_reference");
-            cr = rp_json_number(r->analysis, "cluster.centre_density_ratio");
-            b = rp_json_number(r->analysis, "n6r.bimodality_coefficient");
-            mean = rp_json_number(r->analysis, "n6r.mean");
-            bimodal = cJSON_IsTrue(rp_json_path(r->analysis, "n6r.bimodal"));
+            for (int v = 0; v < 3; ++v)
+                if (cJSON_IsString(c) && !strcmp(c->valuestring, class_names[v])) {
+                    if (first_vote[v] < 0) first_vote[v] = j;
+                    ++votes[v];
+                }
+            lf[j] = rp_json_number(r->analysis, "cluster.largest_fraction");
+            lsd[j] = rp_json_number(r->analysis, "cluster.largest_fraction_sd");
+            df[j] = rp_json_number(r->analysis, "cluster.dense_fraction");
+            dref[j] = rp_json_number(r->analysis, "cluster.dense_reference");
+            cr[j] = rp_json_number(r->analysis, "cluster.centre_density_ratio");
+            b[j] = rp_json_number(r->analysis, "n6r.bimodality_coefficient");
+            mean[j] = rp_json_number(r->analysis, "n6r.mean");
+            bimodal += cJSON_IsTrue(rp_json_path(r->analysis, "n6r.bimodal"));
         }
+        int best = -1;
+        for (int v = 0; v < 3; ++v)
+            if (votes[v] && (best < 0 || votes[v] > votes[best] ||
+                             (votes[v] == votes[best] && first_vote[v] < first_vote[best])))
+                best = v;
+        int k = best == 2 ? MOSTLY : best == 1 ? MIXED : best == 0 ? GAS : FAILED;
+        const char *cls = best >= 0 ? class_names[best] : nrep ? "undetermined" : "failed";
+        rp_stat s_df = rp_stat_of(df, nrep);
         for (int pass = 0; pass < 2; ++pass) {
             int f = pass ? CLUSTERED : k;
             if (pass && k != MIXED && k != MOSTLY) break;
-            fprintf(out[f], "%g\t%g\t\"%s\"\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%d\t%.4g\n", phi, eta, cls, lf, lsd,
-                    df, dref, cr, b, bimodal, mean);
+            fprintf(out[f], "%g\t%g\t\"%s\"\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%.4g\t%d\t%.4g\t%d\t%d/%d\t%.4g\n", phi,
+                    eta, cls, rp_stat_of(lf, nrep).mean, rp_stat_of(lsd, nrep).mean, s_df.mean,
+                    rp_stat_of(dref, nrep).mean, rp_stat_of(cr, nrep).mean, rp_stat_of(b, nrep).mean,
+                    2 * bimodal > nrep, rp_stat_of(mean, nrep).mean, nrep, best >= 0 ? votes[best] : 0, total,
+                    s_df.sem);
             ++count[f];
         }
     }
@@ -398,6 +539,45 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
     }
     plot_add(pl, "\n");
     pl->curves = count[GAS] + count[MIXED] + count[MOSTLY] + count[FAILED];
+    fig->has_phase = pl->curves > 0;
+}
+
+/* The caption's sentence on replicas and error bars (the report prints it). */
+static void compose_replica_note(rp_figure *fig)
+{
+    char *n = fig->replica_note;
+    const size_t len = sizeof fig->replica_note;
+    size_t u = 0;
+#define NOTE(...) (u += (size_t)snprintf(n + u, u < len ? len - u : 0, __VA_ARGS__))
+    if (fig->max_replicas > 0) {
+        if (fig->min_replicas == fig->max_replicas)
+            NOTE("Each curve is the mean over the %d independent replica%s of its point", fig->max_replicas,
+                 fig->max_replicas == 1 ? "" : "s");
+        else
+            NOTE("Each curve is the mean over the %d to %d independent replicas of its point", fig->min_replicas,
+                 fig->max_replicas);
+        if (fig->max_replicas > 1)
+            NOTE(" (own seeds); error bars: ± the standard error over those replicas, s/√n with s their sample "
+                 "standard deviation (velocity curves: each replica's table interpolated onto the first one's u grid; "
+                 "a point is drawn where every replica has a value).");
+        else
+            NOTE(".");
+        if (fig->min_replicas == 1)
+            NOTE(" A curve marked \"1 replica\" has no error bars: one run gives no error from replicas, and the "
+                 "scatter of its bins is not one.");
+        NOTE(" The tables data/*.tsv hold each curve with its replica count and error column.");
+    }
+    if (fig->has_fits)
+        NOTE(" Dashed lines: the mean of the replicas' fitted lines, the fits whose exponents the report quotes as "
+             "replica means.");
+    if (fig->has_qlaw)
+        NOTE(" q law: each point the mean q over its replicas ± the standard error over them; the line is the fit "
+             "of the report's q-law row (the same points and weights).");
+    if (fig->has_phase)
+        NOTE(" Diagram: each point's symbol is the class most of its replicas have (the table gives the votes), "
+             "its colour the replicas' mean fraction of dense disks.");
+    if (fig->has_snapshot) NOTE(" The snapshot is one run's final state (the point's first replica).");
+#undef NOTE
 }
 
 static int run_gnuplot(const char *figdir, const char *script, char *msg, size_t len)
@@ -434,6 +614,9 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
     }
     fig->problem[0] = '\0';
     fig->rendered_png[0] = '\0';
+    fig->replica_note[0] = '\0';
+    fig->min_replicas = fig->max_replicas = 0;
+    fig->has_fits = fig->has_snapshot = fig->has_phase = fig->has_qlaw = 0;
     int rows = 1, cols = 1;
     sscanf(fig->layout, "%d,%d", &rows, &cols);
     plot_list *pl = calloc(1, sizeof *pl);
@@ -451,7 +634,7 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
         if (fig->npanels > 1) snprintf(title, sizeof title, "(%c) %s", 'a' + p, panel->title);
         else snprintf(title, sizeof title, "%s", panel->title);
         plot_add(pl, "\n# ---- panel %c: %s\nreset session\nset encoding utf8\nset grid lc rgb '#dddddd'\n"
-                     "set key top right font ',10'\nset title \"%s\"\n",
+                     "set key top right font ',10'\nset bars small\nset title \"%s\"\n",
                  'a' + p, kind, title);
         if (panel->xrange[0]) plot_add(pl, "set xrange %s\n", panel->xrange);
         if (panel->yrange[0]) plot_add(pl, "set yrange %s\n", panel->yrange);
@@ -472,7 +655,6 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
         } else if (!strcmp(kind, "n6r")) {
             plot_add(pl, "set xlabel 'N_{6r}'\nset ylabel 'P(N_{6r})'\n");
             distribution_curves(ctx, fig, panel, p, figdir, &one);
-            for (char *c = one.text; (c = strstr(c, "with points")); c += 11) memcpy(c, "with lp    ", 11);
         } else if (!strcmp(kind, "density") || !strcmp(kind, "v2")) {
             plot_add(pl, "set xlabel 'r'\nset ylabel '%s'\n", !strcmp(kind, "density") ? "ρ(r)" : "⟨v^2⟩(r)");
             /* temperatures span decades between eta = 0.9 and 0.4 */
@@ -500,6 +682,7 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
         total_curves += one.curves;
     }
     plot_add(pl, "\nunset multiplot\n");
+    compose_replica_note(fig);
     char path[RP_PATH + 128];
     snprintf(path, sizeof path, "%s/%s_plot.gp", figdir, fig->name);
     grains_out o;

@@ -150,6 +150,10 @@ static int parse_panel(char *spec, rp_panel *p)
             for (char *c = value; *c; ++c)
                 if (*c == '_') *c = ' ';
             snprintf(p->title, sizeof p->title, "%s", value);
+        } else if (!strcmp(key, "fit")) {
+            /* the replicas' mean fitted line on a transform panel: one exponent or two regimes */
+            if (strcmp(value, "one") && strcmp(value, "two")) return -1;
+            snprintf(p->fit, sizeof p->fit, "%s", value);
         } else if (!strcmp(key, "xrange")) {
             snprintf(p->xrange, sizeof p->xrange, "%s", value);
         } else if (!strcmp(key, "yrange")) {

@@ -953,6 +953,11 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
         html_text(f, fig->title);
         fprintf(f, ".</b> ");
         html_text(f, fig->caption);
+        if (fig->replica_note[0]) { /* how the curves and error bars use the replicas (plot.c) */
+            fprintf(f, " <i>");
+            html_text(f, fig->replica_note);
+            fprintf(f, "</i>");
+        }
         fprintf(f, "</p>\n");
         if (fig->choices[0]) {
             fprintf(f, "<p><i>Choices where the paper is silent:</i> ");

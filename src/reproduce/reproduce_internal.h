@@ -55,6 +55,7 @@ typedef struct rp_panel {
     int ngroups;
     char label[64];     /* parameters naming the curves ("eta", "n,phi") or "ring" */
     int ring;           /* -1 whole system, 0..4 one ring, -2 every ring as a curve */
+    char fit[8];        /* transform panels: "one" or "two" draws the replicas' mean fit, "" none */
     double slopes[4];
     int nslopes;
     char title[128];
@@ -71,6 +72,9 @@ typedef struct rp_figure {
     int npanels;
     int made;            /* 1 when the PNG was written */
     char rendered_png[96]; /* a PNG drawn by render.h in the figure's folder (snapshot panels), or "" */
+    char replica_note[1024]; /* how the curves use the replicas (plot.c), for the caption */
+    int min_replicas, max_replicas; /* over the figure's curves (0: no replica curve) */
+    int has_fits, has_snapshot, has_phase, has_qlaw;
     char problem[512];   /* why not, or which runs are missing */
 } rp_figure;
 
@@ -140,6 +144,30 @@ int rp_fit_q_law_upto(const rp_context *ctx, const int *runs, int nruns, double 
 /* Mean N_6r of a uniform hard-disk gas at area fraction phi to O(phi^2):
  * 32 phi + (12 sqrt(3)/pi) phi^2 (the ideal-gas 36 phi without the excluded core). */
 double rp_n6r_hard_disks(double phi);
+
+/* curves.c: a figure's curve over the replicas of its point */
+typedef struct rp_series {
+    double *x, *y, *count; /* count: NAN when the table has none */
+    size_t n;
+} rp_series;
+/* Columns xcol, ycol, countcol (1-based, gnuplot's numbering; countcol 0: none) of a
+ * table (lines starting with '#' skipped; rows in increasing x). 0, or -1 unreadable. */
+int rp_read_series(const char *path, int xcol, int ycol, int countcol, rp_series *s);
+void rp_series_free(rp_series *s);
+/* The mean over nrep replicas on the grid of reps[0]'s x: y the mean, sd the sample
+ * standard deviation (divisor n - 1), sem = sd/sqrt(n) (both NAN for one replica),
+ * count the replicas' counts summed. max_gap 0: a replica's value at x is its row with
+ * the same x (same bins: N_6r, the annuli); max_gap > 0: linear interpolation between
+ * two rows at most max_gap x its bin width apart (its own u grid: the bins are
+ * 0.01 sigma at the start of the measurement, so they differ between replicas).
+ * A grid point is kept only where every replica has a value. 0, or -1 out of memory. */
+typedef struct rp_mean_series {
+    double *x, *y, *sem, *sd, *count;
+    size_t n;
+    int replicas;
+} rp_mean_series;
+int rp_mean_over_replicas(const rp_series *reps, int nrep, double max_gap, rp_mean_series *m);
+void rp_mean_series_free(rp_mean_series *m);
 
 /* plot.c */
 int rp_make_figure(rp_context *ctx, rp_figure *fig);
