@@ -509,7 +509,9 @@ static void collapse_section(rp_context *ctx, FILE *f)
     int used_g = rp_fit_q_law_enskog(ctx, all, nall, &bg, &bg_err, &ag);
     if (used >= 3 && used_g >= 3)
         fprintf(f, "<p id=collapse-q-law>The q law over all %d points of the figure (inset and panels): ln q against "
-                   "ln(N φ) has slope %.3f ± %.3f; ln(q g(σ)) has slope %.3f ± %.3f (mean field: -0.5).</p>\n",
+                   "ln(N φ) has slope %.3f ± %.3f; ln(q g(σ)) has slope %.3f ± %.3f (mean field: -0.5). Each point "
+                   "is its replicas' mean q, with equal weights; the errors are the scatter of the points about the "
+                   "line (the fit figure's line is this fit).</p>\n",
                 used, b, b_err, bg, bg_err);
     /* the slope against the range of N phi fitted: the mean field assumes a homogeneous gas */
     static const double upto[] = {1, 2, 5, 10, 20, 40, INFINITY};
@@ -609,7 +611,7 @@ static void n6r_section(rp_context *ctx, FILE *f)
                "(A the overlap area of two circles of radius σ at distance r), the mean is 32 φ + (12√3/π) φ² = "
                "%.3f at φ = 0.1 (<code>rp_n6r_hard_disks</code>). Ours (wall heating, circular box: the density "
                "varies with r and disks near the wall have part of their 6r circle outside, so this is a guide, "
-               "not an exact prediction):</p>\n<table><tr><th>η</th><th>mean N<sub>6r</sub></th>"
+               "not an exact prediction):</p>\n<table><tr><th>η</th><th>mean N<sub>6r</sub> (ours: mean ± s.e. over the replicas)</th>"
                "<th>hard-disk gas</th><th>ideal points (paper)</th></tr>\n",
             rp_n6r_hard_disks(0.1));
     int point_of[RP_MAX_GROUP_RUNS], first[RP_MAX_GROUP_RUNS];
@@ -888,7 +890,8 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                "significant digits to ± 10%%, other numbers to half a unit of their last digit (docs/reproduce.md). "
                "Ours are read from the run outputs (analysis.json, summary.json): every point is run as independent "
                "replicas and the value is their mean ± the standard error over them (the method column says so; a "
-               "point with one replica gives the fit or counting error of that run, a lower bound), then ± the "
+               "point with one replica gives the fit or counting error of that run, a lower bound; no number uses "
+               "block averaging (Flyvbjerg &amp; Petersen), since every point of the presets is replicated), then ± the "
                "fit-range systematic where the analysis gives one (<code>_sys</code>: the largest change of the "
                "value when either end of the fitted range moves by ± 15%%). Verdict: <i>agrees</i> when the "
                "difference is within twice the combined uncertainty (statistics, fit range and paper in "
