@@ -287,7 +287,7 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                     char fname[300], fto[RP_PATH + 600], fwhat[600];
                     snprintf(fname, sizeof fname, "%.*s_fit.tsv", (int)strlen(name) - 4, name);
                     snprintf(fto, sizeof fto, "%s/data/%s", figdir, fname);
-                    snprintf(fwhat, sizeof fwhat, "%s-exponent fit to %s", !strcmp(p->fit, "one") ? "one" : "two-regime",
+                    snprintf(fwhat, sizeof fwhat, "%s fit to %s", !strcmp(p->fit, "one") ? "one-exponent" : "two-regime",
                              what);
                     if (mean_curve_table(ctx, reps, nrep, fs.table, ring, &fs, fwhat, fto) > 0) {
                         plot_add(fits, ", \\\n     'data/%s' using 1:2 with lines lw 1.5 dt 2 lc %d %s", fname,

@@ -168,10 +168,18 @@ static void end_to_end_and_values_from_runs(void **state)
         assert_non_null(strstr(script, titles[k]));
     }
     assert_null(strstr(script, "= ?"));
+    /* error bars from the replicas (column 3 of the figure table) */
+    assert_non_null(strstr(script, "'data/b_main_0.tsv' using 1:2:3 with yerrorbars"));
     free(script);
-    /* the figure plots one replica per point: 7 curves, not 14 */
+    /* the figure plots one curve per point, the mean over its replicas: 7 curves, not 14 */
     snprintf(path, sizeof path, "%s/figures/diff_f/data/b_main_1.tsv", out);
     assert_false(ts_exists(path));
+    snprintf(path, sizeof path, "%s/figures/diff_f/data/b_main_0.tsv", out);
+    char *curve = ts_read_file(path, NULL);
+    assert_non_null(curve);
+    assert_non_null(strstr(curve, "the mean over 2 independent replicas"));
+    assert_non_null(strstr(curve, "\ty_sem\treplicas\t"));
+    free(curve);
     /* no top-level table that would hold only the last group's runs */
     snprintf(path, sizeof path, "%s/results.tsv", out);
     assert_false(ts_exists(path));
