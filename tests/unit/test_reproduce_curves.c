@@ -48,22 +48,28 @@ static void make_replica(rp_run *r, const char *root, int k)
 {
     memset(r, 0, sizeof *r);
     snprintf(r->command, sizeof r->command, "run");
-    const char *names[] = {"n", "eta", "seed"};
+    const char *names[] = {"n", "phi", "eta", "seed"};
     char seed[16];
     snprintf(seed, sizeof seed, "%d", 11 + k);
-    const char *values[] = {"350", "0.8", seed};
-    for (int i = 0; i < 3; ++i) {
+    const char *values[] = {"350", "0.1", "0.8", seed};
+    for (int i = 0; i < 4; ++i) {
         snprintf(r->params[i].name, sizeof r->params[i].name, "%s", names[i]);
         snprintf(r->params[i].value, sizeof r->params[i].value, "%s", values[i]);
     }
-    r->nparams = 3;
+    r->nparams = 4;
     r->replica = k;
     snprintf(r->hash, sizeof r->hash, "replica%d", k);
     snprintf(r->dir, sizeof r->dir, "%s/%s", root, r->hash);
     assert_int_equal(mkdir(r->dir, 0777), 0);
     r->state = RP_DONE;
     r->summary = cJSON_CreateObject();
+    /* the clustering diagram's inputs: classes (uniform, beside, beside), dense fractions 0.1, 0.4, 0.5 */
+    static const char *const cls[NREP] = {"uniform gas", "gas beside a cluster", "gas beside a cluster"};
+    static const double dense[NREP] = {0.1, 0.4, 0.5};
     r->analysis = cJSON_CreateObject();
+    cJSON *cluster = cJSON_AddObjectToObject(r->analysis, "cluster");
+    cJSON_AddStringToObject(cluster, "class", cls[k]);
+    cJSON_AddNumberToObject(cluster, "dense_fraction", dense[k]);
 
     static const double n6r[NREP][3] = {{.5, .3, .2}, {.4, .4, .2}, {.6, .2, .2}};
     char text[8192];
@@ -134,6 +140,26 @@ static void make_figure(rp_run *runs, int nruns, const char *out, rp_figure *fig
     int rc = rp_make_figure(&ctx, fig);
     if (rc) fprintf(stderr, "figure: %s\n", fig->problem);
     assert_int_equal(rc, 0);
+}
+
+/* The clustering diagram over the same runs (one point, phi = 0.1, eta = 0.8). */
+static void make_phase_figure(rp_run *runs, int nruns, const char *out, rp_figure *fig)
+{
+    static grains_reproduce_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.out_dir = out;
+    rp_context ctx = {.opt = &opt, .runs = runs, .nruns = nruns};
+    memset(fig, 0, sizeof *fig);
+    snprintf(fig->name, sizeof fig->name, "synthetic");
+    snprintf(fig->layout, sizeof fig->layout, "1,1");
+    rp_group *g = &fig->groups[fig->ngroups++];
+    snprintf(g->name, sizeof g->name, "main");
+    for (int i = 0; i < nruns; ++i) g->runs[g->nruns++] = i;
+    set_panel(&fig->panels[0], "phase");
+    fig->npanels = 1;
+    ctx.figures = fig;
+    ctx.nfigures = 1;
+    assert_int_equal(rp_make_figure(&ctx, fig), 0);
 }
 
 /* The data rows of a figure table: columns x, y, sem, replicas, sd, count. */
@@ -307,12 +333,52 @@ static void exact_bins_need_every_replica(void **state)
     rp_mean_series_free(&m);
 }
 
+/* The diagram's symbol is the class most replicas have (2 of 3 "gas beside a cluster"),
+ * its colour the mean dense fraction (0.1 + 0.4 + 0.5)/3 with s = sqrt(0.0866667/2). */
+static void phase_point_is_the_majority_of_replicas(void **state)
+{
+    (void)state;
+    const char *root = ts_tmpdir("curves_phase");
+    rp_run runs[NREP];
+    for (int k = 0; k < NREP; ++k) make_replica(&runs[k], root, k);
+    rp_figure fig;
+    make_phase_figure(runs, NREP, root, &fig);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/figures/synthetic/data/phase_mixed.tsv", root);
+    char *text = ts_read_file(path, NULL);
+    assert_non_null(text);
+    const char *line = text;
+    while (line && *line == '#') line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL;
+    assert_non_null(line);
+    double phi, eta, f[7], dense_sem;
+    char cls[64], votes[16];
+    int bimodal, replicas;
+    assert_int_equal(sscanf(line, "%lf\t%lf\t\"%63[^\"]\"\t%lf\t%lf\t%lf\t%lf\t%lf\t%lf\t%d\t%lf\t%d\t%15s\t%lf", &phi,
+                            &eta, cls, &f[0], &f[1], &f[2], &f[3], &f[4], &f[5], &bimodal, &f[6], &replicas, votes,
+                            &dense_sem),
+                     14);
+    assert_string_equal(cls, "gas beside a cluster");
+    assert_string_equal(votes, "2/3");
+    assert_int_equal(replicas, 3);
+    assert_double_equal(f[2], 1.0 / 3.0, 1e-4);
+    assert_double_equal(dense_sem, sqrt(0.26 / 3.0 / 2.0 / 3.0), 1e-4);
+    free(text);
+    snprintf(path, sizeof path, "%s/figures/synthetic/data/phase_gas.tsv", root);
+    text = ts_read_file(path, NULL);
+    assert_non_null(text);
+    assert_null(strstr(text, "uniform gas")); /* the minority class draws no symbol */
+    free(text);
+    assert_non_null(strstr(fig.replica_note, "most of its replicas"));
+    free_runs(runs, NREP);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(mean_and_sem_over_three_replicas),
         cmocka_unit_test(one_replica_says_so),
         cmocka_unit_test(exact_bins_need_every_replica),
+        cmocka_unit_test(phase_point_is_the_majority_of_replicas),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
