@@ -87,16 +87,18 @@
 #define GRAINS_CK_ATTR_SEQUENCE "sequence"
 #define GRAINS_CK_ATTR_RUN_IDENTITY "run_identity"
 #define GRAINS_CK_ATTR_CRC "state_crc32"  /* CRC-32 of everything else in the file */
-/* the layout of the observers' state: 2 = each observer's fields as named datasets in
- * observers/<kind name>/ (checkpoints without it, from before, are refused) */
+/* the layout of the checkpoint: 3 = every part as named fields, one dataset per field
+ * (run/params, run/baseline, engine/..., drive/state, drive/wall, observers/<kind name>/;
+ * README.md "Checkpoints and restart"). 2 (observers as fields, the rest raw structs) and
+ * checkpoints without it, from before, are refused. */
 #define GRAINS_CK_ATTR_LAYOUT "checkpoint_layout"
-#define GRAINS_CK_LAYOUT 2
+#define GRAINS_CK_LAYOUT 3
 
-#define GRAINS_CK_RUN_PARAMS "run/params"
-#define GRAINS_CK_RUN_BASELINE "run/baseline"
-#define GRAINS_CK_ENGINE "engine"
-#define GRAINS_CK_DRIVE_STATE "drive/state"
-#define GRAINS_CK_DRIVE_WALL "drive/wall"  /* the wall rule's state (wall_rules.h) */
+#define GRAINS_CK_RUN_PARAMS "run/params"      /* one field per parameter, named after the table */
+#define GRAINS_CK_RUN_BASELINE "run/baseline"  /* the run's phase and counters at the measurement's start */
+#define GRAINS_CK_ENGINE "engine"              /* sim, particles, particles_local, cells, calendar (checkpoint.h) */
+#define GRAINS_CK_DRIVE_STATE "drive/state"    /* the timed drive's fields (grains_drive_save, drivers.h) */
+#define GRAINS_CK_DRIVE_WALL "drive/wall"      /* the wall rule's fields (grains_wall_save, wall_rules.h) */
 /* observer kind NAME saves its fields in group GRAINS_CK_OBSERVERS "/" NAME */
 #define GRAINS_CK_OBSERVERS "observers"
 

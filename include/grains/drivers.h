@@ -64,6 +64,9 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include <hdf5.h>
+
+#include "grains/checkpoint.h"
 #include "grains/rng.h"
 #include "grains/sim.h"
 #include "grains/wall_rules.h"
@@ -122,6 +125,12 @@ typedef struct grains_drive_desc {
     void (*init)(grains_drive_state *d, int32_t n); /* set-up after the common one (NULL: none) */
     /* checks of its own parameters (NULL: none): 0, or -1 with a one-line message */
     int (*check)(const grains_drive_check *c, char *err, size_t errlen);
+    /* Its restart data beyond the fields every drive saves (kind, wall_kick, h, dt,
+     * heat_radius, steps, rng: grains_drive_save): the members of grains_drive_state its
+     * events change and nothing else restores (poisson: next_event), as checkpoint
+     * fields (GRAINS_CKPT_FIELD(grains_drive_state, member)); NULL, 0: none. */
+    const grains_ckpt_field *state_fields;
+    size_t n_state_fields;
 } grains_drive_desc;
 
 #define GRAINS_BOXES_PERIODIC (1u << GRAINS_BOX_PERIODIC)
@@ -146,6 +155,15 @@ void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick);
  * calls this; exposed for tests. */
 int grains_drive_wall_kick(grains_drive_state *d, grains_vec2 n, grains_vec2 *v);
 void grains_drive_free(grains_drive_state *d);
+
+/* A drive writes and reads its own restart data: the fields every drive has and those of
+ * its descriptor's state_fields, as checkpoint fields in group (checkpoint.h). Load
+ * re-initialises d as a drive of kind (the run's, from its parameters) for n disks and
+ * restores the saved fields; the group must hold exactly those fields, of that kind.
+ * 0, or -1 (load: with a message naming the field). */
+int grains_drive_save(const grains_drive_state *d, hid_t file, const char *group);
+int grains_drive_load(grains_drive_state *d, grains_drive_kind kind, int32_t n, hid_t file, const char *group,
+                      char *err, size_t errlen);
 /* The driver to plug into a simulation ({NULL, NULL} for none). For wall and wall-gaussian
  * it is the single-driver form (a driver with only a wall hook); a run plugs the timed part
  * and the wall rule into their own slots instead (grains_drive_timed_driver, wall_rules.h),

@@ -89,6 +89,9 @@ int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_
 /* An HDF5 file for FINAL_PATH built in memory (core driver, no backing store) with no
  * timestamps in it, so the same run gives the same bytes; -1 if HDF5 fails. */
 hid_t grains_h5_create(const char *final_path);
+/* The same for a checkpoint: every group and attribute kept in its (checksummed) object
+ * header, never in HDF5's unchecksummed dense storage (output.c says why). */
+hid_t grains_h5_create_checkpoint(const char *final_path);
 /* Close a file from grains_h5_create and, if ok is nonzero, write its image atomically
  * to final_path (grains_write_file_atomic). The handle is closed exactly once either
  * way. 0, or -1 with a message naming the file. */
@@ -108,7 +111,10 @@ int grains_h5_write_params(hid_t loc, const char *command, const grains_param_sp
 int grains_h5_write_histogram(hid_t file, const char *path, const grains_histogram *h);
 int grains_h5_write_doubles(hid_t file, const char *path, const double *x, size_t n);
 int grains_h5_write_u64s(hid_t file, const char *path, const uint64_t *x, size_t n);
-/* Raw bytes (checkpoints): read back only into a buffer of exactly the same size. */
+/* A dataset of any (memory) type, rank 1 or 2 (dims[1] ignored for rank 1), no timestamps. */
+int grains_h5_write_array(hid_t file, const char *path, hid_t type, const void *x, int rank, const hsize_t *dims);
+/* Raw bytes: read back only into a buffer of exactly the same size (checkpoints store
+ * fields, never these; kept for tests that damage files). */
 int grains_h5_write_blob(hid_t file, const char *path, const void *data, size_t bytes);
 int grains_h5_read_blob(hid_t file, const char *path, void *data, size_t bytes);
 /* A rows x cols row-major array. */

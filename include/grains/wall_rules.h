@@ -14,7 +14,10 @@
 #ifndef GRAINS_WALL_RULES_H
 #define GRAINS_WALL_RULES_H
 
+#include <stddef.h>
 #include <stdint.h>
+
+#include <hdf5.h>
 
 #include "grains/rng.h"
 #include "grains/sim.h"
@@ -50,6 +53,13 @@ void grains_wall_init(grains_wall_state *w, grains_wall_kind kind, grains_wall_k
                       uint64_t seed, const char *stream);
 /* The rule to plug into a simulation ({NULL, NULL} for elastic). */
 grains_wall_rule grains_wall_rule_of(grains_wall_state *w);
+
+/* The wall rule's restart data (kind, kick, h and its stream) as checkpoint fields in
+ * group (checkpoint.h). Load restores a rule of the given kind (the run's): the group must
+ * hold exactly these fields and that kind. 0, or -1 (load: with a message naming the field). */
+int grains_wall_save(const grains_wall_state *w, hid_t file, const char *group);
+int grains_wall_load(grains_wall_state *w, grains_wall_kind kind, hid_t file, const char *group, char *err,
+                     size_t errlen);
 
 /* The contact laws, shared by the wall rules and the single-driver form of the wall drives:
  * *v incoming (v.n > 0), n the outward unit normal; the outgoing velocity is left in *v.

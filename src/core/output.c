@@ -331,6 +331,60 @@ int grains_summary_write(const cJSON *summary, const char *dir, char *err, size_
 
 /* ---- HDF5 ---- */
 
+/* Checkpoints keep every link and attribute in its object header (checksummed in the
+ * 1.8 format), never in the "dense" storage HDF5 uses beyond 8 of them: a fractal heap
+ * whose blocks carry no checksum, so that one flipped bit there crashed HDF5 1.10.8
+ * (double free in H5G__link_release_table, from the CRC walk of a damaged checkpoint).
+ * The bounds are far above what a checkpoint's groups hold (about 50). */
+#define COMPACT_MAX 4096
+#define COMPACT_MIN_DENSE 4000
+
+static int set_compact(hid_t plist)
+{
+    return H5Pset_link_phase_change(plist, COMPACT_MAX, COMPACT_MIN_DENSE) >= 0 &&
+                   H5Pset_attr_phase_change(plist, COMPACT_MAX, COMPACT_MIN_DENSE) >= 0
+               ? 0
+               : -1;
+}
+
+/* 1 if the file's root keeps its links compact (grains_h5_create_checkpoint): its new
+ * groups do too. */
+static int links_compact(hid_t file)
+{
+    hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
+    hid_t plist = root >= 0 ? H5Gget_create_plist(root) : -1;
+    unsigned max_compact = 0, min_dense = 0;
+    int compact = plist >= 0 && H5Pget_link_phase_change(plist, &max_compact, &min_dense) >= 0 &&
+                  max_compact == COMPACT_MAX;
+    if (plist >= 0) H5Pclose(plist);
+    if (root >= 0) H5Gclose(root);
+    return compact;
+}
+
+/* Open group path, creating each missing component with compact storage. */
+static hid_t open_compact_groups(hid_t file, char *path)
+{
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    int ok = gcpl >= 0 && set_compact(gcpl) == 0 && H5Pset_obj_track_times(gcpl, 0) >= 0;
+    for (char *p = path; ok && *p; ++p) {
+        if (*p != '/' && p[1] != '\0') continue;
+        char keep = 0;
+        if (*p == '/') {
+            if (p == path) continue;
+            keep = *p;
+            *p = '\0';
+        }
+        if (H5Lexists(file, path, H5P_DEFAULT) <= 0) {
+            hid_t g = H5Gcreate2(file, path, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+            if (g < 0) ok = 0;
+            else H5Gclose(g);
+        }
+        if (keep) *p = keep;
+    }
+    if (gcpl >= 0) H5Pclose(gcpl);
+    return ok ? H5Gopen2(file, path, H5P_DEFAULT) : -1;
+}
+
 /* Create every group on the way to the last component of path; returns the
  * parent group (to be closed by the caller) and the leaf name. */
 static hid_t open_parent(hid_t file, const char *path, char *leaf, size_t leaflen)
@@ -344,6 +398,7 @@ static hid_t open_parent(hid_t file, const char *path, char *leaf, size_t leafle
     }
     *slash = '\0';
     snprintf(leaf, leaflen, "%s", slash + 1);
+    if (links_compact(file)) return open_compact_groups(file, buf);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
@@ -377,6 +432,11 @@ static int write_dataset(hid_t file, const char *path, hid_t type, const void *x
     H5Sclose(space);
     H5Gclose(g);
     return rc;
+}
+
+int grains_h5_write_array(hid_t file, const char *path, hid_t type, const void *x, int rank, const hsize_t *dims)
+{
+    return write_dataset(file, path, type, x, rank, dims);
 }
 
 static int write_array(hid_t file, const char *path, hid_t type, const void *x, size_t n)
@@ -417,10 +477,26 @@ int grains_h5_write_u64s(hid_t file, const char *path, const uint64_t *x, size_t
     return write_array(file, path, H5T_NATIVE_UINT64, x, n);
 }
 
+static hid_t create_file(const char *final_path, int compact);
+
 hid_t grains_h5_create(const char *final_path)
+{
+    return create_file(final_path, 0);
+}
+
+hid_t grains_h5_create_checkpoint(const char *final_path)
+{
+    return create_file(final_path, 1);
+}
+
+static hid_t create_file(const char *final_path, int compact)
 {
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE), fapl = H5Pcreate(H5P_FILE_ACCESS);
     hid_t f = -1;
+    if (compact && fcpl >= 0 && set_compact(fcpl) != 0) {
+        H5Pclose(fcpl);
+        fcpl = -1;
+    }
     /* in memory (grown 1 MiB at a time, never written by HDF5): the disk is touched
      * only by grains_h5_commit, whose every write is checked. The 1.8 file format: its
      * superblock, object headers and indices carry checksums, which HDF5 verifies on

@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "drive_internal.h"
 
@@ -114,4 +115,62 @@ grains_driver grains_drive_driver_full_rebuild(grains_drive_state *d)
 {
     const grains_drive_desc *desc = grains_drive_table[d->kind];
     return drive_driver(d, desc->ops_full_rebuild ? desc->ops_full_rebuild : desc->ops);
+}
+
+/* ---- restart data ---- */
+
+/* What every drive saves: its configuration (checked against the run's on load), its
+ * count of timed events and its stream. A drive's own extra fields are its descriptor's
+ * state_fields. */
+#define DRIVE_FIELD(m) GRAINS_CKPT_FIELD(grains_drive_state, m)
+static const grains_ckpt_field drive_common_fields[] = {
+    DRIVE_FIELD(kind), DRIVE_FIELD(wall_kick), DRIVE_FIELD(h), DRIVE_FIELD(dt), DRIVE_FIELD(heat_radius),
+    DRIVE_FIELD(steps), GRAINS_CKPT_RNG(grains_drive_state, rng),
+};
+#undef DRIVE_FIELD
+#define DRIVE_COMMON_FIELDS (sizeof drive_common_fields / sizeof *drive_common_fields)
+#define DRIVE_MAX_FIELDS 32
+
+/* The fields of a drive of this kind: the common ones, then its own. 0 or -1 (too many). */
+static int drive_fields(grains_drive_kind kind, grains_ckpt_field *fields, size_t *count)
+{
+    const grains_drive_desc *desc = grains_drive_table[kind];
+    if (DRIVE_COMMON_FIELDS + desc->n_state_fields > DRIVE_MAX_FIELDS) return -1;
+    memcpy(fields, drive_common_fields, sizeof drive_common_fields);
+    for (size_t k = 0; k < desc->n_state_fields; ++k) fields[DRIVE_COMMON_FIELDS + k] = desc->state_fields[k];
+    *count = DRIVE_COMMON_FIELDS + desc->n_state_fields;
+    return 0;
+}
+
+int grains_drive_save(const grains_drive_state *d, hid_t file, const char *group)
+{
+    grains_ckpt_field fields[DRIVE_MAX_FIELDS];
+    size_t count;
+    if ((unsigned)d->kind >= GRAINS_DRIVE_COUNT || drive_fields(d->kind, fields, &count) != 0) return -1;
+    return grains_ckpt_save_fields(file, group, fields, count, d, 0, 1);
+}
+
+int grains_drive_load(grains_drive_state *d, grains_drive_kind kind, int32_t n, hid_t file, const char *group,
+                      char *err, size_t errlen)
+{
+    grains_ckpt_field fields[DRIVE_MAX_FIELDS];
+    size_t count;
+    grains_drive_state saved;
+    memset(&saved, 0, sizeof saved);
+    if ((unsigned)kind >= GRAINS_DRIVE_COUNT || drive_fields(kind, fields, &count) != 0) {
+        snprintf(err, errlen, "checkpoint: no such drive");
+        return -1;
+    }
+    if (grains_ckpt_load_fields(file, group, fields, count, &saved, 0, 1, err, errlen) != 0) return -1;
+    if (saved.kind != kind) {
+        snprintf(err, errlen, "checkpoint: field '%.200s/kind' is not the run's drive (%s)", group, grains_drive_names[kind]);
+        return -1;
+    }
+    if (grains_drive_init(d, kind, saved.h, saved.dt, saved.heat_radius, 0, n) != 0) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    /* every saved field over the fresh drive (init set the rest: scratch, defaults) */
+    grains_ckpt_copy_fields(d, &saved, fields, count);
+    return 0;
 }

@@ -45,8 +45,12 @@ static void poisson_kick(void *self, grains_sim *sim)
 static const grains_driver_ops poisson_ops = {
     .name = "poisson", .next_time = poisson_next_time, .apply = poisson_kick};
 
+/* its own clock: the time of the next kick (restart data beside the common fields) */
+static const grains_ckpt_field poisson_state_fields[] = {GRAINS_CKPT_FIELD(grains_drive_state, next_event)};
+
 const grains_drive_desc grains_drive_poisson_desc = {
     .doc = "each disk gets v += sqrt(h dt) f at its own Poisson times of rate 1/dt (continuous-time uniform); "
            "the centre-of-mass momentum is not removed",
     .boxes = GRAINS_BOXES_PERIODIC | GRAINS_BOXES_CIRCLE, .wall = GRAINS_WALL_ELASTIC, .uses_dt = 1,
-    .random_heatings = 1, .cell_occupancy = 1.0, .ops = &poisson_ops, .init = poisson_init};
+    .random_heatings = 1, .cell_occupancy = 1.0, .ops = &poisson_ops, .init = poisson_init,
+    .state_fields = poisson_state_fields, .n_state_fields = 1};

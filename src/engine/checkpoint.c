@@ -12,29 +12,312 @@ static void join(char *buf, size_t len, const char *group, const char *name)
     snprintf(buf, len, "%s/%s", group, name);
 }
 
+/* ---- fields ---- */
+
+typedef struct stored_type {
+    const char *name;
+    H5T_class_t class;
+    size_t size;
+    H5T_sign_t sign;
+    hid_t (*native)(void);
+} stored_type;
+
+static hid_t native_double(void) { return H5T_NATIVE_DOUBLE; }
+static hid_t native_u64(void) { return H5T_NATIVE_UINT64; }
+static hid_t native_i64(void) { return H5T_NATIVE_INT64; }
+static hid_t native_u32(void) { return H5T_NATIVE_UINT32; }
+static hid_t native_i32(void) { return H5T_NATIVE_INT32; }
+static hid_t native_u8(void) { return H5T_NATIVE_UINT8; }
+
+/* indexed by grains_ckpt_type */
+static const stored_type stored_types[] = {
+    {"double", H5T_FLOAT, 8, H5T_SGN_ERROR, native_double}, {"uint64", H5T_INTEGER, 8, H5T_SGN_NONE, native_u64},
+    {"int64", H5T_INTEGER, 8, H5T_SGN_2, native_i64},       {"uint32", H5T_INTEGER, 4, H5T_SGN_NONE, native_u32},
+    {"int32", H5T_INTEGER, 4, H5T_SGN_2, native_i32},       {"uint8", H5T_INTEGER, 1, H5T_SGN_NONE, native_u8},
+};
+
+/* The name of the stored type of a dataset (class, size, sign), or "another type". */
+static const char *type_name_of(hid_t dtype, int *match, const stored_type *want)
+{
+    H5T_class_t cls = H5Tget_class(dtype);
+    size_t size = H5Tget_size(dtype);
+    H5T_sign_t sign = cls == H5T_INTEGER ? H5Tget_sign(dtype) : H5T_SGN_ERROR;
+    *match = 0;
+    for (size_t k = 0; k < sizeof stored_types / sizeof *stored_types; ++k) {
+        const stored_type *t = &stored_types[k];
+        if (t->class == cls && t->size == size && (cls != H5T_INTEGER || t->sign == sign)) {
+            *match = t == want;
+            return t->name;
+        }
+    }
+    return "another type";
+}
+
+int grains_ckpt_save_fields(hid_t file, const char *group, const grains_ckpt_field *fields, size_t nfields,
+                            const void *base, size_t stride, size_t n)
+{
+    char path[512];
+    int rc = 0;
+    for (size_t f = 0; f < nfields && !rc; ++f) {
+        const grains_ckpt_field *fd = &fields[f];
+        const stored_type *t = &stored_types[fd->type];
+        size_t values = n * fd->count, width = t->size * fd->count;
+        /* gather the field of every element into one array (the bytes as in memory) */
+        unsigned char *buf = malloc(values ? values * t->size : 1);
+        if (!buf) return -1;
+        for (size_t k = 0; k < n; ++k) memcpy(buf + k * width, (const char *)base + k * stride + fd->offset, width);
+        join(path, sizeof path, group, fd->name);
+        hsize_t dims[1] = {(hsize_t)values};
+        rc = grains_h5_write_array(file, path, t->native(), buf, 1, dims);
+        free(buf);
+    }
+    return rc ? -1 : 0;
+}
+
+void grains_ckpt_copy_fields(void *dst, const void *src, const grains_ckpt_field *fields, size_t nfields)
+{
+    for (size_t f = 0; f < nfields; ++f)
+        memcpy((char *)dst + fields[f].offset, (const char *)src + fields[f].offset,
+               fields[f].count * stored_types[fields[f].type].size);
+}
+
+/* The names of the members of group (malloc'ed array of malloc'ed names), or -1. */
+static int member_names(hid_t file, const char *group, char ***names, size_t *count)
+{
+    *names = NULL;
+    *count = 0;
+    if (H5Lexists(file, group, H5P_DEFAULT) <= 0) return -1;
+    H5O_info_t info;
+    if (H5Oget_info_by_name(file, group, &info, H5P_DEFAULT) < 0 || info.type != H5O_TYPE_GROUP) return -1;
+    hid_t g = H5Gopen2(file, group, H5P_DEFAULT);
+    if (g < 0) return -1;
+    H5G_info_t gi;
+    int rc = H5Gget_info(g, &gi) < 0 || gi.nlinks > 100000 ? -1 : 0;
+    if (!rc) *names = calloc(gi.nlinks ? gi.nlinks : 1, sizeof **names);
+    if (!*names) rc = -1;
+    for (hsize_t k = 0; !rc && k < gi.nlinks; ++k) {
+        ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, NULL, 0, H5P_DEFAULT);
+        if (len < 0 || len > 4096 || !((*names)[k] = malloc((size_t)len + 1))) {
+            rc = -1;
+            break;
+        }
+        *count = (size_t)k + 1;
+        if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, (*names)[k], (size_t)len + 1, H5P_DEFAULT) < 0)
+            rc = -1;
+    }
+    H5Gclose(g);
+    return rc;
+}
+
+static void free_names(char **names, size_t count)
+{
+    for (size_t k = 0; k < count; ++k) free(names[k]);
+    free(names);
+}
+
+/* The first member of group not among the expected names: 0 if none, 1 (named in err) if
+ * one, -1 if the group cannot be listed. expected(k) gives the k-th name. */
+static int unexpected_member(hid_t file, const char *group, const char *(*expected)(const void *, size_t),
+                             const void *list, size_t count, char *err, size_t errlen)
+{
+    char **names;
+    size_t nnames;
+    if (member_names(file, group, &names, &nnames) != 0) {
+        free_names(names, nnames);
+        snprintf(err, errlen, "checkpoint: group '%.200s' is missing or unreadable", group);
+        return -1;
+    }
+    int found = 0;
+    for (size_t k = 0; k < nnames && !found; ++k) {
+        size_t j = 0;
+        while (j < count && strcmp(names[k], expected(list, j)) != 0) ++j;
+        if (j == count) {
+            snprintf(err, errlen, "checkpoint: unexpected field '%.200s/%.100s' (written by another version of grains)",
+                     group, names[k]);
+            found = 1;
+        }
+    }
+    free_names(names, nnames);
+    return found;
+}
+
+static const char *field_name_at(const void *list, size_t k) { return ((const grains_ckpt_field *)list)[k].name; }
+static const char *name_at(const void *list, size_t k) { return ((const char *const *)list)[k]; }
+
+int grains_ckpt_check_members(hid_t file, const char *group, const char *const *names, size_t count, char *err,
+                              size_t errlen)
+{
+    if (unexpected_member(file, group, name_at, names, count, err, errlen) != 0) return -1;
+    char path[512];
+    for (size_t k = 0; k < count; ++k) {
+        join(path, sizeof path, group, names[k]);
+        if (H5Lexists(file, path, H5P_DEFAULT) <= 0) {
+            snprintf(err, errlen, "checkpoint: field '%.300s' is missing (written by another version of grains)", path);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int grains_ckpt_load_fields(hid_t file, const char *group, const grains_ckpt_field *fields, size_t nfields,
+                            void *base, size_t stride, size_t n, char *err, size_t errlen)
+{
+    if (unexpected_member(file, group, field_name_at, fields, nfields, err, errlen) != 0) return -1;
+    char path[512];
+    for (size_t f = 0; f < nfields; ++f) {
+        const grains_ckpt_field *fd = &fields[f];
+        const stored_type *t = &stored_types[fd->type];
+        size_t values = n * fd->count, width = t->size * fd->count;
+        join(path, sizeof path, group, fd->name);
+        H5O_info_t info;
+        if (H5Lexists(file, path, H5P_DEFAULT) <= 0 || H5Oget_info_by_name(file, path, &info, H5P_DEFAULT) < 0 ||
+            info.type != H5O_TYPE_DATASET) {
+            snprintf(err, errlen, "checkpoint: field '%.300s' is missing (written by another version of grains)", path);
+            return -1;
+        }
+        hid_t ds = H5Dopen2(file, path, H5P_DEFAULT);
+        if (ds < 0) {
+            snprintf(err, errlen, "checkpoint: field '%.300s' is unreadable", path);
+            return -1;
+        }
+        hid_t dtype = H5Dget_type(ds), space = H5Dget_space(ds);
+        int match = 0;
+        const char *stored = dtype >= 0 ? type_name_of(dtype, &match, t) : "an unreadable type";
+        hssize_t points = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;
+        int rc = -1;
+        if (!match)
+            snprintf(err, errlen, "checkpoint: field '%.300s' is stored as %s, expected %s", path, stored, t->name);
+        else if (points < 0 || (size_t)points != values)
+            snprintf(err, errlen, "checkpoint: field '%.300s' has %lld values, expected %zu", path, (long long)points,
+                     values);
+        else {
+            unsigned char *buf = malloc(values ? values * t->size : 1);
+            if (buf && (values == 0 || H5Dread(ds, t->native(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0)) {
+                for (size_t k = 0; k < n; ++k) memcpy((char *)base + k * stride + fd->offset, buf + k * width, width);
+                rc = 0;
+            } else {
+                snprintf(err, errlen, "checkpoint: field '%.300s' is unreadable", path);
+            }
+            free(buf);
+        }
+        if (dtype >= 0) H5Tclose(dtype);
+        if (space >= 0) H5Sclose(space);
+        H5Dclose(ds);
+        if (rc) return -1;
+    }
+    return 0;
+}
+
+/* the parameter table as fields (INT: int64_t, DOUBLE: double, CHOICE: int) */
+static grains_ckpt_field *param_fields(const grains_param_spec *table, size_t *count)
+{
+    size_t n = 0;
+    while (table[n].name) ++n;
+    grains_ckpt_field *fields = malloc((n ? n : 1) * sizeof *fields);
+    if (!fields) return NULL;
+    _Static_assert(sizeof(int) == sizeof(int32_t), "a CHOICE parameter (int) is stored as int32");
+    for (size_t k = 0; k < n; ++k) {
+        grains_ckpt_type type = table[k].type == GRAINS_PARAM_INT      ? GRAINS_CKPT_I64
+                                : table[k].type == GRAINS_PARAM_DOUBLE ? GRAINS_CKPT_F64
+                                                                       : GRAINS_CKPT_I32;
+        fields[k] = (grains_ckpt_field){table[k].name, type, table[k].offset, 1};
+    }
+    *count = n;
+    return fields;
+}
+
+int grains_ckpt_save_params(hid_t file, const char *group, const grains_param_spec *table, const void *params)
+{
+    size_t n;
+    grains_ckpt_field *fields = param_fields(table, &n);
+    int rc = fields ? grains_ckpt_save_fields(file, group, fields, n, params, 0, 1) : -1;
+    free(fields);
+    return rc;
+}
+
+int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_spec *table, void *params, char *err,
+                            size_t errlen)
+{
+    size_t n;
+    grains_ckpt_field *fields = param_fields(table, &n);
+    if (!fields) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    int rc = grains_ckpt_load_fields(file, group, fields, n, params, 0, 1, err, errlen);
+    free(fields);
+    return rc;
+}
+
+/* ---- the engine state ---- */
+
+/* The scalars of grains_sim that are its state. Not stored, on purpose: the arrays
+ * (stored below, field by field), the calendar's buckets (rebuilt from its keys), the
+ * plug-ins (driver, wall rule, observers, progress callback: re-plugged by their owners),
+ * the dirty list (empty between events), scan_avx2 (this machine's) and the neighbour
+ * lists (an index, rebuilt when needed). tests/unit/test_checkpoint_fields.c compares
+ * every other byte of the struct after a round trip. */
+#define SIM_FIELD(m) GRAINS_CKPT_FIELD(grains_sim, m)
+static const grains_ckpt_field sim_fields[] = {
+    SIM_FIELD(n), SIM_FIELD(radius), SIM_FIELD(diameter), SIM_FIELD(eta), SIM_FIELD(tc), SIM_FIELD(box),
+    SIM_FIELD(size), SIM_FIELD(wall_radius), SIM_FIELD(cell_width), SIM_FIELD(cells_per_side),
+    SIM_FIELD(cell_origin), SIM_FIELD(time), SIM_FIELD(horizon), SIM_FIELD(sample_dt), SIM_FIELD(next_sample_time),
+    SIM_FIELD(next_driver_time), SIM_FIELD(galilean_shift), SIM_FIELD(events), SIM_FIELD(collisions),
+    SIM_FIELD(wall_contacts), SIM_FIELD(cell_crossings), SIM_FIELD(stale_events), SIM_FIELD(driver_events),
+    SIM_FIELD(samples), SIM_FIELD(overlaps), SIM_FIELD(tc_elastic), SIM_FIELD(heatings), SIM_FIELD(energy_lost),
+    SIM_FIELD(energy_in), SIM_FIELD(virial), SIM_FIELD(kinetic_energy), SIM_FIELD(guard_window),
+    SIM_FIELD(guard_events), SIM_FIELD(guard_time), SIM_FIELD(next_progress_work), GRAINS_CKPT_RNG(grains_sim, rng_init),
+    SIM_FIELD(neighbour_lists), SIM_FIELD(nbr_active),
+};
+#undef SIM_FIELD
+
+#define PARTICLE_FIELD(m) GRAINS_CKPT_FIELD(grains_particle, m)
+static const grains_ckpt_field particle_fields[] = {
+    PARTICLE_FIELD(x), PARTICLE_FIELD(y), PARTICLE_FIELD(vx), PARTICLE_FIELD(vy), PARTICLE_FIELD(t),
+    PARTICLE_FIELD(pair_time), PARTICLE_FIELD(count), PARTICLE_FIELD(cell_next), PARTICLE_FIELD(partner),
+    PARTICLE_FIELD(partner_count),
+};
+#undef PARTICLE_FIELD
+
+static const grains_ckpt_field local_fields[] = {
+    GRAINS_CKPT_FIELD(grains_particle_local, local_time), GRAINS_CKPT_FIELD(grains_particle_local, last_collision),
+    GRAINS_CKPT_FIELD(grains_particle_local, cell), GRAINS_CKPT_FIELD(grains_particle_local, local_kind),
+};
+
+static const grains_ckpt_field cell_fields[] = {
+    GRAINS_CKPT_ARRAY(grains_cell, slot), GRAINS_CKPT_FIELD(grains_cell, count), GRAINS_CKPT_FIELD(grains_cell, overflow),
+};
+
+/* the calendar's keys: an array of doubles (one field, stride one double) */
+static const grains_ckpt_field key_field[] = {{"key", GRAINS_CKPT_F64, 0, 1}};
+
+#define NFIELDS(a) (sizeof a / sizeof *a)
+
+/* the members of the engine's group */
+static const char *const engine_parts[] = {"sim", "particles", "particles_local", "cells", "calendar"};
+
 int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
 {
     char path[512];
     int rc = 0;
-    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    size_t n = (size_t)sim->n, ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     join(path, sizeof path, group, "sim");
-    rc |= grains_h5_write_blob(file, path, sim, sizeof *sim);
+    rc |= grains_ckpt_save_fields(file, path, sim_fields, NFIELDS(sim_fields), sim, 0, 1);
     join(path, sizeof path, group, "particles");
-    rc |= grains_h5_write_blob(file, path, sim->p, (size_t)sim->n * sizeof *sim->p);
+    rc |= grains_ckpt_save_fields(file, path, particle_fields, NFIELDS(particle_fields), sim->p, sizeof *sim->p, n);
     join(path, sizeof path, group, "particles_local");
-    rc |= grains_h5_write_blob(file, path, sim->loc, (size_t)sim->n * sizeof *sim->loc);
+    rc |= grains_ckpt_save_fields(file, path, local_fields, NFIELDS(local_fields), sim->loc, sizeof *sim->loc, n);
     join(path, sizeof path, group, "cells");
-    rc |= grains_h5_write_blob(file, path, sim->cells, ncells * sizeof *sim->cells);
+    rc |= grains_ckpt_save_fields(file, path, cell_fields, NFIELDS(cell_fields), sim->cells, sizeof *sim->cells,
+                                  ncells);
     /* The calendar orders particles by (key, index), a total order, so rebuilding it
      * from the keys gives the same event sequence whatever its internal state was. */
-    join(path, sizeof path, group, "calendar_key");
-    rc |= grains_h5_write_blob(file, path, sim->calendar.key, (size_t)sim->n * sizeof(double));
+    join(path, sizeof path, group, "calendar");
+    rc |= grains_ckpt_save_fields(file, path, key_field, 1, sim->calendar.key, sizeof(double), n);
     if (rc) return -1;
     hid_t g = H5Gopen2(file, group, H5P_DEFAULT);
     if (g < 0) return -1;
     rc |= grains_h5_set_attr_string(g, "git_revision", grains_git_revision());
-    rc |= grains_h5_set_attr_double(g, "sizeof_sim", (double)sizeof *sim);
-    rc |= grains_h5_set_attr_double(g, "sizeof_particle", (double)sizeof *sim->p);
     H5Gclose(g);
     return rc ? -1 : 0;
 }
@@ -42,57 +325,42 @@ int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
 int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, size_t errlen)
 {
     char path[512];
-    double size_sim = 0, size_particle = 0;
-    if (grains_h5_get_attr_double(file, group, "sizeof_sim", &size_sim) != 0 ||
-        grains_h5_get_attr_double(file, group, "sizeof_particle", &size_particle) != 0 ||
-        size_sim != (double)sizeof *sim || size_particle != (double)sizeof(grains_particle)) {
-        snprintf(err, errlen, "checkpoint was written by a different build of grains (state layout differs)");
-        return -1;
-    }
+    memset(sim, 0, sizeof *sim);
+    if (grains_ckpt_check_members(file, group, engine_parts, NFIELDS(engine_parts), err, errlen) != 0) return -1;
     join(path, sizeof path, group, "sim");
-    if (grains_h5_read_blob(file, path, sim, sizeof *sim) != 0) {
-        snprintf(err, errlen, "checkpoint: cannot read the engine state");
-        return -1;
-    }
+    if (grains_ckpt_load_fields(file, path, sim_fields, NFIELDS(sim_fields), sim, 0, 1, err, errlen) != 0) return -1;
     if (grains_sim_check_scalars(sim, err, errlen) != 0) return -1;
-    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    /* the pointers saved with the struct are meaningless now */
+    size_t n = (size_t)sim->n, ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     sim->p = grains_particles_alloc(sim->n);
-    sim->loc = malloc((size_t)sim->n * sizeof *sim->loc);
+    sim->loc = malloc(n * sizeof *sim->loc);
     sim->cells = malloc(ncells * sizeof *sim->cells);
-    memset(&sim->calendar, 0, sizeof sim->calendar);
-    sim->dirty = malloc((size_t)sim->n * sizeof *sim->dirty);
-    sim->is_dirty = calloc((size_t)sim->n, 1);
-    sim->driver.ops = NULL;
-    sim->driver.self = NULL;
-    sim->wall_rule.ops = NULL;
-    sim->wall_rule.self = NULL;
-    sim->n_observers = 0;
-    sim->progress = NULL;
-    sim->progress_ctx = NULL;
+    sim->dirty = malloc(n * sizeof *sim->dirty);
+    sim->is_dirty = calloc(n, 1);
     sim->scan_avx2 = grains_scan_avx2_available(); /* this machine, not the saving one */
-    sim->nbr = NULL; /* built again when first needed (an index only: the trajectory does not depend on it) */
-    sim->n_dirty = 0;
-    int rc = 0;
+    /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
+     * again when first needed: an index only, the trajectory does not depend on it) */
     if (!sim->p || !sim->loc || !sim->cells || !sim->dirty || !sim->is_dirty ||
-        grains_calendar_init(&sim->calendar, sim->n) != 0)
-        rc = -1;
-    if (!rc) {
-        join(path, sizeof path, group, "particles");
-        rc |= grains_h5_read_blob(file, path, sim->p, (size_t)sim->n * sizeof *sim->p);
-        join(path, sizeof path, group, "particles_local");
-        rc |= grains_h5_read_blob(file, path, sim->loc, (size_t)sim->n * sizeof *sim->loc);
-        join(path, sizeof path, group, "cells");
-        rc |= grains_h5_read_blob(file, path, sim->cells, ncells * sizeof *sim->cells);
-        join(path, sizeof path, group, "calendar_key");
-        rc |= grains_h5_read_blob(file, path, sim->calendar.key, (size_t)sim->n * sizeof(double));
-    }
-    if (rc) {
+        grains_calendar_init(&sim->calendar, sim->n) != 0) {
         grains_sim_free(sim);
-        snprintf(err, errlen, "checkpoint: cannot read the engine state");
+        snprintf(err, errlen, "out of memory for the engine state of %zu disks", n);
         return -1;
     }
-    if (grains_sim_check_state(sim, err, errlen) != 0) {
+    int rc = 0;
+    join(path, sizeof path, group, "particles");
+    rc = rc ? rc
+            : grains_ckpt_load_fields(file, path, particle_fields, NFIELDS(particle_fields), sim->p, sizeof *sim->p, n,
+                                      err, errlen);
+    join(path, sizeof path, group, "particles_local");
+    rc = rc ? rc
+            : grains_ckpt_load_fields(file, path, local_fields, NFIELDS(local_fields), sim->loc, sizeof *sim->loc, n,
+                                      err, errlen);
+    join(path, sizeof path, group, "cells");
+    rc = rc ? rc
+            : grains_ckpt_load_fields(file, path, cell_fields, NFIELDS(cell_fields), sim->cells, sizeof *sim->cells,
+                                      ncells, err, errlen);
+    join(path, sizeof path, group, "calendar");
+    rc = rc ? rc : grains_ckpt_load_fields(file, path, key_field, 1, sim->calendar.key, sizeof(double), n, err, errlen);
+    if (rc || grains_sim_check_state(sim, err, errlen) != 0) {
         grains_sim_free(sim);
         return -1;
     }

@@ -359,6 +359,18 @@ typedef struct run_baseline {
     uint64_t checkpoint_sequence;
 } run_baseline;
 
+/* The baseline as checkpoint fields (run/baseline/NAME): every member. */
+#define BASELINE_FIELD(m) GRAINS_CKPT_FIELD(run_baseline, m)
+static const grains_ckpt_field baseline_fields[] = {
+    BASELINE_FIELD(phase), BASELINE_FIELD(eq_target), BASELINE_FIELD(target), BASELINE_FIELD(c0),
+    BASELINE_FIELD(w0), BASELINE_FIELD(e0), BASELINE_FIELD(h0), BASELINE_FIELD(samples0),
+    BASELINE_FIELD(stale0), BASELINE_FIELD(crossings0), BASELINE_FIELD(tc0), BASELINE_FIELD(t0),
+    BASELINE_FIELD(ein0), BASELINE_FIELD(elost0), BASELINE_FIELD(vir0), BASELINE_FIELD(energy_start),
+    BASELINE_FIELD(sigma), BASELINE_FIELD(wall_measured), BASELINE_FIELD(checkpoint_sequence),
+};
+#undef BASELINE_FIELD
+#define BASELINE_FIELDS (sizeof baseline_fields / sizeof *baseline_fields)
+
 typedef struct run_context {
     grains_run_params p;
     grains_sim sim;
@@ -480,7 +492,7 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     snprintf(name, sizeof name, "checkpoint-%d.h5", (int)(seq % 2));
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", c->dir, name);
-    hid_t f = grains_h5_create(path);
+    hid_t f = grains_h5_create_checkpoint(path);
     if (f < 0) {
         snprintf(err, errlen, "cannot write checkpoint '%.400s': HDF5 cannot create it", path);
         return -1;
@@ -497,11 +509,12 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     char *identity = grains_run_identity("run", grains_run_param_table, &c->p);
     rc |= identity ? grains_h5_set_attr_string(root, GRAINS_CK_ATTR_RUN_IDENTITY, identity) : -1;
     free(identity);
-    rc |= grains_h5_write_blob(f, GRAINS_CK_RUN_PARAMS, &c->p, sizeof c->p);
-    rc |= grains_h5_write_blob(f, GRAINS_CK_RUN_BASELINE, &b, sizeof b);
+    /* every part as named fields (checkpoint.h), each by its owner */
+    rc |= grains_ckpt_save_params(f, GRAINS_CK_RUN_PARAMS, grains_run_param_table, &c->p);
+    rc |= grains_ckpt_save_fields(f, GRAINS_CK_RUN_BASELINE, baseline_fields, BASELINE_FIELDS, &b, 0, 1);
     rc |= grains_sim_save(f, GRAINS_CK_ENGINE, &c->sim);
-    rc |= grains_h5_write_blob(f, GRAINS_CK_DRIVE_STATE, &c->drive, sizeof c->drive);
-    rc |= grains_h5_write_blob(f, GRAINS_CK_DRIVE_WALL, &c->wall, sizeof c->wall);
+    rc |= grains_drive_save(&c->drive, f, GRAINS_CK_DRIVE_STATE);
+    rc |= grains_wall_save(&c->wall, f, GRAINS_CK_DRIVE_WALL);
     rc |= grains_h5_set_attr_double(root, GRAINS_CK_ATTR_LAYOUT, GRAINS_CK_LAYOUT);
     if (b.phase)
         for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k) {
@@ -582,8 +595,9 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
     else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
         snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
     else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_LAYOUT, &layout) != 0 || layout != GRAINS_CK_LAYOUT)
-        snprintf(why, whylen, "it has the layout of an older grains (observers saved as raw structs), which this "
-                 "grains does not read; run again");
+        snprintf(why, whylen, "it has checkpoint_layout %g of an older grains (state saved as raw structs), not %d, "
+                 "which this grains reads; finish the run with the grains that started it, or run it again",
+                 layout, GRAINS_CK_LAYOUT);
     else if (!(owner = read_root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY)) || strcmp(owner, identity))
         snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
     else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_SEQUENCE, &seq) != 0)
@@ -596,7 +610,7 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
     return rc;
 }
 
-/* A checkpoint's parameters are raw bytes: each must lie in its table's range (a
+/* A checkpoint's parameters are read back as they were saved: each must lie in its table's range (a
  * choice a valid index; NaN only where "auto" is allowed), as a run leaves them. */
 static int params_in_range(const grains_run_params *p)
 {
@@ -665,11 +679,15 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         if (*refused[k]) fprintf(stderr, "grains resume: %s; using '%s'\n", refused[k], best_path);
     hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     int rc = 0;
-    rc |= grains_h5_read_blob(f, GRAINS_CK_RUN_PARAMS, &c->p, sizeof c->p);
-    rc |= grains_h5_read_blob(f, GRAINS_CK_RUN_BASELINE, &c->b, sizeof c->b);
-    if (rc || !params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
+    if (grains_ckpt_load_params(f, GRAINS_CK_RUN_PARAMS, grains_run_param_table, &c->p, err, errlen) != 0 ||
+        grains_ckpt_load_fields(f, GRAINS_CK_RUN_BASELINE, baseline_fields, BASELINE_FIELDS, &c->b, 0, 1, err,
+                                errlen) != 0) {
         H5Fclose(f);
-        snprintf(err, errlen, "checkpoint '%s' is unreadable or from another build of grains", best_path);
+        return 2;
+    }
+    if (!params_in_range(&c->p) || c->b.phase < 0 || c->b.phase > 1) {
+        H5Fclose(f);
+        snprintf(err, errlen, "checkpoint '%s': a parameter or the phase is out of its range", best_path);
         return 2;
     }
     if (grains_sim_load(f, GRAINS_CK_ENGINE, &c->sim, err, errlen) != 0) {
@@ -682,22 +700,15 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
         return 2;
     }
-    grains_drive_state saved;
-    if (grains_h5_read_blob(f, GRAINS_CK_DRIVE_STATE, &saved, sizeof saved) != 0 ||
-        (int)saved.kind != c->p.drive ||
-        grains_drive_init(&c->drive, saved.kind, saved.h, saved.dt, saved.heat_radius, 0, c->sim.n) != 0) {
+    /* the drive and the wall rule restore their own fields (drivers.h, wall_rules.h) */
+    if (grains_drive_load(&c->drive, (grains_drive_kind)c->p.drive, c->sim.n, f, GRAINS_CK_DRIVE_STATE, err,
+                          errlen) != 0) {
         H5Fclose(f);
-        snprintf(err, errlen, "checkpoint: cannot restore the drive");
         return 2;
     }
     c->have_drive = 1;
-    grains_drive_set_wall_kick(&c->drive, saved.wall_kick);
-    c->drive.steps = saved.steps;
-    c->drive.next_event = saved.next_event;
-    c->drive.rng = saved.rng;
-    if (grains_h5_read_blob(f, GRAINS_CK_DRIVE_WALL, &c->wall, sizeof c->wall) != 0 || (int)c->wall.kind != c->p.wall) {
+    if (grains_wall_load(&c->wall, (grains_wall_kind)c->p.wall, f, GRAINS_CK_DRIVE_WALL, err, errlen) != 0) {
         H5Fclose(f);
-        snprintf(err, errlen, "checkpoint: cannot restore the wall rule");
         return 2;
     }
     /* re-plug the driver without re-predicting: the saved predictions are the state */

@@ -139,8 +139,8 @@ static void flipped_bits_are_refused_or_harmless(void **state)
     /* offsets: uniform over the file, and inside the data of the state's parts */
     size_t offsets[48];
     int noff = 0, ntargeted = 0;
-    const char *parts[] = {"engine/sim", "engine/particles", "engine/calendar_key", "drive/state", "run/baseline",
-                           "run/params", "observers/velocity/histogram/counts",
+    const char *parts[] = {"engine/sim/time", "engine/particles/vx", "engine/calendar/key", "drive/state/rng.counter",
+                           "run/baseline/c0", "run/params/phi", "observers/velocity/histogram/counts",
                            "observers/neighbours/n6r/counts"};
     for (size_t k = 0; k < sizeof parts / sizeof *parts; ++k) {
         size_t off, size;
@@ -207,8 +207,8 @@ static void damaged_newest_checkpoint_falls_back(void **state)
     snprintf(c1, sizeof c1, "%s/checkpoint-1.h5", d);
     assert_true(ts_exists(c0) && ts_exists(c1));
     size_t off, size, off1, size1, len0, len1;
-    dataset_extent(c1, "engine/particles", &off1, &size1);
-    dataset_extent(c0, "engine/particles", &off, &size);
+    dataset_extent(c1, "engine/particles/vx", &off1, &size1);
+    dataset_extent(c0, "engine/particles/vx", &off, &size);
     char *b0 = ts_read_file(c0, &len0), *b1 = ts_read_file(c1, &len1);
     b0[off + 5] ^= 0x10;
     write_bytes(c0, b0, len0);
