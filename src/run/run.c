@@ -594,10 +594,13 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
         snprintf(why, whylen, "it has no checksum (written by an older grains?)");
     else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
         snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
-    else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_LAYOUT, &layout) != 0 || layout != GRAINS_CK_LAYOUT)
-        snprintf(why, whylen, "it has checkpoint_layout %g of an older grains (state saved as raw structs), not %d, "
-                 "which this grains reads; finish the run with the grains that started it, or run it again",
-                 layout, GRAINS_CK_LAYOUT);
+    else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_LAYOUT, &layout) != 0)
+        snprintf(why, whylen, "it has no checkpoint_layout: written by an older grains (state saved as raw structs), "
+                 "which this grains does not read; finish the run with the grains that started it, or run it again");
+    else if (layout != GRAINS_CK_LAYOUT)
+        snprintf(why, whylen, "it has checkpoint_layout %g of %s grains, this grains reads only layout %d (named "
+                 "fields); finish the run with the grains that started it, or run it again",
+                 layout, layout < GRAINS_CK_LAYOUT ? "an older" : "a newer", GRAINS_CK_LAYOUT);
     else if (!(owner = read_root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY)) || strcmp(owner, identity))
         snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
     else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_SEQUENCE, &seq) != 0)

@@ -112,7 +112,7 @@ static void restamp_crc(hid_t f)
     H5Gclose(root);
 }
 
-enum field_type { FIELD_BYTES, FIELD_DOUBLES, FIELD_U64S };
+enum field_type { FIELD_BYTES, FIELD_DOUBLES, FIELD_U64S, FIELD_I64S, FIELD_I32S };
 
 /* Rewrite dataset name of the HDF5 file at path with new contents (data NULL: delete it). */
 static void rewrite_field(const char *path, const char *name, enum field_type type, const void *data, size_t n)
@@ -121,8 +121,11 @@ static void rewrite_field(const char *path, const char *name, enum field_type ty
     assert_true(f >= 0);
     if (H5Lexists(f, name, H5P_DEFAULT) > 0) assert_true(H5Ldelete(f, name, H5P_DEFAULT) >= 0);
     if (data) {
+        hsize_t dims[1] = {(hsize_t)n};
         int rc = type == FIELD_BYTES     ? grains_h5_write_blob(f, name, data, n)
                  : type == FIELD_DOUBLES ? grains_h5_write_doubles(f, name, data, n)
+                 : type == FIELD_I64S    ? grains_h5_write_array(f, name, H5T_NATIVE_INT64, data, 1, dims)
+                 : type == FIELD_I32S    ? grains_h5_write_array(f, name, H5T_NATIVE_INT32, data, 1, dims)
                                          : grains_h5_write_u64s(f, name, data, n);
         assert_int_equal(rc, 0);
     }
@@ -143,16 +146,26 @@ static void rewrite_u64s(const char *path, const char *name, const uint64_t *x, 
     rewrite_field(path, name, FIELD_U64S, x, n);
 }
 
-/* Remove the root attribute naming the checkpoint's layout, as an older grains wrote it. */
-static void remove_layout(const char *path)
+/* Remove the root attribute naming the checkpoint's layout, as an older grains wrote it,
+ * or (layout > 0) stamp that layout instead. */
+static void set_layout(const char *path, double layout)
 {
     hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
     assert_true(f >= 0);
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     assert_true(H5Adelete(root, "checkpoint_layout") >= 0);
+    if (layout > 0) assert_int_equal(grains_h5_set_attr_double(root, "checkpoint_layout", layout), 0);
     H5Gclose(root);
     restamp_crc(f);
     H5Fclose(f);
+}
+
+static void restore(const char *ck, const char *intact, size_t len)
+{
+    FILE *f = fopen(ck, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(intact, 1, len, f), len);
+    fclose(f);
 }
 
 /* A run stopped at its first progress tick: DIR/checkpoint-1.h5 (equilibrate = 0: in
@@ -197,19 +210,15 @@ static void resume_refuses_damaged_run_state(void **state)
     assert_non_null(intact);
 
     /* a choice index out of its list (it named grains_drive_names[99]) */
-    grains_run_params bad = p;
-    bad.drive = 99;
-    rewrite_blob(ck, "run/params", &bad, sizeof bad);
+    int32_t drive = 99;
+    rewrite_field(ck, "run/params/drive", FIELD_I32S, &drive, 1);
     assert_int_equal(resume(ck, err, sizeof err), 2);
     /* the parameters' n differs from the engine's */
-    FILE *f = fopen(ck, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(intact, 1, len, f), len);
-    fclose(f);
-    bad = p;
-    bad.n = 21;
-    rewrite_blob(ck, "run/params", &bad, sizeof bad);
+    restore(ck, intact, len);
+    int64_t n = 21;
+    rewrite_field(ck, "run/params/n", FIELD_I64S, &n, 1);
     assert_int_equal(resume(ck, err, sizeof err), 2);
+    FILE *f;
 
     /* more snapshot frames than their buffer holds, with data to match (was a heap
      * overflow), and a time series longer than its capacity */
@@ -251,18 +260,45 @@ static void resume_refuses_damaged_run_state(void **state)
     assert_int_equal(resume(ck, err, sizeof err), 2);
     assert_non_null(strstr(err, "observations"));
 
-    /* a checkpoint of the layout before observers saved their fields */
-    f = fopen(ck, "wb");
-    assert_int_equal(fwrite(intact, 1, len, f), len);
-    fclose(f);
-    remove_layout(ck);
+    /* a field removed from (or never written by) each part of the state: refused, exit 2,
+     * one line naming the field */
+    static const char *const removed[] = {"run/params/tc", "run/baseline/sigma", "engine/sim/virial",
+                                          "engine/particles/partner_count", "engine/cells/overflow",
+                                          "engine/calendar/key", "drive/state/rng.counter", "drive/wall/h"};
+    for (size_t k = 0; k < sizeof removed / sizeof *removed; ++k) {
+        restore(ck, intact, len);
+        rewrite_blob(ck, removed[k], NULL, 0);
+        err[0] = '\0';
+        assert_int_equal(resume(ck, err, sizeof err), 2);
+        char want[200];
+        snprintf(want, sizeof want, "field '%s' is missing", removed[k]);
+        if (!strstr(err, want) || strchr(err, '\n')) fail_msg("%s removed: '%s'", removed[k], err);
+    }
+    /* a field this grains does not know (a newer grains's, or a struct member since removed) */
+    restore(ck, intact, len);
+    double spin[20] = {0};
+    rewrite_doubles(ck, "engine/particles/spin", spin, 20);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    if (!strstr(err, "unexpected field 'engine/particles/spin'")) fail_msg("extra field: '%s'", err);
+    /* a field of another type */
+    restore(ck, intact, len);
+    rewrite_field(ck, "engine/sim/time", FIELD_I64S, &n, 1);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    if (!strstr(err, "'engine/sim/time' is stored as int64, expected double")) fail_msg("mistyped: '%s'", err);
+
+    /* checkpoints of the layouts before: none (raw observers) and 2 (raw engine, drive,
+     * parameters): refused with one message saying so */
+    restore(ck, intact, len);
+    set_layout(ck, 0);
     assert_int_equal(resume(ck, err, sizeof err), 2);
     assert_non_null(strstr(err, "older grains"));
+    restore(ck, intact, len);
+    set_layout(ck, 2);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    if (!strstr(err, "checkpoint_layout 2 of an older grains") || strchr(err, '\n')) fail_msg("layout 2: '%s'", err);
 
     /* the intact checkpoint still resumes */
-    f = fopen(ck, "wb");
-    assert_int_equal(fwrite(intact, 1, len, f), len);
-    fclose(f);
+    restore(ck, intact, len);
     assert_int_equal(resume(ck, err, sizeof err), 3);
     free(intact);
     ts_rmtree(dir);
