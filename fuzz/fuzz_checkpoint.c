@@ -1,12 +1,74 @@
 /* Fuzz target: checkpoints, through the path `grains resume DIR` takes
- * (grains_run_resume: the newest readable DIR/checkpoint-*.h5, the engine state
- * by grains_sim_load, the drive and the observers). The input is split at
- * "\n%%\n": part 1 is checkpoint-0.h5, part 2 (if any) checkpoint-1.h5. A
- * checkpoint that loads is run on for at most one progress tick (65536 events,
- * --stop-after-events), so an accepted state is also stepped. */
+ * (grains_run_resume: the newest usable DIR/checkpoint-*.h5, the run's parameters and
+ * baseline, the engine state by grains_sim_load, the drive, the wall rule and the
+ * observers, every part as named fields). The input is split at "\n%%\n": part 1 is
+ * checkpoint-0.h5, part 2 (if any) checkpoint-1.h5. A checkpoint that loads is run on for
+ * at most one progress tick (65536 events, --stop-after-events), so an accepted state is
+ * also stepped.
+ *
+ * Two things would stop almost every input before the reader, so the harness does them
+ * as a run would (docs/fuzzing.md): it writes DIR/run_identity.json with the identity the
+ * first checkpoint carries (resume uses only checkpoints of the run that owns DIR), and it
+ * stamps each checkpoint's CRC-32 afresh over the mutated contents (a resume refuses any
+ * file whose CRC does not match, which is what a mutation of the data would be). Only
+ * files with checksummed HDF5 metadata are restamped (grains_h5_has_checksums: others are
+ * refused before HDF5 reads them, as by resume). */
 #include "fuzz_common.h"
 
+#include <cjson/cJSON.h>
+
+#include "grains/checkpoint.h"
+#include "grains/datafile.h"
+#include "grains/output.h"
+#include "grains/rundir.h"
 #include "grains/run.h"
+
+/* The root attribute name of an HDF5 file as a fixed-length string (malloc'ed), or NULL. */
+static char *root_string(hid_t f, const char *name)
+{
+    if (H5Aexists(f, name) <= 0) return NULL;
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
+    char *text = NULL;
+    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
+        size_t size = H5Tget_size(type);
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mem, size + 1);
+        text = size < ((size_t)1 << 20) ? calloc(size + 1, 1) : NULL;
+        if (text && H5Aread(a, mem, text) < 0) {
+            free(text);
+            text = NULL;
+        }
+        H5Tclose(mem);
+    }
+    if (type >= 0) H5Tclose(type);
+    if (a >= 0) H5Aclose(a);
+    return text;
+}
+
+/* Restamp the CRC-32 of dir/name over its contents; returns its run identity (malloc'ed)
+ * or NULL. */
+static char *restamp(const char *dir, const char *name)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (!grains_h5_has_checksums(path)) return NULL;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    if (f < 0) return NULL;
+    char *identity = root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY);
+    uint32_t crc;
+    hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
+    if (root >= 0 && grains_h5_state_crc32(f, GRAINS_CK_ATTR_CRC, &crc) == 0) {
+        if (H5Aexists(root, GRAINS_CK_ATTR_CRC) > 0) H5Adelete(root, GRAINS_CK_ATTR_CRC);
+        grains_h5_set_attr_double(root, GRAINS_CK_ATTR_CRC, (double)crc);
+    }
+    if (root >= 0) H5Gclose(root);
+    H5Fclose(f);
+    return identity;
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -15,6 +77,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     size_t nparts = fuzz_split(data, size, parts, 2);
     fuzz_write_file(dir, "checkpoint-0.h5", parts[0].data, parts[0].size);
     if (nparts > 1) fuzz_write_file(dir, "checkpoint-1.h5", parts[1].data, parts[1].size);
+    char *identity = restamp(dir, "checkpoint-0.h5");
+    char *identity1 = nparts > 1 ? restamp(dir, "checkpoint-1.h5") : NULL;
+    if (!identity) identity = identity1, identity1 = NULL;
+    if (identity) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "identity", identity);
+        char *text = cJSON_PrintUnformatted(j);
+        if (!text) abort();
+        fuzz_write_file(dir, GRAINS_RUN_IDENTITY_FILE, (const uint8_t *)text, strlen(text));
+        free(text);
+        cJSON_Delete(j);
+    }
+    free(identity);
+    free(identity1);
     grains_run_options opt = {.quiet = 1, .checkpoint_every = 0.0, .stop_after_events = 1};
     char err[GRAINS_ERR_LEN];
     int rc = grains_run_resume(dir, &opt, err, sizeof err);
