@@ -97,6 +97,12 @@ void grains_ckpt_copy_fields(void *dst, const void *src, const grains_ckpt_field
 int grains_ckpt_check_members(hid_t file, const char *group, const char *const *names, size_t count, char *err,
                               size_t errlen);
 
+/* group holds, at every depth, the same members in actual as in expected (a file the
+ * same code wrote, e.g. a plug-in's fresh state saved into memory): 0, else -1 with a
+ * message naming the first field missing from actual or unexpected in it. For state
+ * whose loader reads fields one by one (observers): it names what the loader would not. */
+int grains_ckpt_compare_members(hid_t expected, hid_t actual, const char *group, char *err, size_t errlen);
+
 /* A parameter struct described by table (config.h) as fields GROUP/<parameter name>:
  * INT as int64, DOUBLE as double, CHOICE as int32. Load: as grains_ckpt_load_fields
  * (exactly the table's parameters; no range check: the caller's). 0 or -1. */

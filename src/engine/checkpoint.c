@@ -208,6 +208,52 @@ int grains_ckpt_load_fields(hid_t file, const char *group, const grains_ckpt_fie
     return 0;
 }
 
+static int has_name(char **names, size_t count, const char *name)
+{
+    for (size_t k = 0; k < count; ++k)
+        if (!strcmp(names[k], name)) return 1;
+    return 0;
+}
+
+static int is_group(hid_t file, const char *path)
+{
+    H5O_info_t info;
+    return H5Oget_info_by_name(file, path, &info, H5P_DEFAULT) >= 0 && info.type == H5O_TYPE_GROUP;
+}
+
+int grains_ckpt_compare_members(hid_t expected, hid_t actual, const char *group, char *err, size_t errlen)
+{
+    char **want = NULL, **have = NULL;
+    size_t nwant = 0, nhave = 0;
+    int rc = 0;
+    if (member_names(expected, group, &want, &nwant) != 0) {
+        snprintf(err, errlen, "checkpoint: cannot list the fields of '%.300s'", group);
+        rc = -1;
+    } else if (member_names(actual, group, &have, &nhave) != 0) {
+        snprintf(err, errlen, "checkpoint: group '%.300s' is missing or unreadable", group);
+        rc = -1;
+    }
+    for (size_t k = 0; !rc && k < nhave; ++k)
+        if (!has_name(want, nwant, have[k])) {
+            snprintf(err, errlen, "checkpoint: unexpected field '%.200s/%.100s' (written by another version of grains)",
+                     group, have[k]);
+            rc = -1;
+        }
+    for (size_t k = 0; !rc && k < nwant; ++k) {
+        char path[512];
+        join(path, sizeof path, group, want[k]);
+        if (!has_name(have, nhave, want[k]) || is_group(expected, path) != is_group(actual, path)) {
+            snprintf(err, errlen, "checkpoint: field '%.300s' is missing (written by another version of grains)", path);
+            rc = -1;
+        } else if (is_group(expected, path)) {
+            rc = grains_ckpt_compare_members(expected, actual, path, err, errlen);
+        }
+    }
+    free_names(want, nwant);
+    free_names(have, nhave);
+    return rc;
+}
+
 /* the parameter table as fields (INT: int64_t, DOUBLE: double, CHOICE: int) */
 static grains_ckpt_field *param_fields(const grains_param_spec *table, size_t *count)
 {

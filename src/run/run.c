@@ -637,6 +637,17 @@ static int params_in_range(const grains_run_params *p)
     return 1;
 }
 
+/* An HDF5 file in memory only (core driver, no backing store), or -1. */
+static hid_t memory_file(void)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    hid_t f = fapl >= 0 && H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0
+                  ? H5Fcreate("grains-observer-fields.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl)
+                  : -1;
+    if (fapl >= 0) H5Pclose(fapl);
+    return f;
+}
+
 /* Restore everything from the newest usable checkpoint in dir: intact and of the
  * run recorded in dir/run_identity.json. A refused checkpoint is reported on
  * stderr when another one is used. */
@@ -718,20 +729,29 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     c->sim.driver = grains_drive_timed_driver(&c->drive);
     grains_sim_set_wall_rule(&c->sim, grains_wall_rule_of(&c->wall));
     if (c->b.phase) {
-        /* each observer fresh from the saved parameters and state, then its saved fields */
+        /* each observer fresh from the saved parameters and state, then its saved fields;
+         * first the names: those a fresh one saves (into memory) must be the checkpoint's,
+         * so that a field missing or unknown is named */
+        char why[GRAINS_ERR_LEN] = "";
         if (observers_init(c) != 0) rc = -1;
         for (size_t k = 0; k < RUN_OBSERVER_KINDS && !rc; ++k) {
             char group[256];
             observer_group(group, sizeof group, k);
-            rc |= grains_run_observer_kinds[k]->load(c->obs.self[k], f, group);
+            hid_t mem = memory_file();
+            rc |= mem < 0 || grains_run_observer_kinds[k]->save(c->obs.self[k], mem, group) != 0 ||
+                  grains_ckpt_compare_members(mem, f, group, why, sizeof why) != 0;
+            if (mem >= 0) H5Fclose(mem);
+            if (!rc) rc |= grains_run_observer_kinds[k]->load(c->obs.self[k], f, group);
         }
         if (!rc) observers_attach(c);
+        if (rc) {
+            H5Fclose(f);
+            snprintf(err, errlen, "checkpoint '%s': cannot restore the observations%s%s", best_path, *why ? ": " : "",
+                     why);
+            return 2;
+        }
     }
     H5Fclose(f);
-    if (rc) {
-        snprintf(err, errlen, "checkpoint '%s': cannot restore the observations", best_path);
-        return 2;
-    }
     return 0;
 }
 

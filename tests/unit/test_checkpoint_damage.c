@@ -199,6 +199,8 @@ static int resume(const char *ck, char *err, size_t errlen)
     return grains_run_resume(dir, &opt, err, errlen);
 }
 
+static const double spin_of_one[1] = {1.0};
+
 static void resume_refuses_damaged_run_state(void **state)
 {
     (void)state;
@@ -259,6 +261,12 @@ static void resume_refuses_damaged_run_state(void **state)
     rewrite_blob(ck, "observers/free_flight/last", NULL, 0);
     assert_int_equal(resume(ck, err, sizeof err), 2);
     assert_non_null(strstr(err, "observations"));
+    assert_non_null(strstr(err, "field 'observers/free_flight/last' is missing"));
+    /* and one it does not know */
+    restore(ck, intact, len);
+    rewrite_doubles(ck, "observers/spatial/ring9/sum1", spin_of_one, 1);
+    assert_int_equal(resume(ck, err, sizeof err), 2);
+    if (!strstr(err, "unexpected field 'observers/spatial/ring9'")) fail_msg("extra observer field: '%s'", err);
 
     /* a field removed from (or never written by) each part of the state: refused, exit 2,
      * one line naming the field */
