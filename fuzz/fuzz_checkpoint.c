@@ -12,7 +12,8 @@
  * stamps each checkpoint's CRC-32 afresh over the mutated contents (a resume refuses any
  * file whose CRC does not match, which is what a mutation of the data would be). Only
  * files with checksummed HDF5 metadata are restamped (grains_h5_has_checksums: others are
- * refused before HDF5 reads them, as by resume). */
+ * refused before HDF5 reads them, as by resume). GRAINS_FUZZ_VERBOSE=1 prints each
+ * input's exit status and message (to see how far inputs get). */
 #include "fuzz_common.h"
 
 #include <cjson/cJSON.h>
@@ -95,5 +96,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char err[GRAINS_ERR_LEN];
     int rc = grains_run_resume(dir, &opt, err, sizeof err);
     if (rc < 0 || rc > 3) abort(); /* documented statuses only */
+    if (getenv("GRAINS_FUZZ_VERBOSE")) fprintf(stderr, "resume: exit %d: %s\n", rc, rc ? err : "");
     return 0;
 }
