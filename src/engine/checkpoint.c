@@ -313,7 +313,7 @@ static const grains_ckpt_field sim_fields[] = {
     SIM_FIELD(samples), SIM_FIELD(overlaps), SIM_FIELD(tc_elastic), SIM_FIELD(heatings), SIM_FIELD(energy_lost),
     SIM_FIELD(energy_in), SIM_FIELD(virial), SIM_FIELD(kinetic_energy), SIM_FIELD(guard_window),
     SIM_FIELD(guard_events), SIM_FIELD(guard_time), SIM_FIELD(next_progress_work), GRAINS_CKPT_RNG(grains_sim, rng_init),
-    SIM_FIELD(neighbour_lists), SIM_FIELD(nbr_active),
+    SIM_FIELD(neighbour_lists), SIM_FIELD(heating_fused), SIM_FIELD(nbr_active),
 };
 #undef SIM_FIELD
 
