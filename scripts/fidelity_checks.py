@@ -11,9 +11,16 @@ of the remaining differences"), from the runs of a `grains reproduce --out DIR`:
                                              two-segment fit's alpha_1, alpha_2
   scripts/fidelity_checks.py qlaw DIR        the q-law exponent over the points with
                                              N phi <= 1, 2, 5, 10, 20, 40, all (eta = 0.8)
+  scripts/fidelity_checks.py tail DIR        straight-line slopes of -ln(-ln P) of rings
+                                             0.4-0.6, 0.6-0.8, 0.8-1 at N = 350, phi = 0.05,
+                                             eta = 0.8 (boundaryexample) over windows of u,
+                                             with the sparse tail bins merged to 30 counts
+                                             as the fits do (GRAINS_FIT_MIN_POINT_COUNT)
+  scripts/fidelity_checks.py tail DIR N PHI ETA RING
+                                             the same at another wall point and ring
 
-Reads DIR/workspace/*/statepoint.json, analysis.json, summary.json, data.h5 and
-ring*_local_exponent.tsv; needs h5py and numpy (Debian's python3: /usr/bin/python3)."""
+Reads DIR/workspace/*/statepoint.json, analysis.json, summary.json, data.h5,
+ring*_local_exponent.tsv, ring*_pdf.tsv and ring*_transform_folded.tsv; needs h5py and numpy (Debian's python3: /usr/bin/python3)."""
 import glob, json, sys
 import numpy as np
 
@@ -101,7 +108,71 @@ def qlaw(top):
             print('%g\t%d\t%.3f' % (cut, m.sum(), np.polyfit(x[m], y[m], 1)[0]))
 
 
+def merged_transform(d, ring, need=30):
+    """The folded transform of a ring with the fits' merging (docs/analysis.md): from the
+    first bin the analysis kept, a bin with >= need counts is a point, sparser ones are
+    merged with the next until the group holds need counts (the last unfinished group
+    dropped); P = the group's mean count per bin / the transform's normalisation, placed
+    at the bin centres' count-weighted mean of ln u (close to grains' exponential
+    placement). Returns u, y, y_err."""
+    pdf = np.array([[float(v) for v in l.split('\t')] for l in open(d + 'ring%d_pdf.tsv' % ring)
+                    if not l.startswith('#')])
+    tr = np.array([[float(v) for v in l.split('\t')] for l in open(d + 'ring%d_transform_folded.tsv' % ring)
+                   if not l.startswith('#')])
+    u_all, c_all = pdf[:, 1], pdf[:, 2]
+    pos = u_all > 0
+    up, cp = u_all[pos], c_all[pos]
+    cn = c_all[~pos][::-1][:len(up)] if (~pos).sum() >= len(up) else np.zeros(len(up))
+    folded = cp + cn
+    norm = (tr[0, 2] / 2) / tr[0, 3]  # count / (nsides P) of a kept bin
+    start = np.searchsorted(up, tr[0, 0] - 1e-12)
+    us, ys, es = [], [], []
+    i = start
+    while i < len(up):
+        j, c = i, 0.0
+        while j < len(up) and c < need:
+            c += folded[j]
+            j += 1
+        if c < need:
+            break
+        P = c / (j - i) / 2 / norm
+        if 0 < P < 1:
+            w = folded[i:j]
+            us.append(np.exp((w * np.log(up[i:j])).sum() / w.sum()))
+            ys.append(-np.log(-np.log(P)))
+            es.append(1 / (np.sqrt(c) * -np.log(P)))
+        i = j
+    return np.array(us), np.array(ys), np.array(es)
+
+
+def slope(u, y, e, lo, hi):
+    m = (u >= lo) & (u < hi)
+    if m.sum() < 3:
+        return float('nan'), float('nan')
+    x, w = np.log(u[m]), 1 / e[m] ** 2
+    A = np.vstack([np.ones(m.sum()), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    p = cov @ (A.T @ (w * y[m]))
+    chi = (w * (y[m] - A @ p) ** 2).sum() / max(1, m.sum() - 2)
+    return -p[1], np.sqrt(cov[1, 1] * max(1.0, chi))
+
+
+def tail(top, n=350, phi=0.05, eta=0.8, rings=(2, 3, 4)):
+    windows = [(0.5, 1.2), (1.2, 2), (2, 3), (3, 4.5), (4.5, 99)]
+    print('run\tring\t' + '\t'.join('slope u=%g-%g' % w for w in windows) + '\tu_max\tanalysis alpha_3, second_crossover')
+    for d, sp, a, s in runs(top, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
+        for k in rings:
+            u, y, e = merged_transform(d, k)
+            cells = ['%.2f +- %.2f' % slope(u, y, e, lo, hi) for lo, hi in windows]
+            r = a['rings'][k]
+            print('%s\t%d\t%s\t%.1f\t%.2f, %s' % (d.split('/')[-2][:8], k, '\t'.join(cells), u.max(),
+                                                   r.get('alpha_3', float('nan')), r.get('second_crossover')))
+
+
 if __name__ == '__main__':
-    if len(sys.argv) != 3 or sys.argv[1] not in ('density', 'alpha1', 'qlaw'):
+    if sys.argv[1:2] == ['tail'] and len(sys.argv) == 7:
+        tail(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), (int(sys.argv[6]),))
+        sys.exit(0)
+    if len(sys.argv) != 3 or sys.argv[1] not in ('density', 'alpha1', 'qlaw', 'tail'):
         sys.exit(__doc__)
-    {'density': density, 'alpha1': alpha1, 'qlaw': qlaw}[sys.argv[1]](sys.argv[2])
+    {'density': density, 'alpha1': alpha1, 'qlaw': qlaw, 'tail': tail}[sys.argv[1]](sys.argv[2])

@@ -82,7 +82,23 @@ typedef struct grains_transformed {
 int grains_transform(const grains_vdist *d, grains_side side, uint64_t min_count, grains_transformed *t);
 void grains_transform_free(grains_transformed *t);
 
-/* Copy the valid points with fit_min <= u <= fit_max into freshly allocated
+/* The fits' points hold at least this many counts (relative error <= 0.18): a sparser
+ * tail bin is merged with the bins after it (the last unfinished group dropped). Fitted
+ * bin by bin, the sparse tail is biased: only bins with count >= min_count are kept
+ * where the expected count is below it (the upward fluctuations), and each point is
+ * weighted by its own count (again the upward ones), so P's tail comes out too fat and
+ * alpha too low. On exact samples of exp(-|u|) (3e6 values, bins of 0.01 sigma_x, the
+ * binning of a run's ring histogram) the fit over u >= 4 gave alpha = 0.960 on average
+ * over 8 seeds (+-0.014 each, ending at u = 6.2-6.4); with merged points 1.001 (to
+ * u = 7.7-8.4); 100 counts per point gave 1.002 but ended at u = 7.0-8.3
+ * (tests/unit/test_analysis_samples.c, test_sparse_tail_fit_is_unbiased). */
+#define GRAINS_FIT_MIN_POINT_COUNT 30
+
+/* Where the mean density of bins first ... first + m - 1 equals the density, for P
+ * locally exponential across them (the counts of the two halves give its slope). */
+double grains_transform_merged_u(const grains_transformed *t, size_t first, size_t m);
+
+/* Copy the fit points (GRAINS_FIT_MIN_POINT_COUNT) with fit_min <= u <= fit_max into freshly allocated
  * arrays x, y, y_err (free them). Returns the number of points (0: none).
  * The _shifted form recomputes y and y_err with the normalisation scaled by
  * exp(ln_norm_shift) (points whose P leaves (0, 1) are dropped): the

@@ -32,30 +32,6 @@ void grains_local_exponent_free(grains_local_exponent_curve *le)
     memset(le, 0, sizeof *le);
 }
 
-/* Where a merged bin's mean density equals the density itself, assuming
- * P ~ exp(-s u) across it (s from the counts of its two halves): the mean
- * over a width D is P(u_mid) sinh(sD/2)/(sD/2), so
- *     u* = u_mid - ln(sinh(sD/2)/(sD/2))/s.
- * Without the shift a wide tail bin would sit too far out. */
-static double merged_position(const grains_transformed *t, size_t first, size_t m)
-{
-    double w = t->bin_width_u;
-    double u_mid = 0.5 * (t->u[first] + t->u[first + m - 1]);
-    if (m < 2) return u_mid;
-    size_t half = m / 2;
-    double a = 0.0, b = 0.0;
-    for (size_t i = 0; i < half; ++i) {
-        a += (double)t->count[first + i] / t->nsides[first + i];
-        b += (double)t->count[first + m - 1 - i] / t->nsides[first + m - 1 - i];
-    }
-    if (a <= 0.0 || b <= 0.0) return u_mid;
-    double gap = (double)(m - half) * w; /* distance between the centres of the halves */
-    double s = log(a / b) / gap;
-    double h = 0.5 * s * (double)m * w;
-    if (fabs(h) < 1e-6) return u_mid;
-    return u_mid - log(sinh(h) / h) / s;
-}
-
 /* Weighted straight-line fit of y over points a..b: slope and its error. */
 static int window_slope(const double *x, const double *y, const double *y_err, size_t a, size_t b,
                         double *slope, double *err)
@@ -118,7 +94,7 @@ int grains_local_exponent(const grains_transformed *t, const grains_local_expone
             size_t k = out->n++;
             double L = -log(P);
             double p_err = P / sqrt((double)c); /* own Poisson error; the common normalisation apart */
-            out->u[k] = merged_position(t, i, m);
+            out->u[k] = grains_transform_merged_u(t, i, m);
             out->x[k] = log(out->u[k]);
             out->y[k] = -log(L);
             out->y_err[k] = p_err / (P * L);

@@ -246,11 +246,35 @@ int grains_transform(const grains_vdist *d, grains_side side, uint64_t min_count
     return 0;
 }
 
+/* Where a merged bin's mean density equals the density itself, assuming
+ * P ~ exp(-s u) across it (s from the counts of its two halves): the mean
+ * over a width D is P(u_mid) sinh(sD/2)/(sD/2), so
+ *     u* = u_mid - ln(sinh(sD/2)/(sD/2))/s.
+ * Without the shift a wide tail bin would sit too far out. */
+double grains_transform_merged_u(const grains_transformed *t, size_t first, size_t m)
+{
+    double w = t->bin_width_u;
+    double u_mid = 0.5 * (t->u[first] + t->u[first + m - 1]);
+    if (m < 2) return u_mid;
+    size_t half = m / 2;
+    double a = 0.0, b = 0.0;
+    for (size_t i = 0; i < half; ++i) {
+        a += (double)t->count[first + i] / t->nsides[first + i];
+        b += (double)t->count[first + m - 1 - i] / t->nsides[first + m - 1 - i];
+    }
+    if (a <= 0.0 || b <= 0.0) return u_mid;
+    double gap = (double)(m - half) * w; /* distance between the centres of the halves */
+    double s = log(a / b) / gap;
+    double h = 0.5 * s * (double)m * w;
+    if (fabs(h) < 1e-6) return u_mid;
+    return u_mid - log(sinh(h) / h) / s;
+}
+
 size_t grains_transform_select_shifted(const grains_transformed *t, double fit_min, double fit_max,
                                        double ln_norm_shift, double **x, double **y, double **y_err)
 {
     *x = *y = *y_err = NULL;
-    size_t cap = t->nvalid;
+    size_t cap = t->nvalid ? t->n : 0;
     if (cap == 0) return 0;
     *x = malloc(cap * sizeof **x);
     *y = malloc(cap * sizeof **y);
@@ -261,15 +285,42 @@ size_t grains_transform_select_shifted(const grains_transformed *t, double fit_m
         return 0;
     }
     double scale = exp(-ln_norm_shift);
-    size_t m = 0;
-    for (size_t i = 0; i < t->n; ++i) {
-        if (!(t->valid[i] && t->u[i] >= fit_min && t->u[i] <= fit_max)) continue;
-        double P = t->p[i] * scale;
+    size_t m = 0, first_valid = 0;
+    while (first_valid < t->n && !t->valid[first_valid]) ++first_valid;
+    for (size_t i = first_valid; i < t->n;) {
+        if (!(t->u[i] >= fit_min && t->u[i] <= fit_max)) {
+            ++i;
+            continue;
+        }
+        /* a bin with GRAINS_FIT_MIN_POINT_COUNT counts is a point of its own; sparser
+         * bins (and the empty ones between them) are merged with the next ones in range
+         * until the group holds that many, the last unfinished group dropped */
+        size_t nm = 1;
+        uint64_t c = t->count[i];
+        double P;
+        if (c >= GRAINS_FIT_MIN_POINT_COUNT) {
+            if (!t->valid[i]) {
+                ++i;
+                continue;
+            }
+            P = t->p[i] * scale;
+            (*x)[m] = t->x[i];
+        } else {
+            double per_bin = (double)c / t->nsides[i];
+            while (c < GRAINS_FIT_MIN_POINT_COUNT && i + nm < t->n && t->u[i + nm] <= fit_max) {
+                c += t->count[i + nm];
+                per_bin += (double)t->count[i + nm] / t->nsides[i + nm];
+                ++nm;
+            }
+            if (c < GRAINS_FIT_MIN_POINT_COUNT) break;
+            P = per_bin / (double)nm / t->norm * scale;
+            (*x)[m] = log(grains_transform_merged_u(t, i, nm));
+        }
+        i += nm;
         if (!(P > 0.0 && P < 1.0)) continue;
         double L = -log(P);
-        (*x)[m] = t->x[i];
         (*y)[m] = -log(L);
-        (*y_err)[m] = (P / sqrt((double)t->count[i])) / (P * L); /* dy/dP = 1/(P ln(1/P)) */
+        (*y_err)[m] = (P / sqrt((double)c)) / (P * L); /* dy/dP = 1/(P ln(1/P)) */
         m++;
     }
     if (m == 0) {

@@ -210,6 +210,49 @@ static void test_one_exponent_is_not_called_two_regimes(void **state)
     gsl_rng_free(g);
 }
 
+/* Checks that the fit of a sparse tail is not biased by the binning: exact samples of
+ * exp(-|u|) (alpha = 1; 3e6 values in 8000 bins over +-40 sigma_x, a run's ring
+ * histogram), fitted over u >= 4 where most bins hold fewer than 30 counts. Fitted bin
+ * by bin (bins with count >= 10, each weighted by its own count) the four seeds gave
+ * alpha = 0.936, 0.974, 0.936, 0.984 +- 0.014, mean 0.958, 6 sigma of the mean low (and
+ * the fit ended at u = 6.2-6.4); with the sparse bins merged to
+ * GRAINS_FIT_MIN_POINT_COUNT counts 0.991, 1.012, 0.984, 1.009 +- 0.010 (to u = 8). */
+static void test_sparse_tail_fit_is_unbiased(void **state)
+{
+    (void)state;
+    const double alpha = 1.0, u_min = 4.0;
+    const int nseeds = 4, n = 3000000;
+    const double sigma = sqrt(gsl_sf_gamma(3.0 / alpha) / gsl_sf_gamma(1.0 / alpha));
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    double sum = 0.0, err2 = 0.0;
+    for (int s = 0; s < nseeds; ++s) {
+        gsl_rng_set(g, 100 + (unsigned long)s);
+        grains_histogram h;
+        assert_int_equal(grains_histogram_init(&h, -40.0 * sigma, 40.0 * sigma, 8000), 0);
+        for (int i = 0; i < n; ++i) {
+            double v = pow(gsl_ran_gamma(g, 1.0 / alpha, 1.0), 1.0 / alpha);
+            grains_histogram_add(&h, gsl_rng_uniform(g) < 0.5 ? -v : v);
+        }
+        grains_vdist d;
+        grains_transformed t;
+        grains_stretched_fit one;
+        grains_two_regime_fit two;
+        assert_int_equal(grains_vdist_from_histogram(&h, &d), 0);
+        assert_int_equal(grains_transform(&d, GRAINS_SIDE_FOLDED, 10, &t), 0);
+        assert_int_equal(grains_fit_transform(&t, u_min, INFINITY, &one, &two, NULL), 0);
+        assert_true(one.alpha_err < 0.02);
+        assert_within(one.alpha, alpha, one.alpha_err, 4.0);
+        assert_true(exp(one.x_max) > 7.0); /* merged points reach further than single bins */
+        sum += one.alpha;
+        err2 += one.alpha_err * one.alpha_err;
+        grains_vdist_free(&d);
+        grains_transform_free(&t);
+        grains_histogram_free(&h);
+    }
+    gsl_rng_free(g);
+    assert_within(sum / nseeds, alpha, sqrt(err2) / nseeds, 3.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -217,6 +260,7 @@ int main(void)
         cmocka_unit_test(test_stretched_gives_alpha_1_5),
         cmocka_unit_test(test_two_regime_law_recovered),
         cmocka_unit_test(test_one_exponent_is_not_called_two_regimes),
+        cmocka_unit_test(test_sparse_tail_fit_is_unbiased),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
