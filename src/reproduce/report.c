@@ -234,6 +234,41 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
                       lo >= phi_ ? "above" : "below");
         return;
     }
+    if (!strcmp(kind, "trend")) {
+        /* "increases with P" / "decreases with P": the field's point means in order of P
+         * move that way at every step, and first to last by more than 2 sigma */
+        char dir[16] = "", param[48] = "";
+        if (sscanf(paper, "%15s with %47s", dir, param) != 2 || (strcmp(dir, "increases") && strcmp(dir, "decreases"))) {
+            snprintf(res->verdict, sizeof res->verdict, "bad trend '%s' in paper_values.tsv", paper);
+            return;
+        }
+        double at[RP_MAX_GROUP_RUNS];
+        rp_stat st[RP_MAX_GROUP_RUNS];
+        int np = rp_trend(ctx, runs, n, ref.file, ref.path, param, at, st, RP_MAX_GROUP_RUNS);
+        if (np < 2) {
+            snprintf(res->verdict, sizeof res->verdict, "fewer than 2 points with %s", ref.path);
+            return;
+        }
+        int sign = strcmp(dir, "increases") ? -1 : 1, along = 0, nrep = st[0].n;
+        size_t ou = 0;
+        for (int k = 0; k < np; ++k) {
+            if (k) along += sign * (st[k].mean - st[k - 1].mean) > 0;
+            if (st[k].n < nrep) nrep = st[k].n;
+            ou += (size_t)snprintf(res->ours + ou, ou < sizeof res->ours ? sizeof res->ours - ou : 0, "%s%.3g",
+                                   k ? ", " : "", st[k].mean);
+        }
+        if (ou < sizeof res->ours)
+            snprintf(res->ours + ou, sizeof res->ours - ou, " at %s = %g ... %g", param, at[0], at[np - 1]);
+        double change = sign * (st[np - 1].mean - st[0].mean);
+        double se = hypot(isfinite(st[0].sem) ? st[0].sem : 0.0, isfinite(st[np - 1].sem) ? st[np - 1].sem : 0.0);
+        res->agrees = along == np - 1 && change > 2.0 * se;
+        snprintf(res->method, sizeof res->method, "%s: each point the mean over %s%d replicas; %d of %d steps %s",
+                 ref.path, nrep > 1 ? "at least " : "", nrep, along, np - 1, sign > 0 ? "rise" : "fall");
+        if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
+        else snprintf(res->verdict, sizeof res->verdict, "%d of %d steps %s with %s; first to last %+.3g (%.1f σ)",
+                      along, np - 1, sign > 0 ? "rise" : "fall", param, change, se > 0 ? change / se : 0.0);
+        return;
+    }
     /* the finished replicas of the selected point (of every point, for a spread) */
     int done[RP_MAX_GROUP_RUNS], ndone = 0, nfailed = 0;
     const char *failure = "";

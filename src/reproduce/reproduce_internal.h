@@ -141,6 +141,13 @@ int rp_fit_q_law_enskog(const rp_context *ctx, const int *runs, int nruns, doubl
 int rp_fit_q_law_upto(const rp_context *ctx, const int *runs, int nruns, double max_nphi, double *b, double *b_err,
                       double *a);
 
+/* A field against a parameter over the points of runs[]: the points in increasing order
+ * of the parameter (at[]), each the field's mean and s.e. over its finished replicas
+ * (stats[]). Returns the number of points (at most max); points whose field is not a
+ * number are left out. */
+int rp_trend(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path,
+             const char *param, double *at, rp_stat *stats, int max);
+
 /* Mean N_6r of a uniform hard-disk gas at area fraction phi to O(phi^2):
  * 32 phi + (12 sqrt(3)/pi) phi^2 (the ideal-gas 36 phi without the excluded core). */
 double rp_n6r_hard_disks(double phi);

@@ -209,6 +209,31 @@ static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int ensk
     return used;
 }
 
+int rp_trend(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path,
+             const char *param, double *at, rp_stat *stats, int max)
+{
+    int point_of[RP_MAX_RUNS], first[RP_MAX_RUNS], reps[RP_MAX_RUNS];
+    if (nruns > RP_MAX_RUNS) nruns = RP_MAX_RUNS;
+    int npoints = rp_group_points(ctx, runs, nruns, point_of, first), n = 0;
+    for (int k = 0; k < npoints && n < max; ++k) {
+        const rp_run *r = &ctx->runs[runs[first[k]]];
+        const char *v = rp_param_get(r->params, r->nparams, param);
+        int nr = rp_replicas_of(ctx, runs, nruns, first[k], reps, RP_MAX_RUNS);
+        rp_stat st = rp_field_stat(ctx, reps, nr, file, path);
+        if (!v || !isfinite(st.mean)) continue;
+        /* insertion in order of the parameter */
+        double x = strtod(v, NULL);
+        int j = n++;
+        for (; j > 0 && at[j - 1] > x; --j) {
+            at[j] = at[j - 1];
+            stats[j] = stats[j - 1];
+        }
+        at[j] = x;
+        stats[j] = st;
+    }
+    return n;
+}
+
 /* Mean N_6r (disks whose centres lie within 6 radii = 3 sigma) in a uniform gas of hard
  * disks: n int_sigma^{3 sigma} g(r) 2 pi r dr. Ideal points would give n pi (3 sigma)^2 =
  * 36 phi (phi = n pi sigma^2/4); hard disks exclude r < sigma (-4 phi), and to second

@@ -152,6 +152,39 @@ static void q_law_fits_point_means(void **state)
     free_runs(runs, 3);
 }
 
+/* rp_trend: points at eta = 0.9, 0.1, 0.5 (listed out of order), two replicas each with
+ * v_c = (2.0, 2.2), (1.0, 1.2), (1.4, 1.6): in order of eta the means 1.1, 1.5, 2.1 with
+ * s.e. 0.1 each; a point whose analysis has no v_c is left out. */
+static void trend_orders_points_by_parameter(void **state)
+{
+    (void)state;
+    rp_run runs[7];
+    const char *etas[3] = {"0.9", "0.1", "0.5"};
+    const double vc[3][2] = {{2.0, 2.2}, {1.0, 1.2}, {1.4, 1.6}};
+    for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 2; ++r) {
+            rp_run *x = &runs[2 * k + r];
+            make_run(x, "500", "0.02", 10 * k + r, 1.5, 0.1);
+            set_param(x, "eta", etas[k]);
+            cJSON_AddNumberToObject(x->analysis, "v_c", vc[k][r]);
+        }
+    make_run(&runs[6], "500", "0.02", 99, 1.5, 0.1);
+    set_param(&runs[6], "eta", "0.7"); /* no v_c */
+    rp_context ctx = {.runs = runs, .nruns = 7};
+    int idx[7] = {0, 1, 2, 3, 4, 5, 6};
+    double at[8];
+    rp_stat st[8];
+    assert_int_equal(rp_trend(&ctx, idx, 7, "analysis", "v_c", "eta", at, st, 8), 3);
+    const double want_at[3] = {0.1, 0.5, 0.9}, want_mean[3] = {1.1, 1.5, 2.1};
+    for (int k = 0; k < 3; ++k) {
+        assert_float_equal(at[k], want_at[k], 1e-12);
+        assert_float_equal(st[k].mean, want_mean[k], 1e-12);
+        assert_float_equal(st[k].sem, 0.1, 1e-12);
+        assert_int_equal(st[k].n, 2);
+    }
+    free_runs(runs, 7);
+}
+
 /* agrees wins over any cause; a difference is explained only by a known class. */
 static void verdict_classes(void **state)
 {
@@ -214,6 +247,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(replicas_grouped_mean_and_sem),
         cmocka_unit_test(q_law_fits_point_means),
+        cmocka_unit_test(trend_orders_points_by_parameter),
         cmocka_unit_test(verdict_classes),
         cmocka_unit_test(n6r_hard_disks_integral),
     };
