@@ -254,8 +254,8 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
         for (int k = 0; k < np; ++k) {
             if (k) along += sign * (st[k].mean - st[k - 1].mean) > 0;
             if (st[k].n < nrep) nrep = st[k].n;
-            ou += (size_t)snprintf(res->ours + ou, ou < sizeof res->ours ? sizeof res->ours - ou : 0, "%s%.3g",
-                                   k ? ", " : "", st[k].mean);
+            if (ou + 1 < sizeof res->ours)
+                ou += (size_t)snprintf(res->ours + ou, sizeof res->ours - ou, "%s%.3g", k ? ", " : "", st[k].mean);
         }
         if (ou < sizeof res->ours)
             snprintf(res->ours + ou, sizeof res->ours - ou, " at %s = %g ... %g", param, at[0], at[np - 1]);
