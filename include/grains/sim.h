@@ -208,6 +208,12 @@ typedef struct grains_sim {
     /* 1: neighbour scans test four candidates at once (AVX2, chosen at init when the
      * machine has it); 0: the scalar form. Both give the same bits. */
     int scan_avx2;
+    /* 1 (the default): scans whose cells need no periodic wrap gather the slots without
+     * image shifts, and a cell crossing's three new cells are tested one by one with the
+     * early exit (scan_pair_time_early); 0: the reference, every block gathered with its
+     * wrap and shifts and tested by the kernel above. The same pairs in the same order,
+     * the same bits (tests/unit/test_engine_scan.c compares the trajectories). */
+    int scan_fast;
     /* 1 (the default): in the periodic box, heating steps that change every velocity
      * (driver changes_all) predict through neighbour lists with a skin,
      * testing only listed pairs for the interval to the next step (src/engine/neighbour.h);

@@ -71,6 +71,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     sim->progress = NULL;
     sim->progress_ctx = NULL;
     sim->scan_avx2 = grains_scan_avx2_available(); /* this machine, not the saving one */
+    sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */
     sim->nbr = NULL; /* built again when first needed (an index only: the trajectory does not depend on it) */
     sim->n_dirty = 0;
     int rc = 0;

@@ -258,6 +258,74 @@ static inline pair_scan scan_start(const grains_sim *sim, int32_t i, int32_t exc
                        .best = a->pair_time, .best_j = -1, .best_count = 0};
 }
 
+/* a's earliest pair event, if it found one, becomes its prediction */
+static inline void scan_keep(grains_sim *sim, const pair_scan *ps)
+{
+    if (ps->best_j >= 0) {
+        grains_particle *a = &sim->p[ps->i];
+        a->pair_time = ps->best;
+        a->partner = ps->best_j;
+        a->partner_count = ps->best_count;
+    }
+}
+
+/* image shifts of cells that need no wrap: +0.0, as wrap_cell gives them */
+static const double no_shift[9 * GRAINS_CELL_SLOTS + 4];
+
+/* scan_cells' 3x3 block around cell `own` when none of its cells wraps (sim->scan_fast):
+ * the same candidates in the same order (the slots of the cells row by row, then the
+ * overflow lists), the same kernel, the shifts all +0.0 as wrap_cell gives them, but no
+ * wrap per cell and no shift stored per slot. */
+static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
+{
+    const int32_t m = sim->cells_per_side;
+    const grains_particle *P = sim->p;
+    int32_t cand[9 * GRAINS_CELL_SLOTS + 4], over[9];
+    int nc = 0, no = 0;
+    for (int32_t c0 = own - m - 1; c0 <= own + m - 1; c0 += m)
+        for (int32_t c = c0; c < c0 + 3; ++c) {
+            const grains_cell *cell = &sim->cells[c];
+            memcpy(cand + nc, cell->slot, sizeof cell->slot);
+            nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+            over[no] = cell->overflow;
+            no += cell->overflow >= 0;
+        }
+    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
+    int padded = (nc + 3) & ~3;
+    for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
+    if (padded > 0) {
+        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
+        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
+    }
+    for (int q = 0; q < no; ++q)
+        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next)
+            scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, 0.0, 0.0));
+    scan_keep(sim, ps);
+}
+
+/* A cell crossing's new row of three cells (first, first + step, first + 2 step), none
+ * wrapping (sim->scan_fast): a few candidates, most of them receding or missing, so they
+ * are tested one by one with scan_pair_time_early (a hit computes the same expressions as
+ * the kernel: the same bits), in the kernel's order (slots, then overflow lists). */
+static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_t step)
+{
+    const grains_particle *P = sim->p;
+    int32_t over[3];
+    int no = 0;
+    for (int k = 0; k < 3; ++k) {
+        const grains_cell *cell = &sim->cells[first + k * step];
+        int in_slots = cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+        for (int q = 0; q < in_slots; ++q)
+            scan_pair_apply(sim, ps, cell->slot[q], scan_pair_time_early(sim, ps, cell->slot[q], 0.0, 0.0));
+        over[no] = cell->overflow;
+        no += cell->overflow >= 0;
+    }
+    for (int q = 0; q < no; ++q)
+        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next)
+            scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, 0.0, 0.0));
+    scan_keep(sim, ps);
+}
+
 /* Pair predictions of disk i (in cell (cx, cy)) against every disk in the cells
  * [cx+dx0, cx+dx1] x [cy+dy0, cy+dy1] except i and `exclude`. The earliest is kept as
  * i's prediction if earlier than its current one. Nothing is written to the other
@@ -279,6 +347,12 @@ static void scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, 
                        int dx0, int dx1, int dy0, int dy1)
 {
     pair_scan ps = scan_start(sim, i, exclude, 0);
+    const int32_t m = sim->cells_per_side;
+    if (sim->scan_fast && cx + dx0 >= 0 && cx + dx1 < m && cy + dy0 >= 0 && cy + dy1 < m) {
+        if (dx0 == dx1 || dy0 == dy1) scan_row_inner(sim, &ps, cx + dx0 + (cy + dy0) * m, dx0 == dx1 ? m : 1);
+        else scan_block_inner(sim, &ps, cx + cy * m);
+        return;
+    }
     scan_candidates sc;
     sc.nc = sc.no = 0;
     for (int dy = dy0; dy <= dy1; ++dy)
@@ -975,6 +1049,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     }
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
     sim->scan_avx2 = grains_scan_avx2_available();
+    sim->scan_fast = 1;
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;
     grains_sim_repredict_all(sim);

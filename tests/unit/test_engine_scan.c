@@ -1,4 +1,6 @@
-/* The neighbour scan's two forms give the same trajectory to the bit: the four-lane
+/* The neighbour scan's forms give the same trajectory to the bit: the fast scans
+ * (sim->scan_fast: blocks that need no periodic wrap, crossing rows tested one by one)
+ * against the reference scans, and the four-lane
  * AVX2 kernel (chosen at init on machines that have it) against the simple scalar one,
  * event by event and in the final state, in both boxes, elastic and inelastic, dilute
  * and dense, with crowded cells (overflow lists) and with a heating-step horizon.
@@ -11,8 +13,12 @@
 
 #include "grains/sim.h"
 
-static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
-                          double horizon, uint64_t seed)
+/* what the second simulation changes: the scalar kernel, or the reference scans
+ * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
+enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS };
+
+static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
+                         double horizon, uint64_t seed, int other)
 {
     grains_sim_config cfg = {.n = n, .phi = phi, .eta = eta, .box = box,
                              .size = box == GRAINS_BOX_PERIODIC ? 2.0 : 1.0, .tc = 1e-6,
@@ -21,12 +27,14 @@ static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta
     grains_sim fast, simple;
     char err[512];
     assert_int_equal(grains_sim_init(&fast, &cfg, err, sizeof err), 0);
-    if (!fast.scan_avx2) {
+    if (other == OTHER_SCALAR && !fast.scan_avx2) {
         grains_sim_free(&fast);
         skip(); /* this machine has no AVX2: only the scalar form exists here */
     }
     assert_int_equal(grains_sim_init(&simple, &cfg, err, sizeof err), 0);
-    simple.scan_avx2 = 0;
+    assert_int_equal(fast.scan_fast, 1);
+    if (other == OTHER_SCALAR) simple.scan_avx2 = 0;
+    else simple.scan_fast = 0;
     if (horizon < INFINITY) {
         /* predictions cut at a horizon, as under a heating step every dt */
         fast.horizon = simple.horizon = horizon;
@@ -39,8 +47,8 @@ static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta
         grains_status b = grains_sim_step_physical(&simple, &si, &sj);
         assert_int_equal(a, b);
         if (fi != si || fj != sj || fast.time != simple.time)
-            fail_msg("event %d differs: avx2 (%d,%d) at %.17g, scalar (%d,%d) at %.17g", k, fi, fj, fast.time, si,
-                     sj, simple.time);
+            fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
+                     other == OTHER_SCALAR ? "scalar" : "reference scans", si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
     assert_true(fast.collisions > 1000 || horizon < INFINITY);
@@ -51,6 +59,27 @@ static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta
     grains_sim_free(&fast);
     grains_sim_free(&simple);
 }
+
+static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
+                          double horizon, uint64_t seed)
+{
+    compare_with(box, n, phi, eta, occupancy, horizon, seed, OTHER_SCALAR);
+}
+
+/* the fast scans (interior blocks without wraps, crossing rows with the early exit)
+ * against the reference scans: the same events, times and final state to the bit */
+static void compare_scans(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
+                          double horizon, uint64_t seed)
+{
+    compare_with(box, n, phi, eta, occupancy, horizon, seed, OTHER_REFERENCE_SCANS);
+}
+
+static void fast_scans_periodic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 3000, 0.05, 1.0, 0.0, INFINITY, 21); }
+static void fast_scans_dense_inelastic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 22); }
+static void fast_scans_circle(void **state) { (void)state; compare_scans(GRAINS_BOX_CIRCLE, 800, 0.1, 0.8, 0.0, INFINITY, 23); }
+static void fast_scans_crowded(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 24); }
+static void fast_scans_horizon(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 25); }
+static void fast_scans_small_box(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 26); }
 
 static void periodic_dilute(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 2000, 0.05, 1.0, 0.0, INFINITY, 1); }
 static void periodic_dense_inelastic(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 2); }
@@ -110,6 +139,12 @@ int main(void)
         cmocka_unit_test(circle_inelastic),
         cmocka_unit_test(crowded_cells),
         cmocka_unit_test(with_horizon),
+        cmocka_unit_test(fast_scans_periodic),
+        cmocka_unit_test(fast_scans_dense_inelastic),
+        cmocka_unit_test(fast_scans_circle),
+        cmocka_unit_test(fast_scans_crowded),
+        cmocka_unit_test(fast_scans_horizon),
+        cmocka_unit_test(fast_scans_small_box),
         cmocka_unit_test(repredict_periodic),
         cmocka_unit_test(repredict_sparse_periodic),
         cmocka_unit_test(repredict_sparse_circle),
