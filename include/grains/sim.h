@@ -208,11 +208,11 @@ typedef struct grains_sim {
     /* 1: neighbour scans test four candidates at once (AVX2, chosen at init when the
      * machine has it); 0: the scalar form. Both give the same bits. */
     int scan_avx2;
-    /* 1 (the default): scans whose cells need no periodic wrap gather the slots without
-     * image shifts, and a cell crossing's three new cells are tested one by one with the
-     * early exit (scan_pair_time_early); 0: the reference, every block gathered with its
-     * wrap and shifts and tested by the kernel above. The same pairs in the same order,
-     * the same bits (tests/unit/test_engine_scan.c compares the trajectories). */
+    /* 1 (the default): scans whose cells need no periodic wrap (a disk's 3x3 block, a
+     * crossing's new row) gather the slots without wrapping each cell and without
+     * storing an image shift per slot; 0: the reference, every cell wrapped and its
+     * shifts stored. The same pairs in the same order through the same kernel, the same
+     * bits (tests/unit/test_engine_scan.c compares the trajectories). */
     int scan_fast;
     /* 1 (the default): in the periodic box, heating steps that change every velocity
      * (driver changes_all) predict through neighbour lists with a skin,

@@ -304,21 +304,26 @@ static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
 }
 
 /* A cell crossing's new row of three cells (first, first + step, first + 2 step), none
- * wrapping (sim->scan_fast): a few candidates, most of them receding or missing, so they
- * are tested one by one with scan_pair_time_early (a hit computes the same expressions as
- * the kernel: the same bits), in the kernel's order (slots, then overflow lists). */
+ * wrapping (sim->scan_fast): as scan_block_inner, the slots gathered without wraps and
+ * shifts. (Testing its ~3 candidates one by one with scan_pair_time_early instead of the
+ * kernel was no faster: docs/performance.md, session 5.) */
 static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_t step)
 {
     const grains_particle *P = sim->p;
-    int32_t over[3];
-    int no = 0;
+    int32_t cand[3 * GRAINS_CELL_SLOTS + 4], over[3];
+    int nc = 0, no = 0;
     for (int k = 0; k < 3; ++k) {
         const grains_cell *cell = &sim->cells[first + k * step];
-        int in_slots = cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-        for (int q = 0; q < in_slots; ++q)
-            scan_pair_apply(sim, ps, cell->slot[q], scan_pair_time_early(sim, ps, cell->slot[q], 0.0, 0.0));
+        memcpy(cand + nc, cell->slot, sizeof cell->slot);
+        nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
         over[no] = cell->overflow;
         no += cell->overflow >= 0;
+    }
+    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
+    int padded = (nc + 3) & ~3;
+    if (padded > 0) {
+        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
+        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
     }
     for (int q = 0; q < no; ++q)
         for (int32_t j = over[q]; j >= 0; j = P[j].cell_next)

@@ -1,6 +1,6 @@
 /* The neighbour scan's forms give the same trajectory to the bit: the fast scans
- * (sim->scan_fast: blocks that need no periodic wrap, crossing rows tested one by one)
- * against the reference scans, and the four-lane
+ * (sim->scan_fast: blocks and crossing rows that need no periodic wrap gathered without
+ * image shifts) against the reference scans, and the four-lane
  * AVX2 kernel (chosen at init on machines that have it) against the simple scalar one,
  * event by event and in the final state, in both boxes, elastic and inelastic, dilute
  * and dense, with crowded cells (overflow lists) and with a heating-step horizon.
@@ -66,7 +66,7 @@ static void compare_forms(grains_box_kind box, int32_t n, double phi, double eta
     compare_with(box, n, phi, eta, occupancy, horizon, seed, OTHER_SCALAR);
 }
 
-/* the fast scans (interior blocks without wraps, crossing rows with the early exit)
+/* the fast scans (blocks and crossing rows that need no wrap gathered without shifts)
  * against the reference scans: the same events, times and final state to the bit */
 static void compare_scans(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                           double horizon, uint64_t seed)
