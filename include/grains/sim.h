@@ -208,6 +208,12 @@ typedef struct grains_sim {
     /* 1: neighbour scans test four candidates at once (AVX2, chosen at init when the
      * machine has it); 0: the scalar form. Both give the same bits. */
     int scan_avx2;
+    /* 1 (the default): scans whose cells need no periodic wrap (a disk's 3x3 block, a
+     * crossing's new row) gather the slots without wrapping each cell and without
+     * storing an image shift per slot; 0: the reference, every cell wrapped and its
+     * shifts stored. The same pairs in the same order through the same kernel, the same
+     * bits (tests/unit/test_engine_scan.c compares the trajectories). */
+    int scan_fast;
     /* 1 (the default): in the periodic box, heating steps that change every velocity
      * (driver changes_all) predict through neighbour lists with a skin,
      * testing only listed pairs for the interval to the next step (src/engine/neighbour.h);

@@ -385,6 +385,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     sim->scan_avx2 = grains_scan_avx2_available(); /* this machine, not the saving one */
     /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
      * again when first needed: an index only, the trajectory does not depend on it) */
+    sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */
     if (!sim->p || !sim->loc || !sim->cells || !sim->dirty || !sim->is_dirty ||
         grains_calendar_init(&sim->calendar, sim->n) != 0) {
         grains_sim_free(sim);
