@@ -11,6 +11,7 @@
 
 #include "grains/histogram.h"
 #include "grains/observer_kind.h"
+#include "grains/pair_grid.h"
 #include "grains/sim.h"
 
 /* Velocity components v_x and v_y pooled (the gas is isotropic), in the
@@ -81,9 +82,12 @@ int grains_spatial_ring_of(const grains_spatial_obs *o, grains_vec2 x);
 typedef struct grains_neighbour_obs {
     grains_histogram hist;
     uint64_t every, seen;    /* count at every `every`-th sample */
+    int reference;           /* 1: count disk by disk through the engine's cells (the old path) */
+    grains_pair_grid grid;   /* each pair once, from sorted positions (pair_grid.h) */
+    int32_t *counts;         /* [n] N_6r by disk at the last sample */
 } grains_neighbour_obs;
 
-int grains_neighbour_obs_init(grains_neighbour_obs *o, uint64_t every);
+int grains_neighbour_obs_init(grains_neighbour_obs *o, const grains_sim *sim, uint64_t every);
 void grains_neighbour_obs_free(grains_neighbour_obs *o);
 grains_observer grains_neighbour_observer(grains_neighbour_obs *o);
 extern const grains_observer_kind grains_neighbour_observer_kind;  /* data.h5: neighbours/n6r */
@@ -100,6 +104,8 @@ typedef struct grains_cluster_obs {
     int32_t n;
     int32_t *parent, *size;  /* union-find workspace, allocated once */
     uint64_t every, seen;
+    int reference;           /* 1: grains_largest_cluster through the engine's cells (the old path) */
+    grains_pair_grid grid;   /* the pairs from sorted positions (pair_grid.h) */
 } grains_cluster_obs;
 
 int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every);

@@ -1,6 +1,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "grains/analysis.h"
 #include "grains/checkpoint.h"
@@ -201,14 +202,26 @@ const grains_observer_kind grains_spatial_observer_kind = {
 
 /* ---- N_6r ---- */
 
-int grains_neighbour_obs_init(grains_neighbour_obs *o, uint64_t every)
+int grains_neighbour_obs_init(grains_neighbour_obs *o, const grains_sim *sim, uint64_t every)
 {
+    memset(o, 0, sizeof *o);
     o->every = every ? every : 1;
-    o->seen = 0;
-    return grains_histogram_init(&o->hist, -0.5, 200.5, 201);
+    o->counts = malloc((size_t)(sim->n > 0 ? sim->n : 1) * sizeof *o->counts);
+    if (!o->counts || grains_pair_grid_init(&o->grid, sim->n) != 0 ||
+        grains_histogram_init(&o->hist, -0.5, 200.5, 201) != 0) {
+        grains_neighbour_obs_free(o);
+        return -1;
+    }
+    return 0;
 }
 
-void grains_neighbour_obs_free(grains_neighbour_obs *o) { grains_histogram_free(&o->hist); }
+void grains_neighbour_obs_free(grains_neighbour_obs *o)
+{
+    grains_histogram_free(&o->hist);
+    grains_pair_grid_free(&o->grid);
+    free(o->counts);
+    o->counts = NULL;
+}
 
 /* Calls visit(ctx, j) for every disk j > after, j != i, whose centre is within range
  * of disk i's. Cells are at least a diameter wide: those centres lie within
@@ -255,7 +268,15 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
 {
     grains_neighbour_obs *o = self;
     if (o->seen++ % o->every) return;
-    for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->hist, (double)grains_neighbour_count(sim, i, 6.0 * sim->radius));
+    double range = 6.0 * sim->radius;
+    if (o->reference) {
+        for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->hist, (double)grains_neighbour_count(sim, i, range));
+        return;
+    }
+    /* the same counts, each pair tested once; added in disk order as the reference does */
+    grains_pair_grid_build(&o->grid, sim, range);
+    grains_pair_grid_neighbour_counts(&o->grid, range, o->counts);
+    for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->hist, (double)o->counts[i]);
 }
 
 static const grains_observer_ops neighbour_ops = {.on_sample = neighbour_on_sample};
@@ -270,9 +291,8 @@ grains_observer grains_neighbour_observer(grains_neighbour_obs *o)
 
 static void *neighbour_create(const grains_observer_setup *s)
 {
-    (void)s;
     grains_neighbour_obs *o = calloc(1, sizeof *o);
-    if (o && grains_neighbour_obs_init(o, 1) != 0) {
+    if (o && grains_neighbour_obs_init(o, s->sim, 1) != 0) {
         free(o);
         o = NULL;
     }
@@ -317,13 +337,15 @@ const grains_observer_kind grains_neighbour_observer_kind = {
 
 int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every)
 {
+    memset(o, 0, sizeof *o);
     o->link_radii = link_radii;
     o->n = sim->n;
     o->every = every ? every : 1;
     o->seen = 0;
+    o->reference = 0;
     o->parent = malloc((size_t)sim->n * sizeof *o->parent);
     o->size = malloc((size_t)sim->n * sizeof *o->size);
-    if (!o->parent || !o->size || grains_histogram_init(&o->hist, -0.5, (double)sim->n + 0.5, sim->n + 1) != 0) {
+    if (!o->parent || !o->size || grains_pair_grid_init(&o->grid, sim->n) != 0 || grains_histogram_init(&o->hist, -0.5, (double)sim->n + 0.5, sim->n + 1) != 0) {
         grains_cluster_obs_free(o);
         return -1;
     }
@@ -333,6 +355,7 @@ int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double
 void grains_cluster_obs_free(grains_cluster_obs *o)
 {
     grains_histogram_free(&o->hist);
+    grains_pair_grid_free(&o->grid);
     free(o->parent);
     free(o->size);
     o->parent = o->size = NULL;
@@ -364,7 +387,14 @@ static void cluster_on_sample(void *self, const grains_sim *sim)
 {
     grains_cluster_obs *o = self;
     if (o->seen++ % o->every) return;
-    grains_histogram_add(&o->hist, (double)grains_largest_cluster(sim, o->link_radii * sim->radius, o->parent, o->size));
+    double link = o->link_radii * sim->radius;
+    int32_t largest;
+    if (o->reference) largest = grains_largest_cluster(sim, link, o->parent, o->size);
+    else {
+        grains_pair_grid_build(&o->grid, sim, link);
+        largest = grains_pair_grid_largest_cluster(&o->grid, link);
+    }
+    grains_histogram_add(&o->hist, (double)largest);
 }
 
 static const grains_observer_ops cluster_ops = {.on_sample = cluster_on_sample};

@@ -16,6 +16,7 @@
 #include "grains/analyze.h"
 #include "grains/observers.h"
 #include "grains/output.h"
+#include "grains/pair_grid.h"
 #include "grains/sim.h"
 #include "grains/vec2.h"
 
@@ -47,6 +48,8 @@ static void cell_list_cluster_matches_reference(void **state)
         assert_int_equal(grains_sim_advance(&sim, 2000, INFINITY), GRAINS_DONE);
         int32_t n = sim.n, *parent = malloc((size_t)n * sizeof *parent), *size = malloc((size_t)n * sizeof *size);
         double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
+        grains_pair_grid g;
+        assert_int_equal(grains_pair_grid_init(&g, n), 0);
         for (int32_t i = 0; i < n; ++i) {
             grains_vec2 p = grains_sim_position(&sim, i);
             x[i] = p.x;
@@ -58,13 +61,18 @@ static void cell_list_cluster_matches_reference(void **state)
             double link = links[k] * sim.radius;
             int32_t ref = grains_largest_cluster_positions(x, y, n, link, b ? 0.0 : sim.size, parent, size);
             int32_t fast = grains_largest_cluster(&sim, link, parent, size);
-            printf("%s link %.2f r: largest %d of %d\n", b ? "circle" : "periodic", links[k], fast, n);
+            grains_pair_grid_build(&g, &sim, link);
+            int32_t grid = grains_pair_grid_largest_cluster(&g, link);
+            printf("%s link %.2f r: largest %d of %d (pair grid %d, %d cells a side)\n", b ? "circle" : "periodic",
+                   links[k], fast, n, grid, g.m);
             assert_int_equal(fast, ref);
+            assert_int_equal(grid, ref);
         }
         free(parent);
         free(size);
         free(x);
         free(y);
+        grains_pair_grid_free(&g);
         grains_sim_free(&sim);
     }
 }

@@ -9,7 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/analysis.h"
 #include "grains/observers.h"
+#include "grains/pair_grid.h"
 #include "grains/output.h"
 #include "grains/run.h"
 
@@ -39,6 +41,105 @@ static void neighbour_count_matches_direct_count(void **state)
             printf("periodic: mean N_6r %.3f, uncorrelated-disk value %.3f (ideal points: %.3f)\n", mean, expect,
                    36.0 * c.phi);
             assert_true(fabs(mean / expect - 1.0) < 0.06);
+        }
+        grains_sim_free(&sim);
+    }
+}
+
+/* A clustered state: an inelastic gas cooling freely forms dense bands and clusters
+ * (crowded cells, the case the pair grid is for). tc keeps it from collapsing. */
+static void clustered_sim(grains_sim *sim, grains_box_kind box, int32_t n, double sample_dt, uint64_t collisions)
+{
+    grains_sim_config c = {.n = n, .phi = 0.1, .eta = 0.5, .box = box, .size = box == GRAINS_BOX_CIRCLE ? 1.0 : 2.0,
+                           .tc = 1e-5, .init_temperature = 1.0, .sample_dt = sample_dt, .seed = 77};
+    char err[256];
+    assert_int_equal(grains_sim_init(sim, &c, err, sizeof err), 0);
+    grains_status st = grains_sim_advance(sim, collisions, INFINITY);
+    assert_true(st == GRAINS_DONE || st == GRAINS_COLLAPSE); /* a collapse is a clustered state too */
+}
+
+/* The pair grid's per-disk counts equal the reference's (each disk through the engine's
+ * cells) for every disk and range: N_6r, the cluster link, ranges wider than a third of
+ * the periodic box (every pair tested), ranges so short that the grid is capped, and a
+ * direct O(N^2) count for a few disks. */
+static void pair_grid_counts_match_reference(void **state)
+{
+    (void)state;
+    for (int b = 0; b < 2; ++b) {
+        grains_sim sim;
+        clustered_sim(&sim, b ? GRAINS_BOX_CIRCLE : GRAINS_BOX_PERIODIC, 1000, 0.0, 25000);
+        grains_pair_grid g;
+        assert_int_equal(grains_pair_grid_init(&g, sim.n), 0);
+        int32_t *counts = malloc((size_t)sim.n * sizeof *counts);
+        double radii[] = {6.0, 2.2, 2.0, 0.3, 40.0, 130.0};
+        int64_t total = 0;
+        for (int k = 0; k < 6; ++k) {
+            double range = radii[k] * sim.radius;
+            grains_pair_grid_build(&g, &sim, range);
+            grains_pair_grid_neighbour_counts(&g, range, counts);
+            int32_t most = 0;
+            for (int32_t i = 0; i < sim.n; ++i) {
+                assert_int_equal(counts[i], grains_neighbour_count(&sim, i, range));
+                if (counts[i] > most) most = counts[i];
+                total += counts[i];
+            }
+            for (int32_t i = 0; i < sim.n; i += 97) {
+                int32_t direct = 0;
+                for (int32_t j = 0; j < sim.n; ++j)
+                    if (j != i && vec2_norm2(grains_sim_separation(&sim, i, j)) <= range * range) ++direct;
+                assert_int_equal(counts[i], direct);
+            }
+            printf("%s range %.1f r: %d cells a side, most neighbours %d\n", b ? "circle" : "periodic", radii[k], g.m,
+                   most);
+        }
+        assert_true(total > 0);
+        free(counts);
+        grains_pair_grid_free(&g);
+        grains_sim_free(&sim);
+    }
+}
+
+/* The N_6r and largest-cluster observers give the same histograms to the bit (counts and
+ * moments) through the pair grid as through the reference path, sample by sample over a
+ * run into a clustered state, in both boxes. */
+static void sampling_observers_match_reference_path(void **state)
+{
+    (void)state;
+    for (int b = 0; b < 2; ++b) {
+        grains_sim_config c = {.n = 800, .phi = 0.1, .eta = 0.5, .box = b ? GRAINS_BOX_CIRCLE : GRAINS_BOX_PERIODIC,
+                               .size = b ? 1.0 : 2.0, .tc = 1e-5, .init_temperature = 1.0, .sample_dt = 0.01,
+                               .seed = 78};
+        grains_sim sim;
+        char err[256];
+        assert_int_equal(grains_sim_init(&sim, &c, err, sizeof err), 0);
+        grains_neighbour_obs n6[2];
+        grains_cluster_obs cl[2];
+        for (int r = 0; r < 2; ++r) {
+            assert_int_equal(grains_neighbour_obs_init(&n6[r], &sim, 1), 0);
+            assert_int_equal(grains_cluster_obs_init(&cl[r], &sim, GRAINS_CLUSTER_LINK_RADII, 1), 0);
+            n6[r].reference = cl[r].reference = r;
+            grains_sim_add_observer(&sim, grains_neighbour_observer(&n6[r]));
+            grains_sim_add_observer(&sim, grains_cluster_observer(&cl[r]));
+        }
+        grains_status st = grains_sim_advance(&sim, 16000, INFINITY);
+        assert_true(st == GRAINS_DONE || st == GRAINS_COLLAPSE);
+        assert_true(sim.samples > 100);
+        const grains_histogram *h[2][2] = {{&n6[0].hist, &n6[1].hist}, {&cl[0].hist, &cl[1].hist}};
+        for (int k = 0; k < 2; ++k) {
+            assert_int_equal(h[k][0]->nbins, h[k][1]->nbins);
+            assert_memory_equal(h[k][0]->counts, h[k][1]->counts, (size_t)h[k][0]->nbins * sizeof *h[k][0]->counts);
+            assert_int_equal(h[k][0]->n, h[k][1]->n);
+            assert_int_equal(h[k][0]->overflow, h[k][1]->overflow);
+            assert_memory_equal(&h[k][0]->sum1, &h[k][1]->sum1, sizeof(double));
+            assert_memory_equal(&h[k][0]->sum2, &h[k][1]->sum2, sizeof(double));
+            assert_memory_equal(&h[k][0]->sum4, &h[k][1]->sum4, sizeof(double));
+        }
+        printf("%s: %llu samples, mean N_6r %.2f, mean largest cluster %.1f of %d\n", b ? "circle" : "periodic",
+               (unsigned long long)sim.samples, grains_histogram_mean(&n6[0].hist), grains_histogram_mean(&cl[0].hist),
+               sim.n);
+        for (int r = 0; r < 2; ++r) {
+            grains_neighbour_obs_free(&n6[r]);
+            grains_cluster_obs_free(&cl[r]);
         }
         grains_sim_free(&sim);
     }
@@ -121,6 +222,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(neighbour_count_matches_direct_count),
+        cmocka_unit_test(pair_grid_counts_match_reference),
+        cmocka_unit_test(sampling_observers_match_reference_path),
         cmocka_unit_test(uniform_gas_has_flat_profiles),
         cmocka_unit_test(snapshots_at_chosen_times),
     };

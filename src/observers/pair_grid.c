@@ -1,0 +1,195 @@
+/* Pair searches at a sample through a grid of sorted positions (pair_grid.h). */
+#include "grains/pair_grid.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "grains/analysis.h"
+
+int grains_pair_grid_init(grains_pair_grid *g, int32_t n)
+{
+    memset(g, 0, sizeof *g);
+    if (n < 0 || n > (INT32_MAX - 16) / 4) return -1;
+    g->n = n;
+    g->cells_cap = 4 * n + 16;
+    size_t k = (size_t)(n > 0 ? n : 1);
+    g->x = malloc(k * sizeof *g->x);
+    g->bx = malloc(k * sizeof *g->bx);
+    g->by = malloc(k * sizeof *g->by);
+    g->y = malloc(k * sizeof *g->y);
+    g->disk = malloc(k * sizeof *g->disk);
+    g->cell = malloc(k * sizeof *g->cell);
+    g->count = malloc(k * sizeof *g->count);
+    g->parent = malloc(k * sizeof *g->parent);
+    g->size = malloc(k * sizeof *g->size);
+    g->start = malloc(((size_t)g->cells_cap + 1) * sizeof *g->start);
+    if (!g->x || !g->y || !g->bx || !g->by || !g->disk || !g->cell || !g->count || !g->parent || !g->size || !g->start) {
+        grains_pair_grid_free(g);
+        return -1;
+    }
+    return 0;
+}
+
+void grains_pair_grid_free(grains_pair_grid *g)
+{
+    free(g->x); free(g->y); free(g->bx); free(g->by); free(g->disk); free(g->cell);
+    free(g->count); free(g->parent); free(g->size); free(g->start);
+    memset(g, 0, sizeof *g);
+}
+
+/* Cell coordinate of u = (x - lo) / width along one side: clamped into the grid in the
+ * circle box (a centre sits within R - r of the middle up to round-off), wrapped in the
+ * periodic one (a position may lie a round-off outside [0, L)). */
+static inline int32_t coordinate(double u, int32_t m, int periodic)
+{
+    if (periodic) {
+        if (u < 0.0) u += m;
+        if (u >= m) u -= m;
+    }
+    if (!(u > 0.0)) return 0;
+    if (!(u < m)) return m - 1;
+    return (int32_t)u;
+}
+
+void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double range)
+{
+    int32_t n = g->n;
+    g->periodic = sim->box == GRAINS_BOX_PERIODIC;
+    g->side = g->periodic ? sim->size : 2.0 * sim->size;
+    g->lo = g->periodic ? 0.0 : -sim->size;
+    for (int32_t i = 0; i < n; ++i) {
+        grains_vec2 p = grains_sim_position(sim, i);
+        g->bx[i] = p.x;
+        g->by[i] = p.y;
+    }
+    /* cells at least range (1 + 1e-9) wide, at most cells_cap of them */
+    int32_t m_max = (int32_t)floor(sqrt((double)g->cells_cap));
+    double q = floor(g->side / (range * (1.0 + 1e-9)));
+    int32_t m = q < (double)m_max ? (int32_t)q : m_max; /* also for range 0 or NaN */
+    if (m < 1) m = 1;
+    /* periodic: below 3 cells a side the neighbour cells repeat; test every pair */
+    if (g->periodic && m < 3) m = 0;
+    g->m = m;
+    int32_t cells = m ? m * m : 1;
+    g->inv_width = m ? (double)m / g->side : 0.0;
+    memset(g->start, 0, ((size_t)cells + 1) * sizeof *g->start);
+    for (int32_t i = 0; i < n; ++i) {
+        int32_t c = 0;
+        if (m) {
+            int32_t cx = coordinate((g->bx[i] - g->lo) * g->inv_width, m, g->periodic);
+            int32_t cy = coordinate((g->by[i] - g->lo) * g->inv_width, m, g->periodic);
+            c = cx + cy * m;
+        }
+        g->cell[i] = c;
+        g->start[c]++;
+    }
+    /* counting sort: start[c] = the end of cell c, then filled backwards, so that the
+     * disks of a cell stay in index order and start[c] ends at the cell's first slot */
+    for (int32_t c = 1; c < cells; ++c) g->start[c] += g->start[c - 1];
+    g->start[cells] = n;
+    for (int32_t i = n - 1; i >= 0; --i) {
+        int32_t s = --g->start[g->cell[i]];
+        g->x[s] = g->bx[i];
+        g->y[s] = g->by[i];
+        g->disk[s] = i;
+    }
+}
+
+/* ---- the pairs: each cell with itself and with its four forward neighbours ---- */
+
+enum pair_action { PAIR_COUNT, PAIR_UNITE };
+
+typedef struct pair_walk {
+    grains_pair_grid *g;
+    double r2, L, half;
+    int32_t largest;
+} pair_walk;
+
+/* d = x_a - x_b, its minimum image (as sim.c's minimum_image), d^2 <= r2 */
+static inline int within(const pair_walk *w, int periodic, double xa, double ya, double xb, double yb)
+{
+    double dx = xa - xb, dy = ya - yb;
+    if (periodic) {
+        if (dx > w->half) dx -= w->L; else if (dx < -w->half) dx += w->L;
+        if (dy > w->half) dy -= w->L; else if (dy < -w->half) dy += w->L;
+    }
+    return dx * dx + dy * dy <= w->r2;
+}
+
+/* slots [a0, a1) against [b0, b1); the same cell when a0 == b0 (each pair once) */
+static inline void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1, int32_t b0,
+                              int32_t b1)
+{
+    grains_pair_grid *g = w->g;
+    const double *x = g->x, *y = g->y;
+    int same = a0 == b0;
+    for (int32_t a = a0; a < a1; ++a) {
+        double xa = x[a], ya = y[a];
+        int32_t hits = 0;
+        for (int32_t b = same ? a + 1 : b0; b < b1; ++b) {
+            if (!within(w, periodic, xa, ya, x[b], y[b])) continue;
+            if (act == PAIR_COUNT) {
+                hits++;
+                g->count[b]++;
+            } else {
+                int32_t s = grains_union_find_unite(g->parent, g->size, a, b);
+                if (s > w->largest) w->largest = s;
+            }
+        }
+        if (act == PAIR_COUNT) g->count[a] += hits;
+    }
+}
+
+static inline void walk_pairs(pair_walk *w, enum pair_action act, int periodic)
+{
+    grains_pair_grid *g = w->g;
+    int32_t m = g->m;
+    const int32_t *st = g->start;
+    if (!m) { /* every pair */
+        pair_block(w, act, periodic, 0, g->n, 0, g->n);
+        return;
+    }
+    static const int32_t fx[4] = {1, -1, 0, 1}, fy[4] = {0, 1, 1, 1};
+    for (int32_t cy = 0; cy < m; ++cy)
+        for (int32_t cx = 0; cx < m; ++cx) {
+            int32_t c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
+            if (a0 == a1) continue;
+            pair_block(w, act, periodic, a0, a1, a0, a1);
+            for (int k = 0; k < 4; ++k) {
+                int32_t x = cx + fx[k], y = cy + fy[k];
+                if (periodic) {
+                    x = x < 0 ? x + m : x >= m ? x - m : x;
+                    y = y >= m ? y - m : y;
+                } else if (x < 0 || x >= m || y >= m)
+                    continue;
+                int32_t d = x + y * m;
+                if (st[d] < st[d + 1]) pair_block(w, act, periodic, a0, a1, st[d], st[d + 1]);
+            }
+        }
+}
+
+static pair_walk walk_of(grains_pair_grid *g, double range)
+{
+    pair_walk w = {.g = g, .r2 = range * range, .L = g->side, .half = 0.5 * g->side, .largest = 1};
+    return w;
+}
+
+void grains_pair_grid_neighbour_counts(grains_pair_grid *g, double range, int32_t *counts)
+{
+    memset(g->count, 0, (size_t)g->n * sizeof *g->count);
+    pair_walk w = walk_of(g, range);
+    if (g->periodic) walk_pairs(&w, PAIR_COUNT, 1);
+    else walk_pairs(&w, PAIR_COUNT, 0);
+    for (int32_t s = 0; s < g->n; ++s) counts[g->disk[s]] = g->count[s];
+}
+
+int32_t grains_pair_grid_largest_cluster(grains_pair_grid *g, double link)
+{
+    if (g->n <= 0) return 0;
+    grains_union_find_init(g->parent, g->size, g->n);
+    pair_walk w = walk_of(g, link);
+    if (g->periodic) walk_pairs(&w, PAIR_UNITE, 1);
+    else walk_pairs(&w, PAIR_UNITE, 0);
+    return w.largest;
+}
