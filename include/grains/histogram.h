@@ -21,7 +21,15 @@ int grains_histogram_init(grains_histogram *h, double lo, double hi, int64_t nbi
 void grains_histogram_free(grains_histogram *h);
 void grains_histogram_clear(grains_histogram *h);
 
-static inline void grains_histogram_add(grains_histogram *h, double x)
+/* Bins per unit of x, nbins / (hi - lo): the factor of every add. Loops over many values
+ * compute it once and call grains_histogram_add_scaled (the same bits as
+ * grains_histogram_add: the same product, without the division per value). */
+static inline double grains_histogram_scale(const grains_histogram *h)
+{
+    return (double)h->nbins / (h->hi - h->lo);
+}
+
+static inline void grains_histogram_add_scaled(grains_histogram *h, double x, double scale)
 {
     h->n++;
     double x2 = x * x;
@@ -29,9 +37,14 @@ static inline void grains_histogram_add(grains_histogram *h, double x)
     h->sum2 += x2;
     h->sum4 += x2 * x2;
     if (x < h->lo) { h->underflow++; return; }
-    int64_t k = (int64_t)((x - h->lo) * ((double)h->nbins / (h->hi - h->lo)));
+    int64_t k = (int64_t)((x - h->lo) * scale);
     if (k >= h->nbins) { h->overflow++; return; }
     h->counts[k]++;
+}
+
+static inline void grains_histogram_add(grains_histogram *h, double x)
+{
+    grains_histogram_add_scaled(h, x, grains_histogram_scale(h));
 }
 
 static inline double grains_histogram_bin_width(const grains_histogram *h)

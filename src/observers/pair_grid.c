@@ -58,10 +58,14 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     g->periodic = sim->box == GRAINS_BOX_PERIODIC;
     g->side = g->periodic ? sim->size : 2.0 * sim->size;
     g->lo = g->periodic ? 0.0 : -sim->size;
+    /* grains_sim_position's expression (sim.c position_at), inline: the same bits
+     * (test_observers compares) */
+    double t = sim->time;
     for (int32_t i = 0; i < n; ++i) {
-        grains_vec2 p = grains_sim_position(sim, i);
-        g->bx[i] = p.x;
-        g->by[i] = p.y;
+        const grains_particle *p = &sim->p[i];
+        double dt = t - p->t;
+        g->bx[i] = p->x + p->vx * dt;
+        g->by[i] = p->y + p->vy * dt;
     }
     /* cells at least range (1 + 1e-9) wide, at most cells_cap of them */
     int32_t m_max = (int32_t)floor(sqrt((double)g->cells_cap));
@@ -107,7 +111,7 @@ typedef struct pair_walk {
 } pair_walk;
 
 /* d = x_a - x_b, its minimum image (as sim.c's minimum_image), d^2 <= r2 */
-static inline int within(const pair_walk *w, int periodic, double xa, double ya, double xb, double yb)
+static inline __attribute__((always_inline)) int within(const pair_walk *w, int periodic, double xa, double ya, double xb, double yb)
 {
     double dx = xa - xb, dy = ya - yb;
     if (periodic) {
@@ -117,8 +121,10 @@ static inline int within(const pair_walk *w, int periodic, double xa, double ya,
     return dx * dx + dy * dy <= w->r2;
 }
 
-/* slots [a0, a1) against [b0, b1); the same cell when a0 == b0 (each pair once) */
-static inline void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1, int32_t b0,
+/* slots [a0, a1) against [b0, b1); the same cell when a0 == b0 (each pair once).
+ * Inlined into each (action, box) form so that neither is a branch per pair. */
+#define GRAINS_ALWAYS_INLINE static inline __attribute__((always_inline))
+GRAINS_ALWAYS_INLINE void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1, int32_t b0,
                               int32_t b1)
 {
     grains_pair_grid *g = w->g;
@@ -128,11 +134,11 @@ static inline void pair_block(pair_walk *w, enum pair_action act, int periodic, 
         double xa = x[a], ya = y[a];
         int32_t hits = 0;
         for (int32_t b = same ? a + 1 : b0; b < b1; ++b) {
-            if (!within(w, periodic, xa, ya, x[b], y[b])) continue;
-            if (act == PAIR_COUNT) {
-                hits++;
-                g->count[b]++;
-            } else {
+            if (act == PAIR_COUNT) { /* no branch: about a third of the pairs tested are within */
+                int32_t hit = within(w, periodic, xa, ya, x[b], y[b]);
+                hits += hit;
+                g->count[b] += hit;
+            } else if (within(w, periodic, xa, ya, x[b], y[b])) {
                 int32_t s = grains_union_find_unite(g->parent, g->size, a, b);
                 if (s > w->largest) w->largest = s;
             }
@@ -141,7 +147,7 @@ static inline void pair_block(pair_walk *w, enum pair_action act, int periodic, 
     }
 }
 
-static inline void walk_pairs(pair_walk *w, enum pair_action act, int periodic)
+GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int periodic)
 {
     grains_pair_grid *g = w->g;
     int32_t m = g->m;
@@ -169,6 +175,11 @@ static inline void walk_pairs(pair_walk *w, enum pair_action act, int periodic)
         }
 }
 
+static void walk_count_periodic(pair_walk *w) { walk_pairs(w, PAIR_COUNT, 1); }
+static void walk_count_circle(pair_walk *w) { walk_pairs(w, PAIR_COUNT, 0); }
+static void walk_unite_periodic(pair_walk *w) { walk_pairs(w, PAIR_UNITE, 1); }
+static void walk_unite_circle(pair_walk *w) { walk_pairs(w, PAIR_UNITE, 0); }
+
 static pair_walk walk_of(grains_pair_grid *g, double range)
 {
     pair_walk w = {.g = g, .r2 = range * range, .L = g->side, .half = 0.5 * g->side, .largest = 1};
@@ -179,8 +190,8 @@ void grains_pair_grid_neighbour_counts(grains_pair_grid *g, double range, int32_
 {
     memset(g->count, 0, (size_t)g->n * sizeof *g->count);
     pair_walk w = walk_of(g, range);
-    if (g->periodic) walk_pairs(&w, PAIR_COUNT, 1);
-    else walk_pairs(&w, PAIR_COUNT, 0);
+    if (g->periodic) walk_count_periodic(&w);
+    else walk_count_circle(&w);
     for (int32_t s = 0; s < g->n; ++s) counts[g->disk[s]] = g->count[s];
 }
 
@@ -189,7 +200,7 @@ int32_t grains_pair_grid_largest_cluster(grains_pair_grid *g, double link)
     if (g->n <= 0) return 0;
     grains_union_find_init(g->parent, g->size, g->n);
     pair_walk w = walk_of(g, link);
-    if (g->periodic) walk_pairs(&w, PAIR_UNITE, 1);
-    else walk_pairs(&w, PAIR_UNITE, 0);
+    if (g->periodic) walk_unite_periodic(&w);
+    else walk_unite_circle(&w);
     return w.largest;
 }

@@ -64,14 +64,16 @@ static void spatial_on_sample(void *self, const grains_sim *sim)
     grains_spatial_obs *o = self;
     o->samples++;
     grains_vec2 cm = grains_sim_cm_velocity(sim);
+    double scale[GRAINS_RINGS];
+    for (int k = 0; k < GRAINS_RINGS; ++k) scale[k] = grains_histogram_scale(&o->ring_hist[k]);
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_vec2 x = grains_sim_position(sim, i);
         double r = radius_of(o, x);
         if (r > o->r_max) continue;
         double vx = sim->p[i].vx - cm.x, vy = sim->p[i].vy - cm.y;
         int ring = r >= o->r_max ? GRAINS_RINGS - 1 : (int)(r / o->r_max * GRAINS_RINGS);
-        grains_histogram_add(&o->ring_hist[ring], vx);
-        grains_histogram_add(&o->ring_hist[ring], vy);
+        grains_histogram_add_scaled(&o->ring_hist[ring], vx, scale[ring]);
+        grains_histogram_add_scaled(&o->ring_hist[ring], vy, scale[ring]);
         int64_t b = r >= o->r_max ? o->profile_bins - 1 : (int64_t)(r / o->r_max * (double)o->profile_bins);
         o->profile_count[b] += 1.0;
         o->profile_v2[b] += vx * vx + vy * vy;
@@ -276,7 +278,8 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
     /* the same counts, each pair tested once; added in disk order as the reference does */
     grains_pair_grid_build(&o->grid, sim, range);
     grains_pair_grid_neighbour_counts(&o->grid, range, o->counts);
-    for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->hist, (double)o->counts[i]);
+    double scale = grains_histogram_scale(&o->hist);
+    for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add_scaled(&o->hist, (double)o->counts[i], scale);
 }
 
 static const grains_observer_ops neighbour_ops = {.on_sample = neighbour_on_sample};

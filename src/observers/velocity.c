@@ -25,9 +25,10 @@ static void velocity_on_sample(void *self, const grains_sim *sim)
 {
     grains_velocity_obs *o = self;
     grains_vec2 cm = grains_sim_cm_velocity(sim);
+    double scale = grains_histogram_scale(&o->hist);
     for (int32_t i = 0; i < sim->n; ++i) {
-        grains_histogram_add(&o->hist, sim->p[i].vx - cm.x);
-        grains_histogram_add(&o->hist, sim->p[i].vy - cm.y);
+        grains_histogram_add_scaled(&o->hist, sim->p[i].vx - cm.x, scale);
+        grains_histogram_add_scaled(&o->hist, sim->p[i].vy - cm.y, scale);
     }
 }
 

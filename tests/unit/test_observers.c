@@ -76,6 +76,12 @@ static void pair_grid_counts_match_reference(void **state)
         for (int k = 0; k < 6; ++k) {
             double range = radii[k] * sim.radius;
             grains_pair_grid_build(&g, &sim, range);
+            if (k == 0) /* the grid's positions are grains_sim_position's to the bit */
+                for (int32_t i = 0; i < sim.n; ++i) {
+                    grains_vec2 p = grains_sim_position(&sim, i);
+                    assert_memory_equal(&g.bx[i], &p.x, sizeof p.x);
+                    assert_memory_equal(&g.by[i], &p.y, sizeof p.y);
+                }
             grains_pair_grid_neighbour_counts(&g, range, counts);
             int32_t most = 0;
             for (int32_t i = 0; i < sim.n; ++i) {
