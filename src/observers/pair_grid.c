@@ -100,7 +100,9 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     }
 }
 
-/* ---- the pairs: each cell with itself and with its four forward neighbours ---- */
+/* ---- the pairs: each cell with itself, its right neighbour and the three cells above ----
+ * Cells are numbered row by row and their slots follow that order, so a cell and its
+ * right neighbour, or the three cells above, are one contiguous range of slots. */
 
 enum pair_action { PAIR_COUNT, PAIR_UNITE };
 
@@ -110,8 +112,10 @@ typedef struct pair_walk {
     int32_t largest;
 } pair_walk;
 
+#define GRAINS_ALWAYS_INLINE static inline __attribute__((always_inline))
+
 /* d = x_a - x_b, its minimum image (as sim.c's minimum_image), d^2 <= r2 */
-static inline __attribute__((always_inline)) int within(const pair_walk *w, int periodic, double xa, double ya, double xb, double yb)
+GRAINS_ALWAYS_INLINE int within(const pair_walk *w, int periodic, double xa, double ya, double xb, double yb)
 {
     double dx = xa - xb, dy = ya - yb;
     if (periodic) {
@@ -121,29 +125,72 @@ static inline __attribute__((always_inline)) int within(const pair_walk *w, int 
     return dx * dx + dy * dy <= w->r2;
 }
 
-/* slots [a0, a1) against [b0, b1); the same cell when a0 == b0 (each pair once).
- * Inlined into each (action, box) form so that neither is a branch per pair. */
-#define GRAINS_ALWAYS_INLINE static inline __attribute__((always_inline))
-GRAINS_ALWAYS_INLINE void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1, int32_t b0,
-                              int32_t b1)
+/* Two pairs at once (GCC/Clang vector extensions: two IEEE lanes doing within()'s
+ * operations in its order, so the same bits). The minimum image as masks: d - L where
+ * d > L/2, d + L where d < -L/2 (and not > L/2), d - 0 = d elsewhere. */
+typedef double grains_v2d __attribute__((vector_size(16)));
+typedef int64_t grains_v2l __attribute__((vector_size(16)));
+
+GRAINS_ALWAYS_INLINE grains_v2d image2(grains_v2d d, grains_v2d half, grains_v2d L)
+{
+    grains_v2l gt = d > half, lt = (d < -half) & ~gt;
+    d -= (grains_v2d)(gt & (grains_v2l)L);
+    d += (grains_v2d)(lt & (grains_v2l)L);
+    return d;
+}
+
+/* slot a against slots [b0, b1), counting */
+GRAINS_ALWAYS_INLINE int32_t count_row(const pair_walk *w, int periodic, int32_t a, int32_t b0, int32_t b1)
 {
     grains_pair_grid *g = w->g;
     const double *x = g->x, *y = g->y;
-    int same = a0 == b0;
-    for (int32_t a = a0; a < a1; ++a) {
-        double xa = x[a], ya = y[a];
-        int32_t hits = 0;
-        for (int32_t b = same ? a + 1 : b0; b < b1; ++b) {
-            if (act == PAIR_COUNT) { /* no branch: about a third of the pairs tested are within */
-                int32_t hit = within(w, periodic, xa, ya, x[b], y[b]);
-                hits += hit;
-                g->count[b] += hit;
-            } else if (within(w, periodic, xa, ya, x[b], y[b])) {
-                int32_t s = grains_union_find_unite(g->parent, g->size, a, b);
-                if (s > w->largest) w->largest = s;
-            }
+    int32_t *count = g->count;
+    double xa = x[a], ya = y[a];
+    grains_v2d xa2 = {xa, xa}, ya2 = {ya, ya}, r2 = {w->r2, w->r2}, half = {w->half, w->half}, L = {w->L, w->L};
+    grains_v2l hits2 = {0, 0};
+    int32_t b = b0;
+    for (; b + 2 <= b1; b += 2) {
+        grains_v2d xb, yb;
+        memcpy(&xb, x + b, sizeof xb);
+        memcpy(&yb, y + b, sizeof yb);
+        grains_v2d dx = xa2 - xb, dy = ya2 - yb;
+        if (periodic) {
+            dx = image2(dx, half, L);
+            dy = image2(dy, half, L);
         }
-        if (act == PAIR_COUNT) g->count[a] += hits;
+        grains_v2l hit = dx * dx + dy * dy <= r2; /* -1 or 0 per lane */
+        hits2 -= hit;
+        count[b] -= (int32_t)hit[0];
+        count[b + 1] -= (int32_t)hit[1];
+    }
+    int32_t hits = (int32_t)(hits2[0] + hits2[1]);
+    for (; b < b1; ++b) {
+        int32_t hit = within(w, periodic, xa, ya, x[b], y[b]);
+        hits += hit;
+        count[b] += hit;
+    }
+    return hits;
+}
+
+/* slot a against slots [b0, b1), uniting */
+GRAINS_ALWAYS_INLINE void unite_row(pair_walk *w, int periodic, int32_t a, int32_t b0, int32_t b1)
+{
+    grains_pair_grid *g = w->g;
+    for (int32_t b = b0; b < b1; ++b)
+        if (within(w, periodic, g->x[a], g->y[a], g->x[b], g->y[b])) {
+            int32_t s = grains_union_find_unite(g->parent, g->size, a, b);
+            if (s > w->largest) w->largest = s;
+        }
+}
+
+/* slots [a0, a1) against [b0, b1); the same cell when same (each pair once) */
+GRAINS_ALWAYS_INLINE void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1,
+                                     int32_t b0, int32_t b1, int same)
+{
+    for (int32_t a = a0; a < a1; ++a) {
+        int32_t from = same ? a + 1 : b0;
+        if (act == PAIR_COUNT) w->g->count[a] += count_row(w, periodic, a, from, b1);
+        else unite_row(w, periodic, a, from, b1);
     }
 }
 
@@ -153,26 +200,37 @@ GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int per
     int32_t m = g->m;
     const int32_t *st = g->start;
     if (!m) { /* every pair */
-        pair_block(w, act, periodic, 0, g->n, 0, g->n);
+        pair_block(w, act, periodic, 0, g->n, 0, g->n, 1);
         return;
     }
-    static const int32_t fx[4] = {1, -1, 0, 1}, fy[4] = {0, 1, 1, 1};
-    for (int32_t cy = 0; cy < m; ++cy)
+    for (int32_t cy = 0; cy < m; ++cy) {
+        /* the row above (wrapped in the periodic box; none above the top row of the circle's grid) */
+        int32_t up = cy + 1 < m ? cy + 1 : periodic ? 0 : -1;
         for (int32_t cx = 0; cx < m; ++cx) {
             int32_t c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
             if (a0 == a1) continue;
-            pair_block(w, act, periodic, a0, a1, a0, a1);
+            pair_block(w, act, periodic, a0, a1, a0, a1, 1);
+            int interior = cx > 0 && cx + 1 < m;
+            if (!periodic || interior) { /* contiguous: the right cell, the three cells above */
+                if (cx + 1 < m) pair_block(w, act, periodic, a0, a1, st[c + 1], st[c + 2], 0);
+                if (up >= 0) {
+                    int32_t lo = (cx > 0 ? cx - 1 : 0) + up * m, hi = (cx + 1 < m ? cx + 1 : cx) + up * m;
+                    pair_block(w, act, periodic, a0, a1, st[lo], st[hi + 1], 0);
+                }
+                continue;
+            }
+            /* periodic edge columns: the four forward cells one by one, wrapped (m >= 3, so
+             * they are four different cells) */
+            static const int32_t fx[4] = {1, -1, 0, 1}, fy[4] = {0, 1, 1, 1};
             for (int k = 0; k < 4; ++k) {
                 int32_t x = cx + fx[k], y = cy + fy[k];
-                if (periodic) {
-                    x = x < 0 ? x + m : x >= m ? x - m : x;
-                    y = y >= m ? y - m : y;
-                } else if (x < 0 || x >= m || y >= m)
-                    continue;
+                x = x < 0 ? x + m : x >= m ? x - m : x;
+                y = y >= m ? y - m : y;
                 int32_t d = x + y * m;
-                if (st[d] < st[d + 1]) pair_block(w, act, periodic, a0, a1, st[d], st[d + 1]);
+                pair_block(w, act, periodic, a0, a1, st[d], st[d + 1], 0);
             }
         }
+    }
 }
 
 static void walk_count_periodic(pair_walk *w) { walk_pairs(w, PAIR_COUNT, 1); }
