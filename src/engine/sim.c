@@ -237,9 +237,29 @@ static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
         if (sim->scan_avx2) scan_candidates_avx2(sim, ps, sc->cand, sc->csx, sc->csy, padded);
         else scan_candidates_scalar(sim, ps, sc->cand, sc->csx, sc->csy, padded);
     }
-    for (int q = 0; q < sc->no; ++q)
-        for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next)
-            scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, sc->over_sx[q], sc->over_sy[q]));
+    if (sim->scan_avx2 && sc->no) {
+        /* crowded cells (a clustered state): the overflow disks through the four-lane
+         * kernel too, in chunks, in the scalar loop's order (below), so the same bits */
+        enum { CHUNK = 64 };
+        int32_t cand[CHUNK];
+        double csx[CHUNK], csy[CHUNK];
+        int k = 0;
+        for (int q = 0; q < sc->no; ++q)
+            for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next) {
+                cand[k] = j;
+                csx[k] = sc->over_sx[q];
+                csy[k] = sc->over_sy[q];
+                if (++k == CHUNK) {
+                    scan_candidates_avx2(sim, ps, cand, csx, csy, k);
+                    k = 0;
+                }
+            }
+        for (; k & 3; ++k) { cand[k] = ps->i; csx[k] = csy[k] = 0.0; } /* padding: a itself never hits */
+        if (k) scan_candidates_avx2(sim, ps, cand, csx, csy, k);
+    } else
+        for (int q = 0; q < sc->no; ++q)
+            for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next)
+                scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, sc->over_sx[q], sc->over_sy[q]));
     if (ps->best_j >= 0) {
         grains_particle *a = &P[ps->i];
         a->pair_time = ps->best;
