@@ -55,7 +55,10 @@ typedef struct grains_movie_options {
  * Returns 0; 2 for bad input (an option out of range, DIR without snapshots, an
  * unwritable output directory: one line, nothing written); 1 for a failure while
  * making them (ffmpeg missing or failing, a write failing: one line naming the file
- * and the cause; a PNG already made stays, no partial movie is left). */
+ * and the cause; a PNG already made stays, no partial movie is left). SIGINT and
+ * SIGTERM are caught while it works (the previous handlers restored on return): one
+ * of them stops ffmpeg (SIGKILL), removes its temporary file and returns 1 with
+ * "interrupted by SIGINT|SIGTERM". */
 int grains_movie_make(const grains_movie_options *opt, char *err, size_t errlen);
 
 #endif

@@ -19,7 +19,9 @@ static void usage(FILE *f)
                "  --size N     N x N pixels, or WxH; even, %d to %d (default %d)\n"
                "  --png-only   only the PNG of the last frame (needs no snapshots besides the final state)\n"
                "  --quiet      no progress line\n"
-               "The ffmpeg program is looked up in PATH; GRAINS_FFMPEG names another.\n",
+               "The ffmpeg program is looked up in PATH; GRAINS_FFMPEG names another. Exit 2: bad input,\n"
+               "nothing written; 1: ffmpeg or a write failed, or SIGINT/SIGTERM came while encoding (no\n"
+               "partial movie or temporary file is left; the PNG, made first, stays).\n",
             GRAINS_MOVIE_MAX_FPS, GRAINS_MOVIE_DEFAULT_FPS, GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE,
             GRAINS_MOVIE_DEFAULT_SIDE);
 }

@@ -4,6 +4,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <poll.h>
+#include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -170,13 +172,46 @@ static void last_line(FILE *f, char *out, size_t len)
     }
 }
 
-/* Write all of buf to a stream socket without SIGPIPE if the reader is gone. */
+/* movie.c's one piece of process-global state: the SIGINT or SIGTERM caught while a
+ * movie is made (a handler can do nothing else safely), read by the loops below. */
+static volatile sig_atomic_t stop_signal = 0;
+static void on_stop_signal(int sig) { stop_signal = sig; }
+
+typedef struct saved_handlers {
+    struct sigaction sigint, sigterm;
+} saved_handlers;
+
+/* Catch SIGINT and SIGTERM (no SA_RESTART: a blocked call returns EINTR). */
+static void catch_stop_signals(saved_handlers *old)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    stop_signal = 0;
+    sigaction(SIGINT, &sa, &old->sigint);
+    sigaction(SIGTERM, &sa, &old->sigterm);
+}
+
+static void restore_stop_signals(const saved_handlers *old)
+{
+    sigaction(SIGINT, &old->sigint, NULL);
+    sigaction(SIGTERM, &old->sigterm, NULL);
+}
+
+/* Write all of buf to a stream socket without SIGPIPE if the reader is gone. It waits
+ * for room at most 100 ms at a time, so that a signal caught just before the wait
+ * (which would not interrupt it) is seen soon even if the reader has stalled.
+ * 0; -1 with errno; 1 when a stop signal was caught. */
 static int send_all(int fd, const unsigned char *buf, size_t len)
 {
     while (len > 0) {
-        ssize_t k = send(fd, buf, len, MSG_NOSIGNAL);
+        if (stop_signal) return 1;
+        struct pollfd p = {.fd = fd, .events = POLLOUT};
+        if (poll(&p, 1, 100) <= 0) continue; /* timeout or EINTR: look at the flag again */
+        ssize_t k = send(fd, buf, len, MSG_NOSIGNAL | MSG_DONTWAIT);
         if (k < 0) {
-            if (errno == EINTR) continue;
+            if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
             return -1;
         }
         buf += k;
@@ -184,6 +219,26 @@ static int send_all(int fd, const unsigned char *buf, size_t len)
     }
     return 0;
 }
+
+/* Wait for the child; on a stop signal (caught before or while waiting) kill it first
+ * (its output is thrown away). The status, or -1 if waitpid fails. */
+static int wait_child(pid_t pid)
+{
+    int status, killed = 0;
+    for (;;) {
+        if (stop_signal && !killed) {
+            kill(pid, SIGKILL);
+            killed = 1;
+        }
+        pid_t r = waitpid(pid, &status, WNOHANG);
+        if (r == pid) return status;
+        if (r < 0 && errno != EINTR) return -1;
+        struct timespec pause = {0, 10 * 1000 * 1000}; /* 10 ms; a signal ends it early */
+        nanosleep(&pause, NULL);
+    }
+}
+
+static const char *signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
 
 /* Encode every frame with ffmpeg into tmp_path. The frames go through a socket pair
  * (send with MSG_NOSIGNAL: if ffmpeg dies we get EPIPE, not a SIGPIPE that would kill
@@ -246,11 +301,11 @@ static int encode(const grains_movie_options *o, const grains_snapshots *s, doub
         if (grains_renderer_draw(r, &f, why, sizeof why) != 0) rc = -1;
         else {
             grains_renderer_rgb(r, rgb);
-            if (send_all(sv[0], rgb, bytes) != 0) {
-                snprintf(why, sizeof why, "%s stopped reading frames (%s)", program, strerror(errno));
-                rc = -1;
-            }
+            int sent = send_all(sv[0], rgb, bytes);
+            if (sent < 0) snprintf(why, sizeof why, "%s stopped reading frames (%s)", program, strerror(errno));
+            if (sent) rc = -1;
         }
+        if (stop_signal) rc = -1;
         double t = now_seconds();
         if (show && (t - last_print >= 0.5 || (shown && k + 1 == s->frames))) {
             fprintf(stderr, "\rgrains movie: frame %zu of %zu   ", k + 1, s->frames);
@@ -261,14 +316,13 @@ static int encode(const grains_movie_options *o, const grains_snapshots *s, doub
     }
     if (shown) fprintf(stderr, "\n");
     close(sv[0]); /* end of input: ffmpeg finishes the file */
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) {
-            status = -1;
-            break;
-        }
+    int status = wait_child(pid);
     int exit_ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    if (!exit_ok) {
+    if (stop_signal) {
+        /* the caller names the signal; ffmpeg's own end (it may have had the SIGINT of a
+         * Ctrl-C too) does not matter */
+        rc = -1;
+    } else if (!exit_ok) {
         char line[512];
         last_line(log, line, sizeof line);
         if (status != -1 && WIFSIGNALED(status))
@@ -312,7 +366,19 @@ static int check_out_dir(const char *path, const char *what, char *err, size_t e
     return 0;
 }
 
-int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
+/* make's status when a stop signal ended it early (every temporary file removed) */
+#define STOPPED (-2)
+
+static int stopped(const char *movie, char *err, size_t errlen)
+{
+    /* the movie's temporary file was removed after ffmpeg was reaped; a PNG written
+     * before the signal is complete and stays */
+    snprintf(err, errlen, "cannot make '%.3000s': interrupted by %s before it was complete (no temporary file left)",
+             movie, signal_name(stop_signal));
+    return STOPPED;
+}
+
+static int make(const grains_movie_options *o, char *err, size_t errlen)
 {
     int width = o->width ? o->width : GRAINS_MOVIE_DEFAULT_SIDE;
     int height = o->height ? o->height : GRAINS_MOVIE_DEFAULT_SIDE;
@@ -332,7 +398,7 @@ int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
         return 2;
     }
     /* the two output paths */
-    char movie[4096], png[4096];
+    char movie[4096] = "", png[4096] = "";
     if (!o->out) {
         snprintf(movie, sizeof movie, "%s/movie.mp4", o->run_dir);
         snprintf(png, sizeof png, "%s/last_frame.png", o->run_dir);
@@ -354,6 +420,10 @@ int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
     grains_snapshots s;
     int rc = grains_snapshots_load(o->run_dir, &s, err, errlen);
     if (rc) return rc;
+    if (stop_signal) {
+        grains_snapshots_free(&s);
+        return stopped(o->png_only ? png : movie, err, errlen);
+    }
     if (!o->png_only && s.frames < 2) {
         snprintf(err, errlen, "'%.3000s/data.h5' holds only the final state: a movie needs snapshots, rerun with "
                  "snapshot_every > 0 (or use --png-only)", o->run_dir);
@@ -371,9 +441,9 @@ int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
         grains_snapshots_free(&s);
         return 1;
     }
-    if (o->png_only) {
+    if (o->png_only || stop_signal) {
         grains_snapshots_free(&s);
-        return 0;
+        return o->png_only ? 0 : stopped(movie, err, errlen);
     }
     char dir[4096];
     const char *base;
@@ -392,7 +462,16 @@ int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
     }
     if (rc != 0) {
         grains_atomic_abort(&af);
-        return 1;
+        return stop_signal ? stopped(movie, err, errlen) : 1;
     }
     return 0;
+}
+
+int grains_movie_make(const grains_movie_options *o, char *err, size_t errlen)
+{
+    saved_handlers old;
+    catch_stop_signals(&old);
+    int rc = make(o, err, errlen);
+    restore_stop_signals(&old);
+    return rc == STOPPED ? 1 : rc; /* a signal after the movie was complete changes nothing */
 }

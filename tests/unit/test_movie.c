@@ -3,11 +3,17 @@
  * frame has disk-coloured pixels where the final state (data.h5's snapshot/x, y) puts
  * disks and background where it puts nothing, red on the velocity lines, the wall and
  * the time drawn; bad input exits 2 writing nothing; a missing or failing ffmpeg exits
- * 1 leaving the PNG and no partial movie. */
+ * 1 leaving the PNG and no partial movie; SIGINT or SIGTERM while encoding stops ffmpeg
+ * and exits 1 with one line, leaving no temporary file and no movie. */
 #include "test_support.h"
 
 #include <dirent.h>
+#include <errno.h>
 #include <math.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -524,6 +530,115 @@ static void damaged_data_is_refused(void **st)
     ts_rmtree(dir);
 }
 
+/* ---- interrupted while encoding -------------------------------------------------- */
+
+/* Start `grains movie ARGS` (stderr to errfile) in a process group of its own, as a
+ * shell starts a job; returns its pid (= the group). */
+static pid_t spawn_movie(const char *args, const char *errfile)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        setpgid(0, 0);
+        char cmd[16384];
+        snprintf(cmd, sizeof cmd, "exec '%s' movie %s 2>'%s' </dev/null", GRAINS_CLI, args, errfile);
+        execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
+        _exit(127);
+    }
+    setpgid(pid, pid);
+    return pid;
+}
+
+/* waitpid for at most seconds; the exit status, or -1 (then the process is killed) */
+static int wait_exit(pid_t pid, double seconds)
+{
+    int status;
+    for (int k = 0; k < (int)(seconds * 100); ++k) {
+        pid_t r = waitpid(pid, &status, WNOHANG);
+        if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        usleep(10000);
+    }
+    kill(-pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -1;
+}
+
+/* Encode into dir with GRAINS_FFMPEG = ffmpeg; once ffmpeg has made its temporary
+ * file, send sig to grains (group = 0) or to the whole job (group = 1: Ctrl-C). Then
+ * grains exits 1 within seconds with one line naming the signal; no movie, no
+ * temporary file; the PNG made before the movie is complete. */
+static void interrupt_movie(const char *dir, const char *ffmpeg, int sig, int group)
+{
+    char errfile[4096], args[4600], line[4096] = "";
+    snprintf(errfile, sizeof errfile, "%s.stderr", dir);
+    snprintf(args, sizeof args, "'%s' --size 256 --fps 1 --quiet", dir);
+    setenv("GRAINS_FFMPEG", ffmpeg, 1);
+    pid_t pid = spawn_movie(args, errfile);
+    unsetenv("GRAINS_FFMPEG");
+    int started = 0;
+    for (int k = 0; k < 2000 && !started; ++k) {
+        started = count_entries(dir, ".movie.mp4.tmp.") > 0;
+        if (!started) usleep(10000);
+    }
+    if (!started) {
+        wait_exit(pid, 0.0);
+        fail_msg("%s: no temporary movie within 20 s", ffmpeg);
+    }
+    usleep(100000);
+    kill(group ? -pid : pid, sig);
+    int rc = wait_exit(pid, 20.0);
+    FILE *f = fopen(errfile, "r");
+    size_t n = f ? fread(line, 1, sizeof line - 1, f) : 0;
+    line[n] = '\0';
+    if (f) fclose(f);
+    unlink(errfile);
+    int lines = 0;
+    for (const char *c = line; *c; ++c) lines += *c == '\n';
+    if (rc != 1 || lines != 1 || !strstr(line, "interrupted") || !strstr(line, sig == SIGINT ? "SIGINT" : "SIGTERM"))
+        fail_msg("%s, signal %d%s: exit %d, '%s' (wanted 1 and one line 'interrupted')", ffmpeg, sig,
+                 group ? " to the job" : "", rc, line);
+    assert_int_equal(count_entries(dir, ".tmp."), 0);
+    assert_false(exists_in(dir, "movie.mp4"));
+    assert_true(exists_in(dir, "last_frame.png"));
+}
+
+static void interrupted_movie_leaves_no_temporary(void **st)
+{
+    (void)st;
+    double frames;
+    const char *dir = tiny_run("circle", "movie-signal", &frames);
+    const char *bin = ts_tmpdir("movie-fakes");
+    char stall[4096], slow[4096], pidfile[4096], script[12000];
+    /* an ffmpeg that makes its output file, then reads nothing: grains blocks on the pipe */
+    snprintf(stall, sizeof stall, "%s/ffmpeg-stall", bin);
+    snprintf(pidfile, sizeof pidfile, "%s/stall.pid", bin);
+    snprintf(script, sizeof script, "#!/bin/sh\nfor a; do out=$a; done\n: > \"$out\"\necho $$ > '%s'\nexec sleep 60\n",
+             pidfile);
+    FILE *f = fopen(stall, "w");
+    fputs(script, f);
+    fclose(f);
+    /* the real ffmpeg reading at the frame rate (-re): 13 frames at 1 fps take 13 s */
+    snprintf(slow, sizeof slow, "%s/ffmpeg-slow", bin);
+    f = fopen(slow, "w");
+    fputs("#!/bin/sh\nexec ffmpeg -re \"$@\"\n", f);
+    fclose(f);
+    assert_int_equal(chmod(stall, 0755) | chmod(slow, 0755), 0);
+
+    interrupt_movie(dir, stall, SIGINT, 0);
+    /* the stalled ffmpeg is gone (grains stopped and reaped it) */
+    char *text = ts_read_file(pidfile, NULL);
+    assert_non_null(text);
+    pid_t fake = (pid_t)atol(text);
+    free(text);
+    assert_true(fake > 0);
+    errno = 0;
+    assert_true(kill(fake, 0) != 0 && errno == ESRCH);
+    interrupt_movie(dir, stall, SIGTERM, 0);
+    interrupt_movie(dir, slow, SIGINT, 1); /* Ctrl-C: ffmpeg gets SIGINT too */
+    interrupt_movie(dir, slow, SIGTERM, 0);
+    ts_rmtree(bin);
+    ts_rmtree(dir);
+}
+
 int main(void)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -535,6 +650,7 @@ int main(void)
         cmocka_unit_test(forced_rerun_removes_the_movie),
         cmocka_unit_test(report_embeds_the_rendered_snapshot),
         cmocka_unit_test(damaged_data_is_refused),
+        cmocka_unit_test(interrupted_movie_leaves_no_temporary),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
