@@ -69,7 +69,8 @@ int grains_gsd_commit(grains_gsd_writer *w, const char *final_path, char *err, s
 void grains_gsd_discard(grains_gsd_writer *w);
 
 /* The snapshots of a run as a HOOMD-schema trajectory DIR/NAME, one frame per snapshot
- * (the frames of data.h5's snapshots/): configuration/step (the collision count),
+ * (the frames of data.h5's snapshots/): configuration/step (the collision count, or
+ * the previous frame's step + 1 when that is larger: steps strictly increase),
  * dimensions 2, the box (periodic: L x L; circle: its bounding square 2R x 2R with the
  * radius in log/radius), positions in the box centred at 0, velocities, diameters,
  * and log/time, log/temperature (sum |v - v_cm|^2 / 2N of the frame), log/collisions,

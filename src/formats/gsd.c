@@ -218,6 +218,7 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     uint32_t count = (uint32_t)n;
     const char types[] = "disk"; /* one type: NT = 1 row of M = 5 bytes */
     for (size_t i = 0; i < n; ++i) diameter[i] = (float)(2.0 * sim->radius);
+    uint64_t step = 0;
     for (size_t k = 0; k < o->frames; ++k) {
         const double *x = o->state + k * 4 * n, *y = x + n, *vx = x + 2 * n, *vy = x + 3 * n;
         double svx = 0.0, svy = 0.0, sv2 = 0.0;
@@ -244,7 +245,10 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         }
         /* temperature in the centre-of-mass frame, T = (sum v^2 - N v_cm^2) / 2N (mass 1) */
         double temperature = n ? (sv2 - (svx * svx + svy * svy) / (double)n) / (2.0 * (double)n) : 0.0;
-        uint64_t step = o->counters[2 * k];
+        /* the collision count, but strictly increasing (GSD readers and HOOMD expect it):
+         * one more than the previous frame's when no collision came in between */
+        uint64_t collisions = o->counters[2 * k];
+        step = k == 0 || collisions > step ? collisions : step + 1;
         grains_gsd_chunk(&w, "configuration/step", GRAINS_GSD_UINT64, 1, 1, &step);
         grains_gsd_chunk(&w, "configuration/dimensions", GRAINS_GSD_UINT8, 1, 1, &dimensions);
         grains_gsd_chunk(&w, "configuration/box", GRAINS_GSD_FLOAT, 6, 1, box);

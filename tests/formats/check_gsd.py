@@ -1,6 +1,7 @@
 """Read DIR/trajectory.gsd with the gsd package (HOOMD schema) and compare every frame
 with DIR/data.h5's snapshots (h5py) and DIR/summary.json. Exit 0 if all agree, else 1
-with the first disagreement. Called by tests/unit/test_formats.c."""
+with the first disagreement. With --close-frames, some frames must have no collision
+between them (the rule that keeps configuration/step strictly increasing is exercised). Called by tests/unit/test_formats.c."""
 import json
 import sys
 
@@ -39,6 +40,8 @@ fl.close()
 traj = gsd.hoomd.open(d + "/trajectory.gsd", "rb")
 check(len(traj) == len(times), "%d frames, data.h5 has %d" % (len(traj), len(times)))
 matched = 0
+prev_step = prev_collisions = None
+bumped = 0  # frames with no collision since the previous one
 for k, frame in enumerate(traj):
     c = frame.configuration
     check(c.dimensions == 2, "frame %d: dimensions %s" % (k, c.dimensions))
@@ -66,13 +69,20 @@ for k, frame in enumerate(traj):
     # T = sum |v - v_cm|^2 / 2N (mass 1)
     T = (np.sum((vx - vx.mean()) ** 2) + np.sum((vy - vy.mean()) ** 2)) / (2 * n)
     check(abs(float(log["temperature"][0]) - T) <= 1e-12 * T, "frame %d: log/temperature %r != %r" % (k, log["temperature"][0], T))
-    step = int(c.step)
-    check(step == int(log["collisions"][0]), "frame %d: step %d != log/collisions" % (k, step))
+    step, collisions = int(c.step), int(log["collisions"][0])
+    # the collision count, made strictly increasing (GSD readers expect it): max(collisions, previous + 1)
+    want = collisions if k == 0 else max(collisions, prev_step + 1)
+    check(step == want, "frame %d: step %d, wanted %d (log/collisions %d, previous step %s)"
+          % (k, step, want, collisions, prev_step))
+    prev_step = step
+    if k > 0 and collisions == prev_collisions:
+        bumped += 1
+    prev_collisions = collisions
     # frames taken at a sample are in the time series (recorded at every sample in short runs)
     at = np.nonzero(ts_time == times[k])[0]
     if len(at):
         matched += 1
-        check(step == ts_coll[at[0]], "frame %d: collisions %d, time series %d" % (k, step, ts_coll[at[0]]))
+        check(collisions == ts_coll[at[0]], "frame %d: collisions %d, time series %d" % (k, collisions, ts_coll[at[0]]))
         check(int(log["heatings"][0]) == ts_heat[at[0]], "frame %d: heatings differ from the time series" % k)
     if periodic:
         check("radius" not in log, "log/radius in a periodic box")
@@ -82,4 +92,8 @@ last = traj[len(traj) - 1].log
 check(int(last["heatings"][0]) >= ts_heat[-1] and int(last["collisions"][0]) >= ts_coll[-1], "final counters went back")
 check(matched >= len(times) - 1, "only %d of %d frames found in the time series" % (matched, len(times)))
 check(ts_heat[-1] > 0, "no heatings in the run: the heating log is not tested")
-print("trajectory.gsd: %d frames agree with data.h5" % len(times))
+steps = [int(f.configuration.step) for f in traj]
+check(all(b > a for a, b in zip(steps, steps[1:])), "steps not strictly increasing: %s" % steps)
+if len(sys.argv) > 2 and sys.argv[2] == "--close-frames":
+    check(bumped > 0, "no two frames without a collision between them: the step rule is not tested")
+print("trajectory.gsd: %d frames agree with data.h5 (%d without a collision since the previous)" % (len(times), bumped))

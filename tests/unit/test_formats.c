@@ -15,6 +15,7 @@
 typedef struct runs {
     const char *base;
     char periodic[700], circle[700], sweep[700];
+    char close[700]; /* frames closer than the time between collisions */
 } runs;
 
 static int setup(void **state)
@@ -25,6 +26,7 @@ static int setup(void **state)
     snprintf(r.periodic, sizeof r.periodic, "%s/periodic", r.base);
     snprintf(r.circle, sizeof r.circle, "%s/circle", r.base);
     snprintf(r.sweep, sizeof r.sweep, "%s/sweep", r.base);
+    snprintf(r.close, sizeof r.close, "%s/close", r.base);
     char cmd[2048], err[4096];
     /* heated runs (heatings > 0), a frame every 0.5 time units */
     snprintf(cmd, sizeof cmd, "run --quiet --set n=50 --set drive=uniform --set measure=20 --set equilibrate=0 "
@@ -32,6 +34,10 @@ static int setup(void **state)
     if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
     snprintf(cmd, sizeof cmd, "run --quiet --set n=40 --set box=circle --set drive=wall --set measure=20 "
              "--set equilibrate=0 --set snapshot_every=0.5 --out '%s'", r.circle);
+    if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
+    /* a frame at every heating step: about half a collision in the whole system apart */
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=50 --set drive=uniform --set measure=2 --set equilibrate=0 "
+             "--set snapshot_every=1e-9 --set max_snapshots=60 --out '%s'", r.close);
     if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
     char spec[800];
     snprintf(spec, sizeof spec, "%s/spec", r.base);
@@ -63,11 +69,12 @@ static void need_modules(const char *modules)
     }
 }
 
-/* Run tests/formats/SCRIPT on dir; its one line of output tells what disagreed. */
-static void python_check(const char *script, const char *dir)
+/* Run tests/formats/SCRIPT on dir (then the options); its one line of output tells what
+ * disagreed. */
+static void python_check_with(const char *script, const char *dir, const char *options)
 {
     char cmd[2048];
-    snprintf(cmd, sizeof cmd, PYTHON " '%s/tests/formats/%s' '%s' 2>&1", GRAINS_SOURCE_DIR, script, dir);
+    snprintf(cmd, sizeof cmd, PYTHON " '%s/tests/formats/%s' '%s' %s 2>&1", GRAINS_SOURCE_DIR, script, dir, options);
     FILE *p = popen(cmd, "r");
     assert_non_null(p);
     char out[8192];
@@ -78,12 +85,16 @@ static void python_check(const char *script, const char *dir)
     if (status != 0) fail_msg("%s %s failed: %s", script, dir, out);
 }
 
+static void python_check(const char *script, const char *dir) { python_check_with(script, dir, ""); }
+
 static void gsd_frames_match_data_h5(void **state)
 {
     runs *r = *state;
     need_modules("gsd.hoomd, h5py, numpy");
     python_check("check_gsd.py", r->periodic);
     python_check("check_gsd.py", r->circle);
+    /* frames with no collision between them: configuration/step still strictly increases */
+    python_check_with("check_gsd.py", r->close, "--close-frames");
 }
 
 static void h5md_items_present(void **state)
@@ -92,6 +103,7 @@ static void h5md_items_present(void **state)
     need_modules("h5py, numpy");
     python_check("check_h5md.py", r->periodic);
     python_check("check_h5md.py", r->circle);
+    python_check("check_h5md.py", r->close);
 }
 
 static void xyz_read_by_ase(void **state)
