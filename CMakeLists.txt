@@ -159,6 +159,7 @@ foreach(src ${GRAINS_BENCH_SOURCES})
   add_executable(${name} ${src})
   grains_library_for(${src} lib)
   target_link_libraries(${name} PRIVATE ${lib})
+  add_dependencies(test_option_parsing ${name})   # it runs every bench program's argument checks
 endforeach()
 
 # ---- fuzz targets (fuzz/, GRAINS_FUZZ=ON; scripts/fuzz.sh runs them) ---------

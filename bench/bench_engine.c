@@ -13,6 +13,8 @@
 
 #include "grains/sim.h"
 
+#include "bench_args.h"
+
 /* CPU time of this process, not wall time: on a shared machine, time slices given to
  * other processes would otherwise count against the engine (one core, one thread). */
 static double now_seconds(void)
@@ -32,21 +34,26 @@ static double bytes_per_disk(const grains_sim *sim)
 
 int main(int argc, char **argv)
 {
-    const char *out = "bench_engine.tsv";
+    const char *out = NULL;
     int quick = 0;
     double occupancy = 0.0, only_phi = 0.0;
     long only_n = 0;
-    for (int k = 1; k < argc; ++k) {
+    bench_args b = {"bench_engine", "bench_engine [OUTPUT.tsv] [--quick] [--occupancy=X] [--case=PHI,N]\n"
+                    "  (default OUTPUT bench_engine.tsv; --case runs that case only: bench/compare.sh)", -1};
+    for (int k = 1; k < argc && b.status < 0; ++k) {
+        char tail;
         if (!strcmp(argv[k], "--quick")) quick = 1;
         else if (!strncmp(argv[k], "--case=", 7)) {
-            if (sscanf(argv[k] + 7, "%lf,%ld", &only_phi, &only_n) != 2 || only_phi <= 0.0 || only_n < 2) {
+            if (sscanf(argv[k] + 7, "%lf,%ld%c", &only_phi, &only_n, &tail) != 2 || !(only_phi > 0.0 && only_phi < 1.0) ||
+                only_n < 2 || only_n > 100000000) {
                 fprintf(stderr, "bench_engine: --case=PHI,N expected, got '%s'\n", argv[k] + 7);
                 return 2;
             }
         }
-        else if (!strncmp(argv[k], "--occupancy=", 12)) occupancy = atof(argv[k] + 12);
-        else out = argv[k];
+        else if (!bench_number(&b, argv[k], "--occupancy=", 0.0, 1e3, &occupancy)) bench_other(&b, argv[k], &out);
     }
+    if (b.status >= 0) return b.status;
+    if (!out) out = "bench_engine.tsv";
     FILE *f = fopen(out, "w");
     if (!f) { perror(out); return 1; }
     double phis[] = {0.05, 0.3};

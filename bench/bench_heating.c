@@ -13,6 +13,8 @@
 #include "grains/run.h"
 #include "grains/sim.h"
 
+#include "bench_args.h"
+
 static double now_seconds(void)
 {
     struct timespec ts;
@@ -22,14 +24,17 @@ static double now_seconds(void)
 
 int main(int argc, char **argv)
 {
-    const char *out = "bench_heating.tsv";
+    const char *out = NULL;
     int quick = 0;
     double occupancy = 0.0; /* 0: the run default (cell_occupancy = auto) */
-    for (int k = 1; k < argc; ++k) {
+    bench_args b = {"bench_heating", "bench_heating [OUTPUT.tsv] [--quick] [--occupancy=X]\n"
+                    "  (default OUTPUT bench_heating.tsv)", -1};
+    for (int k = 1; k < argc && b.status < 0; ++k) {
         if (!strcmp(argv[k], "--quick")) quick = 1;
-        else if (!strncmp(argv[k], "--occupancy=", 12)) occupancy = atof(argv[k] + 12);
-        else out = argv[k];
+        else if (!bench_number(&b, argv[k], "--occupancy=", 0.0, 1e3, &occupancy)) bench_other(&b, argv[k], &out);
     }
+    if (b.status >= 0) return b.status;
+    if (!out) out = "bench_heating.tsv";
     FILE *f = fopen(out, "w");
     if (!f) { perror(out); return 1; }
     const int64_t ns[] = {350, 10000, 100000};

@@ -1,6 +1,6 @@
 /* Benchmark of the mean-field model's inner loop (not a test).
  *
- *   build-model/bench_model [collisions_per_particle]   (default 1e5, less for slow cases)
+ *   build/bench_model [COLLISIONS]   (collisions per particle, default 1e5, less for slow cases)
  *
  * For N = 500 and several (kernel, eta, H, C) it runs the bare stepping loop
  * (grains_model_advance, no sampling) and a full replica run with sampling
@@ -12,6 +12,8 @@
 #include <time.h>
 
 #include "grains/model.h"
+
+#include "bench_args.h"
 
 static double now_seconds(void)
 {
@@ -29,7 +31,20 @@ typedef struct bench_case {
 
 int main(int argc, char **argv)
 {
-    double per_particle = argc > 1 ? atof(argv[1]) : 1e5;
+    double per_particle = 1e5;
+    bench_args b = {"bench_model", "bench_model [COLLISIONS]   (collisions per particle per case, default 1e5)", -1};
+    const char *count = NULL;
+    for (int k = 1; k < argc && b.status < 0; ++k) bench_other(&b, argv[k], &count);
+    if (b.status < 0 && count) {
+        char *end;
+        per_particle = strtod(count, &end);
+        if (end == count || *end || !(per_particle >= 1.0 && per_particle <= 1e12)) {
+            fprintf(stderr, "bench_model: COLLISIONS wants a number in [1, 1e12], got '%s'\n", count);
+            bench_usage(&b, stderr);
+            b.status = 2;
+        }
+    }
+    if (b.status >= 0) return b.status;
     const bench_case cases[] = {
         {"maxwell eta=1 H=0 C=1 (collisions only)", GRAINS_MODEL_KERNEL_MAXWELL, 1.0, 0, 1},
         {"maxwell eta=0.4 H=1 C=20 (q=0.025)", GRAINS_MODEL_KERNEL_MAXWELL, 0.4, 1, 20},

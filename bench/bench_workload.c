@@ -28,6 +28,8 @@
 #include "grains/drivers.h"
 #include "grains/run.h"
 #include "grains/sim.h"
+
+#include "bench_args.h"
 #include "../src/engine/neighbour.h" /* the lists' bytes */
 
 typedef struct workload {
@@ -118,17 +120,22 @@ static int run_case(const workload *w, int quick, double equilibrate, double occ
 
 int main(int argc, char **argv)
 {
-    const char *out = "bench_workload.tsv", *only = NULL;
+    const char *out = NULL, *only = NULL;
     int quick = 0, big = 0;
     double equilibrate = 20.0, occupancy = 0.0;
-    for (int k = 1; k < argc; ++k) {
+    bench_args b = {"bench_workload", "bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] "
+                    "[--occupancy=X]\n  (default OUTPUT bench_workload.tsv; --case runs one case: bench/compare.sh;\n"
+                    "  --occupancy overrides the run default cell_occupancy)", -1};
+    for (int k = 1; k < argc && b.status < 0; ++k) {
         if (!strcmp(argv[k], "--quick")) quick = 1;
         else if (!strcmp(argv[k], "--big")) big = 1;
         else if (!strncmp(argv[k], "--case=", 7)) only = argv[k] + 7;
-        else if (!strncmp(argv[k], "--equilibrate=", 14)) equilibrate = atof(argv[k] + 14);
-        else if (!strncmp(argv[k], "--occupancy=", 12)) occupancy = atof(argv[k] + 12);
-        else out = argv[k];
+        else if (!bench_number(&b, argv[k], "--equilibrate=", 0.0, 1e9, &equilibrate) &&
+                 !bench_number(&b, argv[k], "--occupancy=", 0.0, 1e3, &occupancy))
+            bench_other(&b, argv[k], &out);
     }
+    if (b.status >= 0) return b.status;
+    if (!out) out = "bench_workload.tsv";
     size_t nw = sizeof workloads / sizeof workloads[0];
     if (only) {
         size_t k = 0;

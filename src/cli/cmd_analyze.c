@@ -50,12 +50,9 @@ static int parse_args(int argc, char **argv, const char **dir, grains_analyze_op
             *quiet = 1;
         } else if (!strcmp(a, "--fit-min") || !strcmp(a, "--fit-max") || !strcmp(a, "--min-count") ||
                    !strcmp(a, "--cluster-threshold")) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "grains analyze: %s needs a value\n", a);
-                return 2;
-            }
+            const char *value = grains_cli_value("analyze", argc, argv, &i);
             double v;
-            if (parse_double(a, argv[++i], &v) != 0) return 2;
+            if (!value || parse_double(a, value, &v) != 0) return 2;
             if (!strcmp(a, "--fit-min")) o->fit_min = v;
             else if (!strcmp(a, "--fit-max")) o->fit_max = v;
             else if (!strcmp(a, "--min-count")) {

@@ -76,11 +76,7 @@ int grains_cmd_model(int argc, char **argv)
             const char *eq = strchr(arg, '=');
             size_t namelen = eq ? (size_t)(eq - arg) : strlen(arg);
             if (eq) value = eq + 1;
-            else if (a + 1 < argc) value = argv[++a];
-            else {
-                fprintf(stderr, "grains model: %s needs a value\n", arg);
-                goto done;
-            }
+            else if (!(value = grains_cli_value("model", argc, argv, &a))) goto done;
             if (namelen == 5 && !strncmp(arg, "--set", 5)) sets[nsets++] = value;
             else if (namelen == 5 && !strncmp(arg, "--out", 5)) out = value;
             else if (namelen == 10 && !strncmp(arg, "--replicas", 10)) {

@@ -42,7 +42,7 @@ int grains_cmd_movie(int argc, char **argv)
     opt.ffmpeg = getenv("GRAINS_FFMPEG");
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
-        int has_value = i + 1 < argc;
+        const char *v = NULL; /* the value of an option that takes one */
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             usage(stdout);
             return 0;
@@ -50,35 +50,38 @@ int grains_cmd_movie(int argc, char **argv)
             opt.png_only = 1;
         } else if (!strcmp(a, "--quiet")) {
             opt.quiet = 1;
-        } else if (!strcmp(a, "--out") && has_value) {
-            opt.out = argv[++i];
-        } else if (!strcmp(a, "--fps") && has_value) {
-            if (parse_int(argv[++i], 1, GRAINS_MOVIE_MAX_FPS, &opt.fps)) {
+        } else if ((!strcmp(a, "--out") || !strcmp(a, "--fps") || !strcmp(a, "--size")) &&
+                   !(v = grains_cli_value("movie", argc, argv, &i))) {
+            return 2;
+        } else if (!strcmp(a, "--out")) {
+            opt.out = v;
+        } else if (!strcmp(a, "--fps")) {
+            if (parse_int(v, 1, GRAINS_MOVIE_MAX_FPS, &opt.fps)) {
                 fprintf(stderr, "grains movie: --fps wants a whole number from 1 to %d, got '%s'\n",
-                        GRAINS_MOVIE_MAX_FPS, argv[i]);
+                        GRAINS_MOVIE_MAX_FPS, v);
                 return 2;
             }
-        } else if (!strcmp(a, "--size") && has_value) {
+        } else if (!strcmp(a, "--size")) {
             char w[32], h[32];
-            const char *x = strchr(argv[++i], 'x');
+            const char *x = strchr(v, 'x');
             int ok;
             if (x) {
-                snprintf(w, sizeof w, "%.*s", (int)(x - argv[i] < 31 ? x - argv[i] : 31), argv[i]);
+                snprintf(w, sizeof w, "%.*s", (int)(x - v < 31 ? x - v : 31), v);
                 snprintf(h, sizeof h, "%.31s", x + 1);
                 ok = !parse_int(w, 1, GRAINS_MOVIE_MAX_SIDE, &opt.width) &&
                      !parse_int(h, 1, GRAINS_MOVIE_MAX_SIDE, &opt.height);
             } else {
-                ok = !parse_int(argv[i], 1, GRAINS_MOVIE_MAX_SIDE, &opt.width);
+                ok = !parse_int(v, 1, GRAINS_MOVIE_MAX_SIDE, &opt.width);
                 opt.height = opt.width;
             }
             if (!ok || opt.width < GRAINS_RENDER_MIN_SIDE || opt.height < GRAINS_RENDER_MIN_SIDE || opt.width % 2 ||
                 opt.height % 2) {
                 fprintf(stderr, "grains movie: --size wants N or WxH, even, from %d to %d pixels, got '%s'\n",
-                        GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE, argv[i]);
+                        GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE, v);
                 return 2;
             }
         } else if (a[0] == '-' || opt.run_dir) {
-            fprintf(stderr, "grains movie: unknown option, missing value or second DIR '%s' (grains movie --help)\n", a);
+            fprintf(stderr, "grains movie: unknown option or second DIR '%s' (grains movie --help)\n", a);
             return 2;
         } else {
             opt.run_dir = a;

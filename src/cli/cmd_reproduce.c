@@ -45,6 +45,12 @@ static void default_presets(char *out, size_t len)
     if (access(out, R_OK)) snprintf(out, len, "presets");
 }
 
+static int is_value_option(const char *a)
+{
+    return !strcmp(a, "--figure") || !strcmp(a, "--out") || !strcmp(a, "--presets") || !strcmp(a, "--jobs") ||
+           !strcmp(a, "--scale");
+}
+
 int grains_cmd_reproduce(int argc, char **argv)
 {
     grains_reproduce_options opt = {.scale = 1.0};
@@ -53,7 +59,7 @@ int grains_cmd_reproduce(int argc, char **argv)
     presets[0] = '\0';
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
-        int has_value = i + 1 < argc;
+        const char *v = NULL; /* the value of an option that takes one */
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             usage(stdout);
             return 0;
@@ -63,35 +69,37 @@ int grains_cmd_reproduce(int argc, char **argv)
             opt.quick = 1;
         } else if (!strcmp(a, "--quiet")) {
             opt.quiet = 1;
-        } else if (!strcmp(a, "--figure") && has_value) {
+        } else if (is_value_option(a) && !(v = grains_cli_value("reproduce", argc, argv, &i))) {
+            return 2;
+        } else if (!strcmp(a, "--figure")) {
             if (opt.nfigures >= GRAINS_REPRODUCE_MAX_FIGURES) {
                 fprintf(stderr, "grains reproduce: too many --figure options\n");
                 return 2;
             }
-            opt.figures[opt.nfigures++] = argv[++i];
-        } else if (!strcmp(a, "--out") && has_value) {
-            opt.out_dir = argv[++i];
-        } else if (!strcmp(a, "--presets") && has_value) {
-            snprintf(presets, sizeof presets, "%s", argv[++i]);
-        } else if (!strcmp(a, "--jobs") && has_value) {
+            opt.figures[opt.nfigures++] = v;
+        } else if (!strcmp(a, "--out")) {
+            opt.out_dir = v;
+        } else if (!strcmp(a, "--presets")) {
+            snprintf(presets, sizeof presets, "%s", v);
+        } else if (!strcmp(a, "--jobs")) {
             char *end;
-            long j = strtol(argv[++i], &end, 10);
-            if (*end || j < 1 || j > 256) {
-                fprintf(stderr, "grains reproduce: --jobs wants an integer in [1, 256], got '%s'\n", argv[i]);
+            long j = strtol(v, &end, 10);
+            if (end == v || *end || j < 1 || j > 256) {
+                fprintf(stderr, "grains reproduce: --jobs wants an integer in [1, 256], got '%s'\n", v);
                 return 2;
             }
             opt.jobs = (int)j;
-        } else if (!strcmp(a, "--scale") && has_value) {
+        } else if (!strcmp(a, "--scale")) {
             /* hidden: multiplies every measure (the tests run at tiny statistics) */
             char *end;
-            double s = strtod(argv[++i], &end);
-            if (*end || !(s > 0) || s > 1e3) {
-                fprintf(stderr, "grains reproduce: --scale wants a number in (0, 1000], got '%s'\n", argv[i]);
+            double s = strtod(v, &end);
+            if (end == v || *end || !(s > 0) || s > 1e3) {
+                fprintf(stderr, "grains reproduce: --scale wants a number in (0, 1000], got '%s'\n", v);
                 return 2;
             }
             opt.scale = s;
         } else {
-            fprintf(stderr, "grains reproduce: unknown option or missing value '%s' (grains reproduce --help)\n", a);
+            fprintf(stderr, "grains reproduce: unknown option or argument '%s' (grains reproduce --help)\n", a);
             return 2;
         }
     }

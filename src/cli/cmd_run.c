@@ -46,7 +46,10 @@ int grains_cmd_run(int argc, char **argv)
     /* the file first, so that --set overrides it wherever it stands */
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--set") || !strcmp(argv[k], "--out") || !strcmp(argv[k], "--checkpoint-every") ||
-            !strcmp(argv[k], "--stop-after-events")) { ++k; continue; }
+            !strcmp(argv[k], "--stop-after-events")) {
+            if (!grains_cli_value("run", argc, argv, &k)) return 2;
+            continue;
+        }
         if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) { run_usage(stdout); return 0; }
         if (!strcmp(argv[k], "--quiet") || !strcmp(argv[k], "--force")) continue;
         if (argv[k][0] == '-') {
@@ -68,19 +71,16 @@ int grains_cmd_run(int argc, char **argv)
         if (!strcmp(argv[k], "--force")) { opt.force = 1; continue; }
         if (!strcmp(argv[k], "--set") || !strcmp(argv[k], "--out") || !strcmp(argv[k], "--checkpoint-every") ||
             !strcmp(argv[k], "--stop-after-events")) {
-            if (k + 1 >= argc) {
-                fprintf(stderr, "grains run: %s needs an argument\n", argv[k]);
-                return 2;
+            const char *name = argv[k], *value = grains_cli_value("run", argc, argv, &k);
+            if (!value) return 2;
+            if (!strcmp(name, "--out")) out = value;
+            else if (!strcmp(name, "--checkpoint-every") || !strcmp(name, "--stop-after-events")) {
+                if (parse_option_number(name, value, &opt) != 0) return 2;
             }
-            if (!strcmp(argv[k], "--out")) out = argv[k + 1];
-            else if (!strcmp(argv[k], "--checkpoint-every") || !strcmp(argv[k], "--stop-after-events")) {
-                if (parse_option_number(argv[k], argv[k + 1], &opt) != 0) return 2;
-            }
-            else if (grains_params_set(grains_run_param_table, &p, argv[k + 1], err, sizeof err) != 0) {
+            else if (grains_params_set(grains_run_param_table, &p, value, err, sizeof err) != 0) {
                 fprintf(stderr, "grains run: %s\n", err);
                 return 2;
             }
-            ++k;
         }
     }
     if (!out) {
@@ -115,12 +115,8 @@ int grains_cmd_resume(int argc, char **argv)
         }
         if (!strcmp(argv[k], "--quiet")) { opt.quiet = 1; continue; }
         if (!strcmp(argv[k], "--checkpoint-every") || !strcmp(argv[k], "--stop-after-events")) {
-            if (k + 1 >= argc) {
-                fprintf(stderr, "grains resume: %s needs an argument\n", argv[k]);
-                return 2;
-            }
-            if (parse_option_number(argv[k], argv[k + 1], &opt) != 0) return 2;
-            ++k;
+            const char *name = argv[k], *value = grains_cli_value("resume", argc, argv, &k);
+            if (!value || parse_option_number(name, value, &opt) != 0) return 2;
             continue;
         }
         if (argv[k][0] == '-' || dir) {

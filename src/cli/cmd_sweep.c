@@ -56,16 +56,14 @@ int grains_cmd_sweep(int argc, char **argv)
         } else if (!strcmp(argv[k], "--list")) {
             list = 1;
         } else if (!strcmp(argv[k], "--out") || !strcmp(argv[k], "--jobs")) {
-            if (k + 1 >= argc) {
-                fprintf(stderr, "grains sweep: %s needs an argument\n", argv[k]);
-                return 2;
-            }
-            if (!strcmp(argv[k], "--out")) {
-                out = argv[++k];
+            const char *name = argv[k], *value = grains_cli_value("sweep", argc, argv, &k);
+            if (!value) return 2;
+            if (!strcmp(name, "--out")) {
+                out = value;
             } else {
                 char *end = NULL;
                 errno = 0;
-                long jobs = strtol(argv[++k], &end, 10);
+                long jobs = strtol(value, &end, 10);
                 if (errno || end == argv[k] || *end != '\0' || jobs < 1 || jobs > 4096) {
                     fprintf(stderr, "grains sweep: --jobs: '%s' is not an integer in [1, 4096]\n", argv[k]);
                     return 2;

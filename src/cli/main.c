@@ -47,6 +47,14 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(argv[1], "version") || !strcmp(argv[1], "--version")) {
+        if (argc > 2 && (!strcmp(argv[2], "--help") || !strcmp(argv[2], "-h"))) {
+            printf("usage: grains version   (prints the version and git revision)\n");
+            return 0;
+        }
+        if (argc > 2) {
+            fprintf(stderr, "grains version: unexpected argument '%s' (it takes none)\n", argv[2]);
+            return 2;
+        }
         printf("grains %s (%s)\n", grains_version(), grains_git_revision());
         return 0;
     }

@@ -136,7 +136,7 @@ static void bad_input_is_rejected_cleanly(void **state)
         {"--set n=3 --set phi=0.5", "box too small"},
         {"--set n=40 --set phi=0.9 --set box=circle", "'phi'"},
         {"--frobnicate", "unknown option"},
-        {"--set", "needs an argument"},
+        {"--set", "needs a value"},
         {a1, "unknown parameter 'friction'"},
         {a2, "malformed section header"},
         {a3, "expected 'name = value'"},

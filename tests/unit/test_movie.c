@@ -335,7 +335,7 @@ static void bad_input_exits_2_writing_nothing(void **st)
     const char *bad[][2] = {{"--fps 0", "--fps"},        {"--fps 2.5", "--fps"},     {"--fps 1000", "--fps"},
                             {"--size 65", "--size"},     {"--size 32", "--size"},    {"--size 100x", "--size"},
                             {"--size 5000", "--size"},   {"--out x.avi", "--out"},   {"--bogus", "unknown option"},
-                            {"--fps", "missing value"}, {"--png-only --out /nonexistent/dir/m.png", "no such directory"},
+                            {"--fps", "needs a value"}, {"--png-only --out /nonexistent/dir/m.png", "no such directory"},
                             {"--png-only --out x.mp4", "--out"}};
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
         snprintf(args, sizeof args, "%s %s", dir, bad[k][0]);
