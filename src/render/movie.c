@@ -61,8 +61,10 @@ int grains_snapshots_load(const char *run_dir, grains_snapshots *s, char *err, s
     }
     char path[4200];
     snprintf(path, sizeof path, "%s/data.h5", run_dir);
-    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) {
-        snprintf(err, errlen, "'%.3000s': no such file (DIR is not a finished run of grains run)", path);
+    int found = stat(path, &st) == 0;
+    if (!found || !S_ISREG(st.st_mode)) { /* a FIFO would block the open, a device never end */
+        snprintf(err, errlen, "'%.3000s': %s (DIR is not a finished run of grains run)", path,
+                 !found ? strerror(errno) : "not a regular file");
         return 2;
     }
     hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);

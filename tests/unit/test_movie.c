@@ -324,7 +324,16 @@ static void bad_input_exits_2_writing_nothing(void **st)
     expect_bad("", NULL, "missing DIR");
     expect_bad("/nonexistent/run", NULL, "not a directory");
     const char *empty = ts_tmpdir("movie-empty");
-    expect_bad(empty, empty, "data.h5");
+    expect_bad(empty, empty, "No such file");
+    /* a data.h5 that is a folder (or a FIFO: opening it would block) */
+    char h5[4600];
+    snprintf(h5, sizeof h5, "%s/data.h5", empty);
+    assert_int_equal(mkdir(h5, 0755), 0);
+    expect_bad(empty, empty, "not a regular file");
+    rmdir(h5);
+    assert_int_equal(mkfifo(h5, 0644), 0);
+    expect_bad(empty, empty, "not a regular file");
+    unlink(h5);
     /* a run without snapshots: only the final state */
     const char *sets[] = {"n=30", "phi=0.1", "box=circle", "drive=wall", "equilibrate=1", "measure=2", NULL};
     const char *dir;
