@@ -25,6 +25,10 @@ typedef struct grains_analyze_options {
     double p_threshold;         /* F-test p-value below which two regimes beat one */
 } grains_analyze_options;
 
+/* cluster_threshold is refused outside (0, this]: hexagonal packing puts about 43 other
+ * centres within 6r, so any larger value already means "never"; this only bounds typos. */
+#define GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD 1000
+
 /* fit_min 0, fit_max INFINITY, min_count 10, GRAINS_N6R_CLUSTER_THRESHOLD,
  * GRAINS_REGIME_P_THRESHOLD (grains/analysis.h). */
 grains_analyze_options grains_analyze_defaults(void);

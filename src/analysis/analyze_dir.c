@@ -602,6 +602,12 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         snprintf(err, errlen, "min_count must be a positive integer");
         return 2;
     }
+    /* N_6r counts other centres within 6r: 0 or less would put every sample in a cluster */
+    if (!(o.cluster_threshold > 0.0 && o.cluster_threshold <= GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD)) {
+        snprintf(err, errlen, "cluster_threshold must be a number in (0, %g] (got %g)",
+                 (double)GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD, o.cluster_threshold);
+        return 2;
+    }
 
     struct stat st;
     if (grains_output_check_dir(dir, 1, err, errlen) != 0) return 2;

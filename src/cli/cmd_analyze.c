@@ -61,7 +61,14 @@ static int parse_args(int argc, char **argv, const char **dir, grains_analyze_op
                     return 2;
                 }
                 o->min_count = (uint64_t)v;
-            } else o->cluster_threshold = v;
+            } else {
+                if (!(v > 0.0 && v <= GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD)) {
+                    fprintf(stderr, "grains analyze: --cluster-threshold must be a number in (0, %g]\n",
+                            (double)GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD);
+                    return 2;
+                }
+                o->cluster_threshold = v;
+            }
         } else if (a[0] == '-' && a[1] != '\0') {
             fprintf(stderr, "grains analyze: unknown option '%s'\n", a);
             return 2;

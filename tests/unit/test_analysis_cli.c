@@ -337,6 +337,12 @@ static void test_bad_input(void **state)
     expect_bad_input(good, args);
     snprintf(args, sizeof args, "analyze '%s' --bogus", good);
     expect_bad_input(good, args);
+    /* a cluster threshold of 0 or less put every sample in a cluster (was accepted) */
+    const char *thresholds[] = {"-5", "0", "1e308"};
+    for (int k = 0; k < 3; ++k) {
+        snprintf(args, sizeof args, "analyze '%s' --cluster-threshold %s", good, thresholds[k]);
+        expect_bad_input(good, args);
+    }
     snprintf(args, sizeof args, "analyze '%s' --fit-max", good);
     expect_bad_input(good, args);
     snprintf(args, sizeof args, "analyze '%s' '%s'", good, empty);
