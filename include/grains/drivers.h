@@ -101,6 +101,7 @@ typedef struct grains_drive_state {
     double next_event;   /* poisson: the time of the next kick */
     grains_rng rng;
     double *kick;        /* 2N scratch for the kicks of one step (allocated once) */
+    uint64_t *marked;    /* with kick: one bit per disk (central-disc: the disks in its disc), all 0 between steps */
 } grains_drive_state;
 
 /* What a drive's parameter check sees (resolved values). */

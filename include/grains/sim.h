@@ -222,6 +222,25 @@ typedef struct grains_sim {
     int heating_fused;
     int nbr_active;       /* the current step's predictions were made through the lists */
     struct grains_neighbours *nbr; /* built when first needed (NULL until then) */
+
+    /* The co-moving frame (periodic box only; the argument: "the co-moving frame" in
+     * src/engine/sim.c). The engine's own state (p[i].x, y, vx, vy, the cells, every
+     * prediction) is in a frame moving with velocity frame_u relative to the lab:
+     *   lab velocity = stored + frame_u,
+     *   lab position = stored + frame_x + frame_u (t - frame_t), wrapped into [0, L).
+     * grains_sim_remove_cm_velocity changes frame_u only: a removal of the centre-of-mass
+     * velocity costs O(1) instead of a shift of every disk. Readers outside the engine use
+     * grains_sim_position / grains_sim_velocity (lab values); drivers give lab velocities
+     * to grains_sim_set_velocity. Both 0 until the first such removal. */
+    grains_vec2 frame_u;
+    grains_vec2 frame_x;  /* in [0, L) */
+    double frame_t;
+    int frame_moved;      /* 1 once frame_u or frame_x has been non-zero */
+    /* 1 (the default): drivers that remove the centre-of-mass velocity and kick only some
+     * disks (central-disc) do it by grains_sim_remove_cm_velocity; 0: the reference, every
+     * other disk shifted by grains_sim_shift_velocity (tests compare the two). Set before
+     * the first advance. */
+    int comoving_frame;
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted
@@ -255,19 +274,35 @@ void grains_sim_repredict_all(grains_sim *sim);
 void grains_sim_repredict_all_full(grains_sim *sim);
 
 /* Position of disk i at sim->time (does not change the state). */
+/* (lab frame: with a moving co-moving frame, its displacement added and the result
+ * wrapped into [0, L)) */
 grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i);
+/* Velocity of disk i in the lab frame (the stored one plus the frame's). */
 static inline grains_vec2 grains_sim_velocity(const grains_sim *sim, int32_t i)
 {
-    return vec2(sim->p[i].vx, sim->p[i].vy);
+    return vec2(sim->p[i].vx + sim->frame_u.x, sim->p[i].vy + sim->frame_u.y);
 }
 
-/* For drivers: give disk i a new velocity at sim->time. Its clock is brought up to
+/* For drivers: give disk i a new (lab) velocity at sim->time. Its clock is brought up to
  * date, the energy change is added to energy_in, and it is re-predicted after the
  * driver's apply returns. */
 void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
+/* For drivers, periodic box: remove the centre-of-mass velocity u of all disks, every
+ * lab velocity v -> v - u, in O(1): the co-moving frame's velocity changes by -u and no
+ * disk is touched (a Galilean shift: no pair's contact time changes, and the cells move
+ * with the frame, so no prediction does). u must be the centre-of-mass velocity at this
+ * moment: the kinetic energy and energy_in change by -N |u|^2 / 2, which is exact then
+ * (sum_i |v_i - u|^2 = sum_i |v_i|^2 - N |u|^2 when sum_i v_i = N u). In a circle box
+ * (no frame: the wall is fixed in the lab) every disk is shifted instead. */
+void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u);
+/* A lab position expressed in the engine's frame (stored coordinates), wrapped into
+ * [0, L): where a lab-fixed region (central-disc's heated disc) sits among the cells. */
+grains_vec2 grains_sim_lab_to_frame(const grains_sim *sim, grains_vec2 x);
+
 /* For drivers whose event ends with a Galilean shift (the removal of the centre-of-mass
- * velocity): disk i, not otherwise changed by this event, gets v - u, where u is the same
+ * velocity; grains_sim_remove_cm_velocity does it in O(1) in the periodic box, this is
+ * its reference): disk i, not otherwise changed by this event, gets v - u (lab), where u is the same
  * for every disk of this event that is not given a velocity by grains_sim_set_velocity.
  * Every disk must get one of the two calls. Energies are counted as by
  * grains_sim_set_velocity, but the disk's pair predictions stay valid: a pair's contact
@@ -276,7 +311,7 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
  * event (cell crossing, wall) is re-predicted. */
 void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
-/* Exact sums over all disks. */
+/* Exact sums over all disks (lab frame). */
 double grains_sim_kinetic_energy_exact(const grains_sim *sim);
 grains_vec2 grains_sim_momentum(const grains_sim *sim);
 

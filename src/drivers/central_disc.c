@@ -1,11 +1,107 @@
 /* central-disc: uniform's step applied only to the disks within heat_radius of the box
- * centre; the centre-of-mass velocity of all disks is removed (grains_drive_heat_step). */
+ * centre; the centre-of-mass velocity of all disks is removed (the paper's section on
+ * other boundary drives: "a small circular region around the center. Within this
+ * circular region particles are uniformly driven but outside of the region they are not
+ * heated at all"; the removal is eq. (2)'s "transferred to the center-of-mass frame").
+ *
+ * The step in proportion to the disks it kicks (sim->comoving_frame, the default): the
+ * disks in the disc are found through the cells that meet it, kicked in index order (the
+ * order, hence the draws, of the reference), and the centre-of-mass velocity u is removed
+ * by grains_sim_remove_cm_velocity, a change of the engine's co-moving frame that touches
+ * no disk (the argument: "the co-moving frame" in src/engine/sim.c). u is the mean of the
+ * kicks, since the momentum is zero before them (every step ends with it zero, collisions
+ * conserve it); every 256 steps it is the exact mean of all velocities instead, so that
+ * round-off cannot accumulate. Only the kicked disks are predicted again.
+ * The reference forms: comoving_frame = 0, every other disk shifted through
+ * grains_sim_shift_velocity (grains_drive_heat_step), and the full rebuild. */
+#include <math.h>
 #include <stdio.h>
 
 #include "drive_internal.h"
 
+/* Mark the disks within heat_radius of the box centre in d->marked, testing the disks of
+ * the cells that meet the disc. The test is the reference's (uniform.c's in_heated_disc:
+ * the lab position's distance from (L/2, L/2), the same expression). A disk lies in its
+ * cell up to round-off at sim->time, so cells within heat_radius plus a margin far above
+ * round-off hold every disk in the disc. Returns the range of words touched. */
+static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, size_t *w_lo, size_t *w_hi)
+{
+    const double L = sim->size, R = d->heat_radius, w = sim->cell_width;
+    const int32_t m = sim->cells_per_side;
+    grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(0.5 * L, 0.5 * L)); /* the centre among the cells */
+    double reach = R + 1e-9 * L;
+    int32_t x0 = (int32_t)floor((c.x - reach) / w), x1 = (int32_t)floor((c.x + reach) / w);
+    int32_t y0 = (int32_t)floor((c.y - reach) / w), y1 = (int32_t)floor((c.y + reach) / w);
+    /* a disc as wide as the box: every column (row) once, and no distance test along it */
+    int all_x = x1 - x0 + 1 >= m, all_y = y1 - y0 + 1 >= m;
+    if (all_x) { x0 = 0; x1 = m - 1; }
+    if (all_y) { y0 = 0; y1 = m - 1; }
+    *w_lo = SIZE_MAX;
+    *w_hi = 0;
+    for (int32_t uy = y0; uy <= y1; ++uy) {
+        double lo_y = uy * w, gy = all_y ? 0.0 : fmax(0.0, fmax(lo_y - c.y, c.y - (lo_y + w)));
+        int32_t cy = ((uy % m) + m) % m;
+        for (int32_t ux = x0; ux <= x1; ++ux) {
+            double lo_x = ux * w, gx = all_x ? 0.0 : fmax(0.0, fmax(lo_x - c.x, c.x - (lo_x + w)));
+            if (gx * gx + gy * gy > reach * reach) continue; /* the cell misses the disc */
+            int32_t cell = ((ux % m) + m) % m + cy * m, cur;
+            for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
+                grains_vec2 x = grains_sim_position(sim, j);
+                double dx = x.x - 0.5 * L, dy = x.y - 0.5 * L;
+                if (dx * dx + dy * dy < R * R) {
+                    size_t k = (size_t)j / 64;
+                    d->marked[k] |= UINT64_C(1) << (j % 64);
+                    if (k < *w_lo) *w_lo = k;
+                    if (k > *w_hi) *w_hi = k;
+                }
+            }
+        }
+    }
+}
+
+/* One step with the co-moving frame: O(cells meeting the disc + kicked disks). */
+static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
+{
+    double amp = sqrt(d->h * d->dt);
+    size_t w_lo, w_hi;
+    mark_disks_in_disc(d, sim, &w_lo, &w_hi);
+    grains_vec2 kicks = vec2(0.0, 0.0);
+    for (size_t k = w_lo; k <= w_hi && w_lo != SIZE_MAX; ++k) {
+        uint64_t bits = d->marked[k];
+        d->marked[k] = 0;
+        while (bits) {
+            int32_t i = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
+            bits &= bits - 1;
+            /* index order, x then y: the reference's draws */
+            double kx = amp * grains_rng_centered(&d->rng);
+            double ky = amp * grains_rng_centered(&d->rng);
+            sim->heatings++;
+            grains_vec2 v = grains_sim_velocity(sim, i);
+            grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
+            kicks.x += kx;
+            kicks.y += ky;
+        }
+    }
+    grains_vec2 u;
+    if (d->steps % 256 == 255) {
+        u = grains_sim_momentum(sim); /* exact: O(N) once in 256 steps */
+    } else {
+        u = kicks;
+    }
+    u.x /= sim->n;
+    u.y /= sim->n;
+    grains_sim_remove_cm_velocity(sim, u);
+    d->steps++;
+}
+
+static void central_step(void *self, grains_sim *sim)
+{
+    if (sim->comoving_frame && sim->box == GRAINS_BOX_PERIODIC) central_step_in_frame(self, sim);
+    else grains_drive_heat_step(self, sim); /* the reference: every other disk shifted */
+}
+
 static const grains_driver_ops central_ops = {
-    .name = "central-disc", .next_time = grains_drive_periodic_next_time, .apply = grains_drive_heat_step,
+    .name = "central-disc", .next_time = grains_drive_periodic_next_time, .apply = central_step,
     .changes_all = 0, .samples_at_events = 1};
 /* the reference: every prediction rebuilt at every step */
 static const grains_driver_ops central_full_ops = {

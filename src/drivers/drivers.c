@@ -51,9 +51,14 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
     d->next_event = INFINITY;
     grains_rng_init(&d->rng, seed, "drive");
     d->kick = NULL;
+    d->marked = NULL;
     if (desc->kick_scratch) {
         d->kick = malloc(2 * (size_t)n * sizeof *d->kick);
-        if (!d->kick) return -1;
+        d->marked = calloc(((size_t)n + 63) / 64, sizeof *d->marked);
+        if (!d->kick || !d->marked) {
+            grains_drive_free(d);
+            return -1;
+        }
     }
     if (desc->init) desc->init(d, n);
     return 0;
@@ -67,7 +72,9 @@ void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick)
 void grains_drive_free(grains_drive_state *d)
 {
     free(d->kick);
+    free(d->marked);
     d->kick = NULL;
+    d->marked = NULL;
 }
 
 double grains_drive_periodic_next_time(void *self, const grains_sim *sim)

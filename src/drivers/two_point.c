@@ -9,8 +9,9 @@ static void two_point_step(void *self, grains_sim *sim)
     int32_t j = (int32_t)grains_rng_below(&d->rng, (uint64_t)sim->n - 1);
     if (j >= i) ++j; /* distinct, uniform over the other n - 1 */
     grains_vec2 k = grains_drive_uniform_kick(d);
-    grains_sim_set_velocity(sim, i, vec2(sim->p[i].vx + k.x, sim->p[i].vy + k.y));
-    grains_sim_set_velocity(sim, j, vec2(sim->p[j].vx - k.x, sim->p[j].vy - k.y));
+    grains_vec2 vi = grains_sim_velocity(sim, i), vj = grains_sim_velocity(sim, j);
+    grains_sim_set_velocity(sim, i, vec2(vi.x + k.x, vi.y + k.y));
+    grains_sim_set_velocity(sim, j, vec2(vj.x - k.x, vj.y - k.y));
     sim->heatings += 2;
     d->steps++;
 }

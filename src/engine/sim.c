@@ -21,9 +21,71 @@ static inline grains_vec2 position_at(const grains_particle *p, double t)
     return vec2(p->x + p->vx * dt, p->y + p->vy * dt);
 }
 
+/* ---- the co-moving frame ---------------------------------------------------
+ * The drives remove the centre-of-mass velocity u after every heating step (the paper,
+ * eq. (2): "After heating the system is transferred to the center-of-mass frame";
+ * central-disc does the same for all disks after kicking those in its disc). Done disk
+ * by disk that is an O(N) step for the K disks kicked. Instead the engine keeps its
+ * state in a frame moving at U relative to the lab (sim->frame_u): lab v = v_i + U, lab
+ * x = x_i + D(t) with D' = U (frame_x at frame_t), and a removal is U -> U - u, O(1).
+ * Why the dynamics is the same (exactly, in real arithmetic):
+ *  - free flight: the stored x_i' = v_i, so the lab x' = v_i + U = lab v. At a removal
+ *    every lab velocity jumps by -u, no stored one does, and D is continuous.
+ *  - collisions depend on relative velocities only (collision_rule: vn = (v_i - v_j).n,
+ *    the impulse along n, the energy lost (1 - eta^2) vn^2 / 4), and the contact time of
+ *    a pair on its relative position and velocity (pair_contact_time): the same in both
+ *    frames, so no pair prediction changes at a removal.
+ *  - the periodic box is invariant under translations: the stored positions wrapped
+ *    into [0, L) are a periodic box of the same side whose minimum images are the lab's
+ *    (the lab dr differs from the stored one by a multiple of L). So the cells are fixed
+ *    in the co-moving frame, i.e. the whole grid moves through the lab at D(t), one
+ *    uniform translation. A disk's crossings of its cell then depend on its stored
+ *    velocity only, which a removal leaves alone: no local prediction changes either.
+ *    (With the grid fixed in the lab, every disk's crossings move at each removal: the
+ *    shift path's repredict_after_shift predicts all N again; that path is kept as the
+ *    reference, sim->comoving_frame = 0.)
+ *  - the circle box's wall is fixed in the lab and breaks the invariance: no frame there
+ *    (grains_sim_remove_cm_velocity shifts every disk instead).
+ * What does depend on the frame: where a lab-fixed region lies among the cells (the
+ * heated disc: grains_sim_lab_to_frame) and what is read out (grains_sim_position and
+ * grains_sim_velocity give lab values; kinetic_energy and energy_in are lab sums:
+ * set_velocity counts changes of |v_lab|^2, a removal -N |u|^2 / 2).
+ * Round-off: stored = lab - U, so trajectories agree with the shift path to round-off,
+ * not to the bit. U itself is a random walk of the kicks' means (~ sqrt(h dt K / 6) / N
+ * per step), D is kept wrapped into [0, L). */
+
+/* x wrapped into [0, L) (x is within a few L of the box in practice) */
+static inline double wrap_into_box(double x, double L)
+{
+    if (x >= L) x -= L;
+    else if (x < 0.0) x += L;
+    if (!(x >= 0.0 && x < L)) {
+        x -= L * floor(x / L);
+        if (x >= L) x = 0.0; /* round-off of the line above */
+    }
+    return x;
+}
+
+/* The frame's displacement D at sim->time (not wrapped). */
+static inline grains_vec2 frame_displacement(const grains_sim *sim)
+{
+    double s = sim->time - sim->frame_t;
+    return vec2(sim->frame_x.x + sim->frame_u.x * s, sim->frame_x.y + sim->frame_u.y * s);
+}
+
 grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i)
 {
-    return position_at(&sim->p[i], sim->time);
+    grains_vec2 x = position_at(&sim->p[i], sim->time);
+    if (!sim->frame_moved) return x;
+    grains_vec2 d = frame_displacement(sim);
+    return vec2(wrap_into_box(x.x + d.x, sim->size), wrap_into_box(x.y + d.y, sim->size));
+}
+
+grains_vec2 grains_sim_lab_to_frame(const grains_sim *sim, grains_vec2 x)
+{
+    if (!sim->frame_moved) return x;
+    grains_vec2 d = frame_displacement(sim);
+    return vec2(wrap_into_box(x.x - d.x, sim->size), wrap_into_box(x.y - d.y, sim->size));
 }
 
 static inline grains_vec2 minimum_image(const grains_sim *sim, grains_vec2 d)
@@ -539,10 +601,13 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
 {
     grains_particle *p = &sim->p[i];
     advance_particle(sim, p);
-    double old_v2 = p->vx * p->vx + p->vy * p->vy;
-    p->vx = v.x;
-    p->vy = v.y;
-    count_velocity_change(sim, p, old_v2);
+    grains_vec2 old = grains_sim_velocity(sim, i); /* lab (the frame: stored + frame_u) */
+    double old_v2 = old.x * old.x + old.y * old.y;
+    p->vx = v.x - sim->frame_u.x;
+    p->vy = v.y - sim->frame_u.y;
+    p->count++;
+    /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
+    sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
     sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
     if (!sim->is_dirty[i]) {
         sim->is_dirty[i] = 1;
@@ -554,13 +619,38 @@ void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
 {
     grains_particle *p = &sim->p[i];
     advance_particle(sim, p);
-    double old_v2 = p->vx * p->vx + p->vy * p->vy;
-    p->vx = v.x;
-    p->vy = v.y;
+    grains_vec2 old = grains_sim_velocity(sim, i);
+    double old_v2 = old.x * old.x + old.y * old.y;
+    p->vx = v.x - sim->frame_u.x;
+    p->vy = v.y - sim->frame_u.y;
     /* the same sums, in the same order, as grains_sim_set_velocity (same bits); no count++ */
-    sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
+    sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
     sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
     sim->galilean_shift = 1;
+}
+
+void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u)
+{
+    if (sim->box != GRAINS_BOX_PERIODIC) {
+        /* no frame in the circle box (the wall is fixed in the lab): every disk shifted */
+        for (int32_t i = 0; i < sim->n; ++i) {
+            grains_vec2 v = grains_sim_velocity(sim, i);
+            if (!sim->is_dirty[i]) grains_sim_shift_velocity(sim, i, vec2(v.x - u.x, v.y - u.y));
+            else grains_sim_set_velocity(sim, i, vec2(v.x - u.x, v.y - u.y));
+        }
+        return;
+    }
+    /* the displacement so far, at the old velocity, then the new velocity */
+    grains_vec2 d = frame_displacement(sim);
+    sim->frame_x = vec2(wrap_into_box(d.x, sim->size), wrap_into_box(d.y, sim->size));
+    sim->frame_t = sim->time;
+    sim->frame_u.x -= u.x;
+    sim->frame_u.y -= u.y;
+    sim->frame_moved = 1;
+    /* sum_i |v_i - u|^2 - |v_i|^2 = -2 u.sum_i v_i + N |u|^2 = -N |u|^2 (sum_i v_i = N u) */
+    double de = -0.5 * (double)sim->n * (u.x * u.x + u.y * u.y);
+    sim->kinetic_energy += de;
+    sim->energy_in += de;
 }
 
 /* After a Galilean shift (every disk not in the dirty list got v - u, the same u; the
@@ -656,7 +746,14 @@ static void process_driver_event(grains_sim *sim)
         } else
             repredict_after_shift(sim);
         sim->galilean_shift = 0;
+    } else if (sim->horizon < INFINITY) {
+        /* predictions cut at a horizon (a state from a changes_all driver) are not
+         * enough for a driver that keeps the others' predictions: rebuild them once */
+        sim->horizon = INFINITY;
+        for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
+        grains_sim_repredict_all(sim);
     } else {
+        /* (central-disc with the co-moving frame: the kicked disks only) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
             sim->is_dirty[i] = 0;
@@ -807,14 +904,21 @@ int grains_sim_add_observer(grains_sim *sim, grains_observer obs)
 double grains_sim_kinetic_energy_exact(const grains_sim *sim)
 {
     double e = 0.0;
-    for (int32_t i = 0; i < sim->n; ++i) e += 0.5 * (sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy);
+    for (int32_t i = 0; i < sim->n; ++i) {
+        grains_vec2 v = grains_sim_velocity(sim, i);
+        e += 0.5 * (v.x * v.x + v.y * v.y);
+    }
     return e;
 }
 
 grains_vec2 grains_sim_momentum(const grains_sim *sim)
 {
     grains_vec2 m = vec2(0.0, 0.0);
-    for (int32_t i = 0; i < sim->n; ++i) { m.x += sim->p[i].vx; m.y += sim->p[i].vy; }
+    for (int32_t i = 0; i < sim->n; ++i) {
+        grains_vec2 v = grains_sim_velocity(sim, i);
+        m.x += v.x;
+        m.y += v.y;
+    }
     return m;
 }
 
@@ -977,6 +1081,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->scan_avx2 = grains_scan_avx2_available();
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;
+    sim->comoving_frame = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

@@ -40,8 +40,9 @@ void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim)
         grains_vec2 x = grains_sim_position(sim, i);
         frame[i] = x.x;
         frame[sim->n + i] = x.y;
-        frame[2 * sim->n + i] = sim->p[i].vx;
-        frame[3 * sim->n + i] = sim->p[i].vy;
+        grains_vec2 v = grains_sim_velocity(sim, i); /* lab */
+        frame[2 * sim->n + i] = v.x;
+        frame[3 * sim->n + i] = v.y;
     }
     o->counters[2 * o->frames] = sim->collisions;
     o->counters[2 * o->frames + 1] = sim->heatings;

@@ -67,7 +67,8 @@ static void spatial_on_sample(void *self, const grains_sim *sim)
         grains_vec2 x = grains_sim_position(sim, i);
         double r = radius_of(o, x);
         if (r > o->r_max) continue;
-        double vx = sim->p[i].vx - cm.x, vy = sim->p[i].vy - cm.y;
+        grains_vec2 v = grains_sim_velocity(sim, i); /* lab */
+        double vx = v.x - cm.x, vy = v.y - cm.y;
         int ring = r >= o->r_max ? GRAINS_RINGS - 1 : (int)(r / o->r_max * GRAINS_RINGS);
         grains_histogram_add(&o->ring_hist[ring], vx);
         grains_histogram_add(&o->ring_hist[ring], vy);

@@ -26,8 +26,9 @@ static void velocity_on_sample(void *self, const grains_sim *sim)
     grains_velocity_obs *o = self;
     grains_vec2 cm = grains_sim_cm_velocity(sim);
     for (int32_t i = 0; i < sim->n; ++i) {
-        grains_histogram_add(&o->hist, sim->p[i].vx - cm.x);
-        grains_histogram_add(&o->hist, sim->p[i].vy - cm.y);
+        grains_vec2 v = grains_sim_velocity(sim, i); /* lab (the engine may store them in a moving frame) */
+        grains_histogram_add(&o->hist, v.x - cm.x);
+        grains_histogram_add(&o->hist, v.y - cm.y);
     }
 }
 

@@ -24,6 +24,7 @@ static void init_central(grains_sim *sim, grains_drive_state *d, grains_box_kind
     char err[256];
     assert_int_equal(grains_sim_init(sim, &cfg, err, sizeof err), 0);
     sim->neighbour_lists = 0; /* the cell path (the lists: test_neighbour_lists.c) */
+    sim->comoving_frame = 0;  /* the shift path (the co-moving frame: test_comoving_frame.c) */
     assert_int_equal(grains_drive_init(d, GRAINS_DRIVE_CENTRAL_DISC, 1.0, 1e-3, 0.5, seed, sim->n), 0);
     grains_sim_set_driver(sim, full_rebuild ? grains_drive_driver_full_rebuild(d) : grains_drive_driver(d));
 }
