@@ -102,6 +102,7 @@ typedef struct grains_drive_state {
     grains_rng rng;
     double *kick;        /* 2N scratch for the kicks of one step (allocated once) */
     uint64_t *marked;    /* with kick: one bit per disk (central-disc: the disks in its disc), all 0 between steps */
+    int32_t *kicked;     /* with kick: N scratch indices (central-disc: the disks of one step) */
 } grains_drive_state;
 
 /* What a drive's parameter check sees (resolved values). */

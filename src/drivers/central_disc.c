@@ -20,34 +20,40 @@
 #include "drive_internal.h"
 
 /* Mark the disks within heat_radius of the box centre in d->marked, testing the disks of
- * the cells that meet the disc. The test is the reference's (uniform.c's in_heated_disc:
- * the lab position's distance from (L/2, L/2), the same expression). A disk lies in its
- * cell up to round-off at sim->time, so cells within heat_radius plus a margin far above
- * round-off hold every disk in the disc. Returns the range of words touched. */
+ * the cells that meet the disc: row by row, the cells within the disc's chord at that
+ * row (widened by a margin far above round-off: a disk lies in its cell up to round-off
+ * at sim->time). The test is the reference's (uniform.c's in_heated_disc) in the
+ * engine's frame: the offset from the disc's centre there, by the minimum image; with
+ * the frame at rest (the reference) the centre is (L/2, L/2) and the offset the same
+ * bits as the reference's lab x - L/2. Returns the range of words touched. */
 static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, size_t *w_lo, size_t *w_hi)
 {
-    const double L = sim->size, R = d->heat_radius, w = sim->cell_width;
+    const double L = sim->size, h = 0.5 * L, R = d->heat_radius, w = sim->cell_width;
     const int32_t m = sim->cells_per_side;
-    grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(0.5 * L, 0.5 * L)); /* the centre among the cells */
-    double reach = R + 1e-9 * L;
-    int32_t x0 = (int32_t)floor((c.x - reach) / w), x1 = (int32_t)floor((c.x + reach) / w);
+    grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(h, h)); /* the centre among the cells */
+    const double reach = R + 1e-9 * L;
     int32_t y0 = (int32_t)floor((c.y - reach) / w), y1 = (int32_t)floor((c.y + reach) / w);
-    /* a disc as wide as the box: every column (row) once, and no distance test along it */
-    int all_x = x1 - x0 + 1 >= m, all_y = y1 - y0 + 1 >= m;
-    if (all_x) { x0 = 0; x1 = m - 1; }
-    if (all_y) { y0 = 0; y1 = m - 1; }
+    if (y1 - y0 + 1 > m) y1 = y0 + m - 1; /* (a disc as high as the box: every row once) */
     *w_lo = SIZE_MAX;
     *w_hi = 0;
     for (int32_t uy = y0; uy <= y1; ++uy) {
-        double lo_y = uy * w, gy = all_y ? 0.0 : fmax(0.0, fmax(lo_y - c.y, c.y - (lo_y + w)));
-        int32_t cy = ((uy % m) + m) % m;
+        /* the disc's widest extent within this row of cells: at the row's point nearest c.y */
+        double lo_y = uy * w, gy = 0.0;
+        if (lo_y > c.y) gy = lo_y - c.y;
+        else if (c.y > lo_y + w) gy = c.y - (lo_y + w);
+        double half = sqrt(reach * reach - gy * gy > 0.0 ? reach * reach - gy * gy : 0.0);
+        int32_t x0 = (int32_t)floor((c.x - half) / w), x1 = (int32_t)floor((c.x + half) / w);
+        if (x1 - x0 + 1 > m) x1 = x0 + m - 1;
+        int32_t row = (uy % m + m) % m * m;
         for (int32_t ux = x0; ux <= x1; ++ux) {
-            double lo_x = ux * w, gx = all_x ? 0.0 : fmax(0.0, fmax(lo_x - c.x, c.x - (lo_x + w)));
-            if (gx * gx + gy * gy > reach * reach) continue; /* the cell misses the disc */
-            int32_t cell = ((ux % m) + m) % m + cy * m, cur;
+            int32_t cell = row + (ux % m + m) % m, cur;
+            if (sim->cells[cell].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
-                grains_vec2 x = grains_sim_position(sim, j);
-                double dx = x.x - 0.5 * L, dy = x.y - 0.5 * L;
+                const grains_particle *p = &sim->p[j];
+                double s = sim->time - p->t;
+                double dx = p->x + p->vx * s - c.x, dy = p->y + p->vy * s - c.y;
+                if (dx > h) dx -= L; else if (dx < -h) dx += L;
+                if (dy > h) dy -= L; else if (dy < -h) dy += L;
                 if (dx * dx + dy * dy < R * R) {
                     size_t k = (size_t)j / 64;
                     d->marked[k] |= UINT64_C(1) << (j % 64);
@@ -65,23 +71,27 @@ static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
     double amp = sqrt(d->h * d->dt);
     size_t w_lo, w_hi;
     mark_disks_in_disc(d, sim, &w_lo, &w_hi);
-    grains_vec2 kicks = vec2(0.0, 0.0);
+    /* the kicked disks in index order, then their 2K draws at once
+     * (grains_rng_centered_fill: the same values as one at a time, x then y per disk in
+     * index order: the reference's draws) */
+    int32_t *kicked = d->kicked;
+    size_t nk = 0;
     for (size_t k = w_lo; k <= w_hi && w_lo != SIZE_MAX; ++k) {
         uint64_t bits = d->marked[k];
         d->marked[k] = 0;
-        while (bits) {
-            int32_t i = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
-            bits &= bits - 1;
-            /* index order, x then y: the reference's draws */
-            double kx = amp * grains_rng_centered(&d->rng);
-            double ky = amp * grains_rng_centered(&d->rng);
-            sim->heatings++;
-            grains_vec2 v = grains_sim_velocity(sim, i);
-            grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
-            kicks.x += kx;
-            kicks.y += ky;
-        }
+        for (; bits; bits &= bits - 1) kicked[nk++] = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
     }
+    grains_rng_centered_fill(&d->rng, d->kick, 2 * nk);
+    grains_vec2 kicks = vec2(0.0, 0.0);
+    for (size_t q = 0; q < nk; ++q) {
+        int32_t i = kicked[q];
+        double kx = amp * d->kick[2 * q], ky = amp * d->kick[2 * q + 1];
+        grains_vec2 v = grains_sim_velocity(sim, i);
+        grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
+        kicks.x += kx;
+        kicks.y += ky;
+    }
+    sim->heatings += nk;
     grains_vec2 u;
     if (d->steps % 256 == 255) {
         u = grains_sim_momentum(sim); /* exact: O(N) once in 256 steps */

@@ -52,10 +52,12 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
     grains_rng_init(&d->rng, seed, "drive");
     d->kick = NULL;
     d->marked = NULL;
+    d->kicked = NULL;
     if (desc->kick_scratch) {
         d->kick = malloc(2 * (size_t)n * sizeof *d->kick);
         d->marked = calloc(((size_t)n + 63) / 64, sizeof *d->marked);
-        if (!d->kick || !d->marked) {
+        d->kicked = malloc((size_t)n * sizeof *d->kicked);
+        if (!d->kick || !d->marked || !d->kicked) {
             grains_drive_free(d);
             return -1;
         }
@@ -73,8 +75,10 @@ void grains_drive_free(grains_drive_state *d)
 {
     free(d->kick);
     free(d->marked);
+    free(d->kicked);
     d->kick = NULL;
     d->marked = NULL;
+    d->kicked = NULL;
 }
 
 double grains_drive_periodic_next_time(void *self, const grains_sim *sim)
