@@ -44,9 +44,9 @@ static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, siz
         double half = sqrt(reach * reach - gy * gy > 0.0 ? reach * reach - gy * gy : 0.0);
         int32_t x0 = (int32_t)floor((c.x - half) / w), x1 = (int32_t)floor((c.x + half) / w);
         if (x1 - x0 + 1 > m) x1 = x0 + m - 1;
-        int32_t row = (uy % m + m) % m * m;
-        for (int32_t ux = x0; ux <= x1; ++ux) {
-            int32_t cell = row + (ux % m + m) % m, cur;
+        int32_t row = (uy % m + m) % m * m, cx = (x0 % m + m) % m; /* (one division per row) */
+        for (int32_t ux = x0; ux <= x1; ++ux, cx = cx + 1 == m ? 0 : cx + 1) {
+            int32_t cell = row + cx, cur;
             if (sim->cells[cell].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
                 const grains_particle *p = &sim->p[j];
