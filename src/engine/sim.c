@@ -98,9 +98,12 @@ static inline grains_vec2 minimum_image(const grains_sim *sim, grains_vec2 d)
     return d;
 }
 
+/* The frame's displacement is common to both disks: the stored positions give the same
+ * minimum image (the same bits as before the frame existed, and no wraps: the N_6r
+ * observer calls this O(N^2) times per sample). */
 grains_vec2 grains_sim_separation(const grains_sim *sim, int32_t i, int32_t j)
 {
-    return minimum_image(sim, vec2_sub(grains_sim_position(sim, i), grains_sim_position(sim, j)));
+    return minimum_image(sim, vec2_sub(position_at(&sim->p[i], sim->time), position_at(&sim->p[j], sim->time)));
 }
 
 double grains_sim_area(const grains_sim *sim)
