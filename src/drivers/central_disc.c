@@ -1,11 +1,117 @@
 /* central-disc: uniform's step applied only to the disks within heat_radius of the box
- * centre; the centre-of-mass velocity of all disks is removed (grains_drive_heat_step). */
+ * centre; the centre-of-mass velocity of all disks is removed (the paper's section on
+ * other boundary drives: "a small circular region around the center. Within this
+ * circular region particles are uniformly driven but outside of the region they are not
+ * heated at all"; the removal is eq. (2)'s "transferred to the center-of-mass frame").
+ *
+ * The step in proportion to the disks it kicks (sim->comoving_frame, the default): the
+ * disks in the disc are found through the cells that meet it, kicked in index order (the
+ * order, hence the draws, of the reference), and the centre-of-mass velocity u is removed
+ * by grains_sim_remove_cm_velocity, a change of the engine's co-moving frame that touches
+ * no disk (the argument: "the co-moving frame" in src/engine/sim.c). u is the mean of the
+ * kicks, since the momentum is zero before them (every step ends with it zero, collisions
+ * conserve it); every 256 steps it is the exact mean of all velocities instead, so that
+ * round-off cannot accumulate. Only the kicked disks are predicted again.
+ * The reference forms: comoving_frame = 0, every other disk shifted through
+ * grains_sim_shift_velocity (grains_drive_heat_step), and the full rebuild. */
+#include <math.h>
 #include <stdio.h>
 
 #include "drive_internal.h"
 
+/* Mark the disks within heat_radius of the box centre in d->marked, testing the disks of
+ * the cells that meet the disc: row by row, the cells within the disc's chord at that
+ * row (widened by a margin far above round-off: a disk lies in its cell up to round-off
+ * at sim->time). The test is the reference's (uniform.c's in_heated_disc) in the
+ * engine's frame: the offset from the disc's centre there, by the minimum image; with
+ * the frame at rest (the reference) the centre is (L/2, L/2) and the offset the same
+ * bits as the reference's lab x - L/2. Returns the range of words touched. */
+static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, size_t *w_lo, size_t *w_hi)
+{
+    const double L = sim->size, h = 0.5 * L, R = d->heat_radius, w = sim->cell_width;
+    const int32_t m = sim->cells_per_side;
+    grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(h, h)); /* the centre among the cells */
+    const double reach = R + 1e-9 * L;
+    int32_t y0 = (int32_t)floor((c.y - reach) / w), y1 = (int32_t)floor((c.y + reach) / w);
+    if (y1 - y0 + 1 > m) y1 = y0 + m - 1; /* (a disc as high as the box: every row once) */
+    *w_lo = SIZE_MAX;
+    *w_hi = 0;
+    for (int32_t uy = y0; uy <= y1; ++uy) {
+        /* the disc's widest extent within this row of cells: at the row's point nearest c.y */
+        double lo_y = uy * w, gy = 0.0;
+        if (lo_y > c.y) gy = lo_y - c.y;
+        else if (c.y > lo_y + w) gy = c.y - (lo_y + w);
+        double half = sqrt(reach * reach - gy * gy > 0.0 ? reach * reach - gy * gy : 0.0);
+        int32_t x0 = (int32_t)floor((c.x - half) / w), x1 = (int32_t)floor((c.x + half) / w);
+        if (x1 - x0 + 1 > m) x1 = x0 + m - 1;
+        int32_t row = (uy % m + m) % m * m, cx = (x0 % m + m) % m; /* (one division per row) */
+        for (int32_t ux = x0; ux <= x1; ++ux, cx = cx + 1 == m ? 0 : cx + 1) {
+            int32_t cell = row + cx, cur;
+            if (sim->cells[cell].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
+                const grains_particle *p = &sim->p[j];
+                double s = sim->time - p->t;
+                double dx = p->x + p->vx * s - c.x, dy = p->y + p->vy * s - c.y;
+                if (dx > h) dx -= L; else if (dx < -h) dx += L;
+                if (dy > h) dy -= L; else if (dy < -h) dy += L;
+                if (dx * dx + dy * dy < R * R) {
+                    size_t k = (size_t)j / 64;
+                    d->marked[k] |= UINT64_C(1) << (j % 64);
+                    if (k < *w_lo) *w_lo = k;
+                    if (k > *w_hi) *w_hi = k;
+                }
+            }
+        }
+    }
+}
+
+/* One step with the co-moving frame: O(cells meeting the disc + kicked disks). */
+static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
+{
+    double amp = sqrt(d->h * d->dt);
+    size_t w_lo, w_hi;
+    mark_disks_in_disc(d, sim, &w_lo, &w_hi);
+    /* the kicked disks in index order, then their 2K draws at once
+     * (grains_rng_centered_fill: the same values as one at a time, x then y per disk in
+     * index order: the reference's draws) */
+    int32_t *kicked = d->kicked;
+    size_t nk = 0;
+    for (size_t k = w_lo; k <= w_hi && w_lo != SIZE_MAX; ++k) {
+        uint64_t bits = d->marked[k];
+        d->marked[k] = 0;
+        for (; bits; bits &= bits - 1) kicked[nk++] = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
+    }
+    grains_rng_centered_fill(&d->rng, d->kick, 2 * nk);
+    grains_vec2 kicks = vec2(0.0, 0.0);
+    for (size_t q = 0; q < nk; ++q) {
+        int32_t i = kicked[q];
+        double kx = amp * d->kick[2 * q], ky = amp * d->kick[2 * q + 1];
+        grains_vec2 v = grains_sim_velocity(sim, i);
+        grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
+        kicks.x += kx;
+        kicks.y += ky;
+    }
+    sim->heatings += nk;
+    grains_vec2 u;
+    if (d->steps % 256 == 255) {
+        u = grains_sim_momentum(sim); /* exact: O(N) once in 256 steps */
+    } else {
+        u = kicks;
+    }
+    u.x /= sim->n;
+    u.y /= sim->n;
+    grains_sim_remove_cm_velocity(sim, u);
+    d->steps++;
+}
+
+static void central_step(void *self, grains_sim *sim)
+{
+    if (sim->comoving_frame && sim->box == GRAINS_BOX_PERIODIC) central_step_in_frame(self, sim);
+    else grains_drive_heat_step(self, sim); /* the reference: every other disk shifted */
+}
+
 static const grains_driver_ops central_ops = {
-    .name = "central-disc", .next_time = grains_drive_periodic_next_time, .apply = grains_drive_heat_step,
+    .name = "central-disc", .next_time = grains_drive_periodic_next_time, .apply = central_step,
     .changes_all = 0, .samples_at_events = 1};
 /* the reference: every prediction rebuilt at every step */
 static const grains_driver_ops central_full_ops = {

@@ -27,8 +27,9 @@ static void velocity_on_sample(void *self, const grains_sim *sim)
     grains_vec2 cm = grains_sim_cm_velocity(sim);
     double scale = grains_histogram_scale(&o->hist);
     for (int32_t i = 0; i < sim->n; ++i) {
-        grains_histogram_add_scaled(&o->hist, sim->p[i].vx - cm.x, scale);
-        grains_histogram_add_scaled(&o->hist, sim->p[i].vy - cm.y, scale);
+        grains_vec2 v = grains_sim_velocity(sim, i); /* lab (the engine may store them in a moving frame) */
+        grains_histogram_add_scaled(&o->hist, v.x - cm.x, scale);
+        grains_histogram_add_scaled(&o->hist, v.y - cm.y, scale);
     }
 }
 
