@@ -314,6 +314,9 @@ static const grains_ckpt_field sim_fields[] = {
     SIM_FIELD(energy_in), SIM_FIELD(virial), SIM_FIELD(kinetic_energy), SIM_FIELD(guard_window),
     SIM_FIELD(guard_events), SIM_FIELD(guard_time), SIM_FIELD(next_progress_work), GRAINS_CKPT_RNG(grains_sim, rng_init),
     SIM_FIELD(neighbour_lists), SIM_FIELD(heating_fused), SIM_FIELD(nbr_active),
+    /* the co-moving frame (sim.h): the stored state is relative to it */
+    SIM_FIELD(frame_u.x), SIM_FIELD(frame_u.y), SIM_FIELD(frame_x.x), SIM_FIELD(frame_x.y), SIM_FIELD(frame_t),
+    SIM_FIELD(frame_moved), SIM_FIELD(comoving_frame),
 };
 #undef SIM_FIELD
 

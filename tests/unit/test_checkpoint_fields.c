@@ -54,6 +54,7 @@ static const member sim_not_stored[] = {
     MEMBER(grains_sim, observers),  MEMBER(grains_sim, n_observers), MEMBER(grains_sim, dirty),
     MEMBER(grains_sim, is_dirty),   MEMBER(grains_sim, n_dirty),   MEMBER(grains_sim, progress),
     MEMBER(grains_sim, progress_ctx), MEMBER(grains_sim, scan_avx2), MEMBER(grains_sim, nbr),
+    MEMBER(grains_sim, scan_fast), /* this build's gather (the same bits either way), like scan_avx2 */
 };
 
 static int not_stored(size_t byte)
@@ -134,10 +135,16 @@ static void drive_and_wall_states_round_trip(void **state)
         H5Fclose(f);
         assert_true((d.kick == NULL) == (back.kick == NULL));
         double *kick = back.kick;
+        uint64_t *marked = back.marked;
+        int32_t *kicked = back.kicked;
         back.kick = d.kick; /* scratch, not state */
+        back.marked = d.marked;
+        back.kicked = d.kicked;
         if (memcmp(&d, &back, sizeof d) != 0) fail_msg("drive %s: a field did not come back", grains_drive_names[k]);
         if (k == GRAINS_DRIVE_POISSON) assert_true(d.next_event > 0.0 && d.next_event < INFINITY);
         back.kick = kick;
+        back.marked = marked;
+        back.kicked = kicked;
         grains_drive_free(&back);
         grains_drive_free(&d);
         grains_sim_free(&sim);
