@@ -29,6 +29,13 @@ typedef struct grains_analyze_options {
  * centres within 6r, so any larger value already means "never"; this only bounds typos. */
 #define GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD 1000
 
+/* The version of the analysis, written to analysis.json as "analysis_version". Raise it
+ * whenever a change of the analysis changes its numbers: `grains reproduce` analyses a
+ * finished run again when its analysis.json has another version (or none), so a report
+ * never mixes fits of two versions. 2: sparse tail bins merged to
+ * GRAINS_FIT_MIN_POINT_COUNT counts per fit point (session 5; 1 or absent before). */
+#define GRAINS_ANALYSIS_VERSION 2
+
 /* fit_min 0, fit_max INFINITY, min_count 10, GRAINS_N6R_CLUSTER_THRESHOLD,
  * GRAINS_REGIME_P_THRESHOLD (grains/analysis.h). */
 grains_analyze_options grains_analyze_defaults(void);

@@ -719,6 +719,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     cJSON_AddStringToObject(root, "command", "analyze");
     cJSON_AddStringToObject(root, "grains_version", grains_version());
     cJSON_AddStringToObject(root, "git_revision", grains_git_revision());
+    cJSON_AddNumberToObject(root, "analysis_version", GRAINS_ANALYSIS_VERSION);
     cJSON *source = cJSON_AddObjectToObject(root, "source");
     cJSON_AddStringToObject(source, "file", "data.h5");
     H5Aiterate2(file, H5_INDEX_NAME, H5_ITER_INC, NULL, add_root_attribute, source);

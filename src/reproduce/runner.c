@@ -2,6 +2,7 @@
  * DIR/workspace/<id>/ holds a finished run (statepoint.json, summary.json, data.h5,
  * analysis.json and the tables); finished runs are skipped, so a repeated command
  * reuses them. Also small file helpers. */
+#include "grains/analyze.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -14,6 +15,7 @@
 
 #include <dirent.h>
 
+#include "grains/analyze.h"
 #include "grains/keyvalue.h"
 #include "grains/sweep.h"
 #include "grains/tables.h"
@@ -87,6 +89,28 @@ static int exists(const char *dir, const char *name)
 static int finished(const rp_run *r)
 {
     return exists(r->dir, "statepoint.json") && exists(r->dir, "summary.json") && exists(r->dir, "analysis.json");
+}
+
+/* A finished run whose analysis.json is of another analysis version (grains/analyze.h)
+ * is analysed again from its data.h5, so the report uses this grains' fits only.
+ * Returns 1 when it was re-analysed, 0 when it was current, -1 on failure (r->error). */
+static int refresh_analysis(rp_run *r)
+{
+    char path[RP_PATH + 64];
+    snprintf(path, sizeof path, "%s/analysis.json", r->dir);
+    char *text = rp_read_text(path);
+    cJSON *a = text ? cJSON_Parse(text) : NULL;
+    free(text);
+    const cJSON *v = a ? cJSON_GetObjectItemCaseSensitive(a, "analysis_version") : NULL;
+    int current = cJSON_IsNumber(v) && v->valuedouble == GRAINS_ANALYSIS_VERSION;
+    cJSON_Delete(a);
+    if (current) return 0;
+    char err[1024];
+    if (grains_analyze_dir(r->dir, NULL, NULL, err, sizeof err) != 0) {
+        snprintf(r->error, sizeof r->error, "analysing again (older analysis version): %.150s", err);
+        return -1;
+    }
+    return 1;
 }
 
 void rp_load_results(rp_context *ctx, rp_run *r)
@@ -170,19 +194,25 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
                 fprintf(stderr, "reproduce: %s/%s: %s\n", ctx->figures[i].name, g->name, why);
             keep_group_tables(ctx, &ctx->figures[i], g);
             double seconds = grains_now_seconds() - t0;
+            int reanalysed = 0;
             for (int j = 0; j < g->nruns; ++j) {
                 rp_run *r = &ctx->runs[g->runs[j]];
                 if (r->state != RP_PENDING) continue;
-                if (finished(r)) {
+                int refreshed = finished(r) ? refresh_analysis(r) : -1;
+                reanalysed += refreshed == 1;
+                if (refreshed >= 0) {
                     r->reused = already == g->nruns;
                     r->state = RP_DONE;
                     r->seconds = seconds;
                     rp_load_results(ctx, r);
                 } else {
                     r->state = RP_FAILED;
-                    failure_reason(ctx, r, r->error, sizeof r->error);
+                    if (!finished(r)) failure_reason(ctx, r, r->error, sizeof r->error);
                 }
             }
+            if (reanalysed && !ctx->opt->quiet)
+                fprintf(stderr, "reproduce: %s/%s: %d finished runs analysed again (their analysis.json was of an "
+                        "older analysis version)\n", ctx->figures[i].name, g->name, reanalysed);
         }
     (void)err;
     (void)errlen;

@@ -4,6 +4,8 @@
  * rerun, which reuses the runs); bad input exits 2 and writes nothing. */
 #include "test_support.h"
 
+#include "grains/analyze.h"
+
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
@@ -65,14 +67,15 @@ static int find_run(const char *out, double H, int replica, char *dir, size_t le
     return found;
 }
 
-/* Overwrite numbers of a run's analysis.json. */
-static void edit_analysis(const char *run, double alpha, double alpha_err, double alpha_sys)
+/* Overwrite numbers of a run's analysis.json (version: its analysis_version; 0 keeps it). */
+static void edit_analysis_version(const char *run, double alpha, double alpha_err, double alpha_sys, int version)
 {
     cJSON *analysis = ts_read_json(run, "analysis.json");
     assert_non_null(analysis);
     cJSON_ReplaceItemInObject(analysis, "alpha", cJSON_CreateNumber(alpha));
     cJSON_ReplaceItemInObject(analysis, "alpha_err", cJSON_CreateNumber(alpha_err));
     cJSON_ReplaceItemInObject(analysis, "alpha_sys", cJSON_CreateNumber(alpha_sys));
+    if (version) cJSON_ReplaceItemInObject(analysis, "analysis_version", cJSON_CreateNumber(version));
     char *text = cJSON_Print(analysis);
     cJSON_Delete(analysis);
     char path[4200];
@@ -82,6 +85,11 @@ static void edit_analysis(const char *run, double alpha, double alpha_err, doubl
     fputs(text, f);
     fclose(f);
     free(text);
+}
+
+static void edit_analysis(const char *run, double alpha, double alpha_err, double alpha_sys)
+{
+    edit_analysis_version(run, alpha, alpha_err, alpha_sys, 0);
 }
 
 /* Overwrite a run's two-regime verdict and exponents (no fit-range systematic). */
@@ -255,6 +263,20 @@ static void end_to_end_and_values_from_runs(void **state)
     html = ts_read_file(path, NULL);
     assert_non_null(strstr(html, "14 reused"));
     free(html);
+    /* a finished run analysed by an older analysis version (grains/analyze.h) is analysed
+     * again from its data.h5, not reused: the edited alpha is gone */
+    cJSON *current = ts_read_json(run1, "analysis.json");
+    assert_true(ts_json_number(current, "analysis_version") == GRAINS_ANALYSIS_VERSION);
+    cJSON_Delete(current);
+    edit_analysis_version(run0, 7.5, 0.01, 0.0, GRAINS_ANALYSIS_VERSION - 1);
+    edit_analysis(run1, 7.5, 0.01, 0.0);
+    assert_int_equal(reproduce(out, "", err, sizeof err), 0);
+    cJSON *fresh = ts_read_json(run0, "analysis.json"), *kept = ts_read_json(run1, "analysis.json");
+    assert_true(ts_json_number(fresh, "analysis_version") == GRAINS_ANALYSIS_VERSION);
+    assert_true(ts_json_number(fresh, "alpha") != 7.5 && isfinite(ts_json_number(fresh, "alpha")));
+    assert_true(ts_json_number(kept, "alpha") == 7.5); /* current version: reused */
+    cJSON_Delete(fresh);
+    cJSON_Delete(kept);
     check_counts(out);
     ts_rmtree(out);
 }
