@@ -24,29 +24,6 @@
 #include "grains/rundir.h"
 #include "grains/run.h"
 
-/* The root attribute name of an HDF5 file as a fixed-length string (malloc'ed), or NULL. */
-static char *root_string(hid_t f, const char *name)
-{
-    if (H5Aexists(f, name) <= 0) return NULL;
-    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
-    char *text = NULL;
-    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
-        size_t size = H5Tget_size(type);
-        hid_t mem = H5Tcopy(H5T_C_S1);
-        H5Tset_size(mem, size + 1);
-        text = size < ((size_t)1 << 20) ? calloc(size + 1, 1) : NULL;
-        if (text && H5Aread(a, mem, text) < 0) {
-            free(text);
-            text = NULL;
-        }
-        H5Tclose(mem);
-    }
-    if (type >= 0) H5Tclose(type);
-    if (a >= 0) H5Aclose(a);
-    return text;
-}
-
 /* Restamp the CRC-32 of dir/name over its contents; returns its run identity (malloc'ed)
  * or NULL. */
 static char *restamp(const char *dir, const char *name)
@@ -59,7 +36,7 @@ static char *restamp(const char *dir, const char *name)
     hid_t f = H5Fopen(path, H5F_ACC_RDWR, fapl);
     H5Pclose(fapl);
     if (f < 0) return NULL;
-    char *identity = root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY);
+    char *identity = grains_h5_get_attr_string(f, GRAINS_CK_ATTR_RUN_IDENTITY, (size_t)1 << 20);
     uint32_t crc;
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     if (root >= 0 && grains_h5_state_crc32(f, GRAINS_CK_ATTR_CRC, &crc) == 0) {

@@ -127,5 +127,8 @@ int grains_h5_read_histogram(hid_t file, const char *path, grains_histogram *h);
 int grains_h5_read_doubles(hid_t file, const char *path, double **x, size_t *n);
 int grains_h5_read_u64s(hid_t file, const char *path, uint64_t **x, size_t *n);
 int grains_h5_get_attr_double(hid_t loc, const char *obj, const char *name, double *value);
+/* A fixed-length string attribute of loc (malloc'ed; at most max_bytes long), or NULL when
+ * it is missing, of another type, too long or unreadable. */
+char *grains_h5_get_attr_string(hid_t loc, const char *name, size_t max_bytes);
 
 #endif

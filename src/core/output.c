@@ -612,6 +612,28 @@ int grains_h5_set_attr_double(hid_t loc, const char *name, double value)
     return rc;
 }
 
+char *grains_h5_get_attr_string(hid_t loc, const char *name, size_t max_bytes)
+{
+    if (H5Aexists(loc, name) <= 0) return NULL;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
+    char *text = NULL;
+    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
+        size_t size = H5Tget_size(type);
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mem, size + 1);
+        text = size <= max_bytes ? calloc(size + 1, 1) : NULL;
+        if (text && H5Aread(a, mem, text) < 0) {
+            free(text);
+            text = NULL;
+        }
+        H5Tclose(mem);
+    }
+    if (type >= 0) H5Tclose(type);
+    if (a >= 0) H5Aclose(a);
+    return text;
+}
+
 int grains_h5_set_attr_string(hid_t loc, const char *name, const char *value)
 {
     hid_t type = H5Tcopy(H5T_C_S1);

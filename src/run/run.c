@@ -538,29 +538,6 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     return 0;
 }
 
-/* A root attribute holding a fixed-length string (malloc'ed), or NULL. */
-static char *read_root_string(hid_t f, const char *name)
-{
-    if (H5Aexists(f, name) <= 0) return NULL;
-    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
-    hid_t type = a >= 0 ? H5Aget_type(a) : -1;
-    char *text = NULL;
-    if (type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) == 0) {
-        size_t size = H5Tget_size(type);
-        hid_t mem = H5Tcopy(H5T_C_S1);
-        H5Tset_size(mem, size + 1);
-        text = size < ((size_t)1 << 24) ? calloc(size + 1, 1) : NULL;
-        if (text && H5Aread(a, mem, text) < 0) {
-            free(text);
-            text = NULL;
-        }
-        H5Tclose(mem);
-    }
-    if (type >= 0) H5Tclose(type);
-    if (a >= 0) H5Aclose(a);
-    return text;
-}
-
 /* Whether checkpoint path is usable: readable, intact (its CRC-32 matches every
  * byte of its state) and of the run that owns the directory. 0 with its sequence
  * number, else -1 with the reason in why. */
@@ -601,7 +578,7 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
         snprintf(why, whylen, "it has checkpoint_layout %g of %s grains, this grains reads only layout %d (named "
                  "fields); finish the run with the grains that started it, or run it again",
                  layout, layout < GRAINS_CK_LAYOUT ? "an older" : "a newer", GRAINS_CK_LAYOUT);
-    else if (!(owner = read_root_string(f, GRAINS_CK_ATTR_RUN_IDENTITY)) || strcmp(owner, identity))
+    else if (!(owner = grains_h5_get_attr_string(f, GRAINS_CK_ATTR_RUN_IDENTITY, (size_t)1 << 24)) || strcmp(owner, identity))
         snprintf(why, whylen, "it belongs to another run than the one that owns the directory");
     else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_SEQUENCE, &seq) != 0)
         snprintf(why, whylen, "it has no sequence number");
