@@ -45,6 +45,10 @@ extern const grains_kv_options grains_sweep_spec_syntax;
 int grains_sweep_spec_parse_file(const char *path, grains_sweep_spec **spec, char *err, size_t errlen);
 int grains_sweep_spec_parse_string(const char *text, const char *name, grains_sweep_spec **spec,
                                    char *err, size_t errlen);
+/* The same, refusing (before any run is built) a SPEC of more than max_runs runs (at
+ * most the sweep's own limit): for callers with a smaller limit, e.g. reproduce's presets. */
+int grains_sweep_spec_parse_string_max(const char *text, const char *name, size_t max_runs, grains_sweep_spec **spec,
+                                       char *err, size_t errlen);
 void grains_sweep_spec_free(grains_sweep_spec *spec);
 
 /* "run" or "model". */

@@ -351,7 +351,7 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
         snprintf(name, sizeof name, "preset %s/%s", fig->name, g->name);
         grains_sweep_spec_free(g->spec);
         g->spec = NULL;
-        int rc = grains_sweep_spec_parse_string(text, name, &g->spec, err, errlen);
+        int rc = grains_sweep_spec_parse_string_max(text, name, RP_MAX_RUNS, &g->spec, err, errlen);
         free(text);
         if (rc) return -1;
     }

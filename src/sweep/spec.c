@@ -429,6 +429,7 @@ typedef struct parsed_text {
     size_t nlines, cap_lines;
     int has_points_section;
     char name[256];   /* of the SPEC, for messages */
+    size_t max_runs;  /* refused above this many runs, before any run is built */
 } parsed_text;
 
 static void parsed_free(parsed_text *t)
@@ -743,16 +744,16 @@ static int build_jobs(parsed_text *t, grains_sweep_spec *s, char *err, size_t er
     for (size_t k = 0; k < t->nentries; ++k)
         if (!is_sweep_key(t->entry[k].name)) {
             param[nparams++] = &t->entry[k];
-            too_many |= __builtin_mul_overflow(product, t->entry[k].values.n, &product) || product > MAX_RUNS;
+            too_many |= __builtin_mul_overflow(product, t->entry[k].values.n, &product) || product > t->max_runs;
         }
     if (t->has_points_section && t->nlines == 0) {
         snprintf(err, errlen, "%s: the [points] section lists no point", t->name);
         goto done;
     }
     too_many |= __builtin_mul_overflow(product, nlines, &njobs) ||
-                __builtin_mul_overflow(njobs, (size_t)s->replicas, &njobs) || njobs > MAX_RUNS;
+                __builtin_mul_overflow(njobs, (size_t)s->replicas, &njobs) || njobs > t->max_runs;
     if (too_many) {
-        snprintf(err, errlen, "%s: the sweep has more than %d runs (points x replicas)", t->name, MAX_RUNS);
+        snprintf(err, errlen, "%s: the sweep has more than %zu runs (points x replicas)", t->name, t->max_runs);
         goto done;
     }
     s->npoints = product * nlines;
@@ -876,9 +877,16 @@ done:
 int grains_sweep_spec_parse_string(const char *text, const char *name, grains_sweep_spec **out, char *err,
                                    size_t errlen)
 {
+    return grains_sweep_spec_parse_string_max(text, name, MAX_RUNS, out, err, errlen);
+}
+
+int grains_sweep_spec_parse_string_max(const char *text, const char *name, size_t max_runs, grains_sweep_spec **out,
+                                       char *err, size_t errlen)
+{
     *out = NULL;
     parsed_text t;
     memset(&t, 0, sizeof t);
+    t.max_runs = max_runs < (size_t)MAX_RUNS ? max_runs : (size_t)MAX_RUNS;
     grains_sweep_spec *s = calloc(1, sizeof *s);
     void *scratch = NULL;
     int rc = -1;

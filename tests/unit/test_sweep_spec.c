@@ -337,6 +337,26 @@ static void bad_specs_exit_2_write_nothing(void **state)
     free(dir);
 }
 
+/* A caller's smaller limit refuses the SPEC before any run is built, naming the limit
+ * (reproduce's presets: a range of 1e5 values used to build every run first). */
+static void a_smaller_run_limit_refuses_before_building(void **state)
+{
+    (void)state;
+    const char *text = "replicas = 3\nn = 100\nphi = 0.01, 0.02\n"; /* 6 runs */
+    grains_sweep_spec *spec = NULL;
+    char err[1024] = "";
+    assert_int_equal(grains_sweep_spec_parse_string_max(text, "limited", 5, &spec, err, sizeof err), -1);
+    assert_null(spec);
+    assert_non_null(strstr(err, "more than 5 runs"));
+    assert_int_equal(grains_sweep_spec_parse_string_max(text, "limited", 6, &spec, err, sizeof err), 0);
+    assert_int_equal(grains_sweep_spec_size(spec), 6);
+    grains_sweep_spec_free(spec);
+    /* a range of 1e5 values: refused at once against a limit of 1024 */
+    assert_int_equal(grains_sweep_spec_parse_string_max("tc = 1:100000:1\n", "wide", 1024, &spec, err, sizeof err),
+                     -1);
+    assert_non_null(strstr(err, "more than 1024 runs"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -347,6 +367,7 @@ int main(void)
         cmocka_unit_test(statepoint_is_pythons_canonical_json),
         cmocka_unit_test(seeds_depend_only_on_the_run),
         cmocka_unit_test(bad_specs_exit_2_write_nothing),
+        cmocka_unit_test(a_smaller_run_limit_refuses_before_building),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
