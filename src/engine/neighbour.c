@@ -33,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine_internal.h"
 #include "scan.h"
 
 #ifdef __SSE2__
@@ -202,15 +203,9 @@ static int build(grains_sim *sim, grains_neighbours *nb)
         if (cx > 0 && cx + 1 < m && cy + 1 < m) {
             /* an inner cell: the forward cells' slots gathered without a branch per cell
              * (as scan_half_sparse), the pairs kept without a branch per candidate */
-            const int32_t next[4] = {c + 1, c + m - 1, c + m, c + m + 1};
-            int32_t cand[4 * GRAINS_CELL_SLOTS];
-            int nc = 0, crowded = 0;
-            for (int k = 0; k < 4; ++k) {
-                const grains_cell *cell = &sim->cells[next[k]];
-                memcpy(cand + nc, cell->slot, sizeof cell->slot);
-                nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-                crowded |= cell->overflow >= 0;
-            }
+            int32_t next[4], cand[4 * GRAINS_CELL_SLOTS];
+            int crowded;
+            const int nc = grains_forward_slots(sim, c, next, cand, &crowded);
             if (reserve_pairs(nb, np + (size_t)nc) != 0) return -1;
             int32_t *pi = nb->pi, *pj = nb->pj;
             for (int q = 0; q < nc; ++q) {

@@ -539,17 +539,9 @@ static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
     const int32_t m = sim->cells_per_side;
     if (cx > 0 && cx + 1 < m && cy + 1 < m) {
         /* an inner cell: the forward cells need no wrap and no image shift */
-        /* slots gathered without a branch per cell (an empty cell's count is 0: a
-         * branch on it is mispredicted a third of the time at occupancy 0.3) */
-        const int32_t next[4] = {own + 1, own + m - 1, own + m, own + m + 1};
-        int32_t cand[4 * GRAINS_CELL_SLOTS];
-        int nc = 0, crowded = 0;
-        for (int k = 0; k < 4; ++k) {
-            const grains_cell *cell = &sim->cells[next[k]];
-            memcpy(cand + nc, cell->slot, sizeof cell->slot);
-            nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-            crowded |= cell->overflow >= 0;
-        }
+        int32_t next[4], cand[4 * GRAINS_CELL_SLOTS];
+        int crowded;
+        const int nc = grains_forward_slots(sim, own, next, cand, &crowded);
         for (int q = 0; q < nc; ++q) scan_pair_apply(sim, &ps, cand[q], scan_pair_time_early(sim, &ps, cand[q], 0.0, 0.0));
         if (crowded)
             for (int k = 0; k < 4; ++k)
