@@ -361,11 +361,13 @@ static int links_compact(hid_t file)
     return compact;
 }
 
-/* Open group path, creating each missing component with compact storage. */
-static hid_t open_compact_groups(hid_t file, char *path)
+/* Open group path, creating each missing component without timestamps (HDF5's
+ * intermediate groups would carry the creation second: the same run, other bytes) and,
+ * when compact, with compact storage. */
+static hid_t open_groups(hid_t file, char *path, int compact)
 {
     hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-    int ok = gcpl >= 0 && set_compact(gcpl) == 0 && H5Pset_obj_track_times(gcpl, 0) >= 0;
+    int ok = gcpl >= 0 && (!compact || set_compact(gcpl) == 0) && H5Pset_obj_track_times(gcpl, 0) >= 0;
     for (char *p = path; ok && *p; ++p) {
         if (*p != '/' && p[1] != '\0') continue;
         char keep = 0;
@@ -398,17 +400,7 @@ static hid_t open_parent(hid_t file, const char *path, char *leaf, size_t leafle
     }
     *slash = '\0';
     snprintf(leaf, leaflen, "%s", slash + 1);
-    if (links_compact(file)) return open_compact_groups(file, buf);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-    H5Pset_obj_track_times(gcpl, 0); /* no timestamps: same run, same bytes */
-    hid_t g;
-    if (H5Lexists(file, buf, H5P_DEFAULT) > 0) g = H5Gopen2(file, buf, H5P_DEFAULT);
-    else g = H5Gcreate2(file, buf, lcpl, gcpl, H5P_DEFAULT);
-    H5Pclose(gcpl);
-    H5Pclose(lcpl);
-    return g;
+    return open_groups(file, buf, links_compact(file));
 }
 
 static int read_array(hid_t file, const char *path, hid_t type, size_t elsize, void **x, size_t *n);
