@@ -91,26 +91,13 @@ static int finished(const rp_run *r)
     return exists(r->dir, "statepoint.json") && exists(r->dir, "summary.json") && exists(r->dir, "analysis.json");
 }
 
-/* A finished run whose analysis.json is of another analysis version (grains/analyze.h)
- * is analysed again from its data.h5, so the report uses this grains' fits only.
- * Returns 1 when it was re-analysed, 0 when it was current, -1 on failure (r->error). */
-static int refresh_analysis(rp_run *r)
+/* Whether a loaded run's analysis.json is of this grains' analysis version
+ * (grains/analyze.h); a run of another version is analysed again from its data.h5, so
+ * the report uses this grains' fits only. */
+static int analysis_is_current(const rp_run *r)
 {
-    char path[RP_PATH + 64];
-    snprintf(path, sizeof path, "%s/analysis.json", r->dir);
-    char *text = rp_read_text(path);
-    cJSON *a = text ? cJSON_Parse(text) : NULL;
-    free(text);
-    const cJSON *v = a ? cJSON_GetObjectItemCaseSensitive(a, "analysis_version") : NULL;
-    int current = cJSON_IsNumber(v) && v->valuedouble == GRAINS_ANALYSIS_VERSION;
-    cJSON_Delete(a);
-    if (current) return 0;
-    char err[1024];
-    if (grains_analyze_dir(r->dir, NULL, NULL, err, sizeof err) != 0) {
-        snprintf(r->error, sizeof r->error, "analysing again (older analysis version): %.150s", err);
-        return -1;
-    }
-    return 1;
+    const cJSON *v = r->analysis ? cJSON_GetObjectItemCaseSensitive(r->analysis, "analysis_version") : NULL;
+    return cJSON_IsNumber(v) && v->valuedouble == GRAINS_ANALYSIS_VERSION;
 }
 
 void rp_load_results(rp_context *ctx, rp_run *r)
@@ -198,16 +185,25 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
             for (int j = 0; j < g->nruns; ++j) {
                 rp_run *r = &ctx->runs[g->runs[j]];
                 if (r->state != RP_PENDING) continue;
-                int refreshed = finished(r) ? refresh_analysis(r) : -1;
-                reanalysed += refreshed == 1;
-                if (refreshed >= 0) {
+                if (finished(r)) {
                     r->reused = already == g->nruns;
                     r->state = RP_DONE;
                     r->seconds = seconds;
                     rp_load_results(ctx, r);
+                    if (r->state == RP_DONE && !analysis_is_current(r)) {
+                        char why[1024];
+                        if (grains_analyze_dir(r->dir, NULL, NULL, why, sizeof why) != 0) {
+                            r->state = RP_FAILED;
+                            snprintf(r->error, sizeof r->error, "analysing again (older analysis version): %.150s",
+                                     why);
+                        } else {
+                            ++reanalysed;
+                            rp_load_results(ctx, r);
+                        }
+                    }
                 } else {
                     r->state = RP_FAILED;
-                    if (!finished(r)) failure_reason(ctx, r, r->error, sizeof r->error);
+                    failure_reason(ctx, r, r->error, sizeof r->error);
                 }
             }
             if (reanalysed && !ctx->opt->quiet)
