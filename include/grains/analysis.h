@@ -191,6 +191,11 @@ typedef struct grains_two_regime_fit {
 int grains_fit_two_regime(const double *x, const double *y, const double *y_err, size_t n,
                           grains_two_regime_fit *fit);
 double grains_two_regime_fit_eval(const grains_two_regime_fit *fit, double x);
+/* The same fit with GSL's SVD least squares at every grid point of the scan (the
+ * reference: grains_fit_two_regime scans by normal equations and refits only the chosen
+ * point by the SVD; tests/unit/test_fit_scan.c compares the two). */
+int grains_fit_two_regime_reference(const double *x, const double *y, const double *y_err, size_t n,
+                                    grains_two_regime_fit *fit);
 
 
 /* Three regimes, two crossovers (the paper's outer rings under wall heating: alpha_1,
@@ -215,6 +220,9 @@ typedef struct grains_three_regime_fit {
 int grains_fit_three_regime(const double *x, const double *y, const double *y_err, size_t n,
                             grains_three_regime_fit *fit);
 double grains_three_regime_fit_eval(const grains_three_regime_fit *fit, double x);
+/* The reference of grains_fit_three_regime: the SVD at every grid point. */
+int grains_fit_three_regime_reference(const double *x, const double *y, const double *y_err, size_t n,
+                                      grains_three_regime_fit *fit);
 /* The fits to the valid points of t with fit_min <= u <= fit_max: one exponent, two
  * regimes and (three not NULL) three regimes, from one selection of the points. The
  * error of the common normalisation (t->norm_rel_err) is propagated by refitting with

@@ -53,16 +53,39 @@ double grains_stretched_fit_eval(const grains_stretched_fit *fit, double x)
 
 /* Weighted least squares of y = c0 + c1 x + c2 (x - x_c)_+ at fixed x_c.
  * alpha_1 = -c1, alpha_2 = -(c1 + c2). Returns chi2 (or INFINITY). */
+/* Suffix sums from one point to the last, in x' = x - x_mean and y' = y - y_mean. */
+typedef struct piecewise_sums {
+    double w, wx, wxx, wy, wxy;
+} piecewise_sums;
+
 typedef struct piecewise_work {
     gsl_matrix *X, *cov;
     gsl_vector *y, *w, *c;
     gsl_multifit_linear_workspace *ws;
+    /* the scan's normal equations: origins, suffix sums (n + 1, the last zero), sum w y'^2 */
+    double x_mean, y_mean, wyy;
+    piecewise_sums *suffix;
 } piecewise_work;
 
 /* The weighted linear least-squares problem of a piecewise-linear fit with p
  * coefficients to n points (weights 1/err^2). */
-static void piecewise_work_alloc(piecewise_work *k, const double *y, const double *y_err, size_t n, size_t p)
+static void piecewise_work_alloc(piecewise_work *k, const double *x, const double *y, const double *y_err, size_t n,
+                                 size_t p)
 {
+    k->x_mean = k->y_mean = k->wyy = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        k->x_mean += x[i] / (double)n;
+        k->y_mean += y[i] / (double)n;
+    }
+    k->suffix = calloc(n + 1, sizeof *k->suffix);
+    if (k->suffix)
+        for (size_t i = n; i-- > 0;) {
+            const double w = 1.0 / (y_err[i] * y_err[i]), xp = x[i] - k->x_mean, yp = y[i] - k->y_mean;
+            k->suffix[i] = (piecewise_sums){k->suffix[i + 1].w + w, k->suffix[i + 1].wx + w * xp,
+                                            k->suffix[i + 1].wxx + w * xp * xp, k->suffix[i + 1].wy + w * yp,
+                                            k->suffix[i + 1].wxy + w * xp * yp};
+            k->wyy += w * yp * yp;
+        }
     k->X = gsl_matrix_alloc(n, p);
     k->cov = gsl_matrix_alloc(p, p);
     k->y = gsl_vector_alloc(n);
@@ -77,6 +100,7 @@ static void piecewise_work_alloc(piecewise_work *k, const double *y, const doubl
 
 static void piecewise_work_free(piecewise_work *k)
 {
+    free(k->suffix);
     gsl_multifit_linear_free(k->ws);
     gsl_vector_free(k->c);
     gsl_vector_free(k->w);
@@ -85,20 +109,121 @@ static void piecewise_work_free(piecewise_work *k)
     gsl_matrix_free(k->X);
 }
 
-static double two_regime_at(piecewise_work *k, const double *x, size_t n, double x_c)
+/* The reference solve: GSL's SVD least squares of the design matrix (basis 1, x and
+ * (x - knot)_+ per knot), chi2 returned, coefficients and covariance in k. */
+static double piecewise_svd_at(piecewise_work *k, const double *x, size_t n, const double *knots, size_t nknots)
 {
     for (size_t i = 0; i < n; ++i) {
         gsl_matrix_set(k->X, i, 0, 1.0);
         gsl_matrix_set(k->X, i, 1, x[i]);
-        gsl_matrix_set(k->X, i, 2, x[i] > x_c ? x[i] - x_c : 0.0);
+        for (size_t j = 0; j < nknots; ++j)
+            gsl_matrix_set(k->X, i, 2 + j, x[i] > knots[j] ? x[i] - knots[j] : 0.0);
     }
     double chi2;
     if (gsl_multifit_wlinear(k->X, k->w, k->y, k->c, k->cov, &chi2, k->ws) != 0) return INFINITY;
     return chi2;
 }
 
-int grains_fit_two_regime(const double *x, const double *y, const double *y_err, size_t n,
-                          grains_two_regime_fit *fit)
+/* The scan's solve: the same least squares by its normal equations A c = r, over the
+ * basis (1, x', (x' - k'_j)_+) with x' = x - x_mean, y' = y - y_mean (k' the knot less
+ * x_mean; the origins keep A and the chi2 sum well conditioned). x is sorted, so every
+ * entry is a few suffix sums S_f(J) = sum_{i >= J} w f_i with J the first point above a
+ * knot, e.g.
+ *   sum w (x' - k')_+^2 = S_xx(J) - 2 k' S_x(J) + k'^2 S_1(J),
+ *   sum w (x' - k1')_+ (x' - k2')_+ = S_xx(J2) - (k1' + k2') S_x(J2) + k1' k2' S_1(J2),
+ * and chi2 = sum w y'^2 - c.r at the solution: O(1) per grid point (after a binary
+ * search), against GSL's SVD of the n x p design matrix (~80% of a run's analysis
+ * before). The slopes and chi2 are those of the SVD to round-off
+ * (tests/unit/test_fit_scan.c); only the chosen grid point is refitted by the SVD, so
+ * every reported number and error comes from it. The 4 x 4 Cholesky is written here
+ * rather than taken from GSL because GSL's calls its error handler (abort by default) on
+ * a matrix that is not positive definite, where the scan must only skip the point.
+ * Returns chi2 (INFINITY if A is singular); slopes[j] = coefficient 1 + j (the x slope,
+ * then one per knot). */
+static size_t first_above(const double *x, size_t n, double v)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (x[mid] <= v) lo = mid + 1; else hi = mid;
+    }
+    return lo;
+}
+
+static double piecewise_normal_at(const piecewise_work *k, const double *x, size_t n, const double *knots,
+                                  size_t nknots, double *slopes)
+{
+    enum { PMAX = 4 };
+    const size_t p = 2 + nknots;
+    const piecewise_sums *S = k->suffix;
+    double A[PMAX][PMAX], r[PMAX];
+    A[0][0] = S[0].w;
+    A[1][0] = S[0].wx;
+    A[1][1] = S[0].wxx;
+    r[0] = S[0].wy;
+    r[1] = S[0].wxy;
+    for (size_t j = 0; j < nknots; ++j) {
+        const double kj = knots[j] - k->x_mean;
+        const piecewise_sums *s = &S[first_above(x, n, knots[j])];
+        const size_t a = 2 + j;
+        A[a][0] = s->wx - kj * s->w;
+        A[a][1] = s->wxx - kj * s->wx;
+        for (size_t i = 0; i < j; ++i) { /* knots ascending: the later knot's suffix is inside */
+            const double ki = knots[i] - k->x_mean;
+            A[a][2 + i] = s->wxx - (ki + kj) * s->wx + ki * kj * s->w;
+        }
+        A[a][a] = s->wxx - 2.0 * kj * s->wx + kj * kj * s->w;
+        r[a] = s->wxy - kj * s->wy;
+    }
+    /* A = L L^T in place (lower triangle) */
+    for (size_t a = 0; a < p; ++a) {
+        for (size_t c = 0; c <= a; ++c) {
+            double sum = A[a][c];
+            for (size_t q = 0; q < c; ++q) sum -= A[a][q] * A[c][q];
+            if (a == c) {
+                if (!(sum > 0.0)) return INFINITY;
+                A[a][a] = sqrt(sum);
+            } else {
+                A[a][c] = sum / A[c][c];
+            }
+        }
+    }
+    double coef[PMAX];
+    for (size_t a = 0; a < p; ++a) { /* L z = r */
+        double sum = r[a];
+        for (size_t q = 0; q < a; ++q) sum -= A[a][q] * coef[q];
+        coef[a] = sum / A[a][a];
+    }
+    for (size_t a = p; a-- > 0;) { /* L^T c = z */
+        double sum = coef[a];
+        for (size_t q = a + 1; q < p; ++q) sum -= A[q][a] * coef[q];
+        coef[a] = sum / A[a][a];
+    }
+    double chi2 = k->wyy;
+    for (size_t a = 0; a < p; ++a) chi2 -= coef[a] * r[a];
+    for (size_t a = 1; a < p; ++a) slopes[a - 1] = coef[a];
+    if (!isfinite(chi2)) return INFINITY;
+    return fmax(chi2, 0.0);
+}
+
+/* One grid point of a scan: chi2 and the slope coefficients (c1, c2[, c3]). */
+static double piecewise_scan_at(piecewise_work *k, const double *x, size_t n,
+                                const double *knots, size_t nknots, int reference, double *slopes)
+{
+    if (!reference && k->suffix)
+        return piecewise_normal_at(k, x, n, knots, nknots, slopes);
+    double chi2 = piecewise_svd_at(k, x, n, knots, nknots);
+    for (size_t j = 0; j < 1 + nknots; ++j) slopes[j] = gsl_vector_get(k->c, 1 + j);
+    return chi2;
+}
+
+static double two_regime_at(piecewise_work *k, const double *x, size_t n, double x_c)
+{
+    return piecewise_svd_at(k, x, n, &x_c, 1);
+}
+
+static int fit_two_regime(const double *x, const double *y, const double *y_err, size_t n,
+                          grains_two_regime_fit *fit, int reference)
 {
     memset(fit, 0, sizeof *fit);
     fit->alpha_1 = fit->alpha_2 = fit->x_c = fit->v_c = NAN;
@@ -111,7 +236,7 @@ int grains_fit_two_regime(const double *x, const double *y, const double *y_err,
         if (!(x[i] > x[i - 1])) return -1;
 
     piecewise_work k;
-    piecewise_work_alloc(&k, y, y_err, n, 3);
+    piecewise_work_alloc(&k, x, y, y_err, n, 3);
 
     /* Scan x_c from the m-th point to the (n-m)-th so both regimes keep at
      * least m points; chi2(x_c) is smooth between points, so a grid much
@@ -131,9 +256,10 @@ int grains_fit_two_regime(const double *x, const double *y, const double *y_err,
     size_t best = 0;
     for (size_t g = 0; g < ngrid; ++g) {
         double xc = lo + (hi - lo) * (double)g / (double)(ngrid - 1);
-        chi2[g] = two_regime_at(&k, x, n, xc);
-        a1[g] = -gsl_vector_get(k.c, 1);
-        a2[g] = -(gsl_vector_get(k.c, 1) + gsl_vector_get(k.c, 2));
+        double slopes[2];
+        chi2[g] = piecewise_scan_at(&k, x, n, &xc, 1, reference, slopes);
+        a1[g] = -slopes[0];
+        a2[g] = -(slopes[0] + slopes[1]);
         if (chi2[g] < chi2[best]) best = g;
     }
     if (!isfinite(chi2[best])) goto done;
@@ -180,6 +306,18 @@ done:
     free(a2);
     piecewise_work_free(&k);
     return rc;
+}
+
+int grains_fit_two_regime(const double *x, const double *y, const double *y_err, size_t n,
+                          grains_two_regime_fit *fit)
+{
+    return fit_two_regime(x, y, y_err, n, fit, 0);
+}
+
+int grains_fit_two_regime_reference(const double *x, const double *y, const double *y_err, size_t n,
+                                    grains_two_regime_fit *fit)
+{
+    return fit_two_regime(x, y, y_err, n, fit, 1);
 }
 
 double grains_two_regime_fit_eval(const grains_two_regime_fit *fit, double x)
@@ -305,33 +443,15 @@ int grains_compare_regimes(const grains_stretched_fit *one, const grains_two_reg
 
 static double three_regime_at(piecewise_work *k, const double *x, size_t n, double x1, double x2)
 {
-    for (size_t i = 0; i < n; ++i) {
-        gsl_matrix_set(k->X, i, 0, 1.0);
-        gsl_matrix_set(k->X, i, 1, x[i]);
-        gsl_matrix_set(k->X, i, 2, x[i] > x1 ? x[i] - x1 : 0.0);
-        gsl_matrix_set(k->X, i, 3, x[i] > x2 ? x[i] - x2 : 0.0);
-    }
-    double chi2;
-    if (gsl_multifit_wlinear(k->X, k->w, k->y, k->c, k->cov, &chi2, k->ws) != 0) return INFINITY;
-    return chi2;
-}
-
-/* number of points with x <= v (x sorted) */
-static size_t count_upto(const double *x, size_t n, double v)
-{
-    size_t lo = 0, hi = n;
-    while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (x[mid] <= v) lo = mid + 1; else hi = mid;
-    }
-    return lo;
+    const double knots[2] = {x1, x2};
+    return piecewise_svd_at(k, x, n, knots, 2);
 }
 
 /* the breakpoints leave every regime at least m points */
 static int three_regime_allowed(const double *x, size_t n, size_t m, double x1, double x2)
 {
     if (!(x1 < x2)) return 0;
-    size_t n1 = count_upto(x, n, x1), n2 = count_upto(x, n, x2);
+    size_t n1 = first_above(x, n, x1), n2 = first_above(x, n, x2);
     return n1 >= m && n2 - n1 >= m && n - n2 >= m;
 }
 
@@ -339,8 +459,8 @@ typedef struct three_regime_point {
     double x1, x2, chi2, a1, a2, a3;
 } three_regime_point;
 
-int grains_fit_three_regime(const double *x, const double *y, const double *y_err, size_t n,
-                            grains_three_regime_fit *fit)
+static int fit_three_regime(const double *x, const double *y, const double *y_err, size_t n,
+                            grains_three_regime_fit *fit, int reference)
 {
     memset(fit, 0, sizeof *fit);
     fit->alpha_1 = fit->alpha_2 = fit->alpha_3 = fit->x_c1 = fit->x_c2 = fit->v_c1 = fit->v_c2 = NAN;
@@ -352,7 +472,7 @@ int grains_fit_three_regime(const double *x, const double *y, const double *y_er
         if (!(x[i] > x[i - 1])) return -1;
 
     piecewise_work k;
-    piecewise_work_alloc(&k, y, y_err, n, 4);
+    piecewise_work_alloc(&k, x, y, y_err, n, 4);
     /* a coarse grid of pairs, then a finer one about the best: chi2 is smooth between
      * points, and a full fine grid in two dimensions would cost G^2 fits */
     enum { COARSE = 64, FINE = 25 };
@@ -371,9 +491,11 @@ int grains_fit_three_regime(const double *x, const double *y, const double *y_er
         for (int g2 = g1 + 1; g2 < COARSE; ++g2) {
             double x1 = lo + step * g1, x2 = lo + step * g2;
             if (!three_regime_allowed(x, n, m, x1, x2)) continue;
-            double c2 = three_regime_at(&k, x, n, x1, x2);
+            const double knots[2] = {x1, x2};
+            double sl[3];
+            double c2 = piecewise_scan_at(&k, x, n, knots, 2, reference, sl);
             if (!isfinite(c2)) continue;
-            double c1 = gsl_vector_get(k.c, 1), cc2 = gsl_vector_get(k.c, 2), c3 = gsl_vector_get(k.c, 3);
+            double c1 = sl[0], cc2 = sl[1], c3 = sl[2];
             pts[np] = (three_regime_point){x1, x2, c2, -c1, -(c1 + cc2), -(c1 + cc2 + c3)};
             if (best == SIZE_MAX || c2 < pts[best].chi2) best = np;
             ++np;
@@ -385,9 +507,11 @@ int grains_fit_three_regime(const double *x, const double *y, const double *y_er
             double x1 = bx1 + step * (f1 - (FINE - 1) / 2) / ((FINE - 1) / 2);
             double x2 = bx2 + step * (f2 - (FINE - 1) / 2) / ((FINE - 1) / 2);
             if (x1 < lo || x2 > hi || !three_regime_allowed(x, n, m, x1, x2)) continue;
-            double c2 = three_regime_at(&k, x, n, x1, x2);
+            const double knots[2] = {x1, x2};
+            double sl[3];
+            double c2 = piecewise_scan_at(&k, x, n, knots, 2, reference, sl);
             if (!isfinite(c2)) continue;
-            double c1 = gsl_vector_get(k.c, 1), cc2 = gsl_vector_get(k.c, 2), c3 = gsl_vector_get(k.c, 3);
+            double c1 = sl[0], cc2 = sl[1], c3 = sl[2];
             pts[np] = (three_regime_point){x1, x2, c2, -c1, -(c1 + cc2), -(c1 + cc2 + c3)};
             if (c2 < pts[best].chi2) best = np;
             ++np;
@@ -425,6 +549,18 @@ done:
     free(pts);
     piecewise_work_free(&k);
     return rc;
+}
+
+int grains_fit_three_regime(const double *x, const double *y, const double *y_err, size_t n,
+                            grains_three_regime_fit *fit)
+{
+    return fit_three_regime(x, y, y_err, n, fit, 0);
+}
+
+int grains_fit_three_regime_reference(const double *x, const double *y, const double *y_err, size_t n,
+                                      grains_three_regime_fit *fit)
+{
+    return fit_three_regime(x, y, y_err, n, fit, 1);
 }
 
 double grains_three_regime_fit_eval(const grains_three_regime_fit *fit, double x)
