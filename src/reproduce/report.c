@@ -201,18 +201,8 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
                 snprintf(res->verdict, sizeof res->verdict, "run failed: %s", ctx->runs[runs[i]].error);
                 return;
             }
-        /* highest eta whose source flag (cluster.clustered, n6r.bimodal) is true and the lowest eta above it where it is not */
-        double lo = -1, hi = 2;
-        for (int i = 0; i < n; ++i) {
-            rp_run *r = &ctx->runs[runs[i]];
-            double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
-            if (cJSON_IsTrue(rp_json_path(r->analysis, ref.path)) && eta > lo) lo = eta;
-        }
-        for (int i = 0; i < n; ++i) {
-            rp_run *r = &ctx->runs[runs[i]];
-            double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
-            if (!cJSON_IsTrue(rp_json_path(r->analysis, ref.path)) && eta > lo && eta < hi) hi = eta;
-        }
+        rp_transition tr = rp_find_transition(ctx, runs, n, ref.path);
+        double lo = tr.lo, hi = tr.hi;
         double plo = 0, phi_ = 0;
         sscanf(paper, "%lf-%lf", &plo, &phi_);
         if (lo < 0) {
@@ -227,7 +217,8 @@ static void evaluate(rp_context *ctx, const char *figure, const char *paper, dou
             snprintf(res->verdict, sizeof res->verdict, "clustered at every eta");
             return;
         }
-        snprintf(res->ours, sizeof res->ours, "between eta = %.2f (clustered) and %.2f (uniform)", lo, hi);
+        snprintf(res->ours, sizeof res->ours, "between eta = %.2f (clustered: %d of %d replicas) and %.2f (%d of %d)",
+                 lo, tr.lo_true, tr.lo_replicas, hi, tr.hi_true, tr.hi_replicas);
         res->agrees = lo < phi_ && hi > plo; /* the two intervals overlap */
         if (res->agrees) snprintf(res->verdict, sizeof res->verdict, "agrees");
         else snprintf(res->verdict, sizeof res->verdict, "transition %s the paper's range",

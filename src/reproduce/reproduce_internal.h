@@ -148,6 +148,16 @@ int rp_fit_q_law_upto(const rp_context *ctx, const int *runs, int nruns, double 
 int rp_trend(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path,
              const char *param, double *at, rp_stat *stats, int max);
 
+/* Where a true/false field of analysis.json (cluster.clustered, n6r.bimodal) switches
+ * with eta over runs[] (finished): each eta is judged by its replicas, true when at
+ * least half of them say so; lo is the highest eta judged true (-1: none) and hi the
+ * lowest eta above it judged false (2: none), with how many replicas said true there. */
+typedef struct rp_transition {
+    double lo, hi;
+    int lo_true, lo_replicas, hi_true, hi_replicas;
+} rp_transition;
+rp_transition rp_find_transition(const rp_context *ctx, const int *runs, int nruns, const char *path);
+
 /* Mean N_6r of a uniform hard-disk gas at area fraction phi to O(phi^2):
  * 32 phi + (12 sqrt(3)/pi) phi^2 (the ideal-gas 36 phi without the excluded core). */
 double rp_n6r_hard_disks(double phi);

@@ -209,6 +209,39 @@ static int fit_q_law(const rp_context *ctx, const int *runs, int nruns, int ensk
     return used;
 }
 
+rp_transition rp_find_transition(const rp_context *ctx, const int *runs, int nruns, const char *path)
+{
+    double eta_at[RP_MAX_RUNS];
+    int yes_at[RP_MAX_RUNS], all_at[RP_MAX_RUNS], ne = 0;
+    for (int i = 0; i < nruns; ++i) {
+        const rp_run *r = &ctx->runs[runs[i]];
+        double eta = strtod(rp_param_get(r->params, r->nparams, "eta"), NULL);
+        int e = 0;
+        while (e < ne && eta_at[e] != eta) ++e;
+        if (e == ne) {
+            eta_at[ne] = eta;
+            yes_at[ne] = all_at[ne] = 0;
+            ++ne;
+        }
+        yes_at[e] += cJSON_IsTrue(rp_json_path(r->analysis, path));
+        ++all_at[e];
+    }
+    rp_transition t = {.lo = -1.0, .hi = 2.0};
+    for (int e = 0; e < ne; ++e)
+        if (2 * yes_at[e] >= all_at[e] && eta_at[e] > t.lo) {
+            t.lo = eta_at[e];
+            t.lo_true = yes_at[e];
+            t.lo_replicas = all_at[e];
+        }
+    for (int e = 0; e < ne; ++e)
+        if (2 * yes_at[e] < all_at[e] && eta_at[e] > t.lo && eta_at[e] < t.hi) {
+            t.hi = eta_at[e];
+            t.hi_true = yes_at[e];
+            t.hi_replicas = all_at[e];
+        }
+    return t;
+}
+
 int rp_trend(const rp_context *ctx, const int *runs, int nruns, const char *file, const char *path,
              const char *param, double *at, rp_stat *stats, int max)
 {

@@ -185,6 +185,42 @@ static void trend_orders_points_by_parameter(void **state)
     free_runs(runs, 7);
 }
 
+/* rp_find_transition judges each eta by its replicas' majority: four replicas at each
+ * of eta = 0.7, 0.75, 0.8, 0.85 with 4, 2, 1, 0 of them clustered. At least half
+ * clustered: 0.7 and 0.75 (2 of 4); so the transition lies between 0.75 and 0.8. The
+ * single clustered replica at 0.8 must not move it (judging each run alone put lo at
+ * 0.8 and hi at 0.85). */
+static void transition_by_replica_majority(void **state)
+{
+    (void)state;
+    enum { NE = 4, NR = 4 };
+    rp_run runs[NE * NR];
+    const char *etas[NE] = {"0.8", "0.7", "0.85", "0.75"}; /* out of order */
+    const int clustered[NE] = {1, 4, 0, 2};
+    int idx[NE * NR];
+    for (int e = 0; e < NE; ++e)
+        for (int r = 0; r < NR; ++r) {
+            rp_run *x = &runs[NR * e + r];
+            make_run(x, "350", "0.1", 100 * e + r, 1.5, 0.1);
+            set_param(x, "eta", etas[e]);
+            cJSON *c = cJSON_AddObjectToObject(x->analysis, "cluster");
+            cJSON_AddBoolToObject(c, "clustered", r < clustered[e]);
+            idx[NR * e + r] = NR * e + r;
+        }
+    rp_context ctx = {.runs = runs, .nruns = NE * NR};
+    rp_transition t = rp_find_transition(&ctx, idx, NE * NR, "cluster.clustered");
+    assert_float_equal(t.lo, 0.75, 1e-12);
+    assert_float_equal(t.hi, 0.8, 1e-12);
+    assert_int_equal(t.lo_true, 2);
+    assert_int_equal(t.lo_replicas, 4);
+    assert_int_equal(t.hi_true, 1);
+    assert_int_equal(t.hi_replicas, 4);
+    /* no eta with a clustered majority: lo = -1 */
+    t = rp_find_transition(&ctx, &idx[NR * 2], NR, "cluster.clustered");
+    assert_true(t.lo < 0.0);
+    free_runs(runs, NE * NR);
+}
+
 /* agrees wins over any cause; a difference is explained only by a known class. */
 static void verdict_classes(void **state)
 {
@@ -248,6 +284,7 @@ int main(void)
         cmocka_unit_test(replicas_grouped_mean_and_sem),
         cmocka_unit_test(q_law_fits_point_means),
         cmocka_unit_test(trend_orders_points_by_parameter),
+        cmocka_unit_test(transition_by_replica_majority),
         cmocka_unit_test(verdict_classes),
         cmocka_unit_test(n6r_hard_disks_integral),
     };
