@@ -88,7 +88,7 @@ static int load_spec(const char *path, int quick, double scale, rp_group *g, cha
     if (!g->has_references) {
         /* bad presets are bad input: find out before anything runs */
         char why[512];
-        if (grains_sweep_spec_parse_string(g->spec_text, path, &g->spec, why, sizeof why)) {
+        if (grains_sweep_spec_parse_string_max(g->spec_text, path, RP_MAX_GROUP_RUNS, &g->spec, why, sizeof why)) {
             snprintf(err, errlen, "%s", why);
             return -1;
         }
@@ -351,7 +351,7 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
         snprintf(name, sizeof name, "preset %s/%s", fig->name, g->name);
         grains_sweep_spec_free(g->spec);
         g->spec = NULL;
-        int rc = grains_sweep_spec_parse_string_max(text, name, RP_MAX_RUNS, &g->spec, err, errlen);
+        int rc = grains_sweep_spec_parse_string_max(text, name, RP_MAX_GROUP_RUNS, &g->spec, err, errlen);
         free(text);
         if (rc) return -1;
     }
@@ -383,7 +383,13 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
             run->state = RP_PENDING;
             index = ctx->nruns++;
         }
-        if (g->nruns < RP_MAX_GROUP_RUNS) g->runs[g->nruns++] = index;
+        if (g->nruns >= RP_MAX_GROUP_RUNS) {
+            /* never a silent cut: a figure drawn from part of its group is wrong */
+            snprintf(err, errlen, "preset %s/%s: %zu runs, more than the %d a group can hold", fig->name, g->name,
+                     njobs, RP_MAX_GROUP_RUNS);
+            return -1;
+        }
+        g->runs[g->nruns++] = index;
     }
     return 0;
 }

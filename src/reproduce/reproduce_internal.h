@@ -12,7 +12,7 @@
 #define RP_PATH 4096
 #define RP_MAX_PARAMS 32
 #define RP_MAX_RUNS 1024
-#define RP_MAX_GROUP_RUNS 128
+#define RP_MAX_GROUP_RUNS 512 /* a group of more runs is refused (was 128, cut silently) */
 #define RP_MAX_GROUPS 8
 #define RP_MAX_PANELS 6
 

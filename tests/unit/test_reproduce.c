@@ -308,6 +308,29 @@ static void bad_input_exits_2_and_writes_nothing(void **state)
     }
     char err[256];
     assert_int_equal(ts_run_cli("reproduce --out", err, sizeof err), 2);
+
+    /* A group of more runs than a group holds (RP_MAX_GROUP_RUNS = 512) is refused before
+     * anything runs; it was cut to its first 128 runs without a word (the full
+     * clustering diagram's 216 lost its top rows). diff_f's figure with 150 points x 4
+     * replicas = 600 model runs. */
+    const char *presets = ts_tmpdir("reproduce-big-group");
+    ts_rmtree(presets);
+    char path[1024];
+    snprintf(path, sizeof path, "mkdir -p %s/diff_f && cp %s/diff_f/figure.conf %s/diff_f/ && "
+             "printf 'diff_f\\n' > %s/figures.list", presets, PRESETS, presets, presets);
+    assert_int_equal(system(path), 0);
+    snprintf(path, sizeof path, "%s/diff_f/main.spec", presets);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "command = model\nn = 50\nmeasure = 10\nreplicas = 4\neta = 0.4\n[points]\n");
+    for (int k = 1; k <= 150; ++k) fprintf(f, "H = %d, C = 1\n", k);
+    fclose(f);
+    snprintf(command, sizeof command, "reproduce --presets %s --out %s", presets, out);
+    char why[4096] = "";
+    assert_int_equal(ts_run_cli(command, why, sizeof why), 2);
+    assert_non_null(strstr(why, "more than 512 runs"));
+    assert_false(ts_exists(out));
+    ts_rmtree(presets);
 }
 
 static void list_names_every_figure(void **state)
