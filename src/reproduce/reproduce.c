@@ -85,8 +85,10 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         for (int i = 0; i < opt->nfigures; ++i) wanted |= !strcmp(names[k], opt->figures[i]);
         if (!wanted) continue;
         if (rp_load_figure(opt->presets_dir, names[k], opt->quick, opt->scale, &ctx.figures[ctx.nfigures], err,
-                           errlen))
+                           errlen)) {
+            rp_free_figure(&ctx.figures[ctx.nfigures]);
             rc = 2;
+        }
         else
             ++ctx.nfigures;
     }
