@@ -247,6 +247,13 @@ typedef struct grains_sim {
      * other disk shifted by grains_sim_shift_velocity (tests compare the two). Set before
      * the first advance. */
     int comoving_frame;
+    /* 1 (the default): central-disc finds the disks in its disc through the disc's
+     * occupants kept at cell crossings (grains_sim_disc_occupants: a step touches only
+     * the disks in or near the disc); 0: the reference, the cells meeting the disc
+     * scanned at every step. The same disks in the same order either way (the same
+     * bits; tests/unit/test_disc_occupancy.c). */
+    int disc_occupancy;
+    struct grains_disc_cells *disc_cells; /* made when first needed (NULL until then) */
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted
@@ -305,6 +312,20 @@ void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u);
 /* A lab position expressed in the engine's frame (stored coordinates), wrapped into
  * [0, L): where a lab-fixed region (central-disc's heated disc) sits among the cells. */
 grains_vec2 grains_sim_lab_to_frame(const grains_sim *sim, grains_vec2 x);
+
+/* For drivers that act on a lab-fixed disc (central-disc), periodic box: the disks that
+ * may lie within radius r of the point c (in the engine's frame: grains_sim_lab_to_frame)
+ * at sim->time, kept up to date at cell crossings, so that finding them costs in
+ * proportion to them, not to the cells the disc covers (src/engine/disc_cells.h).
+ * *maybe: a bitset (disk i: bit i % 64 of word i / 64, (n + 63) / 64 words) holding
+ * every disk within r of c (and some near it: they need an exact test); *surely: those
+ * of them that are within r of c by a margin (no test needed). Valid until the next
+ * event. Returns 0, or -1 (out of memory, not the periodic box): the caller then scans
+ * the cells. */
+int grains_sim_disc_occupants(grains_sim *sim, grains_vec2 c, double r, const uint64_t **maybe,
+                              const uint64_t **surely);
+/* How often the cells were classed against the disc (statistics: tests, bench). */
+uint64_t grains_sim_disc_occupants_builds(const grains_sim *sim);
 
 /* For drivers whose event ends with a Galilean shift (the removal of the centre-of-mass
  * velocity; grains_sim_remove_cm_velocity does it in O(1) in the periodic box, this is

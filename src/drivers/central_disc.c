@@ -5,7 +5,9 @@
  * heated at all"; the removal is eq. (2)'s "transferred to the center-of-mass frame").
  *
  * The step in proportion to the disks it kicks (sim->comoving_frame, the default): the
- * disks in the disc are found through the cells that meet it, kicked in index order (the
+ * disks in the disc are found through its occupants, kept by the engine at cell
+ * crossings (grains_sim_disc_occupants, sim->disc_occupancy; the reference: the cells
+ * that meet the disc, scanned at every step), kicked in index order (the
  * order, hence the draws, of the reference), and the centre-of-mass velocity u is removed
  * by grains_sim_remove_cm_velocity, a change of the engine's co-moving frame that touches
  * no disk (the argument: "the co-moving frame" in src/engine/sim.c). u is the mean of the
@@ -18,6 +20,20 @@
 #include <stdio.h>
 
 #include "drive_internal.h"
+
+/* The reference's test (uniform.c's in_heated_disc) in the engine's frame: disk j's offset
+ * from the disc's centre c there, by the minimum image; with the frame at rest (the
+ * reference) c is (L/2, L/2) and the offset the same bits as the reference's lab x - L/2. */
+static inline int in_disc_in_frame(const grains_sim *sim, int32_t j, grains_vec2 c, double R)
+{
+    const double L = sim->size, h = 0.5 * L;
+    const grains_particle *p = &sim->p[j];
+    double s = sim->time - p->t;
+    double dx = p->x + p->vx * s - c.x, dy = p->y + p->vy * s - c.y;
+    if (dx > h) dx -= L; else if (dx < -h) dx += L;
+    if (dy > h) dy -= L; else if (dy < -h) dy += L;
+    return dx * dx + dy * dy < R * R;
+}
 
 /* Mark the disks within heat_radius of the box centre in d->marked, testing the disks of
  * the cells that meet the disc: row by row, the cells within the disc's chord at that
@@ -32,8 +48,10 @@ static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, siz
     const int32_t m = sim->cells_per_side;
     grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(h, h)); /* the centre among the cells */
     const double reach = R + 1e-9 * L;
+    /* (a disc as high as the box, heat_radius near L/2, meets a row of cells in two
+     * images, with different chords: both are scanned, marking is idempotent; clipping
+     * the rows to m missed disks, found by test_disc_occupancy) */
     int32_t y0 = (int32_t)floor((c.y - reach) / w), y1 = (int32_t)floor((c.y + reach) / w);
-    if (y1 - y0 + 1 > m) y1 = y0 + m - 1; /* (a disc as high as the box: every row once) */
     *w_lo = SIZE_MAX;
     *w_hi = 0;
     for (int32_t uy = y0; uy <= y1; ++uy) {
@@ -49,12 +67,7 @@ static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, siz
             int32_t cell = row + cx, cur;
             if (sim->cells[cell].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
-                const grains_particle *p = &sim->p[j];
-                double s = sim->time - p->t;
-                double dx = p->x + p->vx * s - c.x, dy = p->y + p->vy * s - c.y;
-                if (dx > h) dx -= L; else if (dx < -h) dx += L;
-                if (dy > h) dy -= L; else if (dy < -h) dy += L;
-                if (dx * dx + dy * dy < R * R) {
+                if (in_disc_in_frame(sim, j, c, R)) {
                     size_t k = (size_t)j / 64;
                     d->marked[k] |= UINT64_C(1) << (j % 64);
                     if (k < *w_lo) *w_lo = k;
@@ -65,21 +78,54 @@ static void mark_disks_in_disc(grains_drive_state *d, const grains_sim *sim, siz
     }
 }
 
-/* One step with the co-moving frame: O(cells meeting the disc + kicked disks). */
+/* The disks in the disc, in index order, through its occupants kept at crossings
+ * (grains_sim_disc_occupants, sim->disc_occupancy): those in cells inside the disc
+ * without a test, those in cells on its boundary by the reference's test. The same
+ * disks in the same order as mark_disks_in_disc (the argument: src/engine/disc_cells.c).
+ * Returns their number, or -1 when the occupants cannot be had (the caller scans). */
+static int64_t disks_in_disc_from_occupants(grains_drive_state *d, grains_sim *sim, grains_vec2 c)
+{
+    const uint64_t *maybe, *surely;
+    if (grains_sim_disc_occupants(sim, c, d->heat_radius, &maybe, &surely) != 0) return -1;
+    const size_t words = ((size_t)sim->n + 63) / 64;
+    int32_t *kicked = d->kicked;
+    int64_t nk = 0;
+    for (size_t k = 0; k < words; ++k) {
+        const uint64_t sure = surely[k];
+        for (uint64_t bits = maybe[k]; bits; bits &= bits - 1) {
+            int32_t j = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
+            kicked[nk] = j;
+            nk += (sure & bits & -bits) || in_disc_in_frame(sim, j, c, d->heat_radius);
+        }
+    }
+    return nk;
+}
+
+/* One step with the co-moving frame: O(disks near the disc) with the occupants, else
+ * O(cells meeting the disc + kicked disks). */
 static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
 {
     double amp = sqrt(d->h * d->dt);
-    size_t w_lo, w_hi;
-    mark_disks_in_disc(d, sim, &w_lo, &w_hi);
     /* the kicked disks in index order, then their 2K draws at once
      * (grains_rng_centered_fill: the same values as one at a time, x then y per disk in
      * index order: the reference's draws) */
     int32_t *kicked = d->kicked;
+    int64_t found = -1;
+    if (sim->disc_occupancy) {
+        grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(0.5 * sim->size, 0.5 * sim->size));
+        found = disks_in_disc_from_occupants(d, sim, c);
+    }
     size_t nk = 0;
-    for (size_t k = w_lo; k <= w_hi && w_lo != SIZE_MAX; ++k) {
-        uint64_t bits = d->marked[k];
-        d->marked[k] = 0;
-        for (; bits; bits &= bits - 1) kicked[nk++] = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
+    if (found >= 0) {
+        nk = (size_t)found;
+    } else {
+        size_t w_lo, w_hi;
+        mark_disks_in_disc(d, sim, &w_lo, &w_hi);
+        for (size_t k = w_lo; k <= w_hi && w_lo != SIZE_MAX; ++k) {
+            uint64_t bits = d->marked[k];
+            d->marked[k] = 0;
+            for (; bits; bits &= bits - 1) kicked[nk++] = (int32_t)(k * 64 + (size_t)__builtin_ctzll(bits));
+        }
     }
     grains_rng_centered_fill(&d->rng, d->kick, 2 * nk);
     grains_vec2 kicks = vec2(0.0, 0.0);

@@ -10,6 +10,7 @@
 
 #include "engine_internal.h"
 #include "grains/kinematics.h"
+#include "disc_cells.h"
 #include "neighbour.h"
 #include "scan.h"
 
@@ -712,6 +713,7 @@ static void process_cell_crossing(grains_sim *sim, int32_t i)
     }
     cell_remove(sim, i);
     grains_sim_cell_insert(sim, i, cx + cy * m);
+    if (sim->disc_cells) grains_disc_cells_moved(sim->disc_cells, i, cx + cy * m);
     sim->cell_crossings++;
     if (sim->nbr_active) {
         /* every pair that can meet before the horizon is listed and was tested */
@@ -1218,6 +1220,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;
     sim->comoving_frame = 1;
+    sim->disc_occupancy = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }
@@ -1231,6 +1234,7 @@ void grains_sim_free(grains_sim *sim)
     free(sim->cells);
     grains_calendar_free(&sim->calendar);
     grains_nbr_free(sim);
+    grains_disc_cells_free(sim);
     sim->p = NULL;
     sim->loc = NULL;
     sim->dirty = NULL;
