@@ -254,6 +254,12 @@ typedef struct grains_sim {
      * bits; tests/unit/test_disc_occupancy.c). */
     int disc_occupancy;
     struct grains_disc_cells *disc_cells; /* made when first needed (NULL until then) */
+    /* 1 (the default): a disk a driver will surely change again at its next event
+     * (grains_sim_changes_again_at_next_event: central-disc's disks deep in the disc) is
+     * predicted only up to that event; 0: the reference, predicted to any time. The
+     * same events and bits either way (only calendar keys that would never be reached
+     * differ; tests/unit/test_disc_occupancy.c). */
+    int kick_horizon;
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted
@@ -326,6 +332,21 @@ int grains_sim_disc_occupants(grains_sim *sim, grains_vec2 c, double r, const ui
                               const uint64_t **surely);
 /* How often the cells were classed against the disc (statistics: tests, bench). */
 uint64_t grains_sim_disc_occupants_builds(const grains_sim *sim);
+
+/* For drivers, after grains_sim_set_velocity(sim, i, ...) in apply: disk i will surely be
+ * given a new velocity at the driver's next event (sim->next_driver_time as next_time
+ * returns it) unless an event of its own changes it first (central-disc: a disk that
+ * will still be in the disc then). Its new predictions then need not reach past that
+ * event (sim->kick_horizon): a collision or crossing after it is not predicted, nor
+ * scheduled. Why nothing is missed: until the next driver event every event of i that
+ * can happen is predicted; a collision before it predicts i again in full, and at it i
+ * is given a new velocity and predicted again. So the driver must stay plugged in until
+ * then (or the caller rebuild every prediction: grains_sim_repredict_all). */
+enum { GRAINS_DIRTY_UNTIL_NEXT_EVENT = 2 }; /* is_dirty[i]: changed, and again at the next driver event */
+static inline void grains_sim_changes_again_at_next_event(grains_sim *sim, int32_t i)
+{
+    if (sim->is_dirty[i]) sim->is_dirty[i] = GRAINS_DIRTY_UNTIL_NEXT_EVENT;
+}
 
 /* For drivers whose event ends with a Galilean shift (the removal of the centre-of-mass
  * velocity; grains_sim_remove_cm_velocity does it in O(1) in the periodic box, this is

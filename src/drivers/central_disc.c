@@ -101,6 +101,31 @@ static int64_t disks_in_disc_from_occupants(grains_drive_state *d, grains_sim *s
     return nk;
 }
 
+/* After the step (the frame's velocity final): the kicked disks that will still be in the
+ * disc at the next step, by a margin far above round-off, if no collision changes their
+ * paths first, are told to the engine (grains_sim_changes_again_at_next_event): they
+ * need predictions only up to that step. Where the test at the next step will find
+ * them: their stored positions move at their stored velocities, the disc's centre in
+ * the engine's frame at -frame_u (grains_sim_lab_to_frame). Almost every kicked disk:
+ * the disks move ~1e-3 of a diameter per step. */
+static void declare_kicked_again(const grains_drive_state *d, grains_sim *sim, size_t nk)
+{
+    const double L = sim->size, h = 0.5 * L, R = d->heat_radius - 1e-9 * L;
+    if (!sim->kick_horizon || !(R > 0.0)) return;
+    const double s = grains_drive_periodic_next_time((void *)d, sim) - sim->time;
+    grains_vec2 c = grains_sim_lab_to_frame(sim, vec2(h, h));
+    c.x -= sim->frame_u.x * s;
+    c.y -= sim->frame_u.y * s;
+    for (size_t q = 0; q < nk; ++q) {
+        int32_t i = d->kicked[q];
+        const grains_particle *p = &sim->p[i]; /* (its clock is at sim->time: just kicked) */
+        double dx = p->x + p->vx * s - c.x, dy = p->y + p->vy * s - c.y;
+        if (dx > h) dx -= L; else if (dx < -h) dx += L;
+        if (dy > h) dy -= L; else if (dy < -h) dy += L;
+        if (dx * dx + dy * dy < R * R) grains_sim_changes_again_at_next_event(sim, i);
+    }
+}
+
 /* One step with the co-moving frame: O(disks near the disc) with the occupants, else
  * O(cells meeting the disc + kicked disks). */
 static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
@@ -148,6 +173,7 @@ static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
     u.y /= sim->n;
     grains_sim_remove_cm_velocity(sim, u);
     d->steps++;
+    declare_kicked_again(d, sim, nk);
 }
 
 static void central_step(void *self, grains_sim *sim)

@@ -301,9 +301,9 @@ int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_sp
  * (stored below, field by field), the calendar's buckets (rebuilt from its keys), the
  * plug-ins (driver, wall rule, observers, progress callback: re-plugged by their owners),
  * the dirty list (empty between events), scan_avx2 (this machine's), the neighbour
- * lists and the disc's occupants (indexes, rebuilt when needed) and the scan_fast and
- * disc_occupancy flags (this build's forms: the same bits as their references, set to 1
- * on loading). tests/unit/test_checkpoint_fields.c compares
+ * lists and the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
+ * disc_occupancy and kick_horizon flags (this build's forms: the same bits as their
+ * references, set to 1 on loading). tests/unit/test_checkpoint_fields.c compares
  * every other byte of the struct after a round trip. */
 #define SIM_FIELD(m) GRAINS_CKPT_FIELD(grains_sim, m)
 static const grains_ckpt_field sim_fields[] = {
@@ -392,6 +392,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
      * again when first needed: an index only, the trajectory does not depend on it) */
     sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */
     sim->disc_occupancy = 1; /* likewise: the same kicked disks as the cell scan */
+    sim->kick_horizon = 1;   /* and the same events as predictions to any time */
     if (!sim->p || !sim->loc || !sim->cells || !sim->dirty || !sim->is_dirty ||
         grains_calendar_init(&sim->calendar, sim->n) != 0) {
         grains_sim_free(sim);

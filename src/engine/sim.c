@@ -890,11 +890,18 @@ static void process_driver_event(grains_sim *sim)
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
     } else {
-        /* (central-disc with the co-moving frame: the kicked disks only) */
+        /* (central-disc with the co-moving frame: the kicked disks only; those the
+         * driver will change again at its next event predicted up to it) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
+            int until_next = sim->is_dirty[i] == GRAINS_DIRTY_UNTIL_NEXT_EVENT && sim->kick_horizon;
             sim->is_dirty[i] = 0;
-            predict_full(sim, i, -1);
+            if (until_next) {
+                sim->horizon = sim->next_driver_time; /* (infinite in this branch) */
+                predict_full(sim, i, -1);
+                sim->horizon = INFINITY;
+            } else
+                predict_full(sim, i, -1);
         }
     }
     sim->n_dirty = 0;
@@ -1221,6 +1228,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->heating_fused = 1;
     sim->comoving_frame = 1;
     sim->disc_occupancy = 1;
+    sim->kick_horizon = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

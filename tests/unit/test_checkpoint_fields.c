@@ -58,6 +58,7 @@ static const member sim_not_stored[] = {
     /* central-disc's occupants of its disc: an index rebuilt when needed, and the flag of
      * its form (the same kicked disks either way) */
     MEMBER(grains_sim, disc_cells), MEMBER(grains_sim, disc_occupancy),
+    MEMBER(grains_sim, kick_horizon), /* the same events either way (sim.h), like scan_fast */
 };
 
 static int not_stored(size_t byte)

@@ -9,6 +9,9 @@
  *     about among the cells (small moves within the slack, larger ones that remake the
  *     classes, jumps across the box's edge) while the gas runs (crossings), every disk
  *     within the radius is among the "maybe" ones, and every "surely" one is within it;
+ *   - the disks kicked again at the next step predicted only up to it (sim->kick_horizon
+ *     = 1, the default) against predictions to any time (0): the same events in the
+ *     same order and the same bits, only predictions beyond the next step left out;
  *   - the frame moved and the classes were remade during the runs. */
 #include "test_support.h"
 
@@ -19,6 +22,10 @@
 
 #include "grains/drivers.h"
 #include "grains/sim.h"
+
+/* what the second run of a pair turns off: the occupants (the cell scan finds the
+ * disks), or the horizon of the disks kicked again (predictions to any time) */
+enum { REFERENCE_CELL_SCAN, REFERENCE_NO_KICK_HORIZON };
 
 static void init_central(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius)
 {
@@ -32,11 +39,41 @@ static void init_central(grains_sim *sim, grains_drive_state *d, int occupancy, 
     grains_sim_set_driver(sim, grains_drive_driver(d));
 }
 
-static void assert_same_bits(const grains_sim *a, const grains_sim *b)
+/* The same state to the bit. With keys = 0 (the horizon of the disks kicked again) the
+ * predictions beyond the next step are not made: a disk's pair prediction and local
+ * event may be absent (+inf) in a where b has one later than the next step, which it
+ * never reaches (it is kicked first); everything else is equal. Returns how many
+ * predictions were cut. */
+static int assert_same_bits(const grains_sim *a, const grains_sim *b, int keys)
 {
-    assert_memory_equal(a->p, b->p, (size_t)a->n * sizeof *a->p);
-    assert_memory_equal(a->loc, b->loc, (size_t)a->n * sizeof *a->loc);
-    assert_memory_equal(a->calendar.key, b->calendar.key, (size_t)a->n * sizeof(double));
+    int cut = 0;
+    if (keys) {
+        assert_memory_equal(a->p, b->p, (size_t)a->n * sizeof *a->p);
+        assert_memory_equal(a->loc, b->loc, (size_t)a->n * sizeof *a->loc);
+        assert_memory_equal(a->calendar.key, b->calendar.key, (size_t)a->n * sizeof(double));
+    } else
+        for (int32_t i = 0; i < a->n; ++i) {
+            grains_particle pa = a->p[i], pb = b->p[i];
+            grains_particle_local la = a->loc[i], lb = b->loc[i];
+            double next = a->next_driver_time;
+            if (pa.pair_time != pb.pair_time) {
+                if (!(pa.pair_time == INFINITY && pb.pair_time > next)) fail_msg("disk %d: pair prediction differs", i);
+                pa.pair_time = pb.pair_time;
+                pa.partner = pb.partner;
+                pa.partner_count = pb.partner_count;
+                ++cut;
+            }
+            if (la.local_time != lb.local_time) {
+                if (!(la.local_time == INFINITY && lb.local_time > next)) fail_msg("disk %d: local event differs", i);
+                la.local_time = lb.local_time;
+                la.local_kind = lb.local_kind;
+                ++cut;
+            }
+            if (pa.partner < 0 && pb.partner < 0) pa.partner_count = pb.partner_count; /* (no partner: unused) */
+            assert_memory_equal(&pa, &pb, sizeof pa);
+            assert_memory_equal(&la, &lb, sizeof la);
+        }
+    assert_int_equal(a->stale_events, b->stale_events);
     assert_memory_equal(&a->frame_u, &b->frame_u, sizeof a->frame_u);
     assert_memory_equal(&a->frame_x, &b->frame_x, sizeof a->frame_x);
     assert_memory_equal(&a->time, &b->time, sizeof a->time);
@@ -47,15 +84,18 @@ static void assert_same_bits(const grains_sim *a, const grains_sim *b)
     assert_int_equal(a->collisions, b->collisions);
     assert_int_equal(a->cell_crossings, b->cell_crossings);
     assert_int_equal(a->heatings, b->heatings);
+    return cut;
 }
 
-static void run_side_by_side(double radius, uint64_t seed, int steps, double min_kicked_per_step)
+static void run_side_by_side(double radius, uint64_t seed, int steps, double min_kicked_per_step, int reference)
 {
     grains_sim a, b;
     grains_drive_state da, db;
+    int keys = reference == REFERENCE_CELL_SCAN;
     init_central(&a, &da, 1, seed, radius);
-    init_central(&b, &db, 0, seed, radius);
-    uint64_t kicked = 0;
+    init_central(&b, &db, !keys, seed, radius);
+    if (!keys) b.kick_horizon = 0;
+    uint64_t kicked = 0, cut = 0;
     for (int s = 0; s < steps; ++s) {
         uint64_t h0 = a.heatings;
         double t_step = a.next_driver_time;
@@ -68,17 +108,21 @@ static void run_side_by_side(double radius, uint64_t seed, int steps, double min
         assert_memory_equal(da.kicked, db.kicked, nk * sizeof *da.kicked);
         for (uint64_t q = 1; q < nk; ++q) assert_true(da.kicked[q - 1] < da.kicked[q]);
         kicked += nk;
-        if (s % 100 == 99) assert_same_bits(&a, &b);
+        if (s % 100 == 99) cut += (uint64_t)assert_same_bits(&a, &b, keys);
     }
-    assert_same_bits(&a, &b);
-    printf("disc occupants vs cell scan, radius %g: %d steps, %.1f disks kicked per step, %llu collisions, "
-           "%llu crossings, classes made %llu times, |frame velocity| %.3g: the same bits\n", radius, steps,
-           (double)kicked / steps, (unsigned long long)a.collisions, (unsigned long long)a.cell_crossings,
+    cut += (uint64_t)assert_same_bits(&a, &b, keys);
+    printf("%s, radius %g: %d steps, %.1f disks kicked per step, %llu collisions, %llu crossings, %llu events, "
+           "classes made %llu times, |frame velocity| %.3g: the same bits", keys ? "disc occupants vs cell scan" :
+           "kick horizon vs predictions to any time", radius, steps, (double)kicked / steps,
+           (unsigned long long)a.collisions, (unsigned long long)a.cell_crossings, (unsigned long long)a.events,
            (unsigned long long)grains_sim_disc_occupants_builds(&a), hypot(a.frame_u.x, a.frame_u.y));
+    if (!keys) printf(" (%llu predictions cut in %d checks)", (unsigned long long)cut, steps / 100 + 1);
+    printf("\n");
+    if (!keys && min_kicked_per_step >= 1.0) assert_true(cut > (uint64_t)steps / 100); /* the horizon was used */
     assert_true((double)kicked > steps * min_kicked_per_step);
     assert_true(a.collisions > 100 && a.frame_moved);
     assert_true(grains_sim_disc_occupants_builds(&a) >= 1);
-    assert_int_equal(grains_sim_disc_occupants_builds(&b), 0); /* the reference never made them */
+    if (keys) assert_int_equal(grains_sim_disc_occupants_builds(&b), 0); /* the reference never made them */
     grains_drive_free(&da);
     grains_drive_free(&db);
     grains_sim_free(&a);
@@ -88,11 +132,21 @@ static void run_side_by_side(double radius, uint64_t seed, int steps, double min
 static void same_kicks_and_bits_as_cell_scan(void **state)
 {
     (void)state;
-    run_side_by_side(0.5, 11, 2000, 30.0);
+    run_side_by_side(0.5, 11, 2000, 30.0, REFERENCE_CELL_SCAN);
     /* a disc as large as the check allows (half the box side): it wraps across the edges */
-    run_side_by_side(1.0, 5, 500, 200.0);
+    run_side_by_side(1.0, 5, 500, 200.0, REFERENCE_CELL_SCAN);
     /* a disc smaller than a cell */
-    run_side_by_side(0.04, 3, 500, 0.1);
+    run_side_by_side(0.04, 3, 500, 0.1, REFERENCE_CELL_SCAN);
+}
+
+/* the disks kicked again predicted only to the next step: the same events, in the same
+ * order, the same bits (only predictions never reached are left out) */
+static void same_events_with_kick_horizon(void **state)
+{
+    (void)state;
+    run_side_by_side(0.5, 13, 2000, 30.0, REFERENCE_NO_KICK_HORIZON);
+    run_side_by_side(1.0, 7, 500, 200.0, REFERENCE_NO_KICK_HORIZON);
+    run_side_by_side(0.04, 3, 500, 0.1, REFERENCE_NO_KICK_HORIZON);
 }
 
 /* the driver's test, the disk's offset from c in the engine frame by the minimum image */
@@ -156,6 +210,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_kicks_and_bits_as_cell_scan),
+        cmocka_unit_test(same_events_with_kick_horizon),
         cmocka_unit_test(occupants_hold_every_disk_in_the_disc),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
