@@ -10,6 +10,7 @@
 
 #include "engine_internal.h"
 #include "grains/kinematics.h"
+#include "disc_cells.h"
 #include "neighbour.h"
 #include "scan.h"
 
@@ -712,6 +713,7 @@ static void process_cell_crossing(grains_sim *sim, int32_t i)
     }
     cell_remove(sim, i);
     grains_sim_cell_insert(sim, i, cx + cy * m);
+    if (sim->disc_cells) grains_disc_cells_moved(sim->disc_cells, i, cx + cy * m);
     sim->cell_crossings++;
     if (sim->nbr_active) {
         /* every pair that can meet before the horizon is listed and was tested */
@@ -888,11 +890,18 @@ static void process_driver_event(grains_sim *sim)
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
     } else {
-        /* (central-disc with the co-moving frame: the kicked disks only) */
+        /* (central-disc with the co-moving frame: the kicked disks only; those the
+         * driver will change again at its next event predicted up to it) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
+            int until_next = sim->is_dirty[i] == GRAINS_DIRTY_UNTIL_NEXT_EVENT && sim->kick_horizon;
             sim->is_dirty[i] = 0;
-            predict_full(sim, i, -1);
+            if (until_next) {
+                sim->horizon = sim->next_driver_time; /* (infinite in this branch) */
+                predict_full(sim, i, -1);
+                sim->horizon = INFINITY;
+            } else
+                predict_full(sim, i, -1);
         }
     }
     sim->n_dirty = 0;
@@ -1218,6 +1227,8 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;
     sim->comoving_frame = 1;
+    sim->disc_occupancy = 1;
+    sim->kick_horizon = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }
@@ -1231,6 +1242,7 @@ void grains_sim_free(grains_sim *sim)
     free(sim->cells);
     grains_calendar_free(&sim->calendar);
     grains_nbr_free(sim);
+    grains_disc_cells_free(sim);
     sim->p = NULL;
     sim->loc = NULL;
     sim->dirty = NULL;
