@@ -165,6 +165,31 @@ static int parse_panel(char *spec, rp_panel *p)
     return p->ngroups ? 0 : -1;
 }
 
+/* layout = ROWS,COLS: gnuplot's multiplot grid and the image size (640 x 520 pixels a
+ * panel), so each in 1 .. RP_MAX_PANELS, and room for every panel (a smaller grid would
+ * draw panels over each other). */
+static int check_layout(rp_figure *fig, const char *path, int line, char *err, size_t errlen)
+{
+    int rows = 0, cols = 0, used = 0;
+    int ok = sscanf(fig->layout, "%d,%d%n", &rows, &cols, &used) == 2 && fig->layout[used] == '\0' && rows >= 1 &&
+             rows <= RP_MAX_PANELS && cols >= 1 && cols <= RP_MAX_PANELS;
+    if (!ok) {
+        snprintf(err, errlen, "%s:%d: layout '%s' is not ROWS,COLS with each in 1 .. %d", path, line, fig->layout,
+                 RP_MAX_PANELS);
+        return -1;
+    }
+    if (rows * cols < fig->npanels) {
+        if (line)
+            snprintf(err, errlen, "%s:%d: layout %d,%d has room for %d panels, the figure has %d", path, line, rows,
+                     cols, rows * cols, fig->npanels);
+        else
+            snprintf(err, errlen, "%s: the default layout %d,%d has room for %d panels, the figure has %d (add a "
+                     "layout line)", path, rows, cols, rows * cols, fig->npanels);
+        return -1;
+    }
+    return 0;
+}
+
 static int cmp_names(const void *a, const void *b) { return strcmp((const char *)a, (const char *)b); }
 
 int rp_load_figure(const char *presets_dir, const char *name, int quick, double scale, rp_figure *fig,
@@ -182,6 +207,7 @@ int rp_load_figure(const char *presets_dir, const char *name, int quick, double 
     static const grains_kv_options figure_syntax = {no_sections, NULL, repeatable, 1};
     grains_kv_doc doc;
     if (grains_kv_read_file(path, &figure_syntax, &doc, err, errlen)) return -1;
+    int layout_line = 0;
     for (size_t k = 0; k < doc.n; ++k) {
         const grains_kv_entry *e = &doc.entry[k];
         const char *key = e->key, *value = e->value;
@@ -191,7 +217,7 @@ int rp_load_figure(const char *presets_dir, const char *name, int quick, double 
         else if (!strcmp(key, "title")) { field = fig->title; room = sizeof fig->title; }
         else if (!strcmp(key, "caption")) { field = fig->caption; room = sizeof fig->caption; }
         else if (!strcmp(key, "choices")) { field = fig->choices; room = sizeof fig->choices; }
-        else if (!strcmp(key, "layout")) { field = fig->layout; room = sizeof fig->layout; }
+        else if (!strcmp(key, "layout")) { field = fig->layout; room = sizeof fig->layout; layout_line = e->line; }
         if (field) {
             if (strlen(value) >= room) {
                 snprintf(err, errlen, "%s:%d: '%s' is longer than %zu bytes", path, e->line, key, room - 1);
@@ -217,6 +243,7 @@ int rp_load_figure(const char *presets_dir, const char *name, int quick, double 
         }
     }
     grains_kv_free(&doc);
+    if (check_layout(fig, path, layout_line, err, errlen)) return -1;
     /* every *.spec of the folder is a group named after the file */
     snprintf(path, sizeof path, "%s/%s", presets_dir, name);
     DIR *d = opendir(path);

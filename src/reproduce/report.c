@@ -398,6 +398,57 @@ const char *rp_verdict_class_name(rp_verdict_class c)
     return names[c];
 }
 
+int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
+{
+    char path[RP_PATH + 32];
+    snprintf(path, sizeof path, "%s/paper_values.tsv", ctx->opt->presets_dir);
+    char *text = rp_read_text(path);
+    if (!text) {
+        snprintf(err, errlen, "cannot read %s (the paper's statements; --presets DIR)", path);
+        return -1;
+    }
+    rp_statement *st = malloc(sizeof *st);
+    if (!st) {
+        free(text);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    /* every row the report will evaluate: a row it cannot parse would vanish from it */
+    int rows = 0, lineno = 0, rc = 0;
+    for (const char *p = text; *p && !rc;) {
+        size_t len = strcspn(p, "\n");
+        ++lineno;
+        if (len && p[0] != '#') {
+            char line[4096];
+            if (len >= sizeof line) {
+                snprintf(err, errlen, "%s:%d: line longer than %zu bytes", path, lineno, sizeof line - 1);
+                rc = -1;
+            } else {
+                memcpy(line, p, len);
+                line[len] = '\0';
+                if (rp_parse_statement(line, st)) {
+                    snprintf(err, errlen, "%s:%d: fewer than 7 tab-separated fields (id, figure, statement, paper, "
+                             "uncertainty, kind, source)", path, lineno);
+                    rc = -1;
+                } else if (++rows > RP_MAX_STATEMENTS) {
+                    snprintf(err, errlen, "%s: more than %d statements", path, RP_MAX_STATEMENTS);
+                    rc = -1;
+                }
+            }
+        }
+        p += len;
+        if (*p == '\n') ++p;
+    }
+    free(st);
+    if (rc) {
+        free(text);
+        return -1;
+    }
+    free(ctx->paper_values);
+    ctx->paper_values = text;
+    return 0;
+}
+
 int rp_parse_statement(char *line, rp_statement *st)
 {
     memset(st, 0, sizeof *st);
@@ -839,10 +890,10 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
         snprintf(err, errlen, "cannot create %s", dir);
         return 1;
     }
-    snprintf(path, sizeof path, "%s/paper_values.tsv", ctx->opt->presets_dir);
-    char *table = rp_read_text(path);
+    /* read and checked before anything ran (rp_read_paper_values) */
+    char *table = ctx->paper_values ? strdup(ctx->paper_values) : NULL;
     if (!table) {
-        snprintf(err, errlen, "cannot read %s", path);
+        snprintf(err, errlen, "out of memory");
         return 1;
     }
     snprintf(tmp, sizeof tmp, "%s/index.html", dir);

@@ -19,14 +19,30 @@ int grains_reproduce_list(const char *presets_dir, char names[][64], int max, ch
         return -1;
     }
     char line[256];
-    int n = 0;
-    while (fgets(line, sizeof line, f) && n < max) {
+    int n = 0, more = 0;
+    while (fgets(line, sizeof line, f)) {
         char *s = line;
         while (*s == ' ' || *s == '\t') ++s;
         s[strcspn(s, " \t\r\n#")] = '\0';
-        if (*s) snprintf(names[n++], 64, "%.63s", s);
+        if (!*s) continue;
+        if (n < max) snprintf(names[n++], 64, "%.63s", s);
+        else more = 1;
     }
+    int unread = ferror(f);
     fclose(f);
+    /* nothing to reproduce, or names dropped silently, is a bad preset folder */
+    if (unread) {
+        snprintf(err, errlen, "cannot read %s", path);
+        return -1;
+    }
+    if (!n) {
+        snprintf(err, errlen, "%s names no figure (one figure folder name per line)", path);
+        return -1;
+    }
+    if (more) {
+        snprintf(err, errlen, "%s names more than %d figures", path, max);
+        return -1;
+    }
     return n;
 }
 
@@ -92,6 +108,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         else
             ++ctx.nfigures;
     }
+    if (!rc && rp_read_paper_values(&ctx, err, errlen)) rc = 2;
     double start = grains_now_seconds();
     if (!rc && rp_mkdirs(opt->out_dir)) {
         snprintf(err, errlen, "--out '%s': cannot create it (%s)", opt->out_dir, strerror(errno));
@@ -113,6 +130,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         cJSON_Delete(ctx.runs[i].analysis);
     }
     for (int i = 0; i < ctx.nfigures; ++i) rp_free_figure(&ctx.figures[i]);
+    free(ctx.paper_values);
     free(ctx.figures);
     free(ctx.runs);
     return rc;

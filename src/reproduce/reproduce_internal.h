@@ -85,6 +85,7 @@ typedef struct rp_context {
     rp_run *runs;
     int nruns;
     double wall_seconds;
+    char *paper_values; /* presets/paper_values.tsv, read and checked before any run */
 } rp_context;
 
 /* preset.c */
@@ -191,6 +192,9 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig);
 
 /* report.c */
 int rp_write_report(rp_context *ctx, char *err, size_t errlen);
+/* Read presets/paper_values.tsv into ctx->paper_values and check that every row parses
+ * (bad input before anything runs). 0, or -1 with a one-line message naming the file. */
+int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen);
 /* The verdict of a statement: agrees (within twice the honest uncertainty: replica
  * s.e., fit-range systematic and the paper's reading uncertainty, in quadrature), or
  * differs, explained by a cause class of paper_values.tsv (reading, unstated-parameter,

@@ -11,6 +11,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define PRESETS GRAINS_SOURCE_DIR "/presets"
 
@@ -333,6 +335,94 @@ static void bad_input_exits_2_and_writes_nothing(void **state)
     ts_rmtree(presets);
 }
 
+/* A preset folder of its own (the repository's diff_f and paper_values.tsv), edited by
+ * the cases below. */
+static void copy_presets(const char *presets)
+{
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s' && cp -r '%s/diff_f' '%s/paper_values.tsv' '%s/' && "
+             "echo diff_f > '%s/figures.list'", presets, presets, PRESETS, PRESETS, presets, presets);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void append(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "a");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* Exit 2, one line naming `names` (the file) and `what`, and no --out folder. */
+static void refused_before_running(const char *presets, const char *out, const char *names, const char *what)
+{
+    char err[4096];
+    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.1 --jobs 2 --out %s", presets, out);
+    int rc = ts_run_cli(command, err, sizeof err);
+    if (rc != 2 || !strstr(err, names) || !strstr(err, what))
+        fprintf(stderr, "status %d, '%s' (wanted 2 and a line naming %s and %s)\n", rc, err, names, what);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(err, names));
+    assert_non_null(strstr(err, what));
+    char *nl = strchr(err, '\n');
+    assert_non_null(nl);
+    assert_true(nl[1] == '\0');
+    assert_false(ts_exists(out));
+}
+
+/* Bad presets are refused before anything runs or is written: a layout no figure can
+ * have (gnuplot failed on 99999,99999 after the runs, and the command exited 0), a
+ * layout with fewer cells than panels, a figures.list naming no figure, a missing,
+ * unreadable or malformed paper_values.tsv (read only when the report was written). */
+static void bad_presets_are_refused_before_running(void **state)
+{
+    (void)state;
+    const char *tmp = ts_tmpdir("reproduce-presets");
+    char presets[1024], out[1024], path[1200];
+    snprintf(presets, sizeof presets, "%s/presets", tmp);
+    snprintf(out, sizeof out, "%s/out", tmp);
+    const char *layouts[] = {"99999,99999", "0,2", "1,7", "2", "1,2x", "1,1"};
+    const char *why[] = {"layout '99999,99999'", "layout '0,2'", "layout '1,7'", "layout '2'", "layout '1,2x'",
+                         "room for 1 panels, the figure has 2"};
+    for (size_t k = 0; k < sizeof layouts / sizeof *layouts; ++k) {
+        copy_presets(presets);
+        snprintf(path, sizeof path, "%s/diff_f/figure.conf", presets);
+        char line[64];
+        snprintf(line, sizeof line, "layout = %s\n", layouts[k]);
+        append(path, line);
+        refused_before_running(presets, out, "diff_f/figure.conf:", why[k]);
+    }
+    /* figures.list with comments only, or none at all */
+    copy_presets(presets);
+    snprintf(path, sizeof path, "%s/figures.list", presets);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("# no figure\n\n", f);
+    fclose(f);
+    refused_before_running(presets, out, "figures.list", "names no figure");
+    snprintf(command, sizeof command, "reproduce --presets %s --list", presets);
+    assert_int_equal(ts_run_cli(command, NULL, 0), 2);
+    /* paper_values.tsv: missing, not a regular file, a row of too few fields */
+    copy_presets(presets);
+    snprintf(path, sizeof path, "%s/paper_values.tsv", presets);
+    assert_int_equal(unlink(path), 0);
+    refused_before_running(presets, out, "paper_values.tsv", "cannot read");
+    assert_int_equal(mkdir(path, 0700), 0);
+    refused_before_running(presets, out, "paper_values.tsv", "cannot read");
+    copy_presets(presets);
+    append(path, "an_id\tdiff_f\ttoo few fields\n");
+    refused_before_running(presets, out, "paper_values.tsv:", "fewer than 7 tab-separated fields");
+    /* the copy itself is good: it runs */
+    copy_presets(presets);
+    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.02 --jobs 2 --quiet --out %s", presets,
+             out);
+    char err[4096];
+    int rc = ts_run_cli(command, err, sizeof err);
+    if (rc) fprintf(stderr, "%s\n", err);
+    assert_int_equal(rc, 0);
+    ts_rmtree(tmp);
+}
+
 static void list_names_every_figure(void **state)
 {
     (void)state;
@@ -360,6 +450,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(end_to_end_and_values_from_runs),
         cmocka_unit_test(bad_input_exits_2_and_writes_nothing),
+        cmocka_unit_test(bad_presets_are_refused_before_running),
         cmocka_unit_test(list_names_every_figure),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
