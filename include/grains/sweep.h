@@ -91,6 +91,20 @@ typedef struct grains_sweep_options {
 int grains_sweep_run(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
                      char *err, size_t errlen);
 
+/* Runs of one or more SPECs sharing DIR in one pool: each task is a job of its spec. The
+ * unfinished ones are started in the order given (e.g. the longest first, so that no
+ * worker idles at the end of one spec while another's runs wait), by the same workers
+ * as grains_sweep_run (local pool or MPI ranks); no table is written: the caller
+ * aggregates each spec (grains_sweep_aggregate). Returns 0 when every task finished, 1
+ * if any failed (err says how many; the others are completed first) or the sweep could
+ * not run, 2 when DIR cannot be used. */
+typedef struct grains_sweep_task {
+    const grains_sweep_spec *spec;
+    size_t job; /* index of the job in spec (grains_sweep_spec_job) */
+} grains_sweep_task;
+int grains_sweep_run_tasks(const grains_sweep_task *tasks, size_t ntasks, const char *dir,
+                           const grains_sweep_options *opt, char *err, size_t errlen);
+
 /* Write DIR/results.tsv and DIR/summary.tsv from the finished runs of spec
  * (grains_sweep_run does this at the end). Returns 0 or -1 with a message. */
 int grains_sweep_aggregate(const grains_sweep_spec *spec, const char *dir, char *err, size_t errlen);

@@ -33,6 +33,7 @@ typedef struct rp_run {
     long replica;  /* 0 .. replicas-1: runs of one point differ only in seed and replica */
     char dir[RP_PATH];
     int state, reused;
+    int reanalysed; /* its analysis.json was of an older analysis version: analysed again */
     double seconds;
     char error[256];
     cJSON *summary, *analysis; /* loaded once done */

@@ -4,6 +4,7 @@
  * reuses them. Also small file helpers. */
 #include "grains/analyze.h"
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -160,57 +161,224 @@ static void keep_group_tables(const rp_context *ctx, const rp_figure *fig, const
     }
 }
 
+/* Analyse runs[0 .. n) again from their data.h5 (grains_analyze_dir), up to jobs at once,
+ * each in a forked child (HDF5 is not thread-safe; the analysis has no other shared
+ * state). A child sends its one-line error through a pipe; rc[k] is its status and
+ * why[k] the message. Every result is collected before anything is reported, so the
+ * messages and the reloaded results are those of the serial loop, in run order. */
+static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*why)[1024])
+{
+    if (jobs < 1) jobs = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    if (jobs < 1) jobs = 1;
+    pid_t *pid = calloc((size_t)n + 1, sizeof *pid);
+    int *pipe_of = calloc((size_t)n + 1, sizeof *pipe_of);
+    int next = 0, running = 0;
+    while (next < n || running > 0) {
+        while (next < n && running < jobs) {
+            int k = next++, fds[2] = {-1, -1};
+            why[k][0] = '\0';
+            fflush(NULL); /* the child must not write the parent's buffers again */
+            pid_t child = pid && pipe_of && pipe(fds) == 0 ? fork() : -1;
+            if (child == 0) {
+                close(fds[0]);
+                char msg[1024] = "";
+                int status = grains_analyze_dir(runs[k]->dir, NULL, NULL, msg, sizeof msg);
+                ssize_t unused = write(fds[1], msg, strlen(msg) + 1); /* < PIPE_BUF: never blocks */
+                (void)unused;
+                _exit(status < 0 || status > 125 ? 1 : status);
+            }
+            if (child < 0) { /* no pipe or no fork: here, in this process */
+                if (fds[0] >= 0) close(fds[0]);
+                if (fds[1] >= 0) close(fds[1]);
+                rc[k] = grains_analyze_dir(runs[k]->dir, NULL, NULL, why[k], sizeof why[k]);
+                continue;
+            }
+            close(fds[1]);
+            pid[k] = child;
+            pipe_of[k] = fds[0];
+            ++running;
+        }
+        if (!running) break;
+        int status;
+        pid_t done = waitpid(-1, &status, 0);
+        if (done < 0) {
+            if (errno == EINTR) continue;
+            break; /* no child left to wait for (cannot happen with running > 0) */
+        }
+        for (int k = 0; k < n; ++k) {
+            if (!pid || pid[k] != done) continue;
+            ssize_t got = read(pipe_of[k], why[k], sizeof why[k] - 1);
+            why[k][got > 0 ? got : 0] = '\0';
+            close(pipe_of[k]);
+            pid[k] = 0;
+            --running;
+            if (WIFEXITED(status)) rc[k] = WEXITSTATUS(status);
+            else {
+                rc[k] = 1;
+                snprintf(why[k], sizeof why[k], "grains analyze killed by signal %d", WTERMSIG(status));
+            }
+        }
+    }
+    free(pid);
+    free(pipe_of);
+}
+
+/* A guess of a run's cost in seconds, only to start the longest runs first (the order
+ * changes no result: every run is its own seed's). Disk-collisions n (equilibrate +
+ * measure) times the seconds per disk-collision of each drive in a quick reproduction
+ * (2026-12-15, summary.json wall_seconds on a loaded machine: only the ratios count):
+ * wall-heated boxes and two-point heating 3-13e-6, uniform heating about 5e-7/phi (its
+ * heating steps per collision grow as 1/phi: 50e-6 at phi = 0.01, 5e-6 at 0.1),
+ * central-disc ~RP_COST_CENTRAL, the model ~RP_COST_MODEL; plus the analysis. */
+#define RP_COST_CENTRAL 1.5e-4
+#define RP_COST_MODEL 1e-7
+#define RP_COST_ANALYSIS 1.0
+static double run_cost(const rp_run *r)
+{
+    const char *v;
+    double n = (v = rp_param_get(r->params, r->nparams, "n")) ? strtod(v, NULL) : 100.0;
+    double eq = (v = rp_param_get(r->params, r->nparams, "equilibrate")) ? strtod(v, NULL) : 0.0;
+    double measure = (v = rp_param_get(r->params, r->nparams, "measure")) ? strtod(v, NULL) : 1000.0;
+    double phi = (v = rp_param_get(r->params, r->nparams, "phi")) ? strtod(v, NULL) : 0.05;
+    const char *drive = rp_param_get(r->params, r->nparams, "drive");
+    double per_disk_collision = 8e-6;
+    if (!strcmp(r->command, "model")) per_disk_collision = RP_COST_MODEL;
+    else if (drive && !strcmp(drive, "uniform")) per_disk_collision = 5e-7 / fmax(phi, 1e-3);
+    else if (drive && !strcmp(drive, "central-disc")) per_disk_collision = RP_COST_CENTRAL;
+    double cost = n * (eq + measure) * per_disk_collision + RP_COST_ANALYSIS;
+    return isfinite(cost) ? cost : 0.0;
+}
+
+typedef struct pool_task {
+    grains_sweep_task task;
+    double cost;
+    int order; /* first appearance: ties keep the presets' order */
+} pool_task;
+
+static int by_cost_descending(const void *a, const void *b)
+{
+    const pool_task *x = a, *y = b;
+    if (x->cost != y->cost) return x->cost > y->cost ? -1 : 1;
+    return (x->order > y->order) - (x->order < y->order);
+}
+
+/* Every group of this pass with runs to load: their unfinished runs go to one pool of
+ * --jobs workers, the longest (run_cost) first, so that no core idles at the end of a
+ * group while the next group's runs wait, and the longest run does not start last.
+ * Then, per group in the presets' order: its runs loaded, finished runs of an older
+ * analysis version analysed again (all of the pass together, --jobs at once), and its
+ * sweep tables written. Messages and results do not depend on the order runs finish in. */
 int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
 {
+    (void)err;
+    (void)errlen;
     grains_sweep_options sopt = {.jobs = ctx->opt->jobs, .quiet = ctx->opt->quiet, .grains_exe = ctx->opt->grains_exe};
+    int ngroups = 0;
+    for (int i = 0; i < ctx->nfigures; ++i) ngroups += ctx->figures[i].ngroups;
+    rp_group **groups = calloc((size_t)ngroups + 1, sizeof *groups);
+    rp_figure **figure_of = calloc((size_t)ngroups + 1, sizeof *figure_of);
+    int *already = calloc((size_t)ngroups + 1, sizeof *already);
+    pool_task *tasks = calloc(RP_MAX_RUNS + 1, sizeof *tasks);
+    rp_run **stale = calloc(RP_MAX_RUNS + 1, sizeof *stale);
+    int *stale_rc = calloc(RP_MAX_RUNS + 1, sizeof *stale_rc);
+    char (*stale_why)[1024] = calloc(RP_MAX_RUNS + 1, sizeof *stale_why);
+    if (!groups || !figure_of || !already || !tasks || !stale || !stale_rc || !stale_why) {
+        free(groups); free(figure_of); free(already); free(tasks); free(stale); free(stale_rc); free(stale_why);
+        snprintf(err, errlen, "out of memory");
+        return 1;
+    }
+    int nused = 0, ntasks = 0;
     for (int i = 0; i < ctx->nfigures; ++i)
         for (int k = 0; k < ctx->figures[i].ngroups; ++k) {
             rp_group *g = &ctx->figures[i].groups[k];
             int pending = 0;
             for (int j = 0; j < g->nruns; ++j) pending |= ctx->runs[g->runs[j]].state == RP_PENDING;
             if (!g->spec || !pending) continue;
-            int already = 0;
-            for (int j = 0; j < g->nruns; ++j) already += finished(&ctx->runs[g->runs[j]]);
-            char why[1024];
+            int done = 0;
+            for (int j = 0; j < g->nruns; ++j) done += finished(&ctx->runs[g->runs[j]]);
             if (!ctx->opt->quiet)
                 fprintf(stderr, "reproduce: %s/%s: %d runs (%d finished before)\n", ctx->figures[i].name, g->name,
-                        g->nruns, already);
-            double t0 = grains_now_seconds();
-            /* a failed run does not stop the others; its figure says so */
-            if (grains_sweep_run(g->spec, ctx->opt->out_dir, &sopt, why, sizeof why) && !ctx->opt->quiet)
-                fprintf(stderr, "reproduce: %s/%s: %s\n", ctx->figures[i].name, g->name, why);
-            keep_group_tables(ctx, &ctx->figures[i], g);
-            double seconds = grains_now_seconds() - t0;
-            int reanalysed = 0;
-            for (int j = 0; j < g->nruns; ++j) {
-                rp_run *r = &ctx->runs[g->runs[j]];
-                if (r->state != RP_PENDING) continue;
-                if (finished(r)) {
-                    r->reused = already == g->nruns;
-                    r->state = RP_DONE;
-                    r->seconds = seconds;
-                    rp_load_results(ctx, r);
-                    if (r->state == RP_DONE && !analysis_is_current(r)) {
-                        char why[1024];
-                        if (grains_analyze_dir(r->dir, NULL, NULL, why, sizeof why) != 0) {
-                            r->state = RP_FAILED;
-                            snprintf(r->error, sizeof r->error, "analysing again (older analysis version): %.150s",
-                                     why);
-                        } else {
-                            ++reanalysed;
-                            rp_load_results(ctx, r);
-                        }
-                    }
-                } else {
-                    r->state = RP_FAILED;
-                    failure_reason(ctx, r, r->error, sizeof r->error);
-                }
+                        g->nruns, done);
+            /* the group's jobs, each run once (figures share runs: the same id in two groups) */
+            size_t njobs = grains_sweep_spec_size(g->spec);
+            for (size_t q = 0; q < njobs && q < RP_MAX_GROUP_RUNS; ++q) {
+                const grains_sweep_job *job = grains_sweep_spec_job(g->spec, q);
+                int seen = 0;
+                for (int t = 0; t < ntasks && !seen; ++t)
+                    seen = !strcmp(grains_sweep_spec_job(tasks[t].task.spec, tasks[t].task.job)->id, job->id);
+                if (seen || ntasks >= RP_MAX_RUNS) continue;
+                tasks[ntasks] = (pool_task){.task = {.spec = g->spec, .job = q}, .cost = run_cost(&ctx->runs[g->runs[q]]),
+                                            .order = ntasks};
+                ++ntasks;
             }
-            if (reanalysed && !ctx->opt->quiet)
-                fprintf(stderr, "reproduce: %s/%s: %d finished runs analysed again (their analysis.json was of an "
-                        "older analysis version)\n", ctx->figures[i].name, g->name, reanalysed);
+            groups[nused] = g;
+            figure_of[nused] = &ctx->figures[i];
+            already[nused++] = done;
         }
-    (void)err;
-    (void)errlen;
+    if (!nused) goto out;
+    qsort(tasks, (size_t)ntasks, sizeof *tasks, by_cost_descending);
+    grains_sweep_task *order = calloc((size_t)ntasks + 1, sizeof *order);
+    if (!order) {
+        snprintf(err, errlen, "out of memory");
+        goto out;
+    }
+    for (int t = 0; t < ntasks; ++t) order[t] = tasks[t].task;
+    double t0 = grains_now_seconds();
+    char why[1024];
+    /* a failed run does not stop the others; its figure says so */
+    if (grains_sweep_run_tasks(order, (size_t)ntasks, ctx->opt->out_dir, &sopt, why, sizeof why) && !ctx->opt->quiet)
+        fprintf(stderr, "reproduce: %s\n", why);
+    free(order);
+    double seconds = grains_now_seconds() - t0;
+    int nstale = 0;
+    for (int u = 0; u < nused; ++u) {
+        rp_group *g = groups[u];
+        int failed = 0;
+        for (int j = 0; j < g->nruns; ++j) {
+            rp_run *r = &ctx->runs[g->runs[j]];
+            if (r->state != RP_PENDING) continue;
+            if (finished(r)) {
+                r->reused = already[u] == g->nruns;
+                r->state = RP_DONE;
+                r->seconds = seconds;
+                rp_load_results(ctx, r);
+                if (r->state == RP_DONE && !analysis_is_current(r)) stale[nstale++] = r;
+            } else {
+                r->state = RP_FAILED;
+                ++failed;
+                failure_reason(ctx, r, r->error, sizeof r->error);
+            }
+        }
+        if (failed && !ctx->opt->quiet)
+            fprintf(stderr, "reproduce: %s/%s: %d of %d runs failed (rerun to retry them)\n", figure_of[u]->name,
+                    g->name, failed, g->nruns);
+    }
+    /* finished runs of an older analysis version: analysed again, --jobs at once */
+    if (nstale) analyse_again(stale, nstale, ctx->opt->jobs, stale_rc, stale_why);
+    for (int k = 0; k < nstale; ++k) {
+        rp_run *r = stale[k];
+        if (stale_rc[k] != 0) {
+            r->state = RP_FAILED;
+            snprintf(r->error, sizeof r->error, "analysing again (older analysis version): %.150s", stale_why[k]);
+        } else {
+            rp_load_results(ctx, r);
+            r->reanalysed = 1;
+        }
+    }
+    for (int u = 0; u < nused; ++u) {
+        rp_group *g = groups[u];
+        int reanalysed = 0;
+        for (int j = 0; j < g->nruns; ++j) reanalysed += ctx->runs[g->runs[j]].reanalysed;
+        /* the group's sweep tables, from the runs as analysed now */
+        char agg_err[1024];
+        if (grains_sweep_aggregate(g->spec, ctx->opt->out_dir, agg_err, sizeof agg_err) != 0 && !ctx->opt->quiet)
+            fprintf(stderr, "reproduce: %s/%s: %s\n", figure_of[u]->name, g->name, agg_err);
+        keep_group_tables(ctx, figure_of[u], g);
+        if (reanalysed && !ctx->opt->quiet)
+            fprintf(stderr, "reproduce: %s/%s: %d finished runs analysed again (their analysis.json was of an "
+                    "older analysis version)\n", figure_of[u]->name, g->name, reanalysed);
+    }
+out:
+    free(groups); free(figure_of); free(already); free(tasks); free(stale); free(stale_rc); free(stale_why);
     return 0;
 }

@@ -447,14 +447,17 @@ static void progress_end(progress *pr)
 typedef struct sweep_state {
     sweep_paths paths;
     int lock_fd;
-    size_t *pending, npending;
+    const grains_sweep_task *tasks;
+    size_t *pending, npending; /* indices into tasks, in their order */
     progress pr;
 } sweep_state;
 
+static const grains_sweep_job *task_job(const grains_sweep_task *t) { return grains_sweep_spec_job(t->spec, t->job); }
+
 /* Create the layout, take the lock, empty the temporary folders of earlier
  * interrupted sweeps and list the runs still to do. */
-static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                   char *err, size_t errlen)
+static int prepare(sweep_state *s, const grains_sweep_task *tasks, size_t ntasks, const char *dir,
+                   const grains_sweep_options *opt, char *err, size_t errlen)
 {
     s->lock_fd = -1;
     if (make_paths(&s->paths, dir, err, errlen) != 0) return -1;
@@ -486,7 +489,8 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
         }
         closedir(d);
     }
-    size_t n = grains_sweep_spec_size(spec);
+    size_t n = ntasks;
+    s->tasks = tasks;
     s->pending = malloc((n + 1) * sizeof *s->pending);
     if (!s->pending) {
         snprintf(err, errlen, "out of memory");
@@ -494,7 +498,7 @@ static int prepare(sweep_state *s, const grains_sweep_spec *spec, const char *di
     }
     s->npending = 0;
     for (size_t k = 0; k < n; ++k) {
-        int f = run_finished(&s->paths, spec, grains_sweep_spec_job(spec, k), err, errlen);
+        int f = run_finished(&s->paths, tasks[k].spec, task_job(&tasks[k]), err, errlen);
         if (f < 0) return -1;
         if (!f) s->pending[s->npending++] = k;
     }
@@ -515,10 +519,11 @@ static void release(sweep_state *s)
     free(s->pending);
 }
 
+/* spec: the one SPEC whose tables are written (NULL: none, the caller aggregates) */
 static int finish(sweep_state *s, const grains_sweep_spec *spec, char *err, size_t errlen)
 {
     progress_end(&s->pr);
-    if (grains_sweep_aggregate(spec, s->paths.dir, err, errlen) != 0) return 1;
+    if (spec && grains_sweep_aggregate(spec, s->paths.dir, err, errlen) != 0) return 1;
     if (s->pr.failed) {
         snprintf(err, errlen, "%zu of %zu runs failed (rerun the sweep to retry them)", s->pr.failed, s->pr.total);
         return 1;
@@ -528,12 +533,12 @@ static int finish(sweep_state *s, const grains_sweep_spec *spec, char *err, size
 
 /* ---- local pool --------------------------------------------------------------- */
 
-static int sweep_local(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                       char *err, size_t errlen)
+static int sweep_local(const grains_sweep_task *tasks, size_t ntasks, const grains_sweep_spec *spec, const char *dir,
+                       const grains_sweep_options *opt, char *err, size_t errlen)
 {
     sweep_state s;
     memset(&s, 0, sizeof s);
-    int prc = prepare(&s, spec, dir, opt, err, errlen);
+    int prc = prepare(&s, tasks, ntasks, dir, opt, err, errlen);
     if (prc != 0) {
         release(&s);
         return prc == -2 ? 2 : 1;
@@ -562,7 +567,8 @@ static int sweep_local(const grains_sweep_spec *spec, const char *dir, const gra
             if (child == 0) {
                 prctl(PR_SET_PDEATHSIG, SIGKILL);
                 if (getppid() != self) _exit(1);
-                _exit(run_job(&s.paths, spec, grains_sweep_spec_job(spec, s.pending[next]), opt, 1));
+                const grains_sweep_task *t = &tasks[s.pending[next]];
+                _exit(run_job(&s.paths, t->spec, task_job(t), opt, 1));
             }
             pid[w] = child;
             slot_job[w] = s.pending[next++];
@@ -581,7 +587,7 @@ static int sweep_local(const grains_sweep_spec *spec, const char *dir, const gra
         }
         for (long w = 0; w < workers; ++w) {
             if (pid[w] != done) continue;
-            const grains_sweep_job *job = grains_sweep_spec_job(spec, slot_job[w]);
+            const grains_sweep_job *job = task_job(&tasks[slot_job[w]]);
             int ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
             if (WIFSIGNALED(status))
                 fprintf(stderr, "grains sweep: run %s (point %zu, replica %ld): worker killed by signal %d\n",
@@ -642,8 +648,8 @@ static void wait_gently(MPI_Request *req)
     }
 }
 
-static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                     char *err, size_t errlen)
+static int sweep_mpi(const grains_sweep_task *tasks, size_t ntasks, const grains_sweep_spec *spec, const char *dir,
+                     const grains_sweep_options *opt, char *err, size_t errlen)
 {
     int initialized = 0;
     MPI_Initialized(&initialized);
@@ -659,7 +665,7 @@ static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grain
     if (rank == 0) {
         sweep_state s;
         memset(&s, 0, sizeof s);
-        setup_ok = prepare(&s, spec, dir, opt, err, errlen) == 0;
+        setup_ok = prepare(&s, tasks, ntasks, dir, opt, err, errlen) == 0;
         MPI_Ibcast(&setup_ok, 1, MPI_INT, 0, MPI_COMM_WORLD, &req);
         wait_gently(&req);
         if (setup_ok) {
@@ -674,9 +680,9 @@ static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grain
                     nanosleep(&pause, NULL);
                     continue;
                 }
-                int msg[2]; /* the job just finished (-1: none) and its status */
+                int msg[2]; /* the task just finished (-1: none) and its status */
                 MPI_Recv(msg, 2, MPI_INT, st.MPI_SOURCE, TAG_READY, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-                if (msg[0] >= 0) progress_report(&s.pr, grains_sweep_spec_job(spec, (size_t)msg[0]), msg[1] != 0);
+                if (msg[0] >= 0) progress_report(&s.pr, task_job(&tasks[msg[0]]), msg[1] != 0);
                 int job = -1;
                 if (next < s.npending) job = (int)s.pending[next++];
                 else --active;
@@ -700,7 +706,7 @@ static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grain
                 if (job < 0) break;
                 fflush(NULL);
                 msg[0] = job;
-                msg[1] = run_job(&paths, spec, grains_sweep_spec_job(spec, (size_t)job), opt, 0);
+                msg[1] = run_job(&paths, tasks[job].spec, task_job(&tasks[job]), opt, 0);
             }
         }
     }
@@ -713,19 +719,42 @@ static int sweep_mpi(const grains_sweep_spec *spec, const char *dir, const grain
 
 #endif
 
-int grains_sweep_run(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
-                     char *err, size_t errlen)
+/* The tasks in one pool (local or MPI); spec: the SPEC whose tables are written at the
+ * end, or NULL. */
+static int run_tasks(const grains_sweep_task *tasks, size_t ntasks, const grains_sweep_spec *spec, const char *dir,
+                     const grains_sweep_options *opt, char *err, size_t errlen)
 {
     grains_sweep_options defaults = {0};
     if (!opt) opt = &defaults;
     err[0] = '\0';
 #ifdef GRAINS_HAVE_MPI
-    if (launched_by_mpirun()) return sweep_mpi(spec, dir, opt, err, errlen);
+    if (launched_by_mpirun()) return sweep_mpi(tasks, ntasks, spec, dir, opt, err, errlen);
 #else
     if (launched_by_mpirun()) {
         snprintf(err, errlen, "this grains was built without MPI: run the sweep without mpirun (--jobs N)");
         return 1;
     }
 #endif
-    return sweep_local(spec, dir, opt, err, errlen);
+    return sweep_local(tasks, ntasks, spec, dir, opt, err, errlen);
+}
+
+int grains_sweep_run(const grains_sweep_spec *spec, const char *dir, const grains_sweep_options *opt,
+                     char *err, size_t errlen)
+{
+    size_t n = grains_sweep_spec_size(spec);
+    grains_sweep_task *tasks = malloc((n + 1) * sizeof *tasks);
+    if (!tasks) {
+        snprintf(err, errlen, "out of memory");
+        return 1;
+    }
+    for (size_t k = 0; k < n; ++k) tasks[k] = (grains_sweep_task){.spec = spec, .job = k};
+    int rc = run_tasks(tasks, n, spec, dir, opt, err, errlen);
+    free(tasks);
+    return rc;
+}
+
+int grains_sweep_run_tasks(const grains_sweep_task *tasks, size_t ntasks, const char *dir,
+                           const grains_sweep_options *opt, char *err, size_t errlen)
+{
+    return run_tasks(tasks, ntasks, NULL, dir, opt, err, errlen);
 }

@@ -280,6 +280,79 @@ static void end_to_end_and_values_from_runs(void **state)
     cJSON_Delete(fresh);
     cJSON_Delete(kept);
     check_counts(out);
+
+    /* every run of an older analysis version: all 14 analysed again, two at a time in
+     * forked children, each to the bytes the sweep's own analysis wrote (saved first);
+     * one whose data.h5 is damaged fails with the child's message, the rest are kept */
+    static char runs[14][4096];
+    char *original[14];
+    {
+        char ws[4200];
+        snprintf(ws, sizeof ws, "%s/workspace", out);
+        DIR *d = opendir(ws);
+        assert_non_null(d);
+        struct dirent *e;
+        int n = 0;
+        while ((e = readdir(d)))
+            if (e->d_name[0] != '.' && n < 14) snprintf(runs[n++], sizeof runs[0], "%.2000s/%.1000s", ws, e->d_name);
+        closedir(d);
+        assert_int_equal(n, 14);
+    }
+    for (int k = 0; k < 14; ++k) {
+        snprintf(path, sizeof path, "%.4000s/analysis.json", runs[k]);
+        if (!strcmp(runs[k], run1)) {
+            /* edited above: analyse it afresh for its reference bytes */
+            assert_int_equal(grains_analyze_dir(runs[k], NULL, NULL, err, sizeof err), 0);
+        }
+        original[k] = ts_read_file(path, NULL);
+        assert_non_null(original[k]);
+        edit_analysis_version(runs[k], 7.5, 0.01, 0.0, GRAINS_ANALYSIS_VERSION - 1);
+    }
+    snprintf(command, sizeof command,
+             "reproduce --presets %s --figure diff_f --quick --scale 0.1 --jobs 2 --out %s", PRESETS, out);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    if (!strstr(err, "reproduce: diff_f/main: 14 finished runs analysed again")) fprintf(stderr, "%s\n", err);
+    assert_non_null(strstr(err, "reproduce: diff_f/main: 14 finished runs analysed again"));
+    for (int k = 0; k < 14; ++k) {
+        snprintf(path, sizeof path, "%.4000s/analysis.json", runs[k]);
+        char *again = ts_read_file(path, NULL);
+        assert_non_null(again);
+        if (strcmp(again, original[k])) fprintf(stderr, "%s differs from the sweep's analysis\n", path);
+        assert_string_equal(again, original[k]);
+        free(again);
+    }
+    /* the group's sweep table is written from the runs as analysed again (it was
+     * aggregated before the re-analysis and kept the edited alpha = 7.5) */
+    snprintf(path, sizeof path, "%s/figures/diff_f/runs/main.results.tsv", out);
+    char *table = ts_read_file(path, NULL);
+    assert_non_null(table);
+    assert_null(strstr(table, "\t7.5\t"));
+    assert_null(strstr(table, "\t7.5\n"));
+    free(table);
+    for (int k = 0; k < 14; ++k) edit_analysis_version(runs[k], 7.5, 0.01, 0.0, GRAINS_ANALYSIS_VERSION - 1);
+    snprintf(path, sizeof path, "%.4000s/data.h5", runs[3]);
+    FILE *h5 = fopen(path, "w");
+    assert_non_null(h5);
+    fputs("not HDF5", h5);
+    fclose(h5);
+    assert_int_equal(reproduce(out, "", err, sizeof err), 0);
+    snprintf(path, sizeof path, "%s/report/index.html", out);
+    html = ts_read_file(path, NULL);
+    assert_non_null(html);
+    if (!strstr(html, "analysing again (older analysis version): ")) fprintf(stderr, "no failure in the report\n");
+    assert_non_null(strstr(html, "analysing again (older analysis version): "));
+    assert_non_null(strstr(html, "is not a readable HDF5 file"));
+    free(html);
+    for (int k = 0; k < 14; ++k) {
+        if (k != 3) {
+            snprintf(path, sizeof path, "%.4000s/analysis.json", runs[k]);
+            char *again = ts_read_file(path, NULL);
+            assert_non_null(again);
+            assert_string_equal(again, original[k]);
+            free(again);
+        }
+        free(original[k]);
+    }
     ts_rmtree(out);
 }
 

@@ -458,6 +458,58 @@ static void failed_runs_are_reported_and_retried(void **state)
     grains_sweep_spec_free(spec);
 }
 
+/* mtime of DIR/workspace/<id>/statepoint.json in ns (written when the run finished) */
+static long long finished_at(const char *dir, const char *id)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/workspace/%s/statepoint.json", dir, id);
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    return (long long)st.st_mtim.tv_sec * 1000000000LL + st.st_mtim.tv_nsec;
+}
+
+/* grains_sweep_run_tasks: the runs of two SPECs in one pool, started in the order given
+ * (one worker: finished in that order), no tables written until the caller aggregates
+ * each spec; a second call finds everything finished. */
+static void tasks_of_two_specs_share_one_pool(void **state)
+{
+    fixture *fx = *state;
+    char err[1024];
+    grains_sweep_spec *a = NULL, *b = NULL;
+    assert_int_equal(grains_sweep_spec_parse_string("seed = 1\nanalyze = no\nn = 50\nmeasure = 5\neta = 0.4, 0.8\n",
+                                                    "a", &a, err, sizeof err), 0);
+    assert_int_equal(grains_sweep_spec_parse_string("seed = 2\nanalyze = no\nn = 50\nmeasure = 5\neta = 0.6\n"
+                                                    "replicas = 2\n", "b", &b, err, sizeof err), 0);
+    const grains_sweep_task tasks[] = {{b, 1}, {a, 1}, {b, 0}, {a, 0}};
+    char dir[700], ws[800];
+    snprintf(dir, sizeof dir, "%s/tasks", fx->base);
+    snprintf(ws, sizeof ws, "%s/workspace", dir);
+    grains_sweep_options opt = {.jobs = 1, .quiet = 1};
+    assert_int_equal(grains_sweep_run_tasks(tasks, 4, dir, &opt, err, sizeof err), 0);
+    assert_int_equal(count_entries(ws), 4);
+    long long previous = 0;
+    for (int k = 0; k < 4; ++k) {
+        long long t = finished_at(dir, grains_sweep_spec_job(tasks[k].spec, tasks[k].job)->id);
+        assert_true(t > previous);
+        previous = t;
+    }
+    char path[800];
+    snprintf(path, sizeof path, "%s/results.tsv", dir);
+    assert_false(ts_exists(path));
+    assert_int_equal(grains_sweep_aggregate(a, dir, err, sizeof err), 0);
+    tsv t = read_tsv(dir, "results.tsv");
+    assert_int_equal(t.nrows, 2);
+    assert_true(cell_number(&t, 0, "eta") == 0.4 && cell_number(&t, 1, "eta") == 0.8);
+    free_tsv(&t);
+    /* with two workers, everything already finished: nothing runs again */
+    long long before = finished_at(dir, grains_sweep_spec_job(a, 0)->id);
+    opt.jobs = 2;
+    assert_int_equal(grains_sweep_run_tasks(tasks, 4, dir, &opt, err, sizeof err), 0);
+    assert_true(finished_at(dir, grains_sweep_spec_job(a, 0)->id) == before);
+    grains_sweep_spec_free(a);
+    grains_sweep_spec_free(b);
+}
+
 static void model_sweeps_run_the_model(void **state)
 {
     fixture *fx = *state;
@@ -505,6 +557,7 @@ int main(void)
         cmocka_unit_test(mpi_ranks_give_the_local_results),
         cmocka_unit_test(adding_a_point_keeps_existing_runs),
         cmocka_unit_test(failed_runs_are_reported_and_retried),
+        cmocka_unit_test(tasks_of_two_specs_share_one_pool),
         cmocka_unit_test(model_sweeps_run_the_model),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
