@@ -580,13 +580,16 @@ static void compose_replica_note(rp_figure *fig)
 #undef NOTE
 }
 
-static int run_gnuplot(const char *figdir, const char *script, char *msg, size_t len)
+/* gnuplot <figure>.gp in the figure's folder, its output in gnuplot.log: the child's pid,
+ * or -1 if it cannot be started */
+static pid_t start_gnuplot(const char *out_dir, const rp_figure *fig)
 {
-    char log_path[RP_PATH + 64];
+    char figdir[RP_PATH], log_path[RP_PATH + 64], script[128];
+    snprintf(figdir, sizeof figdir, "%s/figures/%s", out_dir, fig->name);
     snprintf(log_path, sizeof log_path, "%s/gnuplot.log", figdir);
+    snprintf(script, sizeof script, "%s.gp", fig->name);
     fflush(NULL);
     pid_t pid = fork();
-    if (pid < 0) return -1;
     if (pid == 0) {
         int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0666);
         if (log >= 0) { dup2(log, 1); dup2(log, 2); }
@@ -594,16 +597,68 @@ static int run_gnuplot(const char *figdir, const char *script, char *msg, size_t
         execlp("gnuplot", "gnuplot", script, (char *)NULL);
         _exit(127);
     }
-    int status;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return -1;
-    int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
-    if (rc == 127) snprintf(msg, len, "gnuplot not found (install gnuplot-nox: scripts/install-deps.sh)");
-    else if (rc) snprintf(msg, len, "gnuplot failed (see %.400s)", log_path);
-    return rc;
+    return pid;
 }
 
-int rp_make_figure(rp_context *ctx, rp_figure *fig)
+/* The figure is made when gnuplot exited 0 and it has a curve; else its problem says why. */
+static void gnuplot_done(const char *out_dir, rp_figure *fig, int status)
+{
+    int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    char msg[480];
+    if (rc == 127) snprintf(msg, sizeof msg, "gnuplot not found (install gnuplot-nox: scripts/install-deps.sh)");
+    else snprintf(msg, sizeof msg, "gnuplot failed (see %.300s/figures/%.63s/gnuplot.log)", out_dir, fig->name);
+    if (rc) add_problem(fig, "%s; ", msg);
+    fig->gnuplot_rc = rc;
+    fig->made = rc == 0 && fig->curves > 0;
+}
+
+/* gnuplot on every figure whose scripts are written (fig->scripted), up to `jobs` at once
+ * (each is its own process and folder); the outcomes are set per figure, so nothing
+ * depends on the order they finish in. */
+static void run_gnuplots(const char *out_dir, rp_figure *const *figs, int n, int jobs)
+{
+    if (jobs < 1) jobs = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    if (jobs < 1) jobs = 1;
+    pid_t *pid = calloc((size_t)n + 1, sizeof *pid);
+    if (!pid) jobs = 1;
+    int next = 0, running = 0;
+    while (next < n || running > 0) {
+        while (next < n && running < jobs) {
+            rp_figure *fig = figs[next];
+            pid_t child = fig->scripted ? start_gnuplot(out_dir, fig) : 0;
+            if (child < 0) {
+                add_problem(fig, "cannot start gnuplot: %s; ", strerror(errno));
+                fig->gnuplot_rc = -1;
+                fig->made = 0;
+            } else if (child > 0 && pid) {
+                pid[next] = child;
+                ++running;
+            } else if (child > 0) { /* no room to track it: wait for it here */
+                int status = 1;
+                while (waitpid(child, &status, 0) < 0 && errno == EINTR) continue;
+                gnuplot_done(out_dir, fig, status);
+            }
+            ++next;
+        }
+        if (!running) break;
+        int status;
+        pid_t done = waitpid(-1, &status, 0);
+        if (done < 0) {
+            if (errno == EINTR) continue;
+            break;
+        }
+        for (int k = 0; k < n; ++k)
+            if (pid && pid[k] == done) {
+                pid[k] = 0;
+                --running;
+                gnuplot_done(out_dir, figs[k], status);
+            }
+    }
+    free(pid);
+}
+
+/* The tables and scripts of a figure (fig->scripted = 1 when written); gnuplot not run. */
+static int write_figure(rp_context *ctx, rp_figure *fig)
 {
     char figdir[RP_PATH], datadir[RP_PATH + 8];
     snprintf(figdir, sizeof figdir, "%s/figures/%s", ctx->opt->out_dir, fig->name);
@@ -613,6 +668,7 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
         return -1;
     }
     fig->problem[0] = '\0';
+    fig->made = fig->scripted = fig->curves = fig->gnuplot_rc = 0;
     fig->rendered_png[0] = '\0';
     fig->replica_note[0] = '\0';
     fig->min_replicas = fig->max_replicas = 0;
@@ -702,15 +758,29 @@ int rp_make_figure(rp_context *ctx, rp_figure *fig)
             fig->name, fig->name, fig->name, width, height, fig->name, fig->name, width / 160.0, height / 160.0,
             fig->name, fig->name);
     if (rp_out_close(&o) != 0) return -1;
-    char script[128], msg[RP_PATH + 64];
-    snprintf(script, sizeof script, "%s.gp", fig->name);
-    msg[0] = '\0';
-    int rc = run_gnuplot(figdir, script, msg, sizeof msg);
-    if (rc) {
-        add_problem(fig, "%s; ", msg);
-        fig->made = 0;
-        return -1;
-    }
-    fig->made = total_curves > 0;
+    fig->curves = total_curves;
+    fig->scripted = 1;
     return 0;
+}
+
+int rp_make_figure(rp_context *ctx, rp_figure *fig)
+{
+    int rc = write_figure(ctx, fig);
+    run_gnuplots(ctx->opt->out_dir, &fig, 1, 1);
+    return rc == 0 && fig->scripted && fig->gnuplot_rc == 0 ? 0 : -1;
+}
+
+void rp_make_figures(rp_context *ctx)
+{
+    rp_figure **figs = calloc((size_t)ctx->nfigures + 1, sizeof *figs);
+    if (!figs) {
+        for (int i = 0; i < ctx->nfigures; ++i) rp_make_figure(ctx, &ctx->figures[i]);
+        return;
+    }
+    for (int i = 0; i < ctx->nfigures; ++i) {
+        figs[i] = &ctx->figures[i];
+        write_figure(ctx, figs[i]);
+    }
+    run_gnuplots(ctx->opt->out_dir, figs, ctx->nfigures, ctx->opt->jobs);
+    free(figs);
 }

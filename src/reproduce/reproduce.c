@@ -115,8 +115,8 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         rc = 2;
     }
     if (!rc) rc = run_all(&ctx, err, errlen);
+    if (!rc) rp_make_figures(&ctx);
     for (int i = 0; i < ctx.nfigures && !rc; ++i) {
-        rp_make_figure(&ctx, &ctx.figures[i]);
         if (!opt->quiet)
             fprintf(stderr, "reproduce: figure %s %s%s%s\n", ctx.figures[i].name,
                     ctx.figures[i].made ? "made" : "NOT made", ctx.figures[i].problem[0] ? ": " : "",

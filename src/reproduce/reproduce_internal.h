@@ -72,6 +72,7 @@ typedef struct rp_figure {
     rp_panel panels[RP_MAX_PANELS];
     int npanels;
     int made;            /* 1 when the PNG was written */
+    int scripted, curves, gnuplot_rc; /* plot.c: scripts written, curves drawn, gnuplot's status */
     char rendered_png[96]; /* a PNG drawn by render.h in the figure's folder (snapshot panels), or "" */
     char replica_note[1024]; /* how the curves use the replicas (plot.c), for the caption */
     int min_replicas, max_replicas; /* over the figure's curves (0: no replica curve) */
@@ -190,6 +191,8 @@ void rp_mean_series_free(rp_mean_series *m);
 
 /* plot.c */
 int rp_make_figure(rp_context *ctx, rp_figure *fig);
+/* Every figure of ctx: tables and scripts one by one, then gnuplot on them --jobs at once. */
+void rp_make_figures(rp_context *ctx);
 
 /* report.c */
 int rp_write_report(rp_context *ctx, char *err, size_t errlen);

@@ -485,14 +485,38 @@ static void bad_presets_are_refused_before_running(void **state)
     copy_presets(presets);
     append(path, "an_id\tdiff_f\ttoo few fields\n");
     refused_before_running(presets, out, "paper_values.tsv:", "fewer than 7 tab-separated fields");
-    /* the copy itself is good: it runs */
+    /* the copy itself is good: it runs. With a second figure of the same runs whose
+     * gnuplot fails (an xrange gnuplot cannot read), both go through gnuplot at once
+     * (--jobs 2): each gets its own outcome, said in the order of figures.list */
     copy_presets(presets);
-    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.02 --jobs 2 --quiet --out %s", presets,
-             out);
-    char err[4096];
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "cp -r '%s/diff_f' '%s/bad_range' && sed -i 's/^panel = transform /panel = transform "
+             "xrange=[0:1:2:3] /' '%s/bad_range/figure.conf' && printf 'bad_range\\ndiff_f\\n' > '%s/figures.list'",
+             presets, presets, presets, presets);
+    assert_int_equal(system(cmd), 0);
+    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.02 --jobs 2 --out %s", presets, out);
+    char err[16384];
     int rc = ts_run_cli(command, err, sizeof err);
     if (rc) fprintf(stderr, "%s\n", err);
     assert_int_equal(rc, 0);
+    /* (at this tiny scale the model at q = 5e-4 has an empty curve: said too) */
+    const char *bad = strstr(err, "reproduce: figure bad_range NOT made: ");
+    const char *good = strstr(err, "reproduce: figure diff_f made");
+    if (!bad || !good) fprintf(stderr, "%s\n", err);
+    assert_non_null(bad);
+    assert_non_null(good);
+    assert_true(bad < good);
+    const char *failed = strstr(bad, "gnuplot failed (see ");
+    assert_non_null(failed);
+    assert_true(failed < strchr(bad, '\n'));
+    assert_null(strstr(good, "gnuplot"));
+    snprintf(path, sizeof path, "%s/figures/diff_f/diff_f.png", out);
+    assert_true(ts_exists(path));
+    snprintf(path, sizeof path, "%s/figures/bad_range/gnuplot.log", out);
+    char *log = ts_read_file(path, NULL);
+    assert_non_null(log);
+    assert_true(strlen(log) > 0);
+    free(log);
     ts_rmtree(tmp);
 }
 
