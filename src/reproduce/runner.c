@@ -223,29 +223,36 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
     free(pipe_of);
 }
 
-/* A guess of a run's cost in seconds, only to start the longest runs first (the order
- * changes no result: every run is its own seed's). Disk-collisions n (equilibrate +
- * measure) times the seconds per disk-collision of each drive in a quick reproduction
- * (2026-12-15, summary.json wall_seconds on a loaded machine: only the ratios count):
- * wall-heated boxes and two-point heating 3-13e-6, uniform heating about 5e-7/phi (its
- * heating steps per collision grow as 1/phi: 50e-6 at phi = 0.01, 5e-6 at 0.1),
- * central-disc ~RP_COST_CENTRAL, the model ~RP_COST_MODEL; plus the analysis. */
-#define RP_COST_CENTRAL 1.5e-4
-#define RP_COST_MODEL 1e-7
-#define RP_COST_ANALYSIS 1.0
+/* A guess of a run's cost, only to start the longest runs first (the order changes no
+ * result: every run is its own seed's). Disk-collisions D = n (equilibrate + measure)
+ * times the seconds per disk-collision of its kind, from the summary.json wall_seconds
+ * of a quick reproduction (2026-12-15, a loaded machine: only the ratios count): wall
+ * heating and two-point heating 2.4-13e-6 (8e-6 taken), uniform heating 5e-6 at
+ * phi = 0.1 to 50e-6 at 0.01 (its heating steps per collision grow as 1/phi: 5e-7/phi),
+ * central-disc 4e-4, the model 5e-8 (1 + 2q) (its kicks: q = H/(2C) heatings per
+ * collision); plus about 2 of the same seconds for the analysis. */
+static double run_param(const rp_run *r, const char *name, double fallback)
+{
+    const char *v = rp_param_get(r->params, r->nparams, name);
+    return v ? strtod(v, NULL) : fallback;
+}
+
 static double run_cost(const rp_run *r)
 {
-    const char *v;
-    double n = (v = rp_param_get(r->params, r->nparams, "n")) ? strtod(v, NULL) : 100.0;
-    double eq = (v = rp_param_get(r->params, r->nparams, "equilibrate")) ? strtod(v, NULL) : 0.0;
-    double measure = (v = rp_param_get(r->params, r->nparams, "measure")) ? strtod(v, NULL) : 1000.0;
-    double phi = (v = rp_param_get(r->params, r->nparams, "phi")) ? strtod(v, NULL) : 0.05;
-    const char *drive = rp_param_get(r->params, r->nparams, "drive");
+#define PARAM(name, fallback) run_param(r, name, fallback)
+    double n = PARAM("n", 100.0), eq = PARAM("equilibrate", 0.0), measure = PARAM("measure", 1000.0);
     double per_disk_collision = 8e-6;
-    if (!strcmp(r->command, "model")) per_disk_collision = RP_COST_MODEL;
-    else if (drive && !strcmp(drive, "uniform")) per_disk_collision = 5e-7 / fmax(phi, 1e-3);
-    else if (drive && !strcmp(drive, "central-disc")) per_disk_collision = RP_COST_CENTRAL;
-    double cost = n * (eq + measure) * per_disk_collision + RP_COST_ANALYSIS;
+    const char *drive = rp_param_get(r->params, r->nparams, "drive");
+    if (!strcmp(r->command, "model")) {
+        double q = PARAM("q", PARAM("H", 1.0) / (2.0 * PARAM("C", 1.0)));
+        per_disk_collision = 5e-8 * (1.0 + 2.0 * fmax(q, 0.0));
+    } else if (drive && !strcmp(drive, "uniform")) {
+        per_disk_collision = 5e-7 / fmax(PARAM("phi", 0.05), 1e-3);
+    } else if (drive && !strcmp(drive, "central-disc")) {
+        per_disk_collision = 4e-4;
+    }
+#undef PARAM
+    double cost = n * (eq + measure) * per_disk_collision + 2.0;
     return isfinite(cost) ? cost : 0.0;
 }
 
