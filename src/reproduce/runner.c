@@ -1,4 +1,4 @@
-/* The runs of `grains reproduce` go through the sweep runner (grains_sweep_run):
+/* The runs of `grains reproduce` go through the sweep runner (grains_sweep_run_tasks):
  * DIR/workspace/<id>/ holds a finished run (statepoint.json, summary.json, data.h5,
  * analysis.json and the tables); finished runs are skipped, so a repeated command
  * reuses them. Also small file helpers. */
