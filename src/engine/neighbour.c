@@ -473,6 +473,144 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
     } else grains_engine_predict_local(sim, i, cx, cy);
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+
+/* (x, y, vx, vy) of four disks <-> one vector per field (a 4 x 4 transpose) */
+#define NBR_TRANSPOSE4(r0, r1, r2, r3, f0, f1, f2, f3)                                                 \
+    do {                                                                                              \
+        __m256d lo01_ = _mm256_unpacklo_pd(r0, r1), hi01_ = _mm256_unpackhi_pd(r0, r1);               \
+        __m256d lo23_ = _mm256_unpacklo_pd(r2, r3), hi23_ = _mm256_unpackhi_pd(r2, r3);               \
+        f0 = _mm256_permute2f128_pd(lo01_, lo23_, 0x20);                                              \
+        f1 = _mm256_permute2f128_pd(hi01_, hi23_, 0x20);                                              \
+        f2 = _mm256_permute2f128_pd(lo01_, lo23_, 0x31);                                              \
+        f3 = _mm256_permute2f128_pd(hi01_, hi23_, 0x31);                                              \
+    } while (0)
+
+/* min_image on four lanes, the scalar's selections as blends (d - L, d + L or d itself) */
+static inline __attribute__((target("avx2"), always_inline)) __m256d min_image4(__m256d d, __m256d L, __m256d half_L)
+{
+    const __m256d above = _mm256_cmp_pd(d, half_L, _CMP_GT_OQ);
+    const __m256d below = _mm256_cmp_pd(d, _mm256_xor_pd(half_L, _mm256_set1_pd(-0.0)), _CMP_LT_OQ);
+    d = _mm256_blendv_pd(d, _mm256_sub_pd(d, L), above);
+    return _mm256_blendv_pd(d, _mm256_add_pd(d, L), below);
+}
+
+/* fused_disk on disks 0 .. 4 floor(n / 4) - 1, four at a time (AVX2): the same operations
+ * in every lane (IEEE add, sub, mul: the same bits in any lane; no fused multiply-add),
+ * the energy terms added one lane after the other (index order), the two largest speeds
+ * and drifts kept per lane and merged (the two largest of a set do not depend on the
+ * order); the cell's row and column from (c + 1/2) fl(1 / m), exact while m^2 < 2^51
+ * (its distance to an integer, 1 / (2 m), exceeds the product's error, m 2^-52). The
+ * disks whose path may leave the cell are predicted one by one, in index order, after
+ * the four are stored. Returns the disks done; the caller does the rest with fused_disk. */
+__attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n,
+                                                               int with_drift)
+{
+    grains_particle *P = f->P;
+    grains_particle_local *loc = f->loc;
+    const __m256d now = _mm256_set1_pd(f->now), mx = _mm256_set1_pd(f->mx), my = _mm256_set1_pd(f->my);
+    const __m256d dt = _mm256_set1_pd(f->dt), dt_far = _mm256_set1_pd(f->dt_far), half = _mm256_set1_pd(0.5);
+    const __m256d L = _mm256_set1_pd(f->L), half_L = _mm256_set1_pd(0.5 * f->L);
+    const __m256d origin = _mm256_set1_pd(f->origin), cw = _mm256_set1_pd(f->cw);
+    const __m256d lo_margin = _mm256_set1_pd(f->lo_margin), hi_margin = _mm256_set1_pd(f->hi_margin);
+    const __m256d m = _mm256_set1_pd((double)f->m), inv_m = _mm256_set1_pd(1.0 / (double)f->m);
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d v1 = zero, v2 = zero, a1 = zero, a2 = zero;
+    double ke = f->ke, ein = f->ein;
+    int32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        grains_particle *p = &P[i];
+        __m256d X, Y, VX, VY;
+        NBR_TRANSPOSE4(_mm256_load_pd(&p[0].x), _mm256_load_pd(&p[1].x), _mm256_load_pd(&p[2].x),
+                       _mm256_load_pd(&p[3].x), X, Y, VX, VY);
+        const __m256d dtp = _mm256_sub_pd(now, _mm256_set_pd(p[3].t, p[2].t, p[1].t, p[0].t));
+        const __m256d x = _mm256_add_pd(X, _mm256_mul_pd(VX, dtp)), y = _mm256_add_pd(Y, _mm256_mul_pd(VY, dtp));
+        const __m256d old_v2 = _mm256_add_pd(_mm256_mul_pd(VX, VX), _mm256_mul_pd(VY, VY));
+        /* w = (w0x w0y w1x w1y)(w2x w2y w3x w3y) -> (w0x w1x w2x w3x), (w0y ...) */
+        const __m256d w01 = _mm256_loadu_pd(f->w + 2 * i), w23 = _mm256_loadu_pd(f->w + 2 * i + 4);
+        const __m256d vx = _mm256_sub_pd(_mm256_permute4x64_pd(_mm256_unpacklo_pd(w01, w23), 0xd8), mx);
+        const __m256d vy = _mm256_sub_pd(_mm256_permute4x64_pd(_mm256_unpackhi_pd(w01, w23), 0xd8), my);
+        __m256d r0, r1, r2, r3;
+        NBR_TRANSPOSE4(x, y, vx, vy, r0, r1, r2, r3);
+        _mm256_store_pd(&p[0].x, r0);
+        _mm256_store_pd(&p[1].x, r1);
+        _mm256_store_pd(&p[2].x, r2);
+        _mm256_store_pd(&p[3].x, r3);
+        for (int l = 0; l < 4; ++l) {
+            p[l].t = f->now;
+            p[l].count++;
+            p[l].pair_time = INFINITY;
+            p[l].partner = -1;
+        }
+        const __m256d new_v2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vy, vy));
+        double e[4];
+        _mm256_storeu_pd(e, _mm256_mul_pd(half, _mm256_sub_pd(new_v2, old_v2)));
+        for (int l = 0; l < 4; ++l) {
+            ke += e[l];
+            ein += e[l];
+        }
+        /* keep_two_largest: lo = min(v, a1), a1 = max(v, a1), a2 = max(lo, a2) (minpd and
+         * maxpd select as the scalar's v < a1 ? v : a1 and v > a1 ? v : a1) */
+        v2 = _mm256_max_pd(_mm256_min_pd(new_v2, v1), v2);
+        v1 = _mm256_max_pd(new_v2, v1);
+        if (with_drift) {
+            __m256d ex = min_image4(_mm256_sub_pd(x, _mm256_loadu_pd(f->bx + i)), L, half_L);
+            __m256d ey = min_image4(_mm256_sub_pd(y, _mm256_loadu_pd(f->by + i)), L, half_L);
+            const __m256d s0 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+            ex = _mm256_add_pd(ex, _mm256_mul_pd(vx, dt));
+            ey = _mm256_add_pd(ey, _mm256_mul_pd(vy, dt));
+            const __m256d s1 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+            const __m256d s = _mm256_max_pd(s0, s1); /* s0 > s1 ? s0 : s1 */
+            a2 = _mm256_max_pd(_mm256_min_pd(s, a1), a2);
+            a1 = _mm256_max_pd(s, a1);
+        }
+        const __m256d c = _mm256_cvtepi32_pd(_mm_set_epi32(loc[i + 3].cell, loc[i + 2].cell, loc[i + 1].cell, loc[i].cell));
+        const __m256d cy = _mm256_floor_pd(_mm256_mul_pd(_mm256_add_pd(c, half), inv_m));
+        const __m256d cx = _mm256_sub_pd(c, _mm256_mul_pd(cy, m));
+        const __m256d lo_x = _mm256_add_pd(origin, _mm256_mul_pd(cx, cw)), lo_y = _mm256_add_pd(origin, _mm256_mul_pd(cy, cw));
+        const __m256d x1 = _mm256_add_pd(x, _mm256_mul_pd(vx, dt_far)), y1 = _mm256_add_pd(y, _mm256_mul_pd(vy, dt_far));
+        const __m256d xl = _mm256_add_pd(lo_x, lo_margin), xh = _mm256_add_pd(lo_x, hi_margin);
+        const __m256d yl = _mm256_add_pd(lo_y, lo_margin), yh = _mm256_add_pd(lo_y, hi_margin);
+        __m256d in = _mm256_and_pd(_mm256_cmp_pd(x, xl, _CMP_GT_OQ), _mm256_cmp_pd(x1, xl, _CMP_GT_OQ));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(x, xh, _CMP_LT_OQ), _mm256_cmp_pd(x1, xh, _CMP_LT_OQ)));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yl, _CMP_GT_OQ), _mm256_cmp_pd(y1, yl, _CMP_GT_OQ)));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yh, _CMP_LT_OQ), _mm256_cmp_pd(y1, yh, _CMP_LT_OQ)));
+        const int inside = _mm256_movemask_pd(in);
+        for (int l = 0; l < 4; ++l) {
+            grains_particle_local *q = &loc[i + l];
+            if (inside >> l & 1) {
+                q->local_time = INFINITY;
+                q->local_kind = GRAINS_LOCAL_NONE;
+            } else {
+                int32_t cell = q->cell, row = cell / f->m;
+                grains_engine_predict_local(sim, i + l, cell - row * f->m, row);
+            }
+        }
+    }
+    double lanes[4][4];
+    _mm256_storeu_pd(lanes[0], v1);
+    _mm256_storeu_pd(lanes[1], v2);
+    _mm256_storeu_pd(lanes[2], a1);
+    _mm256_storeu_pd(lanes[3], a2);
+    for (int l = 0; l < 4; ++l) {
+        keep_two_largest(lanes[0][l], &f->v1, &f->v2);
+        keep_two_largest(lanes[1][l], &f->v1, &f->v2);
+        keep_two_largest(lanes[2][l], &f->a1, &f->a2);
+        keep_two_largest(lanes[3][l], &f->a1, &f->a2);
+    }
+    f->ke = ke;
+    f->ein = ein;
+    return i;
+}
+#else
+static int32_t fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n, int with_drift)
+{
+    (void)sim, (void)f, (void)n, (void)with_drift;
+    return 0;
+}
+#endif
+
 int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
 {
     sim->nbr_active = 0;
@@ -501,10 +639,12 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
                     .lo_margin = margin, .hi_margin = cw - margin,
                     .dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(sim->horizon),
                     .m = sim->cells_per_side, .ke = sim->kinetic_energy, .ein = sim->energy_in};
+    /* four disks at a time where the machine has AVX2 (sim->scan_avx2; the same bits) */
+    int32_t done = sim->scan_avx2 && f.m * (double)f.m < 0x1.0p51 ? fused_pass_avx2(sim, &f, n, nb->valid) : 0;
     if (nb->valid)
-        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 1);
+        for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 1);
     else
-        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 0);
+        for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 0);
     sim->kinetic_energy = f.ke;
     sim->energy_in = f.ein;
     double v1 = f.v1, v2 = f.v2, a1 = f.a1, a2 = f.a2;
