@@ -603,7 +603,69 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
     f->ein = ein;
     return i;
 }
+
+/* The fused step's pair pass four pairs at a time (AVX2): pair_time_at_step's
+ * expressions in every lane (the image shift by blends, then the same adds), the
+ * results applied as the scalar loop does, pair after pair (only lanes with a time
+ * before the horizon can change a prediction: INFINITY < x is false). Returns the pairs
+ * done (the first multiple of 4); the caller does the rest. */
+__attribute__((target("avx2"))) static size_t pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj,
+                                                             size_t np, double s, double Lsize, double now_s,
+                                                             double horizon_s)
+{
+    const __m256d L = _mm256_set1_pd(Lsize), minus_L = _mm256_set1_pd(-Lsize), half_L = _mm256_set1_pd(0.5 * Lsize);
+    const __m256d minus_half_L = _mm256_set1_pd(-0.5 * Lsize), zero = _mm256_setzero_pd();
+    const __m256d s2 = _mm256_set1_pd(s * s), now = _mm256_set1_pd(now_s), horizon = _mm256_set1_pd(horizon_s);
+    size_t q = 0;
+    for (; q + 4 <= np; q += 4) {
+        const grains_particle *a0 = &P[pi[q]], *a1 = &P[pi[q + 1]], *a2 = &P[pi[q + 2]], *a3 = &P[pi[q + 3]];
+        const grains_particle *b0 = &P[pj[q]], *b1 = &P[pj[q + 1]], *b2 = &P[pj[q + 2]], *b3 = &P[pj[q + 3]];
+        __m256d ax, ay, avx, avy, bx, by, bvx, bvy;
+        NBR_TRANSPOSE4(_mm256_load_pd(&a0->x), _mm256_load_pd(&a1->x), _mm256_load_pd(&a2->x), _mm256_load_pd(&a3->x),
+                       ax, ay, avx, avy);
+        NBR_TRANSPOSE4(_mm256_load_pd(&b0->x), _mm256_load_pd(&b1->x), _mm256_load_pd(&b2->x), _mm256_load_pd(&b3->x),
+                       bx, by, bvx, bvy);
+        const __m256d rx = _mm256_sub_pd(ax, bx), ry = _mm256_sub_pd(ay, by);
+        /* rx > L/2 ? -L : rx < -L/2 ? L : 0.0 */
+        __m256d sx = _mm256_blendv_pd(zero, L, _mm256_cmp_pd(rx, minus_half_L, _CMP_LT_OQ));
+        sx = _mm256_blendv_pd(sx, minus_L, _mm256_cmp_pd(rx, half_L, _CMP_GT_OQ));
+        __m256d sy = _mm256_blendv_pd(zero, L, _mm256_cmp_pd(ry, minus_half_L, _CMP_LT_OQ));
+        sy = _mm256_blendv_pd(sy, minus_L, _mm256_cmp_pd(ry, half_L, _CMP_GT_OQ));
+        const __m256d drx = _mm256_add_pd(rx, sx), dry = _mm256_add_pd(ry, sy);
+        const __m256d dvx = _mm256_sub_pd(avx, bvx), dvy = _mm256_sub_pd(avy, bvy);
+        const __m256d bb = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
+        const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
+        const __m256d c = _mm256_sub_pd(r2, s2);
+        const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+        const __m256d d = _mm256_sub_pd(_mm256_mul_pd(bb, bb), _mm256_mul_pd(v2, c));
+        const __m256d touching = _mm256_cmp_pd(c, zero, _CMP_LE_OQ);
+        const __m256d t = _mm256_andnot_pd(touching, _mm256_div_pd(c, _mm256_sub_pd(_mm256_sqrt_pd(d), bb)));
+        const __m256d hit = _mm256_and_pd(_mm256_cmp_pd(bb, zero, _CMP_LT_OQ),
+                                          _mm256_or_pd(touching, _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));
+        const __m256d at = _mm256_add_pd(now, t);
+        const int keep = _mm256_movemask_pd(_mm256_and_pd(hit, _mm256_cmp_pd(at, horizon, _CMP_LE_OQ)));
+        if (keep) {
+            double ts[4];
+            _mm256_storeu_pd(ts, at);
+            for (int l = 0; l < 4; ++l) {
+                if (!(keep >> l & 1)) continue;
+                int32_t i = pi[q + l], j = pj[q + l];
+                double tl = ts[l];
+                if (tl < P[i].pair_time) { P[i].pair_time = tl; P[i].partner = j; P[i].partner_count = P[j].count; }
+                if (tl < P[j].pair_time) { P[j].pair_time = tl; P[j].partner = i; P[j].partner_count = P[i].count; }
+            }
+        }
+    }
+    return q;
+}
 #else
+static size_t pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
+                             double Lsize, double now_s, double horizon_s)
+{
+    (void)P, (void)pi, (void)pj, (void)np, (void)s, (void)Lsize, (void)now_s, (void)horizon_s;
+    return 0;
+}
+
 static int32_t fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n, int with_drift)
 {
     (void)sim, (void)f, (void)n, (void)with_drift;
@@ -662,7 +724,8 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     const size_t np = (size_t)nb->start[n] / 2;
     const int32_t *pi = nb->pi, *pj = nb->pj;
     const double s = sim->diameter, horizon = sim->horizon;
-    for (size_t q = 0; q < np; ++q) {
+    size_t q = sim->scan_avx2 ? pair_pass_avx2(P, pi, pj, np, s, sim->size, now, horizon) : 0;
+    for (; q < np; ++q) {
         int32_t i = pi[q], j = pj[q];
         double t = pair_time_at_step(P, i, j, s, sim->size, now, horizon);
         if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
