@@ -205,8 +205,10 @@ typedef struct grains_sim {
     void *progress_ctx;
 
     grains_rng rng_init;   /* initial state */
-    /* 1: neighbour scans test four candidates at once (AVX2, chosen at init when the
-     * machine has it); 0: the scalar form. Both give the same bits. */
+    /* 1: neighbour scans test four candidates at once, and the fused heating step
+     * (grains_nbr_step_fused) takes four disks and four listed pairs at once (AVX2, chosen
+     * at init when the machine has it); 0: the scalar forms. Both give the same bits
+     * (tests/unit/test_engine_scan.c, test_neighbour_lists.c). */
     int scan_avx2;
     /* 1 (the default): scans whose cells need no periodic wrap (a disk's 3x3 block, a
      * crossing's new row) gather the slots without wrapping each cell and without

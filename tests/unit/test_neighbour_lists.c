@@ -38,6 +38,7 @@
 /* the step's form (sim->heating_fused) and the cell occupancy (0: the run default) */
 static int fused_form = 1;
 static double occupancy_override = 0.0;
+static int64_t n_override = 0; /* 0: N = 350 */
 
 static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind kind, double dt, double phi,
                        double eta, int lists, int full_rebuild, uint64_t seed)
@@ -45,7 +46,7 @@ static void init_drive(grains_sim *sim, grains_drive_state *d, grains_drive_kind
     grains_run_params p;
     grains_run_params_defaults(&p);
     p.box = GRAINS_BOX_PERIODIC;
-    p.n = 350;
+    p.n = n_override > 0 ? n_override : 350;
     p.phi = phi;
     p.eta = eta;
     p.tc = 1e-5;
@@ -207,6 +208,66 @@ static void uniform_fused_same_as_unfused(void **state)
     fused_against_unfused(0.0, 1000, 17, "uniform, fused vs unfused lists");
     /* cells one diameter wide: no skin fits, every step rebuilt from the cells */
     fused_against_unfused(0.01, 300, 19, "uniform, cells too small for a skin, fused vs unfused");
+}
+
+/* The fused step's AVX2 passes (four disks, four pairs at a time; sim->scan_avx2 = 1,
+ * chosen at init where the machine has AVX2) against its scalar passes (scan_avx2 = 0):
+ * event for event, and after every heating step every disk's state, predictions and
+ * calendar key the same bits. Odd N and a prime N, so the scalar tails run too. */
+static void fused_vector_against_scalar(int64_t n, uint64_t steps, uint64_t seed)
+{
+    grains_sim fast, ref;
+    grains_drive_state df, dr;
+    n_override = n;
+    init_uniform(&fast, &df, 1, seed);
+    init_uniform(&ref, &dr, 1, seed);
+    n_override = 0;
+    if (!fast.scan_avx2) {
+        printf("no AVX2 on this machine: the scalar passes only (nothing to compare)\n");
+    } else {
+        ref.scan_avx2 = 0;
+        int collisions = 0, compared_steps = 0;
+        uint64_t last_step = 0;
+        while (fast.driver_events < steps) {
+            int32_t ai, aj, bi, bj;
+            assert_int_equal(grains_sim_step_physical(&fast, &ai, &aj), GRAINS_RUNNING);
+            assert_int_equal(grains_sim_step_physical(&ref, &bi, &bj), GRAINS_RUNNING);
+            if (ai != bi || aj != bj || fast.driver_events != ref.driver_events || fast.time != ref.time)
+                fail_msg("N = %lld: collision %d differs", (long long)n, collisions);
+            ++collisions;
+            if (fast.driver_events == last_step) continue;
+            last_step = fast.driver_events;
+            /* a step happened before this collision: the state it left, as far as it
+             * survives the collision (every disk but the two) */
+            for (int32_t i = 0; i < fast.n; ++i) {
+                if (i == ai || i == aj) continue;
+                const grains_particle *a = &fast.p[i], *b = &ref.p[i];
+                assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+                assert_true(a->count == b->count && a->pair_time == b->pair_time);
+                assert_true(fast.loc[i].local_time == ref.loc[i].local_time);
+                assert_true(fast.calendar.key[i] == ref.calendar.key[i]);
+            }
+            ++compared_steps;
+        }
+        assert_true(fast.energy_in == ref.energy_in && fast.kinetic_energy == ref.kinetic_energy);
+        assert_int_equal(fast.cell_crossings, ref.cell_crossings);
+        assert_true(fast.nbr && ref.nbr && fast.nbr->fused_steps + 5 > steps && fast.nbr->fused_steps == ref.nbr->fused_steps);
+        printf("N = %lld: AVX2 passes vs scalar passes: %d collisions, %llu steps (%d compared disk by disk), the same bits\n",
+               (long long)n, collisions, (unsigned long long)fast.driver_events, compared_steps);
+        assert_true(collisions > 300 && compared_steps > 100);
+    }
+    grains_drive_free(&df);
+    grains_drive_free(&dr);
+    grains_sim_free(&fast);
+    grains_sim_free(&ref);
+}
+
+static void uniform_fused_vector_same_as_scalar(void **state)
+{
+    (void)state;
+    fused_vector_against_scalar(350, 600, 23);
+    fused_vector_against_scalar(347, 400, 29);
+    fused_vector_against_scalar(401, 400, 31);
 }
 
 static void central_disc_same_as_full_rebuild(void **state)
@@ -382,6 +443,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(uniform_same_as_cells),
         cmocka_unit_test(uniform_fused_same_as_unfused),
+        cmocka_unit_test(uniform_fused_vector_same_as_scalar),
         cmocka_unit_test(central_disc_same_as_full_rebuild),
         cmocka_unit_test(uniform_brute_force),
         cmocka_unit_test(central_brute_force),
