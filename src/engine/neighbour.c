@@ -537,6 +537,7 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
         _mm256_store_pd(&p[1].x, r1);
         _mm256_store_pd(&p[2].x, r2);
         _mm256_store_pd(&p[3].x, r3);
+#pragma GCC unroll 4
         for (int l = 0; l < 4; ++l) {
             p[l].t = f->now;
             p[l].count++;
@@ -546,6 +547,7 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
         const __m256d new_v2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vy, vy));
         double e[4];
         _mm256_storeu_pd(e, _mm256_mul_pd(half, _mm256_sub_pd(new_v2, old_v2)));
+#pragma GCC unroll 4
         for (int l = 0; l < 4; ++l) {
             ke += e[l];
             ein += e[l];
@@ -577,6 +579,14 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
         in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yl, _CMP_GT_OQ), _mm256_cmp_pd(y1, yl, _CMP_GT_OQ)));
         in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yh, _CMP_LT_OQ), _mm256_cmp_pd(y1, yh, _CMP_LT_OQ)));
         const int inside = _mm256_movemask_pd(in);
+        if (inside == 0xf) { /* the common case: none of the four can leave its cell */
+#pragma GCC unroll 4
+            for (int l = 0; l < 4; ++l) {
+                loc[i + l].local_time = INFINITY;
+                loc[i + l].local_kind = GRAINS_LOCAL_NONE;
+            }
+            continue;
+        }
         for (int l = 0; l < 4; ++l) {
             grains_particle_local *q = &loc[i + l];
             if (inside >> l & 1) {
