@@ -44,6 +44,12 @@ static inline double grains_rng_centered(grains_rng *rng)
  * the same order (the stream is the same), drawn in whole blocks at a time. */
 void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count);
 
+/* The reference for grains_rng_centered_fill: the same values, block by block through
+ * Random123's scalar philox2x64 (grains_rng_centered_fill takes eight blocks at a time
+ * through an AVX-512 form of the same rounds where the machine has it: the same bits,
+ * tests/unit/test_kinematics.c). */
+void grains_rng_centered_fill_scalar(grains_rng *rng, double *out, size_t count);
+
 /* Uniform integer on [0, n), n > 0 (Lemire's multiply-shift, unbiased by rejection). */
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n);
 

@@ -3,6 +3,8 @@
 #include <math.h>
 #include <Random123/philox.h>
 
+#include "rng_internal.h"
+
 uint64_t grains_mix64(uint64_t z)
 {
     /* SplitMix64 finaliser (Steele, Lea & Flood 2014): a bijective avalanche. */
@@ -47,14 +49,20 @@ uint64_t grains_rng_u64(grains_rng *rng)
     return out.v[0];
 }
 
-void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count)
+/* vector = 1: whole blocks eight at a time through the AVX-512 form where the machine has it */
+static void centered_fill(grains_rng *rng, double *out, size_t count, int vector)
 {
     size_t k = 0;
     if (count > 0 && rng->has_spare) out[k++] = grains_rng_centered(rng);
+    uint64_t counter = rng->counter;
+    if (vector && count - k >= 16 && grains_rng_avx512_available()) {
+        size_t done = grains_rng_philox_centered_avx512(rng->key[0], rng->key[1], counter, (count - k) / 2, out + k);
+        counter += done;
+        k += 2 * done;
+    }
     /* whole blocks: the loop's iterations are independent, so the multiplies of
      * successive blocks overlap (one call per draw serialises them) */
     philox2x64_key_t key = {{rng->key[0]}};
-    uint64_t counter = rng->counter;
     for (; k + 1 < count; k += 2) {
         philox2x64_ctr_t ctr = {{counter++, rng->key[1]}};
         philox2x64_ctr_t r = philox2x64(ctr, key);
@@ -63,6 +71,13 @@ void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count)
     }
     rng->counter = counter;
     if (k < count) out[k] = grains_rng_centered(rng); /* leaves the spare word, as one by one */
+}
+
+void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count) { centered_fill(rng, out, count, 1); }
+
+void grains_rng_centered_fill_scalar(grains_rng *rng, double *out, size_t count)
+{
+    centered_fill(rng, out, count, 0);
 }
 
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n)

@@ -141,6 +141,49 @@ static void rng_fill_same_stream(void **state)
         }
 }
 
+/* The vector fill against the scalar reference (Random123's philox2x64 block by block):
+ * every value the same bits, over several seeds, stream names and counters (one near
+ * 2^64, where the counter wraps), lengths around the vector's eight blocks and the
+ * uniform driver's 2 N (odd N, so a block's tail and the spare word are exercised), and
+ * many fills in a row as the heating steps draw them; then the streams continue alike.
+ * On a machine without AVX-512 both are the scalar form and the test still checks the
+ * counter and the spare word. */
+static void rng_fill_vector_same_bits(void **state)
+{
+    (void)state;
+    const uint64_t seeds[] = {1, 7, 0x123456789abcdefULL, UINT64_MAX};
+    const char *names[] = {"drive", "init-velocities"};
+    const uint64_t counters[] = {0, 5, UINT64_MAX - 20};
+    const size_t counts[] = {15, 16, 17, 31, 33, 48, 65, 699, 700, 702};
+    double a_out[702], b_out[702];
+    size_t values = 0;
+    for (size_t s = 0; s < sizeof seeds / sizeof *seeds; ++s)
+        for (size_t nm = 0; nm < 2; ++nm)
+            for (size_t c = 0; c < sizeof counters / sizeof *counters; ++c)
+                for (size_t q = 0; q < sizeof counts / sizeof *counts; ++q) {
+                    grains_rng a, b;
+                    grains_rng_init(&a, seeds[s], names[nm]);
+                    a.counter = counters[c];
+                    b = a;
+                    for (int fill = 0; fill < 40; ++fill) {
+                        size_t count = counts[q] - (size_t)(fill % 3); /* odd and even: the spare word */
+                        grains_rng_centered_fill(&a, a_out, count);
+                        grains_rng_centered_fill_scalar(&b, b_out, count);
+                        assert_memory_equal(a_out, b_out, count * sizeof *a_out);
+                        assert_true(a.counter == b.counter && a.has_spare == b.has_spare && a.spare == b.spare);
+                        values += count;
+                    }
+                    for (int k = 0; k < 3; ++k) assert_true(grains_rng_u64(&a) == grains_rng_u64(&b));
+                }
+    /* the scalar reference against one draw at a time (Random123 itself) */
+    grains_rng a, b;
+    grains_rng_init(&a, 3, "drive");
+    b = a;
+    grains_rng_centered_fill_scalar(&a, a_out, 701);
+    for (size_t k = 0; k < 701; ++k) assert_true(a_out[k] == grains_rng_centered(&b));
+    assert_true(values > 1000000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -150,6 +193,7 @@ int main(void)
         cmocka_unit_test(circle_wall_contact_time_exact),
         cmocka_unit_test(rng_streams_are_reproducible_and_distinct),
         cmocka_unit_test(rng_fill_same_stream),
+        cmocka_unit_test(rng_fill_vector_same_bits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
