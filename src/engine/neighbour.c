@@ -63,6 +63,11 @@ void grains_nbr_free(grains_sim *sim)
     free(nb->list);
     free(nb->pi);
     free(nb->pj);
+    free(nb->sorted);
+    free(nb->cell_start);
+    free(nb->cursor);
+    free(nb->sx);
+    free(nb->sy);
     free(nb);
     sim->nbr = NULL;
 }
@@ -71,8 +76,9 @@ size_t grains_nbr_bytes(const grains_sim *sim)
 {
     const grains_neighbours *nb = sim->nbr;
     if (!nb) return 0;
-    return sizeof *nb + (size_t)nb->n * 2 * sizeof(double) + ((size_t)nb->n + 1) * sizeof(int32_t) +
-           nb->cap * 4 * sizeof(int32_t);
+    const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + ((size_t)nb->n * 2 + 1) * sizeof(int32_t) +
+           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t);
 }
 
 /* Allocated once, at the first step that uses it (never in a hot path after). */
@@ -92,7 +98,14 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->list = malloc(2 * nb->cap * sizeof *nb->list);
     nb->pi = malloc(nb->cap * sizeof *nb->pi);
     nb->pj = malloc(nb->cap * sizeof *nb->pj);
-    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj) {
+    const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    nb->sorted = malloc((size_t)sim->n * sizeof *nb->sorted);
+    nb->cell_start = malloc((cells + 1) * sizeof *nb->cell_start);
+    nb->cursor = malloc((cells + 1) * sizeof *nb->cursor);
+    nb->sx = malloc((size_t)sim->n * sizeof *nb->sx);
+    nb->sy = malloc((size_t)sim->n * sizeof *nb->sy);
+    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
+        !nb->cursor || !nb->sx || !nb->sy) {
         grains_nbr_free(sim);
         return NULL;
     }
@@ -188,43 +201,57 @@ static int build(grains_sim *sim, grains_neighbours *nb)
     }
     static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     const double *bx = nb->bx, *by = nb->by;
-    size_t np = 0;
+    /* the disks in cell order (cells' counts are exact: slots and overflow) */
+    const int32_t cells = m * m;
+    int32_t *cell_start = nb->cell_start, *cursor = nb->cursor, *sorted = nb->sorted;
+    cell_start[0] = 0;
+    for (int32_t c = 0; c < cells; ++c) cell_start[c + 1] = cell_start[c] + sim->cells[c].count;
+    memcpy(cursor, cell_start, (size_t)cells * sizeof *cursor);
     for (int32_t i = 0; i < n; ++i) {
+        int32_t k = cursor[sim->loc[i].cell]++;
+        sorted[k] = i;
+        nb->sx[k] = bx[i];
+        nb->sy[k] = by[i];
+    }
+    const double *sx = nb->sx, *sy = nb->sy;
+    size_t np = 0;
+    for (int32_t k = 0; k < n; ++k) {
+        const int32_t i = sorted[k];
         int32_t c = sim->loc[i].cell, cy = c / m, cx = c - cy * m, cur;
         double xi = bx[i], yi = by[i];
-        /* the own cell and (inner cells) the forward cells need no image: a disk lies in
-         * its cell, so a difference within the 2 x 2 cells is below 2 w <= L / 2 (m >= 4) */
+        if (cx > 0 && cx + 1 < m && cy + 1 < m) {
+            /* an inner cell: the later disks of its own cell and the disks of cell c + 1
+             * are sorted[k + 1 .. cell_start[c + 2] - 1], those of the three cells above
+             * sorted[cell_start[c + m - 1] .. cell_start[c + m + 2] - 1]; no image (a
+             * difference within 2 x 2 cells is below 2 w <= L / 2, m >= 4); the pairs
+             * kept without a branch per candidate */
+            const int32_t a_end = cell_start[c + 2], b0 = cell_start[c + m - 1], b_end = cell_start[c + m + 2];
+            if (reserve_pairs(nb, np + (size_t)(a_end - k - 1) + (size_t)(b_end - b0)) != 0) return -1;
+            int32_t *pi = nb->pi, *pj = nb->pj;
+            for (int32_t q = k + 1; q < a_end; ++q) {
+                double dx = xi - sx[q], dy = yi - sy[q];
+                pi[np] = i;
+                pj[np] = sorted[q];
+                np += dx * dx + dy * dy < reach2;
+            }
+            for (int32_t q = b0; q < b_end; ++q) {
+                double dx = xi - sx[q], dy = yi - sy[q];
+                pi[np] = i;
+                pj[np] = sorted[q];
+                np += dx * dx + dy * dy < reach2;
+            }
+            continue;
+        }
+        /* a cell on the box's edge: its own cell's later disks, then the four forward
+         * cells through the periodic wrap, with the minimum image */
         if (sim->cells[c].count > 1)
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
                 if (j <= i) continue;
                 double dx = xi - bx[j], dy = yi - by[j];
                 if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
             }
-        if (cx > 0 && cx + 1 < m && cy + 1 < m) {
-            /* an inner cell: the forward cells' slots gathered without a branch per cell
-             * (as scan_half_sparse), the pairs kept without a branch per candidate */
-            int32_t next[4], cand[4 * GRAINS_CELL_SLOTS];
-            int crowded;
-            const int nc = grains_forward_slots(sim, c, next, cand, &crowded);
-            if (reserve_pairs(nb, np + (size_t)nc) != 0) return -1;
-            int32_t *pi = nb->pi, *pj = nb->pj;
-            for (int q = 0; q < nc; ++q) {
-                int32_t j = cand[q];
-                double dx = xi - bx[j], dy = yi - by[j];
-                pi[np] = i;
-                pj[np] = j;
-                np += dx * dx + dy * dy < reach2;
-            }
-            if (crowded)
-                for (int k = 0; k < 4; ++k)
-                    for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = P[j].cell_next) {
-                        double dx = xi - bx[j], dy = yi - by[j];
-                        if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
-                    }
-            continue;
-        }
-        for (int k = 0; k < 4; ++k) {
-            int32_t x = cx + forward[k][0], y = cy + forward[k][1];
+        for (int k4 = 0; k4 < 4; ++k4) {
+            int32_t x = cx + forward[k4][0], y = cy + forward[k4][1];
             x = x < 0 ? x + m : x >= m ? x - m : x;
             y = y >= m ? y - m : y;
             int32_t cell = x + y * m;

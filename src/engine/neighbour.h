@@ -36,6 +36,12 @@ typedef struct grains_neighbours {
     int32_t *list;        /* 2 * cap */
     int32_t *pi, *pj;     /* the pairs found at the build, each once (cap) */
     size_t cap;
+    /* the build's disks in cell order (a counting sort by cell, index order within a
+     * cell): cell c's are sorted[cell_start[c] .. cell_start[c + 1] - 1], their build
+     * positions sx, sy beside them, so an inner cell's forward neighbours are two
+     * contiguous ranges; cursor is the sort's scratch (m^2 each) */
+    int32_t *sorted, *cell_start, *cursor;
+    double *sx, *sy;
     int valid;            /* 0: to be built before use */
     double drift1, drift2; /* the two largest distances a disk may reach from its build
                               position by the horizon (a bound): while drift1 + drift2 < skin,
