@@ -226,7 +226,8 @@ static int build(grains_sim *sim, grains_neighbours *nb)
              * difference within 2 x 2 cells is below 2 w <= L / 2, m >= 4); the pairs
              * kept without a branch per candidate */
             const int32_t a_end = cell_start[c + 2], b0 = cell_start[c + m - 1], b_end = cell_start[c + m + 2];
-            if (reserve_pairs(nb, np + (size_t)(a_end - k - 1) + (size_t)(b_end - b0)) != 0) return -1;
+            const size_t need = np + (size_t)(a_end - k - 1) + (size_t)(b_end - b0);
+            if (need > nb->cap && reserve_pairs(nb, need) != 0) return -1; /* (the test inline: rarely true) */
             int32_t *pi = nb->pi, *pj = nb->pj;
             for (int32_t q = k + 1; q < a_end; ++q) {
                 double dx = xi - sx[q], dy = yi - sy[q];
