@@ -2,6 +2,10 @@
  * removed (the paper's eq. (2)). The step is shared with central-disc (central_disc.c). */
 #include <math.h>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "drive_internal.h"
 
 static int in_heated_disc(const grains_drive_state *d, const grains_sim *sim, int32_t i)
@@ -63,12 +67,26 @@ static const double *uniform_new_velocities(void *self, grains_sim *sim, grains_
     const int32_t n = sim->n;
     grains_rng_centered_fill(&d->rng, w, 2 * (size_t)n);
     grains_vec2 m = vec2(0.0, 0.0);
+#ifdef __SSE2__
+    /* (vx, vy) and (w_x, w_y) side by side in one register: the same adds and multiplies
+     * per component, the sums in index order */
+    const __m128d a = _mm_set1_pd(amp);
+    __m128d sum = _mm_setzero_pd();
+    for (int32_t i = 0; i < n; ++i) {
+        __m128d wi = _mm_add_pd(_mm_loadu_pd(&sim->p[i].vx), _mm_mul_pd(a, _mm_loadu_pd(w + 2 * i)));
+        _mm_storeu_pd(w + 2 * i, wi);
+        sum = _mm_add_pd(sum, wi);
+    }
+    m.x = _mm_cvtsd_f64(sum);
+    m.y = _mm_cvtsd_f64(_mm_unpackhi_pd(sum, sum));
+#else
     for (int32_t i = 0; i < n; ++i) {
         w[2 * i] = sim->p[i].vx + amp * w[2 * i];
         w[2 * i + 1] = sim->p[i].vy + amp * w[2 * i + 1];
         m.x += w[2 * i];
         m.y += w[2 * i + 1];
     }
+#endif
     mean->x = m.x / n;
     mean->y = m.y / n;
     sim->heatings += (uint64_t)n;
