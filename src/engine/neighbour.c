@@ -696,7 +696,38 @@ __attribute__((target("avx2"))) static size_t pair_pass_avx2(grains_particle *P,
     }
     return q;
 }
+
+/* The fused step's keys four disks at a time (AVX2): key = min(pair_time, local_time)
+ * (minpd selects as the scalar's a < b ? a : b), compared with the calendar's (!=, true
+ * for NaN as the scalar's); the changed ones updated in index order (an update writes
+ * only its own disk's key). Returns the disks done (the first multiple of 4). */
+__attribute__((target("avx2"))) static int32_t keys_pass_avx2(grains_calendar *cal, const grains_particle *P,
+                                                              const grains_particle_local *loc, int32_t n)
+{
+    int32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d pair = _mm256_set_pd(P[i + 3].pair_time, P[i + 2].pair_time, P[i + 1].pair_time, P[i].pair_time);
+        const __m256d local = _mm256_set_pd(loc[i + 3].local_time, loc[i + 2].local_time, loc[i + 1].local_time,
+                                            loc[i].local_time);
+        const __m256d key = _mm256_min_pd(pair, local);
+        const int changed = _mm256_movemask_pd(_mm256_cmp_pd(key, _mm256_loadu_pd(cal->key + i), _CMP_NEQ_UQ));
+        if (changed) {
+            double k[4];
+            _mm256_storeu_pd(k, key);
+            for (int l = 0; l < 4; ++l)
+                if (changed >> l & 1) grains_calendar_update(cal, i + l, k[l]);
+        }
+    }
+    return i;
+}
 #else
+static int32_t keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
+                              int32_t n)
+{
+    (void)cal, (void)P, (void)loc, (void)n;
+    return 0;
+}
+
 static size_t pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
                              double Lsize, double now_s, double horizon_s)
 {
@@ -772,7 +803,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     /* the keys, in index order as grains_nbr_step updates them */
     grains_calendar *cal = &sim->calendar;
     const grains_particle_local *loc = sim->loc;
-    for (int32_t i = 0; i < n; ++i) {
+    for (int32_t i = sim->scan_avx2 ? keys_pass_avx2(cal, P, loc, n) : 0; i < n; ++i) {
         double local = loc[i].local_time;
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);
