@@ -63,6 +63,11 @@ void grains_nbr_free(grains_sim *sim)
     free(nb->list);
     free(nb->pi);
     free(nb->pj);
+    free(nb->sorted);
+    free(nb->cell_start);
+    free(nb->cursor);
+    free(nb->sx);
+    free(nb->sy);
     free(nb);
     sim->nbr = NULL;
 }
@@ -71,8 +76,9 @@ size_t grains_nbr_bytes(const grains_sim *sim)
 {
     const grains_neighbours *nb = sim->nbr;
     if (!nb) return 0;
-    return sizeof *nb + (size_t)nb->n * 2 * sizeof(double) + ((size_t)nb->n + 1) * sizeof(int32_t) +
-           nb->cap * 4 * sizeof(int32_t);
+    const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + ((size_t)nb->n * 2 + 1) * sizeof(int32_t) +
+           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t);
 }
 
 /* Allocated once, at the first step that uses it (never in a hot path after). */
@@ -92,7 +98,14 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->list = malloc(2 * nb->cap * sizeof *nb->list);
     nb->pi = malloc(nb->cap * sizeof *nb->pi);
     nb->pj = malloc(nb->cap * sizeof *nb->pj);
-    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj) {
+    const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    nb->sorted = malloc((size_t)sim->n * sizeof *nb->sorted);
+    nb->cell_start = malloc((cells + 1) * sizeof *nb->cell_start);
+    nb->cursor = malloc((cells + 1) * sizeof *nb->cursor);
+    nb->sx = malloc((size_t)sim->n * sizeof *nb->sx);
+    nb->sy = malloc((size_t)sim->n * sizeof *nb->sy);
+    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
+        !nb->cursor || !nb->sx || !nb->sy) {
         grains_nbr_free(sim);
         return NULL;
     }
@@ -188,43 +201,58 @@ static int build(grains_sim *sim, grains_neighbours *nb)
     }
     static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     const double *bx = nb->bx, *by = nb->by;
-    size_t np = 0;
+    /* the disks in cell order (cells' counts are exact: slots and overflow) */
+    const int32_t cells = m * m;
+    int32_t *cell_start = nb->cell_start, *cursor = nb->cursor, *sorted = nb->sorted;
+    cell_start[0] = 0;
+    for (int32_t c = 0; c < cells; ++c) cell_start[c + 1] = cell_start[c] + sim->cells[c].count;
+    memcpy(cursor, cell_start, (size_t)cells * sizeof *cursor);
     for (int32_t i = 0; i < n; ++i) {
+        int32_t k = cursor[sim->loc[i].cell]++;
+        sorted[k] = i;
+        nb->sx[k] = bx[i];
+        nb->sy[k] = by[i];
+    }
+    const double *sx = nb->sx, *sy = nb->sy;
+    size_t np = 0;
+    for (int32_t k = 0; k < n; ++k) {
+        const int32_t i = sorted[k];
         int32_t c = sim->loc[i].cell, cy = c / m, cx = c - cy * m, cur;
         double xi = bx[i], yi = by[i];
-        /* the own cell and (inner cells) the forward cells need no image: a disk lies in
-         * its cell, so a difference within the 2 x 2 cells is below 2 w <= L / 2 (m >= 4) */
+        if (cx > 0 && cx + 1 < m && cy + 1 < m) {
+            /* an inner cell: the later disks of its own cell and the disks of cell c + 1
+             * are sorted[k + 1 .. cell_start[c + 2] - 1], those of the three cells above
+             * sorted[cell_start[c + m - 1] .. cell_start[c + m + 2] - 1]; no image (a
+             * difference within 2 x 2 cells is below 2 w <= L / 2, m >= 4); the pairs
+             * kept without a branch per candidate */
+            const int32_t a_end = cell_start[c + 2], b0 = cell_start[c + m - 1], b_end = cell_start[c + m + 2];
+            const size_t need = np + (size_t)(a_end - k - 1) + (size_t)(b_end - b0);
+            if (need > nb->cap && reserve_pairs(nb, need) != 0) return -1; /* (the test inline: rarely true) */
+            int32_t *pi = nb->pi, *pj = nb->pj;
+            for (int32_t q = k + 1; q < a_end; ++q) {
+                double dx = xi - sx[q], dy = yi - sy[q];
+                pi[np] = i;
+                pj[np] = sorted[q];
+                np += dx * dx + dy * dy < reach2;
+            }
+            for (int32_t q = b0; q < b_end; ++q) {
+                double dx = xi - sx[q], dy = yi - sy[q];
+                pi[np] = i;
+                pj[np] = sorted[q];
+                np += dx * dx + dy * dy < reach2;
+            }
+            continue;
+        }
+        /* a cell on the box's edge: its own cell's later disks, then the four forward
+         * cells through the periodic wrap, with the minimum image */
         if (sim->cells[c].count > 1)
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
                 if (j <= i) continue;
                 double dx = xi - bx[j], dy = yi - by[j];
                 if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
             }
-        if (cx > 0 && cx + 1 < m && cy + 1 < m) {
-            /* an inner cell: the forward cells' slots gathered without a branch per cell
-             * (as scan_half_sparse), the pairs kept without a branch per candidate */
-            int32_t next[4], cand[4 * GRAINS_CELL_SLOTS];
-            int crowded;
-            const int nc = grains_forward_slots(sim, c, next, cand, &crowded);
-            if (reserve_pairs(nb, np + (size_t)nc) != 0) return -1;
-            int32_t *pi = nb->pi, *pj = nb->pj;
-            for (int q = 0; q < nc; ++q) {
-                int32_t j = cand[q];
-                double dx = xi - bx[j], dy = yi - by[j];
-                pi[np] = i;
-                pj[np] = j;
-                np += dx * dx + dy * dy < reach2;
-            }
-            if (crowded)
-                for (int k = 0; k < 4; ++k)
-                    for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = P[j].cell_next) {
-                        double dx = xi - bx[j], dy = yi - by[j];
-                        if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
-                    }
-            continue;
-        }
-        for (int k = 0; k < 4; ++k) {
-            int32_t x = cx + forward[k][0], y = cy + forward[k][1];
+        for (int k4 = 0; k4 < 4; ++k4) {
+            int32_t x = cx + forward[k4][0], y = cy + forward[k4][1];
             x = x < 0 ? x + m : x >= m ? x - m : x;
             y = y >= m ? y - m : y;
             int32_t cell = x + y * m;
@@ -473,6 +501,247 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
     } else grains_engine_predict_local(sim, i, cx, cy);
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+
+/* (x, y, vx, vy) of four disks <-> one vector per field (a 4 x 4 transpose) */
+#define NBR_TRANSPOSE4(r0, r1, r2, r3, f0, f1, f2, f3)                                                 \
+    do {                                                                                              \
+        __m256d lo01_ = _mm256_unpacklo_pd(r0, r1), hi01_ = _mm256_unpackhi_pd(r0, r1);               \
+        __m256d lo23_ = _mm256_unpacklo_pd(r2, r3), hi23_ = _mm256_unpackhi_pd(r2, r3);               \
+        f0 = _mm256_permute2f128_pd(lo01_, lo23_, 0x20);                                              \
+        f1 = _mm256_permute2f128_pd(hi01_, hi23_, 0x20);                                              \
+        f2 = _mm256_permute2f128_pd(lo01_, lo23_, 0x31);                                              \
+        f3 = _mm256_permute2f128_pd(hi01_, hi23_, 0x31);                                              \
+    } while (0)
+
+/* min_image on four lanes, the scalar's selections as blends (d - L, d + L or d itself) */
+static inline __attribute__((target("avx2"), always_inline)) __m256d min_image4(__m256d d, __m256d L, __m256d half_L)
+{
+    const __m256d above = _mm256_cmp_pd(d, half_L, _CMP_GT_OQ);
+    const __m256d below = _mm256_cmp_pd(d, _mm256_xor_pd(half_L, _mm256_set1_pd(-0.0)), _CMP_LT_OQ);
+    d = _mm256_blendv_pd(d, _mm256_sub_pd(d, L), above);
+    return _mm256_blendv_pd(d, _mm256_add_pd(d, L), below);
+}
+
+/* fused_disk on disks 0 .. 4 floor(n / 4) - 1, four at a time (AVX2): the same operations
+ * in every lane (IEEE add, sub, mul: the same bits in any lane; no fused multiply-add),
+ * the energy terms added one lane after the other (index order), the two largest speeds
+ * and drifts kept per lane and merged (the two largest of a set do not depend on the
+ * order); the cell's row and column from (c + 1/2) fl(1 / m), exact while m^2 < 2^51
+ * (its distance to an integer, 1 / (2 m), exceeds the product's error, m 2^-52). The
+ * disks whose path may leave the cell are predicted one by one, in index order, after
+ * the four are stored. Returns the disks done; the caller does the rest with fused_disk. */
+__attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n,
+                                                               int with_drift)
+{
+    grains_particle *P = f->P;
+    grains_particle_local *loc = f->loc;
+    const __m256d now = _mm256_set1_pd(f->now), mx = _mm256_set1_pd(f->mx), my = _mm256_set1_pd(f->my);
+    const __m256d dt = _mm256_set1_pd(f->dt), dt_far = _mm256_set1_pd(f->dt_far), half = _mm256_set1_pd(0.5);
+    const __m256d L = _mm256_set1_pd(f->L), half_L = _mm256_set1_pd(0.5 * f->L);
+    const __m256d origin = _mm256_set1_pd(f->origin), cw = _mm256_set1_pd(f->cw);
+    const __m256d lo_margin = _mm256_set1_pd(f->lo_margin), hi_margin = _mm256_set1_pd(f->hi_margin);
+    const __m256d m = _mm256_set1_pd((double)f->m), inv_m = _mm256_set1_pd(1.0 / (double)f->m);
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d v1 = zero, v2 = zero, a1 = zero, a2 = zero;
+    double ke = f->ke, ein = f->ein;
+    int32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        grains_particle *p = &P[i];
+        __m256d X, Y, VX, VY;
+        NBR_TRANSPOSE4(_mm256_load_pd(&p[0].x), _mm256_load_pd(&p[1].x), _mm256_load_pd(&p[2].x),
+                       _mm256_load_pd(&p[3].x), X, Y, VX, VY);
+        const __m256d dtp = _mm256_sub_pd(now, _mm256_set_pd(p[3].t, p[2].t, p[1].t, p[0].t));
+        const __m256d x = _mm256_add_pd(X, _mm256_mul_pd(VX, dtp)), y = _mm256_add_pd(Y, _mm256_mul_pd(VY, dtp));
+        const __m256d old_v2 = _mm256_add_pd(_mm256_mul_pd(VX, VX), _mm256_mul_pd(VY, VY));
+        /* w = (w0x w0y w1x w1y)(w2x w2y w3x w3y) -> (w0x w1x w2x w3x), (w0y ...) */
+        const __m256d w01 = _mm256_loadu_pd(f->w + 2 * i), w23 = _mm256_loadu_pd(f->w + 2 * i + 4);
+        const __m256d vx = _mm256_sub_pd(_mm256_permute4x64_pd(_mm256_unpacklo_pd(w01, w23), 0xd8), mx);
+        const __m256d vy = _mm256_sub_pd(_mm256_permute4x64_pd(_mm256_unpackhi_pd(w01, w23), 0xd8), my);
+        __m256d r0, r1, r2, r3;
+        NBR_TRANSPOSE4(x, y, vx, vy, r0, r1, r2, r3);
+        _mm256_store_pd(&p[0].x, r0);
+        _mm256_store_pd(&p[1].x, r1);
+        _mm256_store_pd(&p[2].x, r2);
+        _mm256_store_pd(&p[3].x, r3);
+#pragma GCC unroll 4
+        for (int l = 0; l < 4; ++l) {
+            p[l].t = f->now;
+            p[l].count++;
+            p[l].pair_time = INFINITY;
+            p[l].partner = -1;
+        }
+        const __m256d new_v2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vy, vy));
+        double e[4];
+        _mm256_storeu_pd(e, _mm256_mul_pd(half, _mm256_sub_pd(new_v2, old_v2)));
+#pragma GCC unroll 4
+        for (int l = 0; l < 4; ++l) {
+            ke += e[l];
+            ein += e[l];
+        }
+        /* keep_two_largest: lo = min(v, a1), a1 = max(v, a1), a2 = max(lo, a2) (minpd and
+         * maxpd select as the scalar's v < a1 ? v : a1 and v > a1 ? v : a1) */
+        v2 = _mm256_max_pd(_mm256_min_pd(new_v2, v1), v2);
+        v1 = _mm256_max_pd(new_v2, v1);
+        if (with_drift) {
+            __m256d ex = min_image4(_mm256_sub_pd(x, _mm256_loadu_pd(f->bx + i)), L, half_L);
+            __m256d ey = min_image4(_mm256_sub_pd(y, _mm256_loadu_pd(f->by + i)), L, half_L);
+            const __m256d s0 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+            ex = _mm256_add_pd(ex, _mm256_mul_pd(vx, dt));
+            ey = _mm256_add_pd(ey, _mm256_mul_pd(vy, dt));
+            const __m256d s1 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+            const __m256d s = _mm256_max_pd(s0, s1); /* s0 > s1 ? s0 : s1 */
+            a2 = _mm256_max_pd(_mm256_min_pd(s, a1), a2);
+            a1 = _mm256_max_pd(s, a1);
+        }
+        const __m256d c = _mm256_cvtepi32_pd(_mm_set_epi32(loc[i + 3].cell, loc[i + 2].cell, loc[i + 1].cell, loc[i].cell));
+        const __m256d cy = _mm256_floor_pd(_mm256_mul_pd(_mm256_add_pd(c, half), inv_m));
+        const __m256d cx = _mm256_sub_pd(c, _mm256_mul_pd(cy, m));
+        const __m256d lo_x = _mm256_add_pd(origin, _mm256_mul_pd(cx, cw)), lo_y = _mm256_add_pd(origin, _mm256_mul_pd(cy, cw));
+        const __m256d x1 = _mm256_add_pd(x, _mm256_mul_pd(vx, dt_far)), y1 = _mm256_add_pd(y, _mm256_mul_pd(vy, dt_far));
+        const __m256d xl = _mm256_add_pd(lo_x, lo_margin), xh = _mm256_add_pd(lo_x, hi_margin);
+        const __m256d yl = _mm256_add_pd(lo_y, lo_margin), yh = _mm256_add_pd(lo_y, hi_margin);
+        __m256d in = _mm256_and_pd(_mm256_cmp_pd(x, xl, _CMP_GT_OQ), _mm256_cmp_pd(x1, xl, _CMP_GT_OQ));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(x, xh, _CMP_LT_OQ), _mm256_cmp_pd(x1, xh, _CMP_LT_OQ)));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yl, _CMP_GT_OQ), _mm256_cmp_pd(y1, yl, _CMP_GT_OQ)));
+        in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(y, yh, _CMP_LT_OQ), _mm256_cmp_pd(y1, yh, _CMP_LT_OQ)));
+        const int inside = _mm256_movemask_pd(in);
+        if (inside == 0xf) { /* the common case: none of the four can leave its cell */
+#pragma GCC unroll 4
+            for (int l = 0; l < 4; ++l) {
+                loc[i + l].local_time = INFINITY;
+                loc[i + l].local_kind = GRAINS_LOCAL_NONE;
+            }
+            continue;
+        }
+        for (int l = 0; l < 4; ++l) {
+            grains_particle_local *q = &loc[i + l];
+            if (inside >> l & 1) {
+                q->local_time = INFINITY;
+                q->local_kind = GRAINS_LOCAL_NONE;
+            } else {
+                int32_t cell = q->cell, row = cell / f->m;
+                grains_engine_predict_local(sim, i + l, cell - row * f->m, row);
+            }
+        }
+    }
+    double lanes[4][4];
+    _mm256_storeu_pd(lanes[0], v1);
+    _mm256_storeu_pd(lanes[1], v2);
+    _mm256_storeu_pd(lanes[2], a1);
+    _mm256_storeu_pd(lanes[3], a2);
+    for (int l = 0; l < 4; ++l) {
+        keep_two_largest(lanes[0][l], &f->v1, &f->v2);
+        keep_two_largest(lanes[1][l], &f->v1, &f->v2);
+        keep_two_largest(lanes[2][l], &f->a1, &f->a2);
+        keep_two_largest(lanes[3][l], &f->a1, &f->a2);
+    }
+    f->ke = ke;
+    f->ein = ein;
+    return i;
+}
+
+/* The fused step's pair pass four pairs at a time (AVX2): pair_time_at_step's
+ * expressions in every lane (the image shift by blends, then the same adds), the
+ * results applied as the scalar loop does, pair after pair (only lanes with a time
+ * before the horizon can change a prediction: INFINITY < x is false). Returns the pairs
+ * done (the first multiple of 4); the caller does the rest. */
+__attribute__((target("avx2"))) static size_t pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj,
+                                                             size_t np, double s, double Lsize, double now_s,
+                                                             double horizon_s)
+{
+    const __m256d L = _mm256_set1_pd(Lsize), minus_L = _mm256_set1_pd(-Lsize), half_L = _mm256_set1_pd(0.5 * Lsize);
+    const __m256d minus_half_L = _mm256_set1_pd(-0.5 * Lsize), zero = _mm256_setzero_pd();
+    const __m256d s2 = _mm256_set1_pd(s * s), now = _mm256_set1_pd(now_s), horizon = _mm256_set1_pd(horizon_s);
+    size_t q = 0;
+    for (; q + 4 <= np; q += 4) {
+        const grains_particle *a0 = &P[pi[q]], *a1 = &P[pi[q + 1]], *a2 = &P[pi[q + 2]], *a3 = &P[pi[q + 3]];
+        const grains_particle *b0 = &P[pj[q]], *b1 = &P[pj[q + 1]], *b2 = &P[pj[q + 2]], *b3 = &P[pj[q + 3]];
+        __m256d ax, ay, avx, avy, bx, by, bvx, bvy;
+        NBR_TRANSPOSE4(_mm256_load_pd(&a0->x), _mm256_load_pd(&a1->x), _mm256_load_pd(&a2->x), _mm256_load_pd(&a3->x),
+                       ax, ay, avx, avy);
+        NBR_TRANSPOSE4(_mm256_load_pd(&b0->x), _mm256_load_pd(&b1->x), _mm256_load_pd(&b2->x), _mm256_load_pd(&b3->x),
+                       bx, by, bvx, bvy);
+        const __m256d rx = _mm256_sub_pd(ax, bx), ry = _mm256_sub_pd(ay, by);
+        /* rx > L/2 ? -L : rx < -L/2 ? L : 0.0 */
+        __m256d sx = _mm256_blendv_pd(zero, L, _mm256_cmp_pd(rx, minus_half_L, _CMP_LT_OQ));
+        sx = _mm256_blendv_pd(sx, minus_L, _mm256_cmp_pd(rx, half_L, _CMP_GT_OQ));
+        __m256d sy = _mm256_blendv_pd(zero, L, _mm256_cmp_pd(ry, minus_half_L, _CMP_LT_OQ));
+        sy = _mm256_blendv_pd(sy, minus_L, _mm256_cmp_pd(ry, half_L, _CMP_GT_OQ));
+        const __m256d drx = _mm256_add_pd(rx, sx), dry = _mm256_add_pd(ry, sy);
+        const __m256d dvx = _mm256_sub_pd(avx, bvx), dvy = _mm256_sub_pd(avy, bvy);
+        const __m256d bb = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
+        const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
+        const __m256d c = _mm256_sub_pd(r2, s2);
+        const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+        const __m256d d = _mm256_sub_pd(_mm256_mul_pd(bb, bb), _mm256_mul_pd(v2, c));
+        const __m256d touching = _mm256_cmp_pd(c, zero, _CMP_LE_OQ);
+        const __m256d t = _mm256_andnot_pd(touching, _mm256_div_pd(c, _mm256_sub_pd(_mm256_sqrt_pd(d), bb)));
+        const __m256d hit = _mm256_and_pd(_mm256_cmp_pd(bb, zero, _CMP_LT_OQ),
+                                          _mm256_or_pd(touching, _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));
+        const __m256d at = _mm256_add_pd(now, t);
+        const int keep = _mm256_movemask_pd(_mm256_and_pd(hit, _mm256_cmp_pd(at, horizon, _CMP_LE_OQ)));
+        if (keep) {
+            double ts[4];
+            _mm256_storeu_pd(ts, at);
+            for (int l = 0; l < 4; ++l) {
+                if (!(keep >> l & 1)) continue;
+                int32_t i = pi[q + l], j = pj[q + l];
+                double tl = ts[l];
+                if (tl < P[i].pair_time) { P[i].pair_time = tl; P[i].partner = j; P[i].partner_count = P[j].count; }
+                if (tl < P[j].pair_time) { P[j].pair_time = tl; P[j].partner = i; P[j].partner_count = P[i].count; }
+            }
+        }
+    }
+    return q;
+}
+
+/* The fused step's keys four disks at a time (AVX2): key = min(pair_time, local_time)
+ * (minpd selects as the scalar's a < b ? a : b), compared with the calendar's (!=, true
+ * for NaN as the scalar's); the changed ones updated in index order (an update writes
+ * only its own disk's key). Returns the disks done (the first multiple of 4). */
+__attribute__((target("avx2"))) static int32_t keys_pass_avx2(grains_calendar *cal, const grains_particle *P,
+                                                              const grains_particle_local *loc, int32_t n)
+{
+    int32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d pair = _mm256_set_pd(P[i + 3].pair_time, P[i + 2].pair_time, P[i + 1].pair_time, P[i].pair_time);
+        const __m256d local = _mm256_set_pd(loc[i + 3].local_time, loc[i + 2].local_time, loc[i + 1].local_time,
+                                            loc[i].local_time);
+        const __m256d key = _mm256_min_pd(pair, local);
+        const int changed = _mm256_movemask_pd(_mm256_cmp_pd(key, _mm256_loadu_pd(cal->key + i), _CMP_NEQ_UQ));
+        if (changed) {
+            double k[4];
+            _mm256_storeu_pd(k, key);
+            for (int l = 0; l < 4; ++l)
+                if (changed >> l & 1) grains_calendar_update(cal, i + l, k[l]);
+        }
+    }
+    return i;
+}
+#else
+static int32_t keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
+                              int32_t n)
+{
+    (void)cal, (void)P, (void)loc, (void)n;
+    return 0;
+}
+
+static size_t pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
+                             double Lsize, double now_s, double horizon_s)
+{
+    (void)P, (void)pi, (void)pj, (void)np, (void)s, (void)Lsize, (void)now_s, (void)horizon_s;
+    return 0;
+}
+
+static int32_t fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n, int with_drift)
+{
+    (void)sim, (void)f, (void)n, (void)with_drift;
+    return 0;
+}
+#endif
+
 int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
 {
     sim->nbr_active = 0;
@@ -501,10 +770,12 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
                     .lo_margin = margin, .hi_margin = cw - margin,
                     .dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(sim->horizon),
                     .m = sim->cells_per_side, .ke = sim->kinetic_energy, .ein = sim->energy_in};
+    /* four disks at a time where the machine has AVX2 (sim->scan_avx2; the same bits) */
+    int32_t done = sim->scan_avx2 && f.m * (double)f.m < 0x1.0p51 ? fused_pass_avx2(sim, &f, n, nb->valid) : 0;
     if (nb->valid)
-        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 1);
+        for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 1);
     else
-        for (int32_t i = 0; i < n; ++i) fused_disk(sim, &f, i, 0);
+        for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 0);
     sim->kinetic_energy = f.ke;
     sim->energy_in = f.ein;
     double v1 = f.v1, v2 = f.v2, a1 = f.a1, a2 = f.a2;
@@ -522,7 +793,8 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     const size_t np = (size_t)nb->start[n] / 2;
     const int32_t *pi = nb->pi, *pj = nb->pj;
     const double s = sim->diameter, horizon = sim->horizon;
-    for (size_t q = 0; q < np; ++q) {
+    size_t q = sim->scan_avx2 ? pair_pass_avx2(P, pi, pj, np, s, sim->size, now, horizon) : 0;
+    for (; q < np; ++q) {
         int32_t i = pi[q], j = pj[q];
         double t = pair_time_at_step(P, i, j, s, sim->size, now, horizon);
         if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
@@ -531,7 +803,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     /* the keys, in index order as grains_nbr_step updates them */
     grains_calendar *cal = &sim->calendar;
     const grains_particle_local *loc = sim->loc;
-    for (int32_t i = 0; i < n; ++i) {
+    for (int32_t i = sim->scan_avx2 ? keys_pass_avx2(cal, P, loc, n) : 0; i < n; ++i) {
         double local = loc[i].local_time;
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);
