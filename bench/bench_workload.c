@@ -16,9 +16,11 @@
  * comparable between builds.
  * Reported: collisions/s, heating steps/s (timed driver events), events per collision
  * and bytes per disk, as a table and to a TSV file.
- * usage: bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] [--occupancy=X]
+ * usage: bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] [--occupancy=X] [--events]
  *   (--occupancy overrides the run default cell_occupancy)
- *   (default output bench_workload.tsv; --case runs one case, for bench/compare.sh) */
+ *   (default output bench_workload.tsv; --case runs one case, for bench/compare.sh)
+ *   --events: a second line per case with the timed events per collision by kind
+ *   (collisions, cell crossings, wall contacts, stale predictions, heating steps) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -78,7 +80,7 @@ __attribute__((noinline)) void measured_part(grains_sim *sim, uint64_t target)
     grains_sim_advance(sim, target, INFINITY);
 }
 
-static int run_case(const workload *w, int quick, double equilibrate, double occupancy, FILE *f)
+static int run_case(const workload *w, int quick, double equilibrate, double occupancy, int events, FILE *f)
 {
     grains_run_params p;
     grains_run_params_defaults(&p);
@@ -103,6 +105,7 @@ static int run_case(const workload *w, int quick, double equilibrate, double occ
     grains_sim_advance(&sim, (uint64_t)(equilibrate * (double)sim.n), INFINITY);
     uint64_t target = (uint64_t)(quick ? w->measure / 10 : w->measure);
     uint64_t c0 = sim.collisions, e0 = sim.events, s0 = sim.driver_events;
+    uint64_t x0 = sim.cell_crossings, w0 = sim.wall_contacts, st0 = sim.stale_events;
     double t0 = now_seconds();
     measured_part(&sim, c0 + target);
     double cpu = now_seconds() - t0;
@@ -112,6 +115,10 @@ static int run_case(const workload *w, int quick, double equilibrate, double occ
     printf("%-12s %-8lld %-14.4g %-16.4g %-12.3f %-10.1f %-8.2f\n", w->name, (long long)p.n, cps, sps, epc,
            bytes_per_disk(&sim), cpu);
     fprintf(f, "%s\t%lld\t%.6g\t%.6g\t%.4f\t%.1f\t%.3f\n", w->name, (long long)p.n, cps, sps, epc, bytes_per_disk(&sim), cpu);
+    if (events)
+        printf("  per collision: crossings %.3f, wall contacts %.3f, stale %.3f, heating steps %.3f\n",
+               (double)(sim.cell_crossings - x0) / coll, (double)(sim.wall_contacts - w0) / coll,
+               (double)(sim.stale_events - st0) / coll, (double)(sim.driver_events - s0) / coll);
     fflush(stdout);
     grains_drive_free(&d);
     grains_sim_free(&sim);
@@ -121,14 +128,15 @@ static int run_case(const workload *w, int quick, double equilibrate, double occ
 int main(int argc, char **argv)
 {
     const char *out = NULL, *only = NULL;
-    int quick = 0, big = 0;
+    int quick = 0, big = 0, events = 0;
     double equilibrate = 20.0, occupancy = 0.0;
     bench_args b = {"bench_workload", "bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] "
-                    "[--occupancy=X]\n  (default OUTPUT bench_workload.tsv; --case runs one case: bench/compare.sh;\n"
+                    "[--occupancy=X] [--events]\n  (default OUTPUT bench_workload.tsv; --case runs one case: bench/compare.sh;\n"
                     "  --occupancy overrides the run default cell_occupancy)", -1};
     for (int k = 1; k < argc && b.status < 0; ++k) {
         if (!strcmp(argv[k], "--quick")) quick = 1;
         else if (!strcmp(argv[k], "--big")) big = 1;
+        else if (!strcmp(argv[k], "--events")) events = 1;
         else if (!strncmp(argv[k], "--case=", 7)) only = argv[k] + 7;
         else if (!bench_number(&b, argv[k], "--equilibrate=", 0.0, 1e9, &equilibrate) &&
                  !bench_number(&b, argv[k], "--occupancy=", 0.0, 1e3, &occupancy))
@@ -150,7 +158,7 @@ int main(int argc, char **argv)
     int rc = 0;
     for (size_t k = 0; k < nw && !rc; ++k) {
         if (only ? strcmp(workloads[k].name, only) != 0 : (workloads[k].big && !big)) continue;
-        rc = run_case(&workloads[k], quick, equilibrate, occupancy, f);
+        rc = run_case(&workloads[k], quick, equilibrate, occupancy, events, f);
     }
     fclose(f);
     if (!rc) printf("written to %s\n", out);

@@ -355,8 +355,55 @@ static inline void scan_keep(grains_sim *sim, const pair_scan *ps)
     }
 }
 
+/* Candidates of the no-wrap scans (scan_block_inner, scan_row_inner): the slots of up
+ * to 9 cells, then the overflow disks of crowded cells in the same buffer, flushed
+ * through the kernel when it fills (a state with many disks in a cell). */
+enum { INNER_BUF = 9 * GRAINS_CELL_SLOTS + 64 };
+
 /* image shifts of cells that need no wrap: +0.0, as wrap_cell gives them */
-static const double no_shift[9 * GRAINS_CELL_SLOTS + 4];
+static const double no_shift[INNER_BUF + 4];
+
+/* Test cand[0 .. nc-1] (no image shifts): padded to a multiple of 4 with a itself (never
+ * a hit). */
+static inline void scan_inner_flush(grains_sim *sim, pair_scan *ps, int32_t *cand, int nc)
+{
+    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
+    int padded = (nc + 3) & ~3;
+    if (padded > 0) {
+        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
+        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
+    }
+}
+
+/* The disks' states fit in L1 (32 KB): prefetching a scan's candidates gains nothing
+ * and costs an instruction per candidate (N = 350: 22 KB). */
+static inline int state_in_l1(const grains_sim *sim) { return (size_t)sim->n * sizeof(grains_particle) <= 32768u; }
+
+/* The tail of a no-wrap scan: cand[0 .. nc-1] holds the cells' slots, over[0 .. no-1] the
+ * overflow lists of the crowded ones. The overflow disks go through the same kernel
+ * as the slots, after them in list order, as scan_finish does for the wrapped scans
+ * (they were tested one by one with the scalar pair test here: 24% of a wall-0.02 run,
+ * whose dense centre holds ~7 disks a cell). The same pairs in the same order and the
+ * same IEEE operations (scan.h), so the same bits: test_engine_scan compares this with
+ * the reference scans (scan_fast = 0, through scan_finish) and with the scalar kernel,
+ * event by event, in crowded cells of both boxes. The padding lanes (a itself) never hit. */
+static inline void scan_inner_finish(grains_sim *sim, pair_scan *ps, int32_t *cand, int nc,
+                                     const int32_t *over, int no, int prefetch)
+{
+    const grains_particle *P = sim->p;
+    if (prefetch && !state_in_l1(sim))
+        for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
+    for (int q = 0; q < no; ++q)
+        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next) {
+            cand[nc++] = j;
+            if (nc == INNER_BUF) {
+                scan_inner_flush(sim, ps, cand, nc);
+                nc = 0;
+            }
+        }
+    scan_inner_flush(sim, ps, cand, nc);
+    scan_keep(sim, ps);
+}
 
 /* scan_cells' 3x3 block around cell `own` when none of its cells wraps (sim->scan_fast):
  * the same candidates in the same order (the slots of the cells row by row, then the
@@ -365,8 +412,7 @@ static const double no_shift[9 * GRAINS_CELL_SLOTS + 4];
 static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
 {
     const int32_t m = sim->cells_per_side;
-    const grains_particle *P = sim->p;
-    int32_t cand[9 * GRAINS_CELL_SLOTS + 4], over[9];
+    int32_t cand[INNER_BUF + 4], over[9];
     int nc = 0, no = 0;
     for (int32_t c0 = own - m - 1; c0 <= own + m - 1; c0 += m)
         for (int32_t c = c0; c < c0 + 3; ++c) {
@@ -376,17 +422,7 @@ static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
             over[no] = cell->overflow;
             no += cell->overflow >= 0;
         }
-    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
-    int padded = (nc + 3) & ~3;
-    for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
-    if (padded > 0) {
-        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
-        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
-    }
-    for (int q = 0; q < no; ++q)
-        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next)
-            scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, 0.0, 0.0));
-    scan_keep(sim, ps);
+    scan_inner_finish(sim, ps, cand, nc, over, no, 1);
 }
 
 /* A cell crossing's new row of three cells (first, first + step, first + 2 step), none
@@ -395,8 +431,7 @@ static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
  * kernel was no faster: docs/performance.md, session 5.) */
 static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_t step)
 {
-    const grains_particle *P = sim->p;
-    int32_t cand[3 * GRAINS_CELL_SLOTS + 4], over[3];
+    int32_t cand[INNER_BUF + 4], over[3];
     int nc = 0, no = 0;
     for (int k = 0; k < 3; ++k) {
         const grains_cell *cell = &sim->cells[first + k * step];
@@ -405,16 +440,7 @@ static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_
         over[no] = cell->overflow;
         no += cell->overflow >= 0;
     }
-    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
-    int padded = (nc + 3) & ~3;
-    if (padded > 0) {
-        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
-        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
-    }
-    for (int q = 0; q < no; ++q)
-        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next)
-            scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, 0.0, 0.0));
-    scan_keep(sim, ps);
+    scan_inner_finish(sim, ps, cand, nc, over, no, 0);
 }
 
 /* Pair predictions of disk i (in cell (cx, cy)) against every disk in the cells

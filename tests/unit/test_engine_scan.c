@@ -78,6 +78,9 @@ static void fast_scans_periodic(void **state) { (void)state; compare_scans(GRAIN
 static void fast_scans_dense_inelastic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 22); }
 static void fast_scans_circle(void **state) { (void)state; compare_scans(GRAINS_BOX_CIRCLE, 800, 0.1, 0.8, 0.0, INFINITY, 23); }
 static void fast_scans_crowded(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 24); }
+/* the circle box's inner blocks with ~7 disks a cell (the dense centre of a wall-heated
+ * gas): the overflow disks through the kernel after the slots */
+static void fast_scans_crowded_circle(void **state) { (void)state; compare_scans(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 27); }
 static void fast_scans_horizon(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 25); }
 static void fast_scans_small_box(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 26); }
 
@@ -85,6 +88,7 @@ static void periodic_dilute(void **state) { (void)state; compare_forms(GRAINS_BO
 static void periodic_dense_inelastic(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 2); }
 static void circle_inelastic(void **state) { (void)state; compare_forms(GRAINS_BOX_CIRCLE, 800, 0.1, 0.8, 0.0, INFINITY, 3); }
 static void crowded_cells(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 4); }
+static void crowded_cells_circle(void **state) { (void)state; compare_forms(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 6); }
 static void with_horizon(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 5); }
 
 static void compare_repredictions(grains_box_kind box, int32_t n, double phi, double occupancy, double horizon,
@@ -138,11 +142,13 @@ int main(void)
         cmocka_unit_test(periodic_dense_inelastic),
         cmocka_unit_test(circle_inelastic),
         cmocka_unit_test(crowded_cells),
+        cmocka_unit_test(crowded_cells_circle),
         cmocka_unit_test(with_horizon),
         cmocka_unit_test(fast_scans_periodic),
         cmocka_unit_test(fast_scans_dense_inelastic),
         cmocka_unit_test(fast_scans_circle),
         cmocka_unit_test(fast_scans_crowded),
+        cmocka_unit_test(fast_scans_crowded_circle),
         cmocka_unit_test(fast_scans_horizon),
         cmocka_unit_test(fast_scans_small_box),
         cmocka_unit_test(repredict_periodic),
