@@ -18,12 +18,25 @@
  * 24 bytes per particle). The ring has about as many slots as particles, so a slot's
  * list holds about one key: unlinking walks it (no back links, whose random writes
  * cost more than the walk).
+ *
+ * Small systems (n <= GRAINS_CALENDAR_TREE_MAX = 512) use a tournament tree instead, the same
+ * order: tree[k] is the earlier of its two children's particles, leaves are the
+ * particles, and a change climbs log2(n) levels with one branch-free comparison each
+ * (~9 levels for n = 350). In a clustered gas the front of the calendar is sparse and
+ * its keys spread over many turns of the ring: a load walked ~4 buckets (empty ones and
+ * keys of later turns), ~260 instructions of calendar per event against ~70 for the
+ * tree. The bucketed form stays the one for large n (a climb is a cache miss a level
+ * there) and the reference the tree is tested against (test_calendar: the same
+ * particle first after every change; test_engine_reference: the same trajectory).
  */
 #ifndef GRAINS_CALENDAR_H
 #define GRAINS_CALENDAR_H
 
 #include <stddef.h>
 #include <stdint.h>
+
+/* the largest n given the tournament tree by grains_calendar_init */
+#define GRAINS_CALENDAR_TREE_MAX 512
 
 typedef struct grains_calendar {
     int32_t n;          /* particles */
@@ -42,9 +55,19 @@ typedef struct grains_calendar {
     int32_t heap_n;
     /* cost statistics for retuning the width */
     int64_t updates, empty_steps, loads, loaded;
+    /* the tournament tree (use_tree = 1): tree[1 .. leaves - 1] the winners of the
+     * inner nodes, tree[leaves + i] = i; key[] padded to `leaves` entries with +inf
+     * (NULL and 0 for the bucketed form) */
+    int use_tree;
+    int32_t leaves;     /* a power of two >= n */
+    int32_t *tree;
+    int32_t top;        /* the particle with the earliest key */
 } grains_calendar;
 
+/* The tournament tree for n <= GRAINS_CALENDAR_TREE_MAX, else the bucketed form. */
 int grains_calendar_init(grains_calendar *c, int32_t n);
+/* use_tree 0: the bucketed form whatever n (the reference), 1: the tree (any n). */
+int grains_calendar_init_kind(grains_calendar *c, int32_t n, int use_tree);
 void grains_calendar_free(grains_calendar *c);
 
 /* Set the key (>= 0, not NaN) of particle i and restore the order. */
@@ -58,7 +81,7 @@ size_t grains_calendar_bytes(const grains_calendar *c);
 
 /* The particle with the earliest key (the lowest index among equal ones); 0 if all
  * keys are +inf. */
-static inline int32_t grains_calendar_next(const grains_calendar *c) { return c->heap_n > 0 ? c->heap[0] : 0; }
+static inline int32_t grains_calendar_next(const grains_calendar *c) { return c->top; }
 static inline double grains_calendar_next_time(const grains_calendar *c) { return c->key[grains_calendar_next(c)]; }
 
 #endif

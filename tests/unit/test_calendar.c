@@ -16,16 +16,16 @@ static int32_t linear_argmin(const double *key, int32_t n)
     return best;
 }
 
-static void random_updates(void **state)
+static void random_updates_kind(int use_tree)
 {
-    (void)state;
     int32_t sizes[] = {1, 2, 3, 7, 64, 1000};
     grains_rng rng;
     grains_rng_init(&rng, 7, "test-calendar");
     for (size_t s = 0; s < sizeof sizes / sizeof *sizes; ++s) {
         int32_t n = sizes[s];
         grains_calendar c;
-        assert_int_equal(grains_calendar_init(&c, n), 0);
+        assert_int_equal(grains_calendar_init_kind(&c, n, use_tree), 0);
+        assert_int_equal(c.use_tree, use_tree);
         for (int k = 0; k < 20000; ++k) {
             int32_t i = (int32_t)grains_rng_below(&rng, (uint64_t)n);
             double u = grains_rng_uniform(&rng);
@@ -54,16 +54,15 @@ static void check_next(const grains_calendar *c)
 /* As in a simulation: the next particle gets a later key (now + a random delay,
  * sometimes tied with another particle, sometimes +inf or huge), and a few others
  * get earlier ones; the delays change scale so that the width is retuned both ways. */
-static void simulation_like(void **state)
+static void simulation_like_kind(int use_tree)
 {
-    (void)state;
     int32_t sizes[] = {2, 5, 100, 3000};
     grains_rng rng;
     grains_rng_init(&rng, 11, "test-calendar-sim");
     for (size_t s = 0; s < sizeof sizes / sizeof *sizes; ++s) {
         int32_t n = sizes[s];
         grains_calendar c;
-        assert_int_equal(grains_calendar_init(&c, n), 0);
+        assert_int_equal(grains_calendar_init_kind(&c, n, use_tree), 0);
         for (int32_t i = 0; i < n; ++i) c.key[i] = grains_rng_uniform(&rng);
         grains_calendar_rebuild(&c);
         check_next(&c);
@@ -94,8 +93,35 @@ static void simulation_like(void **state)
     }
 }
 
+/* both kinds: the bucketed calendar and the tournament tree (small n by default) */
+static void random_updates(void **state) { (void)state; random_updates_kind(0); }
+static void simulation_like(void **state) { (void)state; simulation_like_kind(0); }
+static void tree_random_updates(void **state) { (void)state; random_updates_kind(1); }
+static void tree_simulation_like(void **state) { (void)state; simulation_like_kind(1); }
+
+/* The kind chosen by grains_calendar_init, and -0.0 ranked as +0.0 (the tree compares
+ * the keys' bit patterns) */
+static void default_kinds(void **state)
+{
+    (void)state;
+    grains_calendar c;
+    assert_int_equal(grains_calendar_init(&c, GRAINS_CALENDAR_TREE_MAX), 0);
+    assert_int_equal(c.use_tree, 1);
+    grains_calendar_update(&c, 3, 0.0);
+    grains_calendar_update(&c, 1, -0.0);
+    assert_int_equal(grains_calendar_next(&c), 1); /* a tie at zero: the lower index */
+    grains_calendar_update(&c, 0, 1e-300);
+    assert_int_equal(grains_calendar_next(&c), 1);
+    grains_calendar_free(&c);
+    assert_int_equal(grains_calendar_init(&c, GRAINS_CALENDAR_TREE_MAX + 1), 0);
+    assert_int_equal(c.use_tree, 0);
+    grains_calendar_free(&c);
+}
+
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(random_updates), cmocka_unit_test(simulation_like)};
+    const struct CMUnitTest tests[] = {cmocka_unit_test(random_updates), cmocka_unit_test(simulation_like),
+                                       cmocka_unit_test(tree_random_updates), cmocka_unit_test(tree_simulation_like),
+                                       cmocka_unit_test(default_kinds)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

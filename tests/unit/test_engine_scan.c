@@ -15,7 +15,7 @@
 
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
-enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS };
+enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -34,7 +34,15 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
     assert_int_equal(grains_sim_init(&simple, &cfg, err, sizeof err), 0);
     assert_int_equal(fast.scan_fast, 1);
     if (other == OTHER_SCALAR) simple.scan_avx2 = 0;
-    else simple.scan_fast = 0;
+    else if (other == OTHER_REFERENCE_SCANS) simple.scan_fast = 0;
+    else {
+        /* the bucketed calendar instead of the tournament tree of small systems */
+        assert_int_equal(fast.calendar.use_tree, 1);
+        grains_calendar_free(&simple.calendar);
+        assert_int_equal(grains_calendar_init_kind(&simple.calendar, n, 0), 0);
+        memcpy(simple.calendar.key, fast.calendar.key, (size_t)n * sizeof *fast.calendar.key);
+        grains_calendar_rebuild(&simple.calendar);
+    }
     if (horizon < INFINITY) {
         /* predictions cut at a horizon, as under a heating step every dt */
         fast.horizon = simple.horizon = horizon;
@@ -48,7 +56,8 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         assert_int_equal(a, b);
         if (fi != si || fj != sj || fast.time != simple.time)
             fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
-                     other == OTHER_SCALAR ? "scalar" : "reference scans", si, sj, simple.time);
+                     other == OTHER_SCALAR ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans" : "bucketed calendar",
+                     si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
     assert_true(fast.collisions > 1000 || horizon < INFINITY);
@@ -73,6 +82,12 @@ static void compare_scans(grains_box_kind box, int32_t n, double phi, double eta
 {
     compare_with(box, n, phi, eta, occupancy, horizon, seed, OTHER_REFERENCE_SCANS);
 }
+
+/* the tournament tree of small systems (n <= GRAINS_CALENDAR_TREE_MAX) against the
+ * bucketed calendar: the same (key, index) order, so the same events to the bit */
+static void calendar_kinds_periodic(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.05, 0.5, 0.0, INFINITY, 31, OTHER_BUCKETED_CALENDAR); }
+static void calendar_kinds_circle(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 350, 0.1, 0.6, 0.0, INFINITY, 32, OTHER_BUCKETED_CALENDAR); }
+static void calendar_kinds_horizon(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 500, 0.1, 0.9, 0.3, 0.05, 33, OTHER_BUCKETED_CALENDAR); }
 
 static void fast_scans_periodic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 3000, 0.05, 1.0, 0.0, INFINITY, 21); }
 static void fast_scans_dense_inelastic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 22); }
@@ -151,6 +166,9 @@ int main(void)
         cmocka_unit_test(fast_scans_crowded_circle),
         cmocka_unit_test(fast_scans_horizon),
         cmocka_unit_test(fast_scans_small_box),
+        cmocka_unit_test(calendar_kinds_periodic),
+        cmocka_unit_test(calendar_kinds_circle),
+        cmocka_unit_test(calendar_kinds_horizon),
         cmocka_unit_test(repredict_periodic),
         cmocka_unit_test(repredict_sparse_periodic),
         cmocka_unit_test(repredict_sparse_circle),
