@@ -290,6 +290,17 @@ static inline int32_t wrap_cell(const grains_sim *sim, int32_t x, int32_t y, dou
     return x + y * m;
 }
 
+/* a's earliest pair event, if it found one, becomes its prediction */
+static inline void scan_keep(grains_sim *sim, const pair_scan *ps)
+{
+    if (ps->best_j >= 0) {
+        grains_particle *a = &sim->p[ps->i];
+        a->pair_time = ps->best;
+        a->partner = ps->best_j;
+        a->partner_count = ps->best_count;
+    }
+}
+
 /* Test the gathered candidates against a and keep a's earliest. */
 static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
 {
@@ -326,12 +337,7 @@ static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
         for (int q = 0; q < sc->no; ++q)
             for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next)
                 scan_pair_apply(sim, ps, j, scan_pair_time(sim, ps, j, sc->over_sx[q], sc->over_sy[q]));
-    if (ps->best_j >= 0) {
-        grains_particle *a = &P[ps->i];
-        a->pair_time = ps->best;
-        a->partner = ps->best_j;
-        a->partner_count = ps->best_count;
-    }
+    scan_keep(sim, ps);
 }
 
 static inline pair_scan scan_start(const grains_sim *sim, int32_t i, int32_t exclude, int symmetric)
@@ -342,17 +348,6 @@ static inline pair_scan scan_start(const grains_sim *sim, int32_t i, int32_t exc
                        .now = sim->time, .horizon = sim->horizon, .s = sim->diameter,
                        .i = i, .exclude = exclude, .symmetric = symmetric, .acount = a->count,
                        .best = a->pair_time, .best_j = -1, .best_count = 0};
-}
-
-/* a's earliest pair event, if it found one, becomes its prediction */
-static inline void scan_keep(grains_sim *sim, const pair_scan *ps)
-{
-    if (ps->best_j >= 0) {
-        grains_particle *a = &sim->p[ps->i];
-        a->pair_time = ps->best;
-        a->partner = ps->best_j;
-        a->partner_count = ps->best_count;
-    }
 }
 
 /* Candidates of the no-wrap scans (scan_block_inner, scan_row_inner): the slots of up
@@ -511,12 +506,7 @@ static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32
                 for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
                     scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
             }
-    if (ps.best_j >= 0) {
-        grains_particle *a = &sim->p[i];
-        a->pair_time = ps.best;
-        a->partner = ps.best_j;
-        a->partner_count = ps.best_count;
-    }
+    scan_keep(sim, &ps);
 }
 
 /* For a prediction of every disk at once: disk i against the disks after it (by index)
@@ -582,12 +572,7 @@ static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
                 scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
         }
-    if (ps.best_j >= 0) {
-        grains_particle *a = &sim->p[i];
-        a->pair_time = ps.best;
-        a->partner = ps.best_j;
-        a->partner_count = ps.best_count;
-    }
+    scan_keep(sim, &ps);
 }
 
 /* Full prediction of disk i: pair events with every disk in the 3x3 cells around it
