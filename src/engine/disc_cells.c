@@ -52,14 +52,6 @@ static grains_disc_cells *disc_cells_get(grains_sim *sim)
     return dc;
 }
 
-/* x wrapped into [-L/2, L/2] (|x| < L) */
-static inline double nearest_image(double x, double L)
-{
-    if (x > 0.5 * L) x -= L;
-    else if (x < -0.5 * L) x += L;
-    return x;
-}
-
 /* Class every cell against the disc (b, r), then every disk by its cell. */
 static void disc_cells_make(grains_disc_cells *dc, const grains_sim *sim, grains_vec2 b, double r)
 {
@@ -70,10 +62,10 @@ static void disc_cells_make(grains_disc_cells *dc, const grains_sim *sim, grains
     dc->slack = 0.25 * w;
     const double out = r + dc->slack + margin, in = r - dc->slack - 3.0 * margin;
     for (int32_t cy = 0; cy < m; ++cy) {
-        double dy = fabs(nearest_image((cy + 0.5) * w - b.y, L));
+        double dy = fabs(grains_minimum_image((cy + 0.5) * w - b.y, L));
         double near_y = dy > 0.5 * w ? dy - 0.5 * w : 0.0, far_y = dy + 0.5 * w;
         for (int32_t cx = 0; cx < m; ++cx) {
-            double dx = fabs(nearest_image((cx + 0.5) * w - b.x, L));
+            double dx = fabs(grains_minimum_image((cx + 0.5) * w - b.x, L));
             double near_x = dx > 0.5 * w ? dx - 0.5 * w : 0.0, far_x = dx + 0.5 * w;
             unsigned cls = 0;
             if (near_x * near_x + near_y * near_y < out * out) cls |= GRAINS_DISC_CELL_MAYBE;
@@ -95,7 +87,7 @@ int grains_sim_disc_occupants(grains_sim *sim, grains_vec2 c, double r, const ui
     grains_disc_cells *dc = disc_cells_get(sim);
     if (!dc) return -1;
     if (dc->valid && dc->radius == r) {
-        double dx = nearest_image(c.x - dc->centre.x, sim->size), dy = nearest_image(c.y - dc->centre.y, sim->size);
+        double dx = grains_minimum_image(c.x - dc->centre.x, sim->size), dy = grains_minimum_image(c.y - dc->centre.y, sim->size);
         if (!(dx * dx + dy * dy <= dc->slack * dc->slack)) dc->valid = 0;
     } else
         dc->valid = 0;

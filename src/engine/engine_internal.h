@@ -19,6 +19,15 @@ void grains_sim_cell_insert(grains_sim *sim, int32_t i, int32_t c);
 /* Empty every cell. */
 void grains_sim_clear_cells(grains_sim *sim);
 
+/* d wrapped to its minimum image in a periodic length L: into [-L/2, L/2] for |d| < L
+ * (the neighbour lists' pair separations, the heated disc's cells about its centre). */
+static inline double grains_minimum_image(double d, double L)
+{
+    if (d > 0.5 * L) d -= L;
+    else if (d < -0.5 * L) d += L;
+    return d;
+}
+
 /* The forward cells of an inner cell own (no wrap: 0 < cx < m - 1, cy < m - 1): next[]
  * gets own + 1, + m - 1, + m, + m + 1 and cand[] (4 GRAINS_CELL_SLOTS long) their slots,
  * gathered without a branch per cell (an empty cell's count is 0: a branch on it is

@@ -112,13 +112,6 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     return nb;
 }
 
-static inline double min_image(double d, double L)
-{
-    if (d > 0.5 * L) d -= L;
-    else if (d < -0.5 * L) d += L;
-    return d;
-}
-
 /* room for `need` pairs (the pair and list arrays grown together) */
 static int reserve_pairs(grains_neighbours *nb, size_t need)
 {
@@ -258,7 +251,7 @@ static int build(grains_sim *sim, grains_neighbours *nb)
             int32_t cell = x + y * m;
             if (sim->cells[cell].count == 0) continue;
             for (int32_t j = grains_cell_first(sim, cell, &cur); j >= 0; j = grains_cell_next(sim, cell, j, &cur)) {
-                double dx = min_image(xi - bx[j], L), dy = min_image(yi - by[j], L);
+                double dx = grains_minimum_image(xi - bx[j], L), dy = grains_minimum_image(yi - by[j], L);
                 if (dx * dx + dy * dy < reach2 && push_pair(nb, &np, i, j) != 0) return -1;
             }
         }
@@ -347,8 +340,8 @@ static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb
 {
     const grains_particle *p = &sim->p[i];
     double dt = at - p->t;
-    double ex = min_image(p->x + p->vx * dt - nb->bx[i], sim->size);
-    double ey = min_image(p->y + p->vy * dt - nb->by[i], sim->size);
+    double ex = grains_minimum_image(p->x + p->vx * dt - nb->bx[i], sim->size);
+    double ey = grains_minimum_image(p->y + p->vy * dt - nb->by[i], sim->size);
     return ex * ex + ey * ey;
 }
 
@@ -372,8 +365,8 @@ int grains_nbr_step(grains_sim *sim)
     for (int32_t i = 0; i < n; ++i) {
         const double vx = P[i].vx, vy = P[i].vy, dtp = now - P[i].t;
         keep_two_largest(vx * vx + vy * vy, &v1, &v2);
-        double ex = min_image(P[i].x + vx * dtp - bx[i], L);
-        double ey = min_image(P[i].y + vy * dtp - by[i], L);
+        double ex = grains_minimum_image(P[i].x + vx * dtp - bx[i], L);
+        double ey = grains_minimum_image(P[i].y + vy * dtp - by[i], L);
         double s0 = ex * ex + ey * ey;
         ex += vx * dt;
         ey += vy * dt;
@@ -482,7 +475,7 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
     f->ein += 0.5 * (new_v2 - old_v2);
     keep_two_largest(new_v2, &f->v1, &f->v2);
     if (with_drift) {
-        double ex = min_image(x - f->bx[i], f->L), ey = min_image(y - f->by[i], f->L);
+        double ex = grains_minimum_image(x - f->bx[i], f->L), ey = grains_minimum_image(y - f->by[i], f->L);
         double s0 = ex * ex + ey * ey;
         ex += vx * f->dt;
         ey += vy * f->dt;
