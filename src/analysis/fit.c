@@ -459,6 +459,20 @@ typedef struct three_regime_point {
     double x1, x2, chi2, a1, a2, a3;
 } three_regime_point;
 
+/* One grid point (x1, x2) of the three-regime scan into *pt: 0 if the breakpoints leave a
+ * regime fewer than m points or the solve fails. */
+static int three_regime_point_at(piecewise_work *k, const double *x, size_t n, size_t m, double x1, double x2,
+                                 int reference, three_regime_point *pt)
+{
+    if (!three_regime_allowed(x, n, m, x1, x2)) return 0;
+    const double knots[2] = {x1, x2};
+    double sl[3];
+    double c2 = piecewise_scan_at(k, x, n, knots, 2, reference, sl);
+    if (!isfinite(c2)) return 0;
+    *pt = (three_regime_point){x1, x2, c2, -sl[0], -(sl[0] + sl[1]), -(sl[0] + sl[1] + sl[2])};
+    return 1;
+}
+
 static int fit_three_regime(const double *x, const double *y, const double *y_err, size_t n,
                             grains_three_regime_fit *fit, int reference)
 {
@@ -490,14 +504,8 @@ static int fit_three_regime(const double *x, const double *y, const double *y_er
     for (int g1 = 0; g1 < COARSE; ++g1)
         for (int g2 = g1 + 1; g2 < COARSE; ++g2) {
             double x1 = lo + step * g1, x2 = lo + step * g2;
-            if (!three_regime_allowed(x, n, m, x1, x2)) continue;
-            const double knots[2] = {x1, x2};
-            double sl[3];
-            double c2 = piecewise_scan_at(&k, x, n, knots, 2, reference, sl);
-            if (!isfinite(c2)) continue;
-            double c1 = sl[0], cc2 = sl[1], c3 = sl[2];
-            pts[np] = (three_regime_point){x1, x2, c2, -c1, -(c1 + cc2), -(c1 + cc2 + c3)};
-            if (best == SIZE_MAX || c2 < pts[best].chi2) best = np;
+            if (!three_regime_point_at(&k, x, n, m, x1, x2, reference, &pts[np])) continue;
+            if (best == SIZE_MAX || pts[np].chi2 < pts[best].chi2) best = np;
             ++np;
         }
     if (best == SIZE_MAX) goto done;
@@ -506,14 +514,8 @@ static int fit_three_regime(const double *x, const double *y, const double *y_er
         for (int f2 = 0; f2 < FINE; ++f2) {
             double x1 = bx1 + step * (f1 - (FINE - 1) / 2) / ((FINE - 1) / 2);
             double x2 = bx2 + step * (f2 - (FINE - 1) / 2) / ((FINE - 1) / 2);
-            if (x1 < lo || x2 > hi || !three_regime_allowed(x, n, m, x1, x2)) continue;
-            const double knots[2] = {x1, x2};
-            double sl[3];
-            double c2 = piecewise_scan_at(&k, x, n, knots, 2, reference, sl);
-            if (!isfinite(c2)) continue;
-            double c1 = sl[0], cc2 = sl[1], c3 = sl[2];
-            pts[np] = (three_regime_point){x1, x2, c2, -c1, -(c1 + cc2), -(c1 + cc2 + c3)};
-            if (c2 < pts[best].chi2) best = np;
+            if (x1 < lo || x2 > hi || !three_regime_point_at(&k, x, n, m, x1, x2, reference, &pts[np])) continue;
+            if (pts[np].chi2 < pts[best].chi2) best = np;
             ++np;
         }
     fit->x_c1 = pts[best].x1;
