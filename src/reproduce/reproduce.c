@@ -46,17 +46,43 @@ int grains_reproduce_list(const char *presets_dir, char names[][64], int max, ch
     return n;
 }
 
-/* Instantiate every group (plain ones first: references need their runs done) and run. */
+/* Mark every plain group that a group of the same figure references ("@name{"). */
+static void mark_referenced(rp_figure *fig)
+{
+    for (int k = 0; k < fig->ngroups; ++k) {
+        const rp_group *g = &fig->groups[k];
+        if (!g->has_references) continue;
+        for (const char *p = strchr(g->spec_text, '@'); p; p = strchr(p + 1, '@')) {
+            size_t len = strcspn(p + 1, "{");
+            for (int j = 0; j < fig->ngroups; ++j) {
+                rp_group *h = &fig->groups[j];
+                if (strlen(h->name) == len && !strncmp(h->name, p + 1, len)) h->referenced = 1;
+            }
+        }
+    }
+}
+
+/* Which groups a stage instantiates: 0 the plain groups that others reference, 1 every
+ * other group (the referencing ones can be resolved once stage 0 has run). Stage 0 is
+ * small (the fcompare simulations), so the referencing groups' runs share the one large
+ * pool with all the rest instead of running alone after it, with a core idle at its end. */
+static int in_stage(const rp_group *g, int stage)
+{
+    return stage == 0 ? !g->has_references && g->referenced : g->has_references || !g->referenced;
+}
+
+/* Instantiate every group (the referenced ones first: references need their runs done) and run. */
 static int run_all(rp_context *ctx, char *err, size_t errlen)
 {
-    for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < ctx->nfigures; ++i) mark_referenced(&ctx->figures[i]);
+    for (int stage = 0; stage < 2; ++stage) {
         for (int i = 0; i < ctx->nfigures; ++i)
             for (int k = 0; k < ctx->figures[i].ngroups; ++k) {
                 rp_group *g = &ctx->figures[i].groups[k];
-                if (g->has_references != pass) continue;
+                if (!in_stage(g, stage)) continue;
                 char why[512];
                 if (rp_instantiate_group(ctx, &ctx->figures[i], g, why, sizeof why)) {
-                    if (pass == 0) {
+                    if (!g->has_references) {
                         snprintf(err, errlen, "%s", why);
                         return 2;
                     }

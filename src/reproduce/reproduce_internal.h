@@ -45,6 +45,7 @@ typedef struct rp_group {
     char *spec_text;             /* the sweep SPEC after the quick.* lines and --scale */
     grains_sweep_spec *spec;     /* parsed once its references are resolved */
     int has_references;
+    int referenced;              /* another group of the figure names it (@name{...}:field) */
     int runs[RP_MAX_GROUP_RUNS]; /* indices into rp_context.runs, in spec order */
     int nruns;
 } rp_group;

@@ -542,6 +542,48 @@ static void list_names_every_figure(void **state)
     ts_rmtree(out);
 }
 
+/* Groups that other groups reference (fcompare's simulations, whose q the model group
+ * reads) run first, in a pool of their own; every other group, plain or referencing,
+ * then shares one pool: a plain group that nobody references (here "extra") must not
+ * run beside the referenced ones with the referencing group left to run alone after
+ * them (the full reproduction's fcompare/model took 63 s of 597 that way, one core
+ * mostly idle). The order shows in the messages: a group's line comes just before
+ * the pool that runs it, and the pool prints a line per finished run. */
+static void referencing_groups_share_the_main_pool(void **state)
+{
+    (void)state;
+    const char *tmp = ts_tmpdir("reproduce-stages");
+    char presets[1024], out[1024], cmd[8192];
+    snprintf(presets, sizeof presets, "%s/presets", tmp);
+    snprintf(out, sizeof out, "%s/out", tmp);
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s' && cp -r '%s/fcompare' '%s/paper_values.tsv' '%s/' && "
+             "echo fcompare > '%s/figures.list' && "
+             "sed 's/^eta = 0.4/eta = 0.5/' '%s/fcompare/sim_uniform.spec' > '%s/fcompare/extra.spec'",
+             presets, PRESETS, PRESETS, presets, presets, presets, presets);
+    assert_int_equal(system(cmd), 0);
+    static char err[1 << 16];
+    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.02 --jobs 2 --out %s", presets, out);
+    int rc = ts_run_cli(command, err, sizeof err);
+    if (rc != 0) fprintf(stderr, "%s\n", err);
+    assert_int_equal(rc, 0);
+    const char *sims = strstr(err, "reproduce: fcompare/sim_wall:");
+    const char *extra = strstr(err, "reproduce: fcompare/extra:");
+    const char *model = strstr(err, "reproduce: fcompare/model:");
+    assert_non_null(sims);
+    assert_non_null(extra);
+    assert_non_null(model);
+    /* the referenced simulations ran (their pool's lines) before extra's line */
+    assert_true(sims < extra);
+    const char *done = strstr(sims, "runs done");
+    assert_non_null(done);
+    assert_true(done < extra);
+    /* extra and model in one pool: no run finished between their lines */
+    assert_true(extra < model);
+    const char *between = strstr(extra, "runs done");
+    assert_true(between == NULL || between > model);
+    ts_rmtree(tmp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -549,6 +591,7 @@ int main(void)
         cmocka_unit_test(bad_input_exits_2_and_writes_nothing),
         cmocka_unit_test(bad_presets_are_refused_before_running),
         cmocka_unit_test(list_names_every_figure),
+        cmocka_unit_test(referencing_groups_share_the_main_pool),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
