@@ -94,6 +94,9 @@ void grains_model_free(grains_model *m);
 
 /* Run `steps` steps (C collisions, H heatings each). No allocation. */
 void grains_model_advance(grains_model *m, uint64_t steps);
+/* The reference for grains_model_advance: every random word by its own call, the sums
+ * kept in *m. The same state to the bit (tests/unit/test_model_streams.c). */
+void grains_model_advance_reference(grains_model *m, uint64_t steps);
 
 /* One collision of particles i != j with s = b/2R in (-1, 1); returns the
  * energy lost, or a negative value if the geometry is receding (discarded,

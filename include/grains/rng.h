@@ -50,6 +50,21 @@ void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count);
  * tests/unit/test_kinematics.c). */
 void grains_rng_centered_fill_scalar(grains_rng *rng, double *out, size_t count);
 
+/* out[0 .. count-1] = the next count words of grains_rng_u64, and the stream left as count
+ * calls would leave it (the same words in the same order), drawn in whole blocks: eight at
+ * a time through the AVX-512 form of the rounds where the machine has it. */
+void grains_rng_u64_fill(grains_rng *rng, uint64_t *out, size_t count);
+
+/* The reference for grains_rng_u64_fill: the same words, block by block through Random123's
+ * scalar philox2x64 (tests/unit/test_model_streams.c compares the three forms). */
+void grains_rng_u64_fill_scalar(grains_rng *rng, uint64_t *out, size_t count);
+
+/* Give back the last count words drawn (count <= all words drawn since grains_rng_init):
+ * the stream is left as grains_rng_u64 calls would have left it count words earlier, so
+ * the next draw returns the first of them again. For callers that draw ahead (a buffer
+ * filled by grains_rng_u64_fill) and stop before using it all. */
+void grains_rng_unread(grains_rng *rng, uint64_t count);
+
 /* Uniform integer on [0, n), n > 0 (Lemire's multiply-shift, unbiased by rejection). */
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n);
 

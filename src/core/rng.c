@@ -80,6 +80,52 @@ void grains_rng_centered_fill_scalar(grains_rng *rng, double *out, size_t count)
     centered_fill(rng, out, count, 0);
 }
 
+/* Block `block` of the stream (Philox2x64-10, as grains_rng_u64 computes it). */
+static philox2x64_ctr_t stream_block(const grains_rng *rng, uint64_t block)
+{
+    philox2x64_ctr_t ctr = {{block, rng->key[1]}};
+    philox2x64_key_t key = {{rng->key[0]}};
+    return philox2x64(ctr, key);
+}
+
+/* vector = 1: whole blocks eight at a time through the AVX-512 form where the machine has it */
+static void u64_fill(grains_rng *rng, uint64_t *out, size_t count, int vector)
+{
+    size_t k = 0;
+    if (count > 0 && rng->has_spare) out[k++] = grains_rng_u64(rng);
+    uint64_t counter = rng->counter;
+    if (vector && count - k >= 16 && grains_rng_avx512_available()) {
+        size_t done = grains_rng_philox_u64_avx512(rng->key[0], rng->key[1], counter, (count - k) / 2, out + k);
+        counter += done;
+        k += 2 * done;
+    }
+    for (; k + 1 < count; k += 2) {
+        philox2x64_ctr_t r = stream_block(rng, counter++);
+        out[k] = r.v[0];
+        out[k + 1] = r.v[1];
+    }
+    /* as after calls: the last whole block's second word stays in spare (unused) */
+    if (counter != rng->counter) rng->spare = out[k - 1];
+    rng->counter = counter;
+    if (k < count) out[k] = grains_rng_u64(rng); /* leaves the spare word, as one by one */
+}
+
+void grains_rng_u64_fill(grains_rng *rng, uint64_t *out, size_t count) { u64_fill(rng, out, count, 1); }
+
+void grains_rng_u64_fill_scalar(grains_rng *rng, uint64_t *out, size_t count) { u64_fill(rng, out, count, 0); }
+
+void grains_rng_unread(grains_rng *rng, uint64_t count)
+{
+    /* word w of the stream is word w % 2 of block w / 2; the next word to draw is number
+     * 2 counter - has_spare. Going back to word pos: counter = ceil(pos / 2), and the
+     * spare field holds block counter - 1's second word (pending when pos is odd, already
+     * used when it is even), as calls leave it. */
+    uint64_t pos = 2 * rng->counter - (rng->has_spare ? 1u : 0u) - count;
+    rng->counter = (pos + 1) / 2;
+    rng->has_spare = (int)(pos & 1u);
+    rng->spare = rng->counter > 0 ? stream_block(rng, rng->counter - 1).v[1] : 0;
+}
+
 uint64_t grains_rng_below(grains_rng *rng, uint64_t n)
 {
     /* Lemire (2019), "Fast random integer generation in an interval". */

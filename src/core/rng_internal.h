@@ -13,4 +13,7 @@ int grains_rng_avx512_available(void);
  * the first multiple of 8 of `blocks` (the rest is the caller's); returns how many. */
 size_t grains_rng_philox_centered_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks, double *out);
 
+/* The same blocks as raw words: block b's two words into out[2 b], out[2 b + 1]. */
+size_t grains_rng_philox_u64_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks, uint64_t *out);
+
 #endif

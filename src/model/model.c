@@ -348,7 +348,7 @@ static void heat(grains_model *m, int64_t count)
     m->heatings += (uint64_t)count;
 }
 
-void grains_model_advance(grains_model *m, uint64_t steps)
+void grains_model_advance_reference(grains_model *m, uint64_t steps)
 {
     for (uint64_t s = 0; s < steps; ++s) {
         if (m->kernel == GRAINS_MODEL_KERNEL_HARD_DISK) collide_hard_disk(m, m->collisions_per_step);
@@ -357,6 +357,177 @@ void grains_model_advance(grains_model *m, uint64_t steps)
         /* CM removal: implicit (v = w - P/N). */
     }
     m->steps += steps;
+}
+
+/* ---- the fast form of the steps ---------------------------------------------
+ * grains_model_advance_reference draws every word with its own grains_rng_u64 call: one
+ * Philox block (ten dependent 64 x 64 multiplies) at a time, and keeps the energy sums
+ * and the momentum in *m, which the stores to w[i] may alias, so every step of the
+ * compensated sums went through memory. The fast form (the maxwell kernel; hard-disk
+ * runs keep the reference) takes the same words from buffers filled a few hundred at a
+ * time (grains_rng_u64_fill: independent blocks, eight at once), does the same
+ * arithmetic in the same order on local copies and stores them at the end: the same
+ * bits (tests/unit/test_model_streams.c). */
+
+#define READER_WORDS 512
+
+/* A stream's next words, drawn ahead into word[] (the same words, in the same order, as
+ * one grains_rng_u64 call each). bound is a lower bound of the words the caller takes in
+ * all, and the buffer is never filled beyond it: when the caller has taken them all,
+ * every word drawn has been used. (Where the bound can fail, a step that gives up,
+ * reader_close gives the unused words back to the stream.) Only pos moves per word. */
+typedef struct word_reader {
+    grains_rng *rng;
+    uint64_t bound;   /* words the caller will take at least, from the open */
+    uint64_t before;  /* words taken before word[0] */
+    size_t pos, len;  /* word[pos .. len) are drawn, not yet taken */
+    uint64_t word[READER_WORDS];
+} word_reader;
+
+static void reader_open(word_reader *r, grains_rng *rng, uint64_t bound)
+{
+    r->rng = rng;
+    r->bound = bound;
+    r->before = 0;
+    r->pos = r->len = 0;
+}
+
+/* (out of line and cold: the loops that take words keep their sums in registers) */
+static __attribute__((noinline, cold)) uint64_t refill_and_take(word_reader *r)
+{
+    uint64_t taken = r->before + r->len;
+    uint64_t due = r->bound > taken ? r->bound - taken : 0;
+    size_t k = due < READER_WORDS ? (size_t)due : READER_WORDS;
+    r->before = taken;
+    r->pos = r->len = 0;
+    if (k == 0) { /* beyond the bound (a redraw): straight from the stream */
+        r->before++;
+        return grains_rng_u64(r->rng);
+    }
+    grains_rng_u64_fill(r->rng, r->word, k);
+    r->pos = 1;
+    r->len = k;
+    return r->word[0];
+}
+
+static inline uint64_t next_word(word_reader *r)
+{
+    if (__builtin_expect(r->pos == r->len, 0)) return refill_and_take(r);
+    return r->word[r->pos++];
+}
+
+/* Give the words drawn but not taken back to the stream. */
+static void reader_close(word_reader *r)
+{
+    if (r->pos < r->len) grains_rng_unread(r->rng, r->len - r->pos);
+    r->pos = r->len = 0;
+}
+
+/* below32 with its redraws from the reader */
+static inline uint32_t below32_words(word_reader *r, uint32_t x, uint32_t n)
+{
+    uint64_t m = (uint64_t)x * n;
+    if ((uint32_t)m < n) {
+        uint32_t threshold = (uint32_t)(-n) % n;
+        while ((uint32_t)m < threshold) m = (uint64_t)(uint32_t)next_word(r) * n;
+    }
+    return (uint32_t)(m >> 32);
+}
+
+/* The sums and the momentum the steps carry (copied out of *m for the loops). */
+typedef struct step_sums {
+    double lost, lost_c, in, in_c, px, py;
+    uint64_t discarded;
+} step_sums;
+
+/* collide_maxwell with the words from the readers; returns the collisions done. */
+static int64_t collide_maxwell_words(word_reader *pairs, word_reader *impact, grains_vec2 *w, uint32_t n, double eta,
+                                     int64_t count, step_sums *sums)
+{
+    double lost = sums->lost, lost_c = sums->lost_c;
+    uint64_t discarded = sums->discarded;
+    int64_t done = 0, failed = 0;
+    while (done < count && failed < STALL_LIMIT) {
+        /* draw_pair, then draw_impact */
+        uint64_t x = next_word(pairs);
+        uint32_t i = below32_words(pairs, (uint32_t)(x >> 32), n);
+        uint32_t k = below32_words(pairs, (uint32_t)x, n - 1);
+        uint32_t j = k + (k >= i);
+        double s = 2.0 * ((double)(next_word(impact) >> 11) * 0x1.0p-53) - 1.0;
+        grains_vec2 g = vec2_sub(w[j], w[i]);
+        grains_vec2 nrm;
+        if (!contact_normal(g, vec2_norm2(g), s, &nrm)) { discarded++; ++failed; continue; }
+        add_compensated(&lost, &lost_c, collision_rule(&w[i], &w[j], nrm, eta, NULL));
+        ++done;
+        failed = 0;
+    }
+    sums->lost = lost;
+    sums->lost_c = lost_c;
+    sums->discarded = discarded;
+    return done;
+}
+
+/* heat() with the words from the reader */
+static void heat_words(word_reader *words, grains_vec2 *w, uint32_t n, double kick, int64_t count, step_sums *sums)
+{
+    const double inv_n = 1.0 / (double)n;
+    const double half_keep = 0.5 * (1.0 - inv_n);
+    double in = sums->in, in_c = sums->in_c, px = sums->px, py = sums->py;
+    for (int64_t c = 0; c < count; ++c) {
+        uint64_t a = next_word(words);
+        uint64_t b = next_word(words);
+        uint32_t i = below32_words(words, (uint32_t)(a >> 32), n);
+        double kx = kick * centred32((uint32_t)(b >> 32));
+        double ky = kick * centred32((uint32_t)b);
+        double de = (w[i].x - px * inv_n) * kx + (w[i].y - py * inv_n) * ky + half_keep * (kx * kx + ky * ky);
+        add_compensated(&in, &in_c, de);
+        w[i].x += kx;
+        w[i].y += ky;
+        px += kx;
+        py += ky;
+    }
+    sums->in = in;
+    sums->in_c = in_c;
+    sums->px = px;
+    sums->py = py;
+}
+
+static void advance_maxwell(grains_model *m, uint64_t steps)
+{
+    const uint32_t n = (uint32_t)m->n;
+    const int64_t per_step = m->collisions_per_step, heatings = m->heatings_per_step;
+    /* collisions: at least one pair word and exactly one impact word per candidate, at
+     * least per_step candidates a step; heatings: at least two words each */
+    word_reader pairs, impact, heat_stream;
+    reader_open(&pairs, &m->pairs, steps * (uint64_t)per_step);
+    reader_open(&impact, &m->impact, steps * (uint64_t)per_step);
+    reader_open(&heat_stream, &m->heat, steps * 2u * (uint64_t)heatings);
+    step_sums sums = {m->energy_lost, m->energy_lost_c, m->energy_in, m->energy_in_c, m->momentum.x, m->momentum.y,
+                      m->discarded};
+    for (uint64_t s = 0; s < steps; ++s) {
+        int64_t done = collide_maxwell_words(&pairs, &impact, m->w, n, m->eta, per_step, &sums);
+        m->collisions += (uint64_t)done;
+        if (heatings > 0) heat_words(&heat_stream, m->w, n, m->kick, heatings, &sums);
+    }
+    /* a step that gave up (a frozen gas) took STALL_LIMIT candidates or more: fewer than
+     * promised only if C > STALL_LIMIT; the words drawn ahead for it go back */
+    reader_close(&pairs);
+    reader_close(&impact);
+    reader_close(&heat_stream);
+    m->energy_lost = sums.lost;
+    m->energy_lost_c = sums.lost_c;
+    m->energy_in = sums.in;
+    m->energy_in_c = sums.in_c;
+    m->momentum = vec2(sums.px, sums.py);
+    m->discarded = sums.discarded;
+    m->heatings += steps * (uint64_t)heatings;
+    m->steps += steps;
+}
+
+void grains_model_advance(grains_model *m, uint64_t steps)
+{
+    if (m->kernel == GRAINS_MODEL_KERNEL_HARD_DISK) grains_model_advance_reference(m, steps);
+    else advance_maxwell(m, steps);
 }
 
 /* ---- runs ------------------------------------------------------------------ */
