@@ -375,7 +375,8 @@ void grains_model_advance_reference(grains_model *m, uint64_t steps)
  * one grains_rng_u64 call each). bound is a lower bound of the words the caller takes in
  * all, and the buffer is never filled beyond it: when the caller has taken them all,
  * every word drawn has been used. (Where the bound can fail, a step that gives up,
- * reader_close gives the unused words back to the stream.) Only pos moves per word. */
+ * reader_close gives the unused words back to the stream.) Only the position moves per
+ * word. */
 typedef struct word_reader {
     grains_rng *rng;
     uint64_t bound;   /* words the caller will take at least, from the open */
@@ -410,10 +411,18 @@ static __attribute__((noinline, cold)) uint64_t refill_and_take(word_reader *r)
     return r->word[0];
 }
 
-static inline uint64_t next_word(word_reader *r)
+/* The next word, with the reader's position in the caller's local *pos (r->pos is only
+ * brought up to date around a refill and by reader_sync: kept in r->pos itself, each word
+ * would wait for the store of the last one). */
+static inline uint64_t next_word(word_reader *r, size_t *pos)
 {
-    if (__builtin_expect(r->pos == r->len, 0)) return refill_and_take(r);
-    return r->word[r->pos++];
+    if (__builtin_expect(*pos == r->len, 0)) {
+        r->pos = *pos;
+        uint64_t x = refill_and_take(r);
+        *pos = r->pos;
+        return x;
+    }
+    return r->word[(*pos)++];
 }
 
 /* Give the words drawn but not taken back to the stream. */
@@ -424,12 +433,12 @@ static void reader_close(word_reader *r)
 }
 
 /* below32 with its redraws from the reader */
-static inline uint32_t below32_words(word_reader *r, uint32_t x, uint32_t n)
+static inline uint32_t below32_words(word_reader *r, size_t *pos, uint32_t x, uint32_t n)
 {
     uint64_t m = (uint64_t)x * n;
     if ((uint32_t)m < n) {
         uint32_t threshold = (uint32_t)(-n) % n;
-        while ((uint32_t)m < threshold) m = (uint64_t)(uint32_t)next_word(r) * n;
+        while ((uint32_t)m < threshold) m = (uint64_t)(uint32_t)next_word(r, pos) * n;
     }
     return (uint32_t)(m >> 32);
 }
@@ -446,14 +455,15 @@ static int64_t collide_maxwell_words(word_reader *pairs, word_reader *impact, gr
 {
     double lost = sums->lost, lost_c = sums->lost_c;
     uint64_t discarded = sums->discarded;
+    size_t pp = pairs->pos, ip = impact->pos;
     int64_t done = 0, failed = 0;
     while (done < count && failed < STALL_LIMIT) {
         /* draw_pair, then draw_impact */
-        uint64_t x = next_word(pairs);
-        uint32_t i = below32_words(pairs, (uint32_t)(x >> 32), n);
-        uint32_t k = below32_words(pairs, (uint32_t)x, n - 1);
+        uint64_t x = next_word(pairs, &pp);
+        uint32_t i = below32_words(pairs, &pp, (uint32_t)(x >> 32), n);
+        uint32_t k = below32_words(pairs, &pp, (uint32_t)x, n - 1);
         uint32_t j = k + (k >= i);
-        double s = 2.0 * ((double)(next_word(impact) >> 11) * 0x1.0p-53) - 1.0;
+        double s = 2.0 * ((double)(next_word(impact, &ip) >> 11) * 0x1.0p-53) - 1.0;
         grains_vec2 g = vec2_sub(w[j], w[i]);
         grains_vec2 nrm;
         if (!contact_normal(g, vec2_norm2(g), s, &nrm)) { discarded++; ++failed; continue; }
@@ -461,6 +471,8 @@ static int64_t collide_maxwell_words(word_reader *pairs, word_reader *impact, gr
         ++done;
         failed = 0;
     }
+    pairs->pos = pp;
+    impact->pos = ip;
     sums->lost = lost;
     sums->lost_c = lost_c;
     sums->discarded = discarded;
@@ -473,10 +485,11 @@ static void heat_words(word_reader *words, grains_vec2 *w, uint32_t n, double ki
     const double inv_n = 1.0 / (double)n;
     const double half_keep = 0.5 * (1.0 - inv_n);
     double in = sums->in, in_c = sums->in_c, px = sums->px, py = sums->py;
+    size_t pos = words->pos;
     for (int64_t c = 0; c < count; ++c) {
-        uint64_t a = next_word(words);
-        uint64_t b = next_word(words);
-        uint32_t i = below32_words(words, (uint32_t)(a >> 32), n);
+        uint64_t a = next_word(words, &pos);
+        uint64_t b = next_word(words, &pos);
+        uint32_t i = below32_words(words, &pos, (uint32_t)(a >> 32), n);
         double kx = kick * centred32((uint32_t)(b >> 32));
         double ky = kick * centred32((uint32_t)b);
         double de = (w[i].x - px * inv_n) * kx + (w[i].y - py * inv_n) * ky + half_keep * (kx * kx + ky * ky);
@@ -486,6 +499,7 @@ static void heat_words(word_reader *words, grains_vec2 *w, uint32_t n, double ki
         px += kx;
         py += ky;
     }
+    words->pos = pos;
     sums->in = in;
     sums->in_c = in_c;
     sums->px = px;
