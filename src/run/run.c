@@ -56,7 +56,7 @@ const grains_param_spec grains_run_param_table[] = {
     {"init_angular_momentum", GRAINS_PARAM_CHOICE, P(init_angular_momentum), "random", 0, 0, grains_init_angular_momentum_names, "", "circle box: random keeps the angular momentum about the centre that the random initial velocities carry; zero removes their rigid rotation (L = 0) before scaling to init_temperature. Collisions, walls and radial wall kicks conserve L", 0},
     {"snapshot_every", GRAINS_PARAM_DOUBLE, P(snapshot_every), "0", 0, 1e300, NULL, "time", "snapshots of positions and velocities every this much time of the measurement (0: only the final state)", 0},
     {"max_snapshots", GRAINS_PARAM_INT, P(max_snapshots), "100", 0, 1e6, NULL, "", "at most this many snapshots besides the final one", 0},
-    {"cell_occupancy", GRAINS_PARAM_DOUBLE, P(cell_occupancy), "auto", 0.01, 100, NULL, "disks per cell", "target mean occupancy of the cell list, speed only: trajectories differ at round-off level, statistics do not (auto: 0.3 for uniform and central-disc, whose every heating step rebuilds all predictions, else 1)", 1},
+    {"cell_occupancy", GRAINS_PARAM_DOUBLE, P(cell_occupancy), "auto", 0.01, 100, NULL, "disks per cell", "target mean occupancy of the cell list, speed only: trajectories differ at round-off level, statistics do not (auto: 0.3 for uniform and central-disc, whose every heating step rebuilds all predictions, else 1; below phi = 9.8e-4 raised to pi/(3200 phi), cells 1/20 of the mean free path wide, at most 10)", 1},
     {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
 };
 #undef P
@@ -87,6 +87,24 @@ static double enskog_rate(double number_density, double diameter, double phi, do
 typedef struct geometry {
     double area, radius, density;
 } geometry;
+
+/* cell_occupancy = auto: the drive's default (1; 0.3 for uniform and central-disc, whose
+ * every heating step rebuilds all predictions: bench_heating, README), raised in dilute
+ * gases so that a cell is at least a twentieth of the mean free path lambda = 1 / (sqrt(8)
+ * n r) wide (2D hard disks; n = N / A): n w^2 >= n lambda^2 / 400 = pi / (3200 phi), with
+ * n (2r)^2 = 4 phi / pi. So phi >= pi / 3200 = 9.8e-4 keeps the drive's default (and every
+ * preset above that density its runs, to the bit); below, a disk crossed a cell ~1 disk
+ * spacing wide dozens of times per free flight (collapse/q1 at phi = 1.25e-4: 70 events
+ * per collision; docs/performance.md, session 7). At most 10 (beyond, the 3x3 cells'
+ * pair scans cost more than the crossings saved: measured there) and, in the periodic
+ * box, at most N / 20 (it needs 4 cells a side). */
+static double auto_cell_occupancy(const grains_run_params *p, double drive_default)
+{
+    double dilute = GRAINS_PI / (3200.0 * p->phi);
+    if (dilute > 10.0) dilute = 10.0;
+    if (p->box == GRAINS_BOX_PERIODIC && dilute > (double)p->n / 20.0) dilute = (double)p->n / 20.0;
+    return dilute > drive_default ? dilute : drive_default;
+}
 
 static geometry geometry_of(const grains_run_params *p)
 {
@@ -194,8 +212,7 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     double s = 2.0 * g.radius;
     if (isnan(p->sample_dt)) p->sample_dt = 1.0 / enskog_rate(g.density, s, p->phi, p->init_temperature);
     if (isnan(p->heat_radius)) p->heat_radius = 0.25 * p->size;
-    /* the drive's default (uniform, central-disc: 0.3, measured in bench_heating, README) */
-    if (isnan(p->cell_occupancy)) p->cell_occupancy = drive->cell_occupancy;
+    if (isnan(p->cell_occupancy)) p->cell_occupancy = auto_cell_occupancy(p, drive->cell_occupancy);
     if (drive->check) {
         grains_drive_check dc = {.box = (grains_box_kind)p->box, .size = p->size, .h = p->h, .dt = p->dt,
                                  .heat_radius = p->heat_radius};
