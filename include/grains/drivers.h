@@ -120,7 +120,7 @@ typedef struct grains_drive_desc {
     int samples_at_steps;     /* samples at its heating steps instead of every sample_dt */
     int random_heatings;      /* its number of heatings in a time is random (a wall rule's always is):
                                  the error of q counts it as a Poisson number */
-    double cell_occupancy;    /* default of cell_occupancy */
+    double cell_occupancy;    /* default of cell_occupancy (auto raises it below phi = 9.8e-4: run.c) */
     int kick_scratch;         /* needs 2N doubles of scratch (grains_drive_state.kick) */
     const grains_driver_ops *ops;              /* NULL: none. A wall drive's ops have only .wall */
     const grains_driver_ops *ops_full_rebuild; /* the simple reference form (NULL: ops) */
