@@ -210,6 +210,12 @@ typedef struct grains_sim {
      * at init when the machine has it); 0: the scalar forms. Both give the same bits
      * (tests/unit/test_engine_scan.c, test_neighbour_lists.c). */
     int scan_avx2;
+    /* 1: the cell scans' kernel tests eight candidates at once instead of four, with
+     * the square root and the division only for the pairs that meet (AVX-512, chosen at
+     * init when the machine has it; only with scan_avx2 = 1, so scan_avx2 = 0 still
+     * forces every scalar form); 0: the four-lane kernel. The same bits
+     * (tests/unit/test_engine_scan.c). */
+    int scan_avx512;
     /* 1 (the default): scans whose cells need no periodic wrap (a disk's 3x3 block, a
      * crossing's new row) gather the slots without wrapping each cell and without
      * storing an image shift per slot; 0: the reference, every cell wrapped and its

@@ -86,4 +86,22 @@ int grains_scan_avx2_available(void);
 void scan_candidates_avx2(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
                           const double *csy, int nc);
 
+/* 1 if this machine runs scan_candidates_avx512 (AVX-512 F, DQ and VL). */
+int grains_scan_avx512_available(void);
+/* The same test eight candidates at a time, the square root and the division only for
+ * the pairs that meet (scan_avx512.c): the same bits; any nc. */
+void scan_candidates_avx512(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
+                            const double *csy, int nc);
+
+/* The kernel the machine and the flags choose: eight lanes (sim->scan_avx512, only with
+ * scan_avx2: scan_avx2 = 0 forces every scalar form), four lanes (sim->scan_avx2), or the
+ * scalar form. nc a multiple of 4. */
+static inline void scan_kernel(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
+                               const double *csy, int nc)
+{
+    if (sim->scan_avx2 && sim->scan_avx512) scan_candidates_avx512(sim, ps, cand, csx, csy, nc);
+    else if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, csx, csy, nc);
+    else scan_candidates_scalar(sim, ps, cand, csx, csy, nc);
+}
+
 #endif

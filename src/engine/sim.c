@@ -311,8 +311,7 @@ static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
     /* all the candidates' lines requested at once, so their fetches overlap */
     for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[sc->cand[q]]);
     if (padded > 0) {
-        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, sc->cand, sc->csx, sc->csy, padded);
-        else scan_candidates_scalar(sim, ps, sc->cand, sc->csx, sc->csy, padded);
+        scan_kernel(sim, ps, sc->cand, sc->csx, sc->csy, padded);
     }
     if (sim->scan_avx2 && sc->no) {
         /* crowded cells (a clustered state): the overflow disks through the four-lane
@@ -327,12 +326,12 @@ static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
                 csx[k] = sc->over_sx[q];
                 csy[k] = sc->over_sy[q];
                 if (++k == CHUNK) {
-                    scan_candidates_avx2(sim, ps, cand, csx, csy, k);
+                    scan_kernel(sim, ps, cand, csx, csy, k);
                     k = 0;
                 }
             }
         for (; k & 3; ++k) { cand[k] = ps->i; csx[k] = csy[k] = 0.0; } /* padding: a itself never hits */
-        if (k) scan_candidates_avx2(sim, ps, cand, csx, csy, k);
+        if (k) scan_kernel(sim, ps, cand, csx, csy, k);
     } else
         for (int q = 0; q < sc->no; ++q)
             for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next)
@@ -365,8 +364,7 @@ static inline void scan_inner_flush(grains_sim *sim, pair_scan *ps, int32_t *can
     for (int q = nc; q & 3; ++q) cand[q] = ps->i;
     int padded = (nc + 3) & ~3;
     if (padded > 0) {
-        if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, no_shift, no_shift, padded);
-        else scan_candidates_scalar(sim, ps, cand, no_shift, no_shift, padded);
+        scan_kernel(sim, ps, cand, no_shift, no_shift, padded);
     }
 }
 
@@ -1234,6 +1232,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     }
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
     sim->scan_avx2 = grains_scan_avx2_available();
+    sim->scan_avx512 = grains_scan_avx512_available();
     sim->scan_fast = 1;
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;

@@ -1,21 +1,26 @@
 /* The neighbour scan's forms give the same trajectory to the bit: the fast scans
  * (sim->scan_fast: blocks and crossing rows that need no periodic wrap gathered without
- * image shifts) against the reference scans, and the four-lane
- * AVX2 kernel (chosen at init on machines that have it) against the simple scalar one,
- * event by event and in the final state, in both boxes, elastic and inelastic, dilute
- * and dense, with crowded cells (overflow lists) and with a heating-step horizon.
+ * image shifts) against the reference scans, and the four-lane AVX2 kernel and the
+ * eight-lane AVX-512 kernel (chosen at init on machines that have them) against the
+ * simple scalar one, event by event and in the final state, in both boxes, elastic and
+ * inelastic, dilute and dense, with crowded cells (overflow lists) and with a
+ * heating-step horizon; and the AVX-512 kernel against the scalar one call by call for
+ * every candidate count from 1 to 40 (its masked last group), symmetric or not.
  * And the prediction of all disks at once, each pair tested once (half the neighbour
  * cells), against a full scan of every disk in turn: the same predictions to the bit. */
 #include "test_support.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "grains/sim.h"
 
+#include "../../src/engine/scan.h" /* the kernels, for the call-by-call comparison */
+
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
-enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR };
+enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -27,13 +32,19 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
     grains_sim fast, simple;
     char err[512];
     assert_int_equal(grains_sim_init(&fast, &cfg, err, sizeof err), 0);
-    if (other == OTHER_SCALAR && !fast.scan_avx2) {
+    if ((other == OTHER_SCALAR && !fast.scan_avx2) || (other == AVX512_AGAINST_SCALAR && !fast.scan_avx512)) {
         grains_sim_free(&fast);
-        skip(); /* this machine has no AVX2: only the scalar form exists here */
+        skip(); /* this machine has no AVX2 (AVX-512): that form does not run here */
     }
     assert_int_equal(grains_sim_init(&simple, &cfg, err, sizeof err), 0);
     assert_int_equal(fast.scan_fast, 1);
-    if (other == OTHER_SCALAR) simple.scan_avx2 = 0;
+    if (other == OTHER_SCALAR) fast.scan_avx512 = 0; /* the four-lane kernel */
+    if (other == OTHER_SCALAR || other == AVX512_AGAINST_SCALAR) {
+        simple.scan_avx2 = simple.scan_avx512 = 0;
+        /* the first predictions too by the kernel under test (init used the machine's) */
+        grains_sim_repredict_all(&fast);
+        grains_sim_repredict_all(&simple);
+    }
     else if (other == OTHER_REFERENCE_SCANS) simple.scan_fast = 0;
     else {
         /* the bucketed calendar instead of the tournament tree of small systems */
@@ -56,7 +67,9 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         assert_int_equal(a, b);
         if (fi != si || fj != sj || fast.time != simple.time)
             fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
-                     other == OTHER_SCALAR ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans" : "bucketed calendar",
+                     other == OTHER_SCALAR || other == AVX512_AGAINST_SCALAR ? "scalar"
+                     : other == OTHER_REFERENCE_SCANS                       ? "reference scans"
+                                                                            : "bucketed calendar",
                      si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
@@ -105,6 +118,102 @@ static void circle_inelastic(void **state) { (void)state; compare_forms(GRAINS_B
 static void crowded_cells(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 4); }
 static void crowded_cells_circle(void **state) { (void)state; compare_forms(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 6); }
 static void with_horizon(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 5); }
+
+/* the eight-lane kernel against the scalar one, whole runs */
+static void compare_avx512(grains_box_kind box, int32_t n, double phi, double eta, double occupancy, double horizon,
+                           uint64_t seed)
+{
+    compare_with(box, n, phi, eta, occupancy, horizon, seed, AVX512_AGAINST_SCALAR);
+}
+static void avx512_periodic(void **state) { (void)state; compare_avx512(GRAINS_BOX_PERIODIC, 2000, 0.05, 1.0, 0.0, INFINITY, 41); }
+static void avx512_dense_inelastic(void **state) { (void)state; compare_avx512(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 42); }
+static void avx512_circle(void **state) { (void)state; compare_avx512(GRAINS_BOX_CIRCLE, 800, 0.1, 0.8, 0.0, INFINITY, 43); }
+static void avx512_crowded(void **state) { (void)state; compare_avx512(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 44); }
+static void avx512_crowded_circle(void **state) { (void)state; compare_avx512(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 45); }
+static void avx512_horizon(void **state) { (void)state; compare_avx512(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 46); }
+
+/* One call of each kernel on the same candidates: cand[0 .. nc-1] are the 40 disks
+ * nearest to disk i (minimum images, so many pairs meet), for nc = 1 ... 40. Not
+ * symmetric: the same best time, partner and count, to the bit. Symmetric: the same
+ * writes to every candidate (the particle arrays byte for byte). With and without an
+ * excluded partner (one that meets) and a horizon. */
+static void avx512_kernel_counts(void **state)
+{
+    (void)state;
+    enum { NC = 40 };
+    const int32_t n = 600;
+    grains_sim_config cfg = {.n = n, .phi = 0.3, .eta = 0.9, .box = GRAINS_BOX_PERIODIC, .size = 2.0,
+                             .init_temperature = 1.0, .sample_dt = 0.0, .seed = 47, .cell_occupancy = 0.0};
+    grains_sim sim;
+    char err[512];
+    assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
+    if (!sim.scan_avx512) {
+        grains_sim_free(&sim);
+        skip(); /* no AVX-512 on this machine */
+    }
+    grains_sim_advance(&sim, (uint64_t)n * 2, INFINITY); /* clocks differ: lazy positions */
+    const size_t bytes = (size_t)n * sizeof *sim.p;
+    grains_particle *saved = malloc(bytes), *after_scalar = malloc(bytes);
+    assert_non_null(saved);
+    assert_non_null(after_scalar);
+    memcpy(saved, sim.p, bytes);
+    const double L = sim.size;
+    int found = 0, compared = 0, symmetric_writes = 0;
+    for (int32_t i = 0; i < n; i += 7) {
+        grains_vec2 pi = grains_sim_position(&sim, i);
+        /* the NC nearest disks by minimum image (insertion into a sorted list), with the
+         * image shift the kernel adds to (a - b) */
+        int32_t cand[NC];
+        double dist[NC], csx[NC], csy[NC];
+        int have = 0;
+        for (int32_t j = 0; j < n; ++j) {
+            if (j == i) continue;
+            grains_vec2 pj = grains_sim_position(&sim, j);
+            double dx = pi.x - pj.x, dy = pi.y - pj.y;
+            double sx = dx > 0.5 * L ? -L : dx < -0.5 * L ? L : 0.0, sy = dy > 0.5 * L ? -L : dy < -0.5 * L ? L : 0.0;
+            double r2 = (dx + sx) * (dx + sx) + (dy + sy) * (dy + sy);
+            int at = have < NC ? have++ : NC;
+            while (at > 0 && dist[at - 1] > r2) {
+                if (at < NC) { dist[at] = dist[at - 1]; cand[at] = cand[at - 1]; csx[at] = csx[at - 1]; csy[at] = csy[at - 1]; }
+                --at;
+            }
+            if (at < NC) { dist[at] = r2; cand[at] = j; csx[at] = sx; csy[at] = sy; }
+        }
+        cand[i % NC] = i; /* a itself among them, as the callers' padding */
+        for (int variant = 0; variant < 4; ++variant) {
+            const int symmetric = variant & 1, limited = variant & 2;
+            const grains_particle *a = &sim.p[i];
+            const double dta = sim.time - a->t;
+            pair_scan ps0 = {.ax = a->x + a->vx * dta, .ay = a->y + a->vy * dta, .avx = a->vx, .avy = a->vy,
+                             .now = sim.time, .horizon = limited ? sim.time + 0.002 : INFINITY, .s = sim.diameter,
+                             .i = i, .exclude = limited ? cand[(i + 3) % NC] : -1, .symmetric = symmetric,
+                             .acount = a->count, .best = INFINITY, .best_j = -1, .best_count = 0};
+            for (int nc = 1; nc <= NC; ++nc) {
+                pair_scan ps_scalar = ps0, ps_avx512 = ps0;
+                memcpy(sim.p, saved, bytes);
+                scan_candidates_scalar(&sim, &ps_scalar, cand, csx, csy, nc);
+                memcpy(after_scalar, sim.p, bytes);
+                memcpy(sim.p, saved, bytes);
+                scan_candidates_avx512(&sim, &ps_avx512, cand, csx, csy, nc);
+                if (ps_scalar.best_j != ps_avx512.best_j || memcmp(&ps_scalar.best, &ps_avx512.best, sizeof(double)) ||
+                    ps_scalar.best_count != ps_avx512.best_count)
+                    fail_msg("disk %d, %d candidates, variant %d: scalar (%d at %.17g), AVX-512 (%d at %.17g)", i, nc,
+                             variant, ps_scalar.best_j, ps_scalar.best, ps_avx512.best_j, ps_avx512.best);
+                assert_memory_equal(after_scalar, sim.p, bytes);
+                symmetric_writes += symmetric && memcmp(after_scalar, saved, bytes) != 0;
+                found += ps_scalar.best_j >= 0;
+                ++compared;
+            }
+        }
+    }
+    memcpy(sim.p, saved, bytes);
+    /* the comparisons are not between empty results */
+    assert_true(found > compared / 4);
+    assert_true(symmetric_writes > compared / 8);
+    free(saved);
+    free(after_scalar);
+    grains_sim_free(&sim);
+}
 
 static void compare_repredictions(grains_box_kind box, int32_t n, double phi, double occupancy, double horizon,
                                   uint64_t seed, int scalar)
@@ -159,6 +268,13 @@ int main(void)
         cmocka_unit_test(crowded_cells),
         cmocka_unit_test(crowded_cells_circle),
         cmocka_unit_test(with_horizon),
+        cmocka_unit_test(avx512_periodic),
+        cmocka_unit_test(avx512_dense_inelastic),
+        cmocka_unit_test(avx512_circle),
+        cmocka_unit_test(avx512_crowded),
+        cmocka_unit_test(avx512_crowded_circle),
+        cmocka_unit_test(avx512_horizon),
+        cmocka_unit_test(avx512_kernel_counts),
         cmocka_unit_test(fast_scans_periodic),
         cmocka_unit_test(fast_scans_dense_inelastic),
         cmocka_unit_test(fast_scans_circle),
