@@ -19,8 +19,8 @@
  * usage: bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] [--occupancy=X] [--events]
  *                       [--kernel=KIND]
  *   (--occupancy overrides the run default cell_occupancy)
- *   --kernel: the scan kernel, scalar, avx2 or avx512 (default: the machine's choice
- *   at init; the same trajectory with each)
+ *   --kernel: the scan kernel, scalar, avx2-one-pass (session 5's), avx2 (two passes, the
+ *   default where the machine has AVX2) or avx512 (the same trajectory with each)
  *   (default output bench_workload.tsv; --case runs one case, for bench/compare.sh)
  *   --events: a second line per case with the timed events per collision by kind
  *   (collisions, cell crossings, wall contacts, stale predictions, heating steps) */
@@ -85,8 +85,8 @@ __attribute__((noinline)) void measured_part(grains_sim *sim, uint64_t target)
 }
 
 /* --kernel: the sim's scan flags (sim.h) for each kind; -1: leave the machine's choice */
-static const struct { const char *name; int avx2, avx512; } kernels[] = {
-    {"scalar", 0, 0}, {"avx2", 1, 0}, {"avx512", 1, 1},
+static const struct { const char *name; int avx2, two_pass, avx512; } kernels[] = {
+    {"scalar", 0, 0, 0}, {"avx2-one-pass", 1, 0, 0}, {"avx2", 1, 1, 0}, {"avx512", 1, 1, 1},
 };
 
 static int run_case(const workload *w, int quick, double equilibrate, double occupancy, int events, int kernel,
@@ -111,6 +111,7 @@ static int run_case(const workload *w, int quick, double equilibrate, double occ
     if (grains_sim_init(&sim, &cfg, err, sizeof err) != 0) { fprintf(stderr, "%s: %s\n", w->name, err); return 1; }
     if (kernel >= 0) {
         sim.scan_avx2 = kernels[kernel].avx2;
+        sim.scan_two_pass = kernels[kernel].two_pass;
         sim.scan_avx512 = kernels[kernel].avx512;
     }
     grains_drive_state d;
@@ -145,7 +146,7 @@ int main(int argc, char **argv)
     int quick = 0, big = 0, events = 0, kernel = -1;
     double equilibrate = 20.0, occupancy = 0.0;
     bench_args b = {"bench_workload", "bench_workload [OUTPUT.tsv] [--quick] [--big] [--case=NAME] [--equilibrate=X] "
-                    "[--occupancy=X] [--events] [--kernel=scalar|avx2|avx512]\n"
+                    "[--occupancy=X] [--events] [--kernel=scalar|avx2-one-pass|avx2|avx512]\n"
                     "  (default OUTPUT bench_workload.tsv; --case runs one case: bench/compare.sh;\n"
                     "  --occupancy overrides the run default cell_occupancy; --kernel forces a scan kernel)", -1};
     for (int k = 1; k < argc && b.status < 0; ++k) {

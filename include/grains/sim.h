@@ -210,10 +210,15 @@ typedef struct grains_sim {
      * at init when the machine has it); 0: the scalar forms. Both give the same bits
      * (tests/unit/test_engine_scan.c, test_neighbour_lists.c). */
     int scan_avx2;
-    /* 1: the cell scans' kernel tests eight candidates at once instead of four, with
-     * the square root and the division only for the pairs that meet (AVX-512, chosen at
-     * init when the machine has it; only with scan_avx2 = 1, so scan_avx2 = 0 still
-     * forces every scalar form); 0: the four-lane kernel. The same bits
+    /* 1 (the default where scan_avx2 is): the cell scans' four-lane kernel in two
+     * passes, the pair quantities of every candidate, then the square root and the
+     * division only for the pairs that meet (5-9% of them); 0: every pair's time in one
+     * pass (the kernel of session 5). 1.02-1.10 faster (docs/performance.md, session 7). */
+    int scan_two_pass;
+    /* 1: the cell scans' kernel takes eight candidates at once (AVX-512, two passes;
+     * only where the machine has it, and only with scan_avx2 = 1, so scan_avx2 = 0 still
+     * forces every scalar form). 0 by default: 0.96-0.98 of the time of the four-lane
+     * two-pass kernel on this Zen 4 (docs/performance.md, session 7). The same bits
      * (tests/unit/test_engine_scan.c). */
     int scan_avx512;
     /* 1 (the default): scans whose cells need no periodic wrap (a disk's 3x3 block, a

@@ -300,8 +300,9 @@ int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_sp
 /* The scalars of grains_sim that are its state. Not stored, on purpose: the arrays
  * (stored below, field by field), the calendar's buckets (rebuilt from its keys), the
  * plug-ins (driver, wall rule, observers, progress callback: re-plugged by their owners),
- * the dirty list (empty between events), scan_avx2 and scan_avx512 (this machine's),
- * the neighbour lists and the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
+ * the dirty list (empty between events), scan_avx2 (this machine's), scan_two_pass and
+ * scan_avx512 (this build's kernel: the same bits either way), the neighbour lists and
+ * the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
  * disc_occupancy and kick_horizon flags (this build's forms: the same bits as their
  * references, set to 1 on loading). tests/unit/test_checkpoint_fields.c compares
  * every other byte of the struct after a round trip. */
@@ -388,7 +389,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     sim->dirty = malloc(n * sizeof *sim->dirty);
     sim->is_dirty = calloc(n, 1);
     sim->scan_avx2 = grains_scan_avx2_available(); /* this machine, not the saving one */
-    sim->scan_avx512 = grains_scan_avx512_available();
+    sim->scan_two_pass = 1; /* this build's default kernel (the same bits as every other) */
     /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
      * again when first needed: an index only, the trajectory does not depend on it) */
     sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */

@@ -93,13 +93,20 @@ int grains_scan_avx512_available(void);
 void scan_candidates_avx512(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
                             const double *csy, int nc);
 
-/* The kernel the machine and the flags choose: eight lanes (sim->scan_avx512, only with
- * scan_avx2: scan_avx2 = 0 forces every scalar form), four lanes (sim->scan_avx2), or the
- * scalar form. nc a multiple of 4. */
+/* The four-lane kernel in two passes (scan_avx2.c): the pair quantities of every
+ * candidate, then the square root and the division for the pairs that meet only, in
+ * candidate order; the same bits. nc a multiple of 4. */
+void scan_candidates_avx2_two_pass(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
+                                   const double *csy, int nc);
+
+/* The kernel the flags choose: eight lanes (sim->scan_avx512, only with scan_avx2:
+ * scan_avx2 = 0 forces every scalar form), four lanes in two passes (scan_two_pass, the
+ * default) or in one (scan_avx2), or the scalar form. nc a multiple of 4. */
 static inline void scan_kernel(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
                                const double *csy, int nc)
 {
     if (sim->scan_avx2 && sim->scan_avx512) scan_candidates_avx512(sim, ps, cand, csx, csy, nc);
+    else if (sim->scan_avx2 && sim->scan_two_pass) scan_candidates_avx2_two_pass(sim, ps, cand, csx, csy, nc);
     else if (sim->scan_avx2) scan_candidates_avx2(sim, ps, cand, csx, csy, nc);
     else scan_candidates_scalar(sim, ps, cand, csx, csy, nc);
 }

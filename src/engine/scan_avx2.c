@@ -1,7 +1,10 @@
 /* The neighbour-scan kernel four candidates at a time (AVX2), the same operations as
  * scan_pair_time in the same order (IEEE mul, add, sub, div and sqrt give the same bits
  * in any lane; no fused multiply-add), so the trajectory does not depend on which form
- * ran. Compiled for AVX2 with a target attribute and chosen at run time. */
+ * ran. Compiled for AVX2 with a target attribute and chosen at run time. Two forms:
+ * scan_candidates_avx2 computes every pair's time, scan_candidates_avx2_two_pass
+ * (sim->scan_two_pass, the default) the square root and the division only for the pairs
+ * that meet (docs/performance.md, session 7). */
 #include "scan.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -11,6 +14,22 @@ int grains_scan_avx2_available(void)
 {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2");
+}
+
+/* (x, y, vx, vy) of four disks, transposed to one vector per field, and their clocks */
+static inline __attribute__((target("avx2"), always_inline)) void load_fields4(
+    const grains_particle *p0, const grains_particle *p1, const grains_particle *p2, const grains_particle *p3,
+    __m256d *bx, __m256d *by, __m256d *bvx, __m256d *bvy, __m256d *tb)
+{
+    __m256d r0 = _mm256_load_pd(&p0->x), r1 = _mm256_load_pd(&p1->x);
+    __m256d r2 = _mm256_load_pd(&p2->x), r3 = _mm256_load_pd(&p3->x);
+    __m256d lo01 = _mm256_unpacklo_pd(r0, r1), hi01 = _mm256_unpackhi_pd(r0, r1);
+    __m256d lo23 = _mm256_unpacklo_pd(r2, r3), hi23 = _mm256_unpackhi_pd(r2, r3);
+    *bx = _mm256_permute2f128_pd(lo01, lo23, 0x20);
+    *bvx = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+    *by = _mm256_permute2f128_pd(hi01, hi23, 0x20);
+    *bvy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
+    *tb = _mm256_set_pd(p3->t, p2->t, p1->t, p0->t);
 }
 
 __attribute__((target("avx2"))) void scan_candidates_avx2(grains_sim *sim, pair_scan *ps, const int32_t *cand,
@@ -25,15 +44,8 @@ __attribute__((target("avx2"))) void scan_candidates_avx2(grains_sim *sim, pair_
     const __m128i self = _mm_set1_epi32(ps->i), excl = _mm_set1_epi32(ps->exclude);
     for (int q = 0; q < nc; q += 4) {
         const grains_particle *p0 = &P[cand[q]], *p1 = &P[cand[q + 1]], *p2 = &P[cand[q + 2]], *p3 = &P[cand[q + 3]];
-        /* (x, y, vx, vy) of four disks, transposed to one vector per field */
-        __m256d r0 = _mm256_load_pd(&p0->x), r1 = _mm256_load_pd(&p1->x);
-        __m256d r2 = _mm256_load_pd(&p2->x), r3 = _mm256_load_pd(&p3->x);
-        __m256d lo01 = _mm256_unpacklo_pd(r0, r1), hi01 = _mm256_unpackhi_pd(r0, r1);
-        __m256d lo23 = _mm256_unpacklo_pd(r2, r3), hi23 = _mm256_unpackhi_pd(r2, r3);
-        __m256d bx = _mm256_permute2f128_pd(lo01, lo23, 0x20), bvx = _mm256_permute2f128_pd(lo01, lo23, 0x31);
-        __m256d by = _mm256_permute2f128_pd(hi01, hi23, 0x20), bvy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
-        /* clocks of four disks */
-        __m256d tb = _mm256_set_pd(p3->t, p2->t, p1->t, p0->t);
+        __m256d bx, by, bvx, bvy, tb;
+        load_fields4(p0, p1, p2, p3, &bx, &by, &bvx, &bvy, &tb);
 
         __m256d dtb = _mm256_sub_pd(now, tb);
         __m256d drx = _mm256_add_pd(_mm256_sub_pd(ax, _mm256_add_pd(bx, _mm256_mul_pd(bvx, dtb))), _mm256_loadu_pd(csx + q));
@@ -74,12 +86,74 @@ __attribute__((target("avx2"))) void scan_candidates_avx2(grains_sim *sim, pair_
     }
 }
 
+/* Two passes over blocks of up to 64 candidates: b, c and d of scan_pair_time four at a
+ * time, stored, with a bit per candidate that meets (b < 0 and (c <= 0 or d > 0)), not a
+ * itself nor the excluded partner; then those few (5-9% of a 3x3 block's pairs), one by
+ * one in candidate order, with the scalar form's expressions for the time, its horizon
+ * and scan_pair_apply. The square root and the division, whose throughput bounds the
+ * one-pass form, only where a pair meets; the same bits and the same updates in the
+ * same order as scan_candidates_scalar, symmetric or not. nc a multiple of 4. */
+__attribute__((target("avx2"))) void scan_candidates_avx2_two_pass(grains_sim *sim, pair_scan *ps, const int32_t *cand,
+                                                                   const double *csx, const double *csy, int nc)
+{
+    const grains_particle *P = sim->p;
+    const __m256d now = _mm256_set1_pd(ps->now);
+    const __m256d ax = _mm256_set1_pd(ps->ax), ay = _mm256_set1_pd(ps->ay);
+    const __m256d avx = _mm256_set1_pd(ps->avx), avy = _mm256_set1_pd(ps->avy);
+    const __m256d s2 = _mm256_set1_pd(ps->s * ps->s), zero = _mm256_setzero_pd();
+    const __m128i self = _mm_set1_epi32(ps->i), excl = _mm_set1_epi32(ps->exclude);
+    double qb[64], qc[64], qd[64];
+    for (int first = 0; first < nc; first += 64) {
+        const int end = nc - first < 64 ? nc : first + 64;
+        uint64_t meets = 0;
+        for (int q = first; q < end; q += 4) {
+            const grains_particle *p0 = &P[cand[q]], *p1 = &P[cand[q + 1]], *p2 = &P[cand[q + 2]], *p3 = &P[cand[q + 3]];
+            __m256d bx, by, bvx, bvy, tb;
+            load_fields4(p0, p1, p2, p3, &bx, &by, &bvx, &bvy, &tb);
+            __m256d dtb = _mm256_sub_pd(now, tb);
+            __m256d drx = _mm256_add_pd(_mm256_sub_pd(ax, _mm256_add_pd(bx, _mm256_mul_pd(bvx, dtb))), _mm256_loadu_pd(csx + q));
+            __m256d dry = _mm256_add_pd(_mm256_sub_pd(ay, _mm256_add_pd(by, _mm256_mul_pd(bvy, dtb))), _mm256_loadu_pd(csy + q));
+            __m256d dvx = _mm256_sub_pd(avx, bvx), dvy = _mm256_sub_pd(avy, bvy);
+            /* pair_contact_time_branchless up to the square root */
+            __m256d b = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
+            __m256d rr = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
+            __m256d c = _mm256_sub_pd(rr, s2);
+            __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+            __m256d d = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(v2, c));
+            _mm256_storeu_pd(qb + (q - first), b);
+            _mm256_storeu_pd(qc + (q - first), c);
+            _mm256_storeu_pd(qd + (q - first), d);
+            __m256d hit = _mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ),
+                                        _mm256_or_pd(_mm256_cmp_pd(c, zero, _CMP_LE_OQ), _mm256_cmp_pd(d, zero, _CMP_GT_OQ)));
+            __m128i idx = _mm_loadu_si128((const __m128i *)(cand + q));
+            __m256d same = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(
+                _mm_or_si128(_mm_cmpeq_epi32(idx, self), _mm_cmpeq_epi32(idx, excl))));
+            meets |= (uint64_t)_mm256_movemask_pd(_mm256_andnot_pd(same, hit)) << (q - first);
+        }
+        for (; meets; meets &= meets - 1) {
+            const int l = __builtin_ctzll(meets);
+            /* the rest of pair_contact_time_branchless for a pair that meets, then
+             * scan_pair_time's horizon (beyond it: INFINITY, which changes nothing) */
+            const double c = qc[l];
+            double t = c / (-qb[l] + sqrt(qd[l]));
+            t = ps->now + (c <= 0.0 ? 0.0 : t);
+            if (t <= ps->horizon) scan_pair_apply(sim, ps, cand[first + l], t);
+        }
+    }
+}
+
 #else
 
 int grains_scan_avx2_available(void) { return 0; }
 
 void scan_candidates_avx2(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
                           const double *csy, int nc)
+{
+    scan_candidates_scalar(sim, ps, cand, csx, csy, nc);
+}
+
+void scan_candidates_avx2_two_pass(grains_sim *sim, pair_scan *ps, const int32_t *cand, const double *csx,
+                                   const double *csy, int nc)
 {
     scan_candidates_scalar(sim, ps, cand, csx, csy, nc);
 }

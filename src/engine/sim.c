@@ -1232,7 +1232,8 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     }
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
     sim->scan_avx2 = grains_scan_avx2_available();
-    sim->scan_avx512 = grains_scan_avx512_available();
+    sim->scan_two_pass = 1;
+    sim->scan_avx512 = 0; /* grains_scan_avx512_available() machines can set it: slower here */
     sim->scan_fast = 1;
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;

@@ -20,7 +20,7 @@
 
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
-enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR };
+enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR, ONE_PASS_AGAINST_SCALAR };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -32,14 +32,19 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
     grains_sim fast, simple;
     char err[512];
     assert_int_equal(grains_sim_init(&fast, &cfg, err, sizeof err), 0);
-    if ((other == OTHER_SCALAR && !fast.scan_avx2) || (other == AVX512_AGAINST_SCALAR && !fast.scan_avx512)) {
+    const int kernels = other == OTHER_SCALAR || other == AVX512_AGAINST_SCALAR || other == ONE_PASS_AGAINST_SCALAR;
+    if ((kernels && !fast.scan_avx2) || (other == AVX512_AGAINST_SCALAR && !grains_scan_avx512_available())) {
         grains_sim_free(&fast);
         skip(); /* this machine has no AVX2 (AVX-512): that form does not run here */
     }
     assert_int_equal(grains_sim_init(&simple, &cfg, err, sizeof err), 0);
     assert_int_equal(fast.scan_fast, 1);
-    if (other == OTHER_SCALAR) fast.scan_avx512 = 0; /* the four-lane kernel */
-    if (other == OTHER_SCALAR || other == AVX512_AGAINST_SCALAR) {
+    /* OTHER_SCALAR: the default kernel (four lanes, two passes) */
+    assert_int_equal(fast.scan_two_pass, 1);
+    assert_int_equal(fast.scan_avx512, 0);
+    if (other == AVX512_AGAINST_SCALAR) fast.scan_avx512 = 1;
+    if (other == ONE_PASS_AGAINST_SCALAR) fast.scan_two_pass = 0;
+    if (kernels) {
         simple.scan_avx2 = simple.scan_avx512 = 0;
         /* the first predictions too by the kernel under test (init used the machine's) */
         grains_sim_repredict_all(&fast);
@@ -67,9 +72,7 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         assert_int_equal(a, b);
         if (fi != si || fj != sj || fast.time != simple.time)
             fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
-                     other == OTHER_SCALAR || other == AVX512_AGAINST_SCALAR ? "scalar"
-                     : other == OTHER_REFERENCE_SCANS                       ? "reference scans"
-                                                                            : "bucketed calendar",
+                     kernels ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans" : "bucketed calendar",
                      si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
@@ -119,6 +122,16 @@ static void crowded_cells(void **state) { (void)state; compare_forms(GRAINS_BOX_
 static void crowded_cells_circle(void **state) { (void)state; compare_forms(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 6); }
 static void with_horizon(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 5); }
 
+/* the one-pass four-lane kernel (session 5's, sim->scan_two_pass = 0) against the scalar one */
+static void compare_one_pass(grains_box_kind box, int32_t n, double phi, double eta, double occupancy, double horizon,
+                             uint64_t seed)
+{
+    compare_with(box, n, phi, eta, occupancy, horizon, seed, ONE_PASS_AGAINST_SCALAR);
+}
+static void one_pass_periodic(void **state) { (void)state; compare_one_pass(GRAINS_BOX_PERIODIC, 2000, 0.05, 1.0, 0.0, INFINITY, 51); }
+static void one_pass_crowded_circle(void **state) { (void)state; compare_one_pass(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 52); }
+static void one_pass_horizon(void **state) { (void)state; compare_one_pass(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 53); }
+
 /* the eight-lane kernel against the scalar one, whole runs */
 static void compare_avx512(grains_box_kind box, int32_t n, double phi, double eta, double occupancy, double horizon,
                            uint64_t seed)
@@ -132,14 +145,16 @@ static void avx512_crowded(void **state) { (void)state; compare_avx512(GRAINS_BO
 static void avx512_crowded_circle(void **state) { (void)state; compare_avx512(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 45); }
 static void avx512_horizon(void **state) { (void)state; compare_avx512(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 46); }
 
-/* One call of each kernel on the same candidates: cand[0 .. nc-1] are the 40 disks
- * nearest to disk i (minimum images, so many pairs meet), for nc = 1 ... 40. Not
- * symmetric: the same best time, partner and count, to the bit. Symmetric: the same
- * writes to every candidate (the particle arrays byte for byte). With and without an
- * excluded partner (one that meets) and a horizon. */
-static void avx512_kernel_counts(void **state)
+/* One call of a kernel and of the scalar one on the same candidates: cand[0 .. nc-1]
+ * are the 40 disks nearest to disk i (minimum images, so many pairs meet), for nc =
+ * 1 ... 40 (the four-lane kernels: padded with a itself to a multiple of 4, as the
+ * callers do). Not symmetric: the same best time, partner and count, to the bit.
+ * Symmetric: the same writes to every candidate (the particle arrays byte for byte).
+ * With and without an excluded partner (one that meets) and a horizon. */
+typedef void kernel_fn(grains_sim *, pair_scan *, const int32_t *, const double *, const double *, int);
+
+static void kernel_counts(kernel_fn *kernel, int lanes_padded)
 {
-    (void)state;
     enum { NC = 40 };
     const int32_t n = 600;
     grains_sim_config cfg = {.n = n, .phi = 0.3, .eta = 0.9, .box = GRAINS_BOX_PERIODIC, .size = 2.0,
@@ -147,10 +162,6 @@ static void avx512_kernel_counts(void **state)
     grains_sim sim;
     char err[512];
     assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
-    if (!sim.scan_avx512) {
-        grains_sim_free(&sim);
-        skip(); /* no AVX-512 on this machine */
-    }
     grains_sim_advance(&sim, (uint64_t)n * 2, INFINITY); /* clocks differ: lazy positions */
     const size_t bytes = (size_t)n * sizeof *sim.p;
     grains_particle *saved = malloc(bytes), *after_scalar = malloc(bytes);
@@ -163,8 +174,8 @@ static void avx512_kernel_counts(void **state)
         grains_vec2 pi = grains_sim_position(&sim, i);
         /* the NC nearest disks by minimum image (insertion into a sorted list), with the
          * image shift the kernel adds to (a - b) */
-        int32_t cand[NC];
-        double dist[NC], csx[NC], csy[NC];
+        int32_t cand[NC + 4];
+        double dist[NC], csx[NC + 4], csy[NC + 4];
         int have = 0;
         for (int32_t j = 0; j < n; ++j) {
             if (j == i) continue;
@@ -180,6 +191,9 @@ static void avx512_kernel_counts(void **state)
             if (at < NC) { dist[at] = r2; cand[at] = j; csx[at] = sx; csy[at] = sy; }
         }
         cand[i % NC] = i; /* a itself among them, as the callers' padding */
+        double csx_all[NC + 4], csy_all[NC + 4];
+        memcpy(csx_all, csx, sizeof csx);
+        memcpy(csy_all, csy, sizeof csy);
         for (int variant = 0; variant < 4; ++variant) {
             const int symmetric = variant & 1, limited = variant & 2;
             const grains_particle *a = &sim.p[i];
@@ -189,16 +203,29 @@ static void avx512_kernel_counts(void **state)
                              .i = i, .exclude = limited ? cand[(i + 3) % NC] : -1, .symmetric = symmetric,
                              .acount = a->count, .best = INFINITY, .best_j = -1, .best_count = 0};
             for (int nc = 1; nc <= NC; ++nc) {
-                pair_scan ps_scalar = ps0, ps_avx512 = ps0;
+                pair_scan ps_scalar = ps0, ps_fast = ps0;
                 memcpy(sim.p, saved, bytes);
                 scan_candidates_scalar(&sim, &ps_scalar, cand, csx, csy, nc);
                 memcpy(after_scalar, sim.p, bytes);
                 memcpy(sim.p, saved, bytes);
-                scan_candidates_avx512(&sim, &ps_avx512, cand, csx, csy, nc);
-                if (ps_scalar.best_j != ps_avx512.best_j || memcmp(&ps_scalar.best, &ps_avx512.best, sizeof(double)) ||
-                    ps_scalar.best_count != ps_avx512.best_count)
-                    fail_msg("disk %d, %d candidates, variant %d: scalar (%d at %.17g), AVX-512 (%d at %.17g)", i, nc,
-                             variant, ps_scalar.best_j, ps_scalar.best, ps_avx512.best_j, ps_avx512.best);
+                int padded = nc;
+                int32_t kept[4];
+                if (lanes_padded)
+                    for (; padded & 3; ++padded) {
+                        kept[padded - nc] = cand[padded];
+                        cand[padded] = i;
+                        csx[padded] = csy[padded] = 0.0;
+                    }
+                kernel(&sim, &ps_fast, cand, csx, csy, padded);
+                for (int q = nc; q < padded; ++q) { /* the nearest-disk list back */
+                    cand[q] = kept[q - nc];
+                    csx[q] = csx_all[q];
+                    csy[q] = csy_all[q];
+                }
+                if (ps_scalar.best_j != ps_fast.best_j || memcmp(&ps_scalar.best, &ps_fast.best, sizeof(double)) ||
+                    ps_scalar.best_count != ps_fast.best_count)
+                    fail_msg("disk %d, %d candidates, variant %d: scalar (%d at %.17g), kernel (%d at %.17g)", i, nc,
+                             variant, ps_scalar.best_j, ps_scalar.best, ps_fast.best_j, ps_fast.best);
                 assert_memory_equal(after_scalar, sim.p, bytes);
                 symmetric_writes += symmetric && memcmp(after_scalar, saved, bytes) != 0;
                 found += ps_scalar.best_j >= 0;
@@ -213,6 +240,20 @@ static void avx512_kernel_counts(void **state)
     free(saved);
     free(after_scalar);
     grains_sim_free(&sim);
+}
+
+static void avx512_kernel_counts(void **state)
+{
+    (void)state;
+    if (!grains_scan_avx512_available()) skip(); /* no AVX-512 on this machine */
+    kernel_counts(scan_candidates_avx512, 0);
+}
+
+static void two_pass_kernel_counts(void **state)
+{
+    (void)state;
+    if (!grains_scan_avx2_available()) skip(); /* no AVX2 on this machine */
+    kernel_counts(scan_candidates_avx2_two_pass, 1);
 }
 
 static void compare_repredictions(grains_box_kind box, int32_t n, double phi, double occupancy, double horizon,
@@ -275,6 +316,10 @@ int main(void)
         cmocka_unit_test(avx512_crowded_circle),
         cmocka_unit_test(avx512_horizon),
         cmocka_unit_test(avx512_kernel_counts),
+        cmocka_unit_test(two_pass_kernel_counts),
+        cmocka_unit_test(one_pass_periodic),
+        cmocka_unit_test(one_pass_crowded_circle),
+        cmocka_unit_test(one_pass_horizon),
         cmocka_unit_test(fast_scans_periodic),
         cmocka_unit_test(fast_scans_dense_inelastic),
         cmocka_unit_test(fast_scans_circle),
