@@ -213,7 +213,7 @@ typedef struct grains_sim {
     /* 1 (the default where scan_avx2 is): the cell scans' four-lane kernel in two
      * passes, the pair quantities of every candidate, then the square root and the
      * division only for the pairs that meet (5-9% of them); 0: every pair's time in one
-     * pass (the kernel of session 5). 1.02-1.10 faster (docs/performance.md, session 7). */
+     * pass (the kernel of session 5). 1.02-1.13 faster (docs/performance.md, session 7). */
     int scan_two_pass;
     /* 1: the cell scans' kernel takes eight candidates at once (AVX-512, two passes;
      * only where the machine has it, and only with scan_avx2 = 1, so scan_avx2 = 0 still
