@@ -5,6 +5,7 @@
 #ifndef GRAINS_HISTOGRAM_H
 #define GRAINS_HISTOGRAM_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct grains_histogram {
@@ -46,6 +47,12 @@ static inline void grains_histogram_add(grains_histogram *h, double x)
 {
     grains_histogram_add_scaled(h, x, grains_histogram_scale(h));
 }
+
+/* Enter x[0], ..., x[count - 1] in that order: the same counts and the same bits of the
+ * moments as count calls of grains_histogram_add (the sums are carried in locals, not
+ * through memory, so each addition waits only on the one before; the reference the
+ * tests compare it with: tests/unit/test_sample_view.c). */
+void grains_histogram_add_array(grains_histogram *h, const double *x, size_t count);
 
 static inline double grains_histogram_bin_width(const grains_histogram *h)
 {

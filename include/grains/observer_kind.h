@@ -25,6 +25,7 @@
 #include <hdf5.h>
 
 #include "grains/run.h"
+#include "grains/sample_view.h"
 #include "grains/sim.h"
 
 /* What an observer is made from, at the start of the measurement (and again, from the
@@ -34,6 +35,9 @@ typedef struct grains_observer_setup {
     const grains_sim *sim;
     double sigma;            /* velocity scale: sqrt(T) at the start of the measurement */
     double mean_free_time;   /* Enskog mean free time 1/omega at that T (time scale) */
+    /* the state at each sample, shared by the run's observers (sample_view.h); NULL:
+     * each computes it itself */
+    grains_sample_view *view;
 } grains_observer_setup;
 
 typedef struct grains_observer_kind {

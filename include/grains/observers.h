@@ -12,6 +12,7 @@
 #include "grains/histogram.h"
 #include "grains/observer_kind.h"
 #include "grains/pair_grid.h"
+#include "grains/sample_view.h"
 #include "grains/sim.h"
 
 /* Velocity components v_x and v_y pooled (the gas is isotropic), in the
@@ -19,6 +20,7 @@
  * temperature T = <v^2>/2 = <v_x^2> averaged over samples. */
 typedef struct grains_velocity_obs {
     grains_histogram hist;
+    grains_sample_view *view; /* shared with the run's other observers, or NULL (sample_view.h) */
 } grains_velocity_obs;
 
 /* Bins of width bin_sigma * sigma over +-range_sigma * sigma (sigma: the current
@@ -66,6 +68,11 @@ typedef struct grains_spatial_obs {
     uint64_t samples;
     uint64_t ring_collisions[GRAINS_RINGS];
     uint64_t ring_wall_heatings[GRAINS_RINGS];
+    grains_sample_view *view; /* shared, or NULL (sample_view.h) */
+    /* workspace of a sample through the view: each disk's ring (-1: none) and the
+     * velocity components grouped by ring, in disk order within a ring */
+    int8_t *ring_of;          /* [n] */
+    double *by_ring;          /* [2n] */
 } grains_spatial_obs;
 
 int grains_spatial_obs_init(grains_spatial_obs *o, const grains_sim *sim, double sigma, double range_sigma,
@@ -85,6 +92,7 @@ typedef struct grains_neighbour_obs {
     int reference;           /* 1: count disk by disk through the engine's cells (the old path) */
     grains_pair_grid grid;   /* each pair once, from sorted positions (pair_grid.h) */
     int32_t *counts;         /* [n] N_6r by disk at the last sample */
+    grains_sample_view *view; /* shared positions, or NULL (sample_view.h) */
 } grains_neighbour_obs;
 
 int grains_neighbour_obs_init(grains_neighbour_obs *o, const grains_sim *sim, uint64_t every);
@@ -106,6 +114,7 @@ typedef struct grains_cluster_obs {
     uint64_t every, seen;
     int reference;           /* 1: grains_largest_cluster through the engine's cells (the old path) */
     grains_pair_grid grid;   /* the pairs from sorted positions (pair_grid.h) */
+    grains_sample_view *view; /* shared positions, or NULL (sample_view.h) */
 } grains_cluster_obs;
 
 int grains_cluster_obs_init(grains_cluster_obs *o, const grains_sim *sim, double link_radii, uint64_t every);

@@ -41,6 +41,11 @@ void grains_pair_grid_free(grains_pair_grid *g);
 /* Bins the positions of every disk at sim->time (sim->n must equal g->n) into cells at
  * least range wide. O(N). */
 void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double range);
+/* The same from positions already at sim->time (bx[i], by[i] of disk i, engine frame:
+ * e.g. a grains_sample_view's x, y): what grains_pair_grid_build computes into g->bx, g->by
+ * and then bins. */
+void grains_pair_grid_build_at(grains_pair_grid *g, const grains_sim *sim, const double *bx, const double *by,
+                               double range);
 
 /* For every disk i, counts[i] = the number of other centres j with |x_i - x_j| <= range
  * (the test above): N_6r for range = 6r. range must not exceed the build's. */

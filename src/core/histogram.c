@@ -28,6 +28,30 @@ void grains_histogram_clear(grains_histogram *h)
     h->sum1 = h->sum2 = h->sum4 = 0.0;
 }
 
+void grains_histogram_add_array(grains_histogram *h, const double *x, size_t count)
+{
+    /* grains_histogram_add_scaled's operations, value by value */
+    double lo = h->lo, scale = grains_histogram_scale(h), sum1 = h->sum1, sum2 = h->sum2, sum4 = h->sum4;
+    int64_t nbins = h->nbins;
+    uint64_t *counts = h->counts, underflow = 0, overflow = 0;
+    for (size_t k = 0; k < count; ++k) {
+        double v = x[k], v2 = v * v;
+        sum1 += v;
+        sum2 += v2;
+        sum4 += v2 * v2;
+        if (v < lo) { underflow++; continue; }
+        int64_t b = (int64_t)((v - lo) * scale);
+        if (b >= nbins) { overflow++; continue; }
+        counts[b]++;
+    }
+    h->n += count;
+    h->sum1 = sum1;
+    h->sum2 = sum2;
+    h->sum4 = sum4;
+    h->underflow += underflow;
+    h->overflow += overflow;
+}
+
 double grains_histogram_mean_square(const grains_histogram *h)
 {
     return h->n ? h->sum2 / (double)h->n : 0.0;

@@ -54,19 +54,25 @@ static inline int32_t coordinate(double u, int32_t m, int periodic)
 
 void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double range)
 {
-    int32_t n = g->n;
-    g->periodic = sim->box == GRAINS_BOX_PERIODIC;
-    g->side = g->periodic ? sim->size : 2.0 * sim->size;
-    g->lo = g->periodic ? 0.0 : -sim->size;
     /* grains_sim_position's expression (sim.c position_at), inline: the same bits
      * (test_observers compares) */
     double t = sim->time;
-    for (int32_t i = 0; i < n; ++i) {
+    for (int32_t i = 0; i < g->n; ++i) {
         const grains_particle *p = &sim->p[i];
         double dt = t - p->t;
         g->bx[i] = p->x + p->vx * dt;
         g->by[i] = p->y + p->vy * dt;
     }
+    grains_pair_grid_build_at(g, sim, g->bx, g->by, range);
+}
+
+void grains_pair_grid_build_at(grains_pair_grid *g, const grains_sim *sim, const double *bx, const double *by,
+                               double range)
+{
+    int32_t n = g->n;
+    g->periodic = sim->box == GRAINS_BOX_PERIODIC;
+    g->side = g->periodic ? sim->size : 2.0 * sim->size;
+    g->lo = g->periodic ? 0.0 : -sim->size;
     /* cells at least range (1 + 1e-9) wide, at most cells_cap of them */
     int32_t m_max = (int32_t)floor(sqrt((double)g->cells_cap));
     double q = floor(g->side / (range * (1.0 + 1e-9)));
@@ -81,8 +87,8 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     for (int32_t i = 0; i < n; ++i) {
         int32_t c = 0;
         if (m) {
-            int32_t cx = coordinate((g->bx[i] - g->lo) * g->inv_width, m, g->periodic);
-            int32_t cy = coordinate((g->by[i] - g->lo) * g->inv_width, m, g->periodic);
+            int32_t cx = coordinate((bx[i] - g->lo) * g->inv_width, m, g->periodic);
+            int32_t cy = coordinate((by[i] - g->lo) * g->inv_width, m, g->periodic);
             c = cx + cy * m;
         }
         g->cell[i] = c;
@@ -94,8 +100,8 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     g->start[cells] = n;
     for (int32_t i = n - 1; i >= 0; --i) {
         int32_t s = --g->start[g->cell[i]];
-        g->x[s] = g->bx[i];
-        g->y[s] = g->by[i];
+        g->x[s] = bx[i];
+        g->y[s] = by[i];
         g->disk[s] = i;
     }
 }

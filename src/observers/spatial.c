@@ -27,7 +27,11 @@ int grains_spatial_obs_init(grains_spatial_obs *o, const grains_sim *sim, double
     o->profile_bins = profile_bins;
     o->profile_count = calloc((size_t)profile_bins, sizeof *o->profile_count);
     o->profile_v2 = calloc((size_t)profile_bins, sizeof *o->profile_v2);
-    if (rc || !o->profile_count || !o->profile_v2) {
+    o->view = NULL;
+    size_t n = (size_t)(sim->n > 0 ? sim->n : 1);
+    o->ring_of = malloc(n * sizeof *o->ring_of);
+    o->by_ring = malloc(2 * n * sizeof *o->by_ring);
+    if (rc || !o->profile_count || !o->profile_v2 || !o->ring_of || !o->by_ring) {
         grains_spatial_obs_free(o);
         return -1;
     }
@@ -39,7 +43,10 @@ void grains_spatial_obs_free(grains_spatial_obs *o)
     for (int k = 0; k < GRAINS_RINGS; ++k) grains_histogram_free(&o->ring_hist[k]);
     free(o->profile_count);
     free(o->profile_v2);
-    o->profile_count = o->profile_v2 = NULL;
+    free(o->ring_of);
+    free(o->by_ring);
+    o->profile_count = o->profile_v2 = o->by_ring = NULL;
+    o->ring_of = NULL;
 }
 
 static double radius_of(const grains_spatial_obs *o, grains_vec2 x)
@@ -59,10 +66,48 @@ int grains_spatial_ring_of(const grains_spatial_obs *o, grains_vec2 x)
     return (int)(r / o->r_max * GRAINS_RINGS);
 }
 
+/* spatial_on_sample through the shared view: the same values into the same histograms
+ * and annuli in the same order, the rings' histograms each filled in one run
+ * (grains_histogram_add_array) from the components grouped by ring in disk order */
+static void spatial_sample_view(grains_spatial_obs *o, const grains_sample_view *v)
+{
+    int32_t n = v->n;
+    size_t in_ring[GRAINS_RINGS] = {0};
+    for (int32_t i = 0; i < n; ++i) {
+        double r = radius_of(o, vec2(v->lab_x[i], v->lab_y[i]));
+        o->ring_of[i] = -1;
+        if (r > o->r_max) continue;
+        double vx = v->v[2 * i], vy = v->v[2 * i + 1];
+        int ring = r >= o->r_max ? GRAINS_RINGS - 1 : (int)(r / o->r_max * GRAINS_RINGS);
+        o->ring_of[i] = (int8_t)ring;
+        in_ring[ring]++;
+        int64_t b = r >= o->r_max ? o->profile_bins - 1 : (int64_t)(r / o->r_max * (double)o->profile_bins);
+        o->profile_count[b] += 1.0;
+        o->profile_v2[b] += vx * vx + vy * vy;
+    }
+    size_t start[GRAINS_RINGS], fill[GRAINS_RINGS], s = 0;
+    for (int k = 0; k < GRAINS_RINGS; ++k) {
+        start[k] = fill[k] = s;
+        s += 2 * in_ring[k];
+    }
+    for (int32_t i = 0; i < n; ++i) {
+        int ring = o->ring_of[i];
+        if (ring < 0) continue;
+        o->by_ring[fill[ring]++] = v->v[2 * i];
+        o->by_ring[fill[ring]++] = v->v[2 * i + 1];
+    }
+    for (int k = 0; k < GRAINS_RINGS; ++k)
+        grains_histogram_add_array(&o->ring_hist[k], o->by_ring + start[k], 2 * in_ring[k]);
+}
+
 static void spatial_on_sample(void *self, const grains_sim *sim)
 {
     grains_spatial_obs *o = self;
     o->samples++;
+    if (o->view) {
+        spatial_sample_view(o, grains_sample_view_of(o->view, sim));
+        return;
+    }
     grains_vec2 cm = grains_sim_cm_velocity(sim);
     double scale[GRAINS_RINGS];
     for (int k = 0; k < GRAINS_RINGS; ++k) scale[k] = grains_histogram_scale(&o->ring_hist[k]);
@@ -118,6 +163,7 @@ static void *spatial_create(const grains_observer_setup *s)
         free(o);
         o = NULL;
     }
+    if (o) o->view = s->view;
     return o;
 }
 
@@ -277,7 +323,11 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
         return;
     }
     /* the same counts, each pair tested once; added in disk order as the reference does */
-    grains_pair_grid_build(&o->grid, sim, range);
+    if (o->view) {
+        const grains_sample_view *v = grains_sample_view_of(o->view, sim);
+        grains_pair_grid_build_at(&o->grid, sim, v->x, v->y, range);
+    } else
+        grains_pair_grid_build(&o->grid, sim, range);
     grains_pair_grid_neighbour_counts(&o->grid, range, o->counts);
     double scale = grains_histogram_scale(&o->hist);
     for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add_scaled(&o->hist, (double)o->counts[i], scale);
@@ -300,6 +350,7 @@ static void *neighbour_create(const grains_observer_setup *s)
         free(o);
         o = NULL;
     }
+    if (o) o->view = s->view;
     return o;
 }
 
@@ -395,7 +446,11 @@ static void cluster_on_sample(void *self, const grains_sim *sim)
     int32_t largest;
     if (o->reference) largest = grains_largest_cluster(sim, link, o->parent, o->size);
     else {
-        grains_pair_grid_build(&o->grid, sim, link);
+        if (o->view) {
+            const grains_sample_view *v = grains_sample_view_of(o->view, sim);
+            grains_pair_grid_build_at(&o->grid, sim, v->x, v->y, link);
+        } else
+            grains_pair_grid_build(&o->grid, sim, link);
         largest = grains_pair_grid_largest_cluster(&o->grid, link);
     }
     grains_histogram_add(&o->hist, (double)largest);
@@ -419,6 +474,7 @@ static void *cluster_create(const grains_observer_setup *s)
         free(o);
         o = NULL;
     }
+    if (o) o->view = s->view;
     return o;
 }
 

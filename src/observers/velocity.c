@@ -16,6 +16,7 @@ grains_vec2 grains_sim_cm_velocity(const grains_sim *sim)
 int grains_velocity_obs_init(grains_velocity_obs *o, double sigma, double range_sigma, double bin_sigma)
 {
     int64_t nbins = (int64_t)llround(2.0 * range_sigma / bin_sigma);
+    o->view = NULL;
     return grains_histogram_init(&o->hist, -range_sigma * sigma, range_sigma * sigma, nbins);
 }
 
@@ -24,6 +25,11 @@ void grains_velocity_obs_free(grains_velocity_obs *o) { grains_histogram_free(&o
 static void velocity_on_sample(void *self, const grains_sim *sim)
 {
     grains_velocity_obs *o = self;
+    if (o->view) { /* the same values in the same order: v_x, v_y of disk 0, 1, ... */
+        const grains_sample_view *v = grains_sample_view_of(o->view, sim);
+        grains_histogram_add_array(&o->hist, v->v, 2 * (size_t)v->n);
+        return;
+    }
     grains_vec2 cm = grains_sim_cm_velocity(sim);
     double scale = grains_histogram_scale(&o->hist);
     for (int32_t i = 0; i < sim->n; ++i) {
@@ -50,6 +56,7 @@ static void *velocity_create(const grains_observer_setup *s)
         free(o);
         o = NULL;
     }
+    if (o) o->view = s->view;
     return o;
 }
 

@@ -22,6 +22,7 @@
 #include "grains/observers.h"
 #include "grains/output.h"
 #include "grains/rundir.h"
+#include "grains/sample_view.h"
 #include "grains/sim.h"
 #include "grains/util.h"
 
@@ -294,9 +295,11 @@ const grains_observer_kind *const grains_run_observer_kinds[] = {
 #define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
 _Static_assert(RUN_OBSERVER_KINDS <= GRAINS_MAX_OBSERVERS, "more observer kinds than the engine takes");
 
-/* The observers of a run: self[k] is the object of kind grains_run_observer_kinds[k]. */
+/* The observers of a run: self[k] is the object of kind grains_run_observer_kinds[k];
+ * view: the state at each sample, computed once for all of them (sample_view.h). */
 typedef struct run_observers {
     void *self[RUN_OBSERVER_KINDS];
+    grains_sample_view view;
 } run_observers;
 
 /* The observer of a kind of the table (the summary reads a few of their results). */
@@ -448,9 +451,11 @@ static int observers_init(run_context *c)
     memset(o, 0, sizeof *o);
     c->have_obs = 1;
     double T = c->b.sigma * c->b.sigma;
+    if (grains_sample_view_init(&o->view, c->sim.n) != 0) return -1;
     grains_observer_setup setup = {
         .params = &c->p, .sim = &c->sim, .sigma = c->b.sigma,
-        .mean_free_time = 1.0 / enskog_rate(geometry_of(&c->p).density, c->sim.diameter, c->p.phi, T)};
+        .mean_free_time = 1.0 / enskog_rate(geometry_of(&c->p).density, c->sim.diameter, c->p.phi, T),
+        .view = &o->view};
     for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
         if (!(o->self[k] = grains_run_observer_kinds[k]->create(&setup))) return -1;
     return 0;
@@ -469,6 +474,7 @@ static void observers_free(run_observers *o)
 {
     for (size_t k = 0; k < RUN_OBSERVER_KINDS; ++k)
         if (o->self[k]) grains_run_observer_kinds[k]->destroy(o->self[k]);
+    grains_sample_view_free(&o->view);
     memset(o, 0, sizeof *o);
 }
 
