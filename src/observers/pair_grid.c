@@ -189,6 +189,13 @@ GRAINS_ALWAYS_INLINE void unite_row(pair_walk *w, int periodic, int32_t a, int32
         }
 }
 
+/* slot a against slots [b0, b1), the minimum image taken when image */
+GRAINS_ALWAYS_INLINE void pair_row(pair_walk *w, enum pair_action act, int image, int32_t a, int32_t b0, int32_t b1)
+{
+    if (act == PAIR_COUNT) w->g->count[a] += count_row(w, image, a, b0, b1);
+    else unite_row(w, image, a, b0, b1);
+}
+
 /* slots [a0, a1) against [b0, b1); the same cell when same (each pair once) */
 GRAINS_ALWAYS_INLINE void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1,
                                      int32_t b0, int32_t b1, int same)
@@ -212,19 +219,38 @@ GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int per
     for (int32_t cy = 0; cy < m; ++cy) {
         /* the row above (wrapped in the periodic box; none above the top row of the circle's grid) */
         int32_t up = cy + 1 < m ? cy + 1 : periodic ? 0 : -1;
+        /* Periodic: pairs whose cells all lie in rows and columns 1 .. m - 2 need no minimum
+         * image. Such disks sit inside [w, L - w) (up to round-off; only an edge cell takes a
+         * disk a round-off outside [0, L), wrapped by coordinate()), so two of them in
+         * adjacent cells are less than 2 w <= 2 L / 5 < L / 2 apart along each axis, where
+         * the image changes nothing: the same bits with or without it. */
+        int plain_row = cy >= 1 && cy + 3 <= m;
         for (int32_t cx = 0; cx < m; ++cx) {
             int32_t c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
             if (a0 == a1) continue;
-            pair_block(w, act, periodic, a0, a1, a0, a1, 1);
             int interior = cx > 0 && cx + 1 < m;
-            if (!periodic || interior) { /* contiguous: the right cell, the three cells above */
-                if (cx + 1 < m) pair_block(w, act, periodic, a0, a1, st[c + 1], st[c + 2], 0);
+            if (!periodic || interior) {
+                /* contiguous: the rest of the cell and its right neighbour (one range of
+                 * slots), the three cells above (another) */
+                int32_t right_end = cx + 1 < m ? st[c + 2] : a1, b0 = 0, b1 = 0;
                 if (up >= 0) {
                     int32_t lo = (cx > 0 ? cx - 1 : 0) + up * m, hi = (cx + 1 < m ? cx + 1 : cx) + up * m;
-                    pair_block(w, act, periodic, a0, a1, st[lo], st[hi + 1], 0);
+                    b0 = st[lo];
+                    b1 = st[hi + 1];
                 }
+                if (periodic && !(plain_row && cx >= 2 && cx + 3 <= m))
+                    for (int32_t a = a0; a < a1; ++a) {
+                        pair_row(w, act, 1, a, a + 1, right_end);
+                        pair_row(w, act, 1, a, b0, b1);
+                    }
+                else
+                    for (int32_t a = a0; a < a1; ++a) {
+                        pair_row(w, act, 0, a, a + 1, right_end);
+                        pair_row(w, act, 0, a, b0, b1);
+                    }
                 continue;
             }
+            pair_block(w, act, periodic, a0, a1, a0, a1, 1);
             /* periodic edge columns: the four forward cells one by one, wrapped (m >= 3, so
              * they are four different cells) */
             static const int32_t fx[4] = {1, -1, 0, 1}, fy[4] = {0, 1, 1, 1};

@@ -1,6 +1,7 @@
 /* The state at a sample, computed once for every observer (sample_view.h). */
 #include "grains/sample_view.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,6 +27,18 @@ void grains_sample_view_free(grains_sample_view *v)
 {
     free(v->x); free(v->y); free(v->own_lab_x); free(v->own_lab_y); free(v->v);
     memset(v, 0, sizeof *v);
+}
+
+/* x wrapped into [0, L): sim.c's wrap_into_box (x is within a few L of the box) */
+static inline double wrap_into_box(double x, double L)
+{
+    if (x >= L) x -= L;
+    else if (x < 0.0) x += L;
+    if (!(x >= 0.0 && x < L)) {
+        x -= L * floor(x / L);
+        if (x >= L) x = 0.0;
+    }
+    return x;
 }
 
 const grains_sample_view *grains_sample_view_of(grains_sample_view *v, const grains_sim *sim)
@@ -55,11 +68,14 @@ const grains_sample_view *grains_sample_view_of(grains_sample_view *v, const gra
         vel[k + 1] -= v->cm.y;
     }
     if (sim->frame_moved) {
-        /* the frame's displacement added and wrapped: the engine's own function */
+        /* grains_sim_position: the frame's displacement D = frame_x + frame_u (t - frame_t)
+         * added and wrapped into [0, L), the same expressions as sim.c's frame_displacement
+         * and wrap_into_box (the test compares with grains_sim_position to the bit) */
+        double s = t - sim->frame_t, L = sim->size;
+        double dx = sim->frame_x.x + sim->frame_u.x * s, dy = sim->frame_x.y + sim->frame_u.y * s;
         for (int32_t i = 0; i < n; ++i) {
-            grains_vec2 q = grains_sim_position(sim, i);
-            v->own_lab_x[i] = q.x;
-            v->own_lab_y[i] = q.y;
+            v->own_lab_x[i] = wrap_into_box(x[i] + dx, L);
+            v->own_lab_y[i] = wrap_into_box(y[i] + dy, L);
         }
         v->lab_x = v->own_lab_x;
         v->lab_y = v->own_lab_y;
