@@ -78,10 +78,11 @@ static void spatial_sample_view(grains_spatial_obs *o, const grains_sample_view 
         o->ring_of[i] = -1;
         if (r > o->r_max) continue;
         double vx = v->v[2 * i], vy = v->v[2 * i + 1];
-        int ring = r >= o->r_max ? GRAINS_RINGS - 1 : (int)(r / o->r_max * GRAINS_RINGS);
+        double q = r / o->r_max; /* one division for both indices: (r / r_max) * k as below */
+        int ring = r >= o->r_max ? GRAINS_RINGS - 1 : (int)(q * GRAINS_RINGS);
         o->ring_of[i] = (int8_t)ring;
         in_ring[ring]++;
-        int64_t b = r >= o->r_max ? o->profile_bins - 1 : (int64_t)(r / o->r_max * (double)o->profile_bins);
+        int64_t b = r >= o->r_max ? o->profile_bins - 1 : (int64_t)(q * (double)o->profile_bins);
         o->profile_count[b] += 1.0;
         o->profile_v2[b] += vx * vx + vy * vy;
     }
