@@ -189,6 +189,24 @@ GRAINS_ALWAYS_INLINE void unite_row(pair_walk *w, int periodic, int32_t a, int32
         }
 }
 
+/* slot a against slots [b0, b1) without minimum image, counting: one pair at a time
+ * (within()'s operations), as the rows of a cell and its neighbours hold a few disks,
+ * too few to pay for setting up the two-lane loop */
+GRAINS_ALWAYS_INLINE int32_t count_row_plain(const pair_walk *w, int32_t a, int32_t b0, int32_t b1)
+{
+    const double *x = w->g->x, *y = w->g->y;
+    int32_t *count = w->g->count;
+    double xa = x[a], ya = y[a], r2 = w->r2;
+    int32_t hits = 0;
+    for (int32_t b = b0; b < b1; ++b) {
+        double dx = xa - x[b], dy = ya - y[b];
+        int32_t hit = dx * dx + dy * dy <= r2;
+        hits += hit;
+        count[b] += hit;
+    }
+    return hits;
+}
+
 /* slot a against slots [b0, b1), the minimum image taken when image */
 GRAINS_ALWAYS_INLINE void pair_row(pair_walk *w, enum pair_action act, int image, int32_t a, int32_t b0, int32_t b1)
 {
@@ -243,6 +261,9 @@ GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int per
                         pair_row(w, act, 1, a, a + 1, right_end);
                         pair_row(w, act, 1, a, b0, b1);
                     }
+                else if (act == PAIR_COUNT)
+                    for (int32_t a = a0; a < a1; ++a)
+                        g->count[a] += count_row_plain(w, a, a + 1, right_end) + count_row_plain(w, a, b0, b1);
                 else
                     for (int32_t a = a0; a < a1; ++a) {
                         pair_row(w, act, 0, a, a + 1, right_end);
