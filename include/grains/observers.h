@@ -92,6 +92,7 @@ typedef struct grains_neighbour_obs {
     int reference;           /* 1: count disk by disk through the engine's cells (the old path) */
     grains_pair_grid grid;   /* each pair once, from sorted positions (pair_grid.h) */
     int32_t *counts;         /* [n] N_6r by disk at the last sample */
+    double *values;          /* [n] the same as doubles, entered in one run (grains_histogram_add_array) */
     grains_sample_view *view; /* shared positions, or NULL (sample_view.h) */
 } grains_neighbour_obs;
 

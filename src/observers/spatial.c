@@ -257,7 +257,8 @@ int grains_neighbour_obs_init(grains_neighbour_obs *o, const grains_sim *sim, ui
     memset(o, 0, sizeof *o);
     o->every = every ? every : 1;
     o->counts = malloc((size_t)(sim->n > 0 ? sim->n : 1) * sizeof *o->counts);
-    if (!o->counts || grains_pair_grid_init(&o->grid, sim->n) != 0 ||
+    o->values = malloc((size_t)(sim->n > 0 ? sim->n : 1) * sizeof *o->values);
+    if (!o->counts || !o->values || grains_pair_grid_init(&o->grid, sim->n) != 0 ||
         grains_histogram_init(&o->hist, -0.5, 200.5, 201) != 0) {
         grains_neighbour_obs_free(o);
         return -1;
@@ -270,7 +271,9 @@ void grains_neighbour_obs_free(grains_neighbour_obs *o)
     grains_histogram_free(&o->hist);
     grains_pair_grid_free(&o->grid);
     free(o->counts);
+    free(o->values);
     o->counts = NULL;
+    o->values = NULL;
 }
 
 /* Calls visit(ctx, j) for every disk j > after, j != i, whose centre is within range
@@ -330,8 +333,8 @@ static void neighbour_on_sample(void *self, const grains_sim *sim)
     } else
         grains_pair_grid_build(&o->grid, sim, range);
     grains_pair_grid_neighbour_counts(&o->grid, range, o->counts);
-    double scale = grains_histogram_scale(&o->hist);
-    for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add_scaled(&o->hist, (double)o->counts[i], scale);
+    for (int32_t i = 0; i < sim->n; ++i) o->values[i] = (double)o->counts[i];
+    grains_histogram_add_array(&o->hist, o->values, (size_t)sim->n);
 }
 
 static const grains_observer_ops neighbour_ops = {.on_sample = neighbour_on_sample};
