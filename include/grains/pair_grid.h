@@ -30,8 +30,6 @@ typedef struct grains_pair_grid {
     int32_t *disk;       /* [n] the disk in each slot */
     int32_t *cell;       /* [n] workspace: the cell of each disk */
     int32_t *start;      /* [cells_cap + 1] first slot of each cell */
-    int32_t *occupied;   /* [cells_cap] the x of each cell holding a disk, row by row */
-    int32_t *row_first;  /* [m + 1] row y's occupied cells: occupied[row_first[y] .. row_first[y + 1]) */
     int32_t *count;      /* [n] per slot: neighbours within range */
     int32_t *parent, *size; /* [n] union-find over slots */
 } grains_pair_grid;

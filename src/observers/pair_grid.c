@@ -24,10 +24,7 @@ int grains_pair_grid_init(grains_pair_grid *g, int32_t n)
     g->parent = malloc(k * sizeof *g->parent);
     g->size = malloc(k * sizeof *g->size);
     g->start = malloc(((size_t)g->cells_cap + 1) * sizeof *g->start);
-    g->occupied = malloc((size_t)g->cells_cap * sizeof *g->occupied);
-    g->row_first = malloc(((size_t)g->cells_cap + 1) * sizeof *g->row_first);
-    if (!g->x || !g->y || !g->bx || !g->by || !g->disk || !g->cell || !g->count || !g->parent || !g->size || !g->start ||
-        !g->occupied || !g->row_first) {
+    if (!g->x || !g->y || !g->bx || !g->by || !g->disk || !g->cell || !g->count || !g->parent || !g->size || !g->start) {
         grains_pair_grid_free(g);
         return -1;
     }
@@ -37,7 +34,7 @@ int grains_pair_grid_init(grains_pair_grid *g, int32_t n)
 void grains_pair_grid_free(grains_pair_grid *g)
 {
     free(g->x); free(g->y); free(g->bx); free(g->by); free(g->disk); free(g->cell);
-    free(g->count); free(g->parent); free(g->size); free(g->start); free(g->occupied); free(g->row_first);
+    free(g->count); free(g->parent); free(g->size); free(g->start);
     memset(g, 0, sizeof *g);
 }
 
@@ -99,19 +96,6 @@ void grains_pair_grid_build_at(grains_pair_grid *g, const grains_sim *sim, const
     }
     /* counting sort: start[c] = the end of cell c, then filled backwards, so that the
      * disks of a cell stay in index order and start[c] ends at the cell's first slot */
-    /* the occupied cells row by row (the walks skip the empty ones; written without a
-     * branch per cell: each cell is stored and kept only if it holds a disk) */
-    if (m) {
-        int32_t k = 0;
-        for (int32_t cy = 0; cy < m; ++cy) {
-            g->row_first[cy] = k;
-            for (int32_t cx = 0; cx < m; ++cx) {
-                g->occupied[k] = cx;
-                k += g->start[cx + cy * m] != 0;
-            }
-        }
-        g->row_first[m] = k;
-    }
     for (int32_t c = 1; c < cells; ++c) g->start[c] += g->start[c - 1];
     g->start[cells] = n;
     for (int32_t i = n - 1; i >= 0; --i) {
@@ -259,8 +243,9 @@ GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int per
          * adjacent cells are less than 2 w <= 2 L / 5 < L / 2 apart along each axis, where
          * the image changes nothing: the same bits with or without it. */
         int plain_row = cy >= 1 && cy + 3 <= m;
-        for (int32_t k = g->row_first[cy]; k < g->row_first[cy + 1]; ++k) {
-            int32_t cx = g->occupied[k], c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
+        for (int32_t cx = 0; cx < m; ++cx) {
+            int32_t c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
+            if (a0 == a1) continue;
             int interior = cx > 0 && cx + 1 < m;
             if (!periodic || interior) {
                 /* contiguous: the rest of the cell and its right neighbour (one range of
