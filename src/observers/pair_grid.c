@@ -54,19 +54,25 @@ static inline int32_t coordinate(double u, int32_t m, int periodic)
 
 void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double range)
 {
-    int32_t n = g->n;
-    g->periodic = sim->box == GRAINS_BOX_PERIODIC;
-    g->side = g->periodic ? sim->size : 2.0 * sim->size;
-    g->lo = g->periodic ? 0.0 : -sim->size;
     /* grains_sim_position's expression (sim.c position_at), inline: the same bits
      * (test_observers compares) */
     double t = sim->time;
-    for (int32_t i = 0; i < n; ++i) {
+    for (int32_t i = 0; i < g->n; ++i) {
         const grains_particle *p = &sim->p[i];
         double dt = t - p->t;
         g->bx[i] = p->x + p->vx * dt;
         g->by[i] = p->y + p->vy * dt;
     }
+    grains_pair_grid_build_at(g, sim, g->bx, g->by, range);
+}
+
+void grains_pair_grid_build_at(grains_pair_grid *g, const grains_sim *sim, const double *bx, const double *by,
+                               double range)
+{
+    int32_t n = g->n;
+    g->periodic = sim->box == GRAINS_BOX_PERIODIC;
+    g->side = g->periodic ? sim->size : 2.0 * sim->size;
+    g->lo = g->periodic ? 0.0 : -sim->size;
     /* cells at least range (1 + 1e-9) wide, at most cells_cap of them */
     int32_t m_max = (int32_t)floor(sqrt((double)g->cells_cap));
     double q = floor(g->side / (range * (1.0 + 1e-9)));
@@ -81,8 +87,8 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     for (int32_t i = 0; i < n; ++i) {
         int32_t c = 0;
         if (m) {
-            int32_t cx = coordinate((g->bx[i] - g->lo) * g->inv_width, m, g->periodic);
-            int32_t cy = coordinate((g->by[i] - g->lo) * g->inv_width, m, g->periodic);
+            int32_t cx = coordinate((bx[i] - g->lo) * g->inv_width, m, g->periodic);
+            int32_t cy = coordinate((by[i] - g->lo) * g->inv_width, m, g->periodic);
             c = cx + cy * m;
         }
         g->cell[i] = c;
@@ -94,8 +100,8 @@ void grains_pair_grid_build(grains_pair_grid *g, const grains_sim *sim, double r
     g->start[cells] = n;
     for (int32_t i = n - 1; i >= 0; --i) {
         int32_t s = --g->start[g->cell[i]];
-        g->x[s] = g->bx[i];
-        g->y[s] = g->by[i];
+        g->x[s] = bx[i];
+        g->y[s] = by[i];
         g->disk[s] = i;
     }
 }
@@ -183,6 +189,31 @@ GRAINS_ALWAYS_INLINE void unite_row(pair_walk *w, int periodic, int32_t a, int32
         }
 }
 
+/* slot a against slots [b0, b1) without minimum image, counting: one pair at a time
+ * (within()'s operations), as the rows of a cell and its neighbours hold a few disks,
+ * too few to pay for setting up the two-lane loop */
+GRAINS_ALWAYS_INLINE int32_t count_row_plain(const pair_walk *w, int32_t a, int32_t b0, int32_t b1)
+{
+    const double *x = w->g->x, *y = w->g->y;
+    int32_t *count = w->g->count;
+    double xa = x[a], ya = y[a], r2 = w->r2;
+    int32_t hits = 0;
+    for (int32_t b = b0; b < b1; ++b) {
+        double dx = xa - x[b], dy = ya - y[b];
+        int32_t hit = dx * dx + dy * dy <= r2;
+        hits += hit;
+        count[b] += hit;
+    }
+    return hits;
+}
+
+/* slot a against slots [b0, b1), the minimum image taken when image */
+GRAINS_ALWAYS_INLINE void pair_row(pair_walk *w, enum pair_action act, int image, int32_t a, int32_t b0, int32_t b1)
+{
+    if (act == PAIR_COUNT) w->g->count[a] += count_row(w, image, a, b0, b1);
+    else unite_row(w, image, a, b0, b1);
+}
+
 /* slots [a0, a1) against [b0, b1); the same cell when same (each pair once) */
 GRAINS_ALWAYS_INLINE void pair_block(pair_walk *w, enum pair_action act, int periodic, int32_t a0, int32_t a1,
                                      int32_t b0, int32_t b1, int same)
@@ -206,19 +237,41 @@ GRAINS_ALWAYS_INLINE void walk_pairs(pair_walk *w, enum pair_action act, int per
     for (int32_t cy = 0; cy < m; ++cy) {
         /* the row above (wrapped in the periodic box; none above the top row of the circle's grid) */
         int32_t up = cy + 1 < m ? cy + 1 : periodic ? 0 : -1;
+        /* Periodic: pairs whose cells all lie in rows and columns 1 .. m - 2 need no minimum
+         * image. Such disks sit inside [w, L - w) (up to round-off; only an edge cell takes a
+         * disk a round-off outside [0, L), wrapped by coordinate()), so two of them in
+         * adjacent cells are less than 2 w <= 2 L / 5 < L / 2 apart along each axis, where
+         * the image changes nothing: the same bits with or without it. */
+        int plain_row = cy >= 1 && cy + 3 <= m;
         for (int32_t cx = 0; cx < m; ++cx) {
             int32_t c = cx + cy * m, a0 = st[c], a1 = st[c + 1];
             if (a0 == a1) continue;
-            pair_block(w, act, periodic, a0, a1, a0, a1, 1);
             int interior = cx > 0 && cx + 1 < m;
-            if (!periodic || interior) { /* contiguous: the right cell, the three cells above */
-                if (cx + 1 < m) pair_block(w, act, periodic, a0, a1, st[c + 1], st[c + 2], 0);
+            if (!periodic || interior) {
+                /* contiguous: the rest of the cell and its right neighbour (one range of
+                 * slots), the three cells above (another) */
+                int32_t right_end = cx + 1 < m ? st[c + 2] : a1, b0 = 0, b1 = 0;
                 if (up >= 0) {
                     int32_t lo = (cx > 0 ? cx - 1 : 0) + up * m, hi = (cx + 1 < m ? cx + 1 : cx) + up * m;
-                    pair_block(w, act, periodic, a0, a1, st[lo], st[hi + 1], 0);
+                    b0 = st[lo];
+                    b1 = st[hi + 1];
                 }
+                if (periodic && !(plain_row && cx >= 2 && cx + 3 <= m))
+                    for (int32_t a = a0; a < a1; ++a) {
+                        pair_row(w, act, 1, a, a + 1, right_end);
+                        pair_row(w, act, 1, a, b0, b1);
+                    }
+                else if (act == PAIR_COUNT)
+                    for (int32_t a = a0; a < a1; ++a)
+                        g->count[a] += count_row_plain(w, a, a + 1, right_end) + count_row_plain(w, a, b0, b1);
+                else
+                    for (int32_t a = a0; a < a1; ++a) {
+                        pair_row(w, act, 0, a, a + 1, right_end);
+                        pair_row(w, act, 0, a, b0, b1);
+                    }
                 continue;
             }
+            pair_block(w, act, periodic, a0, a1, a0, a1, 1);
             /* periodic edge columns: the four forward cells one by one, wrapped (m >= 3, so
              * they are four different cells) */
             static const int32_t fx[4] = {1, -1, 0, 1}, fy[4] = {0, 1, 1, 1};
