@@ -11,6 +11,7 @@
 #define GRAINS_NUMFMT_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* Longest output of grains_fmt_g with prec <= GRAINS_FMT_G_MAX_PREC, with the NUL. */
 #define GRAINS_FMT_G_LEN 32
@@ -31,5 +32,22 @@ size_t grains_fmt_g_reference(char *buf, double x, int prec);
  * length written. */
 size_t grains_fmt_u64(char *buf, unsigned long long v);
 size_t grains_fmt_int(char *buf, int v);
+
+/* A table row built field by field, tab-separated, then written with its newline:
+ * the same bytes as one fprintf of "%.10g\t%llu\t...\n" (the fields through the
+ * formatters above). Fields beyond the buffer's room are not written (a row holds
+ * 16 fields of any kind). */
+#define GRAINS_ROW_LEN 560
+typedef struct {
+    char text[GRAINS_ROW_LEN];
+    size_t n;
+} grains_row;
+
+static inline void grains_row_start(grains_row *row) { row->n = 0; }
+void grains_row_g(grains_row *row, double x, int prec);
+void grains_row_u64(grains_row *row, unsigned long long v);
+void grains_row_int(grains_row *row, int v);
+/* the row and "\n" to f; what fwrite returns is left to the table's ferror check */
+void grains_row_write(grains_row *row, FILE *f);
 
 #endif

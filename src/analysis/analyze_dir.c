@@ -16,6 +16,7 @@
 #include "grains/analysis.h"
 #include "grains/datafile.h"
 #include "grains/analyze.h"
+#include "grains/numfmt.h"
 #include "grains/observers.h"
 #include "grains/vec2.h"
 #include "grains/histogram.h"
@@ -178,9 +179,18 @@ static int write_transform_table(const grains_transformed *t, const char *dir, c
     FILE *f = table_open(&tb, dir, name, GRAINS_TABLE_TRANSFORM_HEADER);
     if (f)
         for (size_t i = 0; i < t->n; ++i)
-            if (t->valid[i])
-                fprintf(f, "%.10g\t%.10g\t%llu\t%.10g\t%.6g\t%.10g\t%.6g\n", t->u[i], t->x[i],
-                        (unsigned long long)t->count[i], t->p[i], t->p_err[i], t->y[i], t->y_err[i]);
+            if (t->valid[i]) {
+                grains_row row;
+                grains_row_start(&row);
+                grains_row_g(&row, t->u[i], 10);
+                grains_row_g(&row, t->x[i], 10);
+                grains_row_u64(&row, (unsigned long long)t->count[i]);
+                grains_row_g(&row, t->p[i], 10);
+                grains_row_g(&row, t->p_err[i], 6);
+                grains_row_g(&row, t->y[i], 10);
+                grains_row_g(&row, t->y_err[i], 6);
+                grains_row_write(&row, f);
+            }
     return table_close(&tb, files, err, errlen);
 }
 
@@ -194,10 +204,18 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
     FILE *f = table_open(&tb, dir, name,
                          GRAINS_TABLE_PDF_HEADER);
     if (f)
-        for (size_t k = 0; k < d->nbins; ++k)
-            fprintf(f, "%.10g\t%.10g\t%llu\t%.10g\t%.6g\t%.10g\t%.6g\n", d->v[k], d->u[k],
-                    (unsigned long long)d->count[k], d->p[k], d->p_err[k], d->density[k],
-                    d->density_err[k]);
+        for (size_t k = 0; k < d->nbins; ++k) {
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, d->v[k], 10);
+            grains_row_g(&row, d->u[k], 10);
+            grains_row_u64(&row, (unsigned long long)d->count[k]);
+            grains_row_g(&row, d->p[k], 10);
+            grains_row_g(&row, d->p_err[k], 6);
+            grains_row_g(&row, d->density[k], 10);
+            grains_row_g(&row, d->density_err[k], 6);
+            grains_row_write(&row, f);
+        }
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_TRANSFORM_POSITIVE, prefix);
@@ -210,10 +228,20 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
     f = table_open(&tb, dir, name,
                    GRAINS_TABLE_LOCAL_EXPONENT_HEADER);
     if (f)
-        for (size_t k = 0; k < le->n; ++k)
-            fprintf(f, "%.10g\t%.10g\t%llu\t%d\t%.10g\t%.6g\t%.10g\t%.6g\t%d\n", le->u[k], le->x[k],
-                    (unsigned long long)le->count[k], le->nmerged[k], le->y[k], le->y_err[k],
-                    le->alpha[k], le->alpha_err[k], le->half_window[k]);
+        for (size_t k = 0; k < le->n; ++k) {
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, le->u[k], 10);
+            grains_row_g(&row, le->x[k], 10);
+            grains_row_u64(&row, (unsigned long long)le->count[k]);
+            grains_row_int(&row, le->nmerged[k]);
+            grains_row_g(&row, le->y[k], 10);
+            grains_row_g(&row, le->y_err[k], 6);
+            grains_row_g(&row, le->alpha[k], 10);
+            grains_row_g(&row, le->alpha_err[k], 6);
+            grains_row_int(&row, le->half_window[k]);
+            grains_row_write(&row, f);
+        }
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_FIT, prefix);
@@ -223,7 +251,13 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
         for (size_t k = 0; k < npts; ++k) {
             double x = va->one.x_min + (va->one.x_max - va->one.x_min) * (double)k / (double)(npts - 1);
             double y2 = va->two.ok ? grains_two_regime_fit_eval(&va->two, x) : NAN;
-            fprintf(f, "%.10g\t%.10g\t%.10g\t%.10g\n", exp(x), x, grains_stretched_fit_eval(&va->one, x), y2);
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, exp(x), 10);
+            grains_row_g(&row, x, 10);
+            grains_row_g(&row, grains_stretched_fit_eval(&va->one, x), 10);
+            grains_row_g(&row, y2, 10);
+            grains_row_write(&row, f);
         }
     }
     return table_close(&tb, files, err, errlen);
@@ -490,8 +524,16 @@ static int write_profiles_table(const profiles_data *p, const char *dir, cJSON *
              * files without profiles/observations give no error */
             double cnt = k < p->nobservations ? p->observations[k] : NAN;
             double rho_err = cnt > 0 ? rho / sqrt(cnt) : NAN;
-            fprintf(f, "%.10g\t%.10g\t%.10g\t%.10g\t%.6g\t%.10g\t%.10g\n", p->r_edges[k], p->r_edges[k + 1],
-                    0.5 * (p->r_edges[k] + p->r_edges[k + 1]), rho, rho_err, v2, cnt);
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, p->r_edges[k], 10);
+            grains_row_g(&row, p->r_edges[k + 1], 10);
+            grains_row_g(&row, 0.5 * (p->r_edges[k] + p->r_edges[k + 1]), 10);
+            grains_row_g(&row, rho, 10);
+            grains_row_g(&row, rho_err, 6);
+            grains_row_g(&row, v2, 10);
+            grains_row_g(&row, cnt, 10);
+            grains_row_write(&row, f);
         }
     return table_close(&tb, files, err, errlen);
 }
@@ -507,8 +549,13 @@ static int write_n6r_table(const grains_histogram *h, const char *dir, cJSON *fi
         for (int64_t k = 0; k < h->nbins; ++k) {
             double c = (double)h->counts[k];
             double t = total ? (double)total : 1.0;
-            fprintf(f, "%.10g\t%llu\t%.10g\t%.6g\n", grains_histogram_bin_centre(h, k),
-                    (unsigned long long)h->counts[k], c / t, sqrt(c) / t);
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, grains_histogram_bin_centre(h, k), 10);
+            grains_row_u64(&row, (unsigned long long)h->counts[k]);
+            grains_row_g(&row, c / t, 10);
+            grains_row_g(&row, sqrt(c) / t, 6);
+            grains_row_write(&row, f);
         }
     return table_close(&tb, files, err, errlen);
 }
@@ -883,8 +930,15 @@ static void write_density_rows(FILE *f, const grains_histogram *h)
     double w = grains_histogram_bin_width(h), all = h->n ? (double)h->n : 1.0;
     for (int64_t k = 0; k < h->nbins; ++k) {
         double lo = h->lo + (double)k * w, c = (double)h->counts[k];
-        fprintf(f, "%.10g\t%.10g\t%.10g\t%llu\t%.10g\t%.6g\n", lo, lo + w, lo + 0.5 * w,
-                (unsigned long long)h->counts[k], c / (all * w), sqrt(c) / (all * w));
+        grains_row row;
+        grains_row_start(&row);
+        grains_row_g(&row, lo, 10);
+        grains_row_g(&row, lo + w, 10);
+        grains_row_g(&row, lo + 0.5 * w, 10);
+        grains_row_u64(&row, (unsigned long long)h->counts[k]);
+        grains_row_g(&row, c / (all * w), 10);
+        grains_row_g(&row, sqrt(c) / (all * w), 6);
+        grains_row_write(&row, f);
     }
 }
 

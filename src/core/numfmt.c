@@ -142,3 +142,36 @@ size_t grains_fmt_g_fast(char *buf, double x, int prec)
     *out = '\0';
     return (size_t)(out - buf);
 }
+
+/* room for a field, its tab and the final newline */
+static char *row_field(grains_row *row)
+{
+    if (row->n + GRAINS_FMT_G_LEN + 2 > GRAINS_ROW_LEN) return NULL;
+    if (row->n) row->text[row->n++] = '\t';
+    return row->text + row->n;
+}
+
+void grains_row_g(grains_row *row, double x, int prec)
+{
+    char *at = row_field(row);
+    if (at) row->n += grains_fmt_g(at, x, prec);
+}
+
+void grains_row_u64(grains_row *row, unsigned long long v)
+{
+    char *at = row_field(row);
+    if (at) row->n += grains_fmt_u64(at, v);
+}
+
+void grains_row_int(grains_row *row, int v)
+{
+    char *at = row_field(row);
+    if (at) row->n += grains_fmt_int(at, v);
+}
+
+void grains_row_write(grains_row *row, FILE *f)
+{
+    row->text[row->n++] = '\n';
+    fwrite(row->text, 1, row->n, f);
+    row->n = 0;
+}
