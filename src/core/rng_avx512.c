@@ -67,37 +67,12 @@ static inline AVX512 __attribute__((always_inline)) void store_words(uint64_t *o
     _mm512_storeu_si512((void *)(out + 8), _mm512_permutex2var_epi64(w0, second, w1));
 }
 
-AVX512 size_t grains_rng_philox_u64_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks,
-                                           uint64_t *out)
-{
-    __m512i keys[10];
-    for (int r = 0; r < 10; ++r) keys[r] = _mm512_set1_epi64((long long)(key + (uint64_t)r * PHILOX_W));
-    const __m512i hi_word = _mm512_set1_epi64((long long)ctr_hi), eight = _mm512_set1_epi64(8);
-    __m512i ca = _mm512_add_epi64(_mm512_set1_epi64((long long)counter), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
-    size_t b = 0;
-    /* as grains_rng_philox_centered_avx512: two groups of eight blocks overlap */
-    for (; b + 16 <= blocks; b += 16) {
-        const __m512i cb = _mm512_add_epi64(ca, eight);
-        __m512i a0 = ca, a1 = hi_word, b0 = cb, b1 = hi_word;
-        for (int r = 0; r < 10; ++r) {
-            philox_round8(&a0, &a1, keys[r]);
-            philox_round8(&b0, &b1, keys[r]);
-        }
-        store_words(out + 2 * b, a0, a1);
-        store_words(out + 2 * b + 16, b0, b1);
-        ca = _mm512_add_epi64(cb, eight);
-    }
-    for (; b + 8 <= blocks; b += 8) {
-        __m512i a0 = ca, a1 = hi_word;
-        for (int r = 0; r < 10; ++r) philox_round8(&a0, &a1, keys[r]);
-        store_words(out + 2 * b, a0, a1);
-        ca = _mm512_add_epi64(ca, eight);
-    }
-    return b;
-}
-
-AVX512 size_t grains_rng_philox_centered_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks,
-                                                double *out)
+/* Philox2x64-10 for `blocks` counters from `counter` (whole groups of eight; returns how
+ * many), each block's two words stored raw (as_doubles = 0) or as centred doubles. One
+ * body for both, specialised by the constant argument (always inlined). */
+static inline AVX512 __attribute__((always_inline)) size_t philox_blocks8(uint64_t key, uint64_t ctr_hi,
+                                                                          uint64_t counter, size_t blocks,
+                                                                          void *out, int as_doubles)
 {
     __m512i keys[10];
     for (int r = 0; r < 10; ++r) keys[r] = _mm512_set1_epi64((long long)(key + (uint64_t)r * PHILOX_W));
@@ -113,17 +88,35 @@ AVX512 size_t grains_rng_philox_centered_avx512(uint64_t key, uint64_t ctr_hi, u
             philox_round8(&a0, &a1, keys[r]);
             philox_round8(&b0, &b1, keys[r]);
         }
-        store_interleaved(out + 2 * b, a0, a1);
-        store_interleaved(out + 2 * b + 16, b0, b1);
+        if (as_doubles) {
+            store_interleaved((double *)out + 2 * b, a0, a1);
+            store_interleaved((double *)out + 2 * b + 16, b0, b1);
+        } else {
+            store_words((uint64_t *)out + 2 * b, a0, a1);
+            store_words((uint64_t *)out + 2 * b + 16, b0, b1);
+        }
         ca = _mm512_add_epi64(cb, eight);
     }
     for (; b + 8 <= blocks; b += 8) {
         __m512i a0 = ca, a1 = hi_word;
         for (int r = 0; r < 10; ++r) philox_round8(&a0, &a1, keys[r]);
-        store_interleaved(out + 2 * b, a0, a1);
+        if (as_doubles) store_interleaved((double *)out + 2 * b, a0, a1);
+        else store_words((uint64_t *)out + 2 * b, a0, a1);
         ca = _mm512_add_epi64(ca, eight);
     }
     return b;
+}
+
+AVX512 size_t grains_rng_philox_u64_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks,
+                                           uint64_t *out)
+{
+    return philox_blocks8(key, ctr_hi, counter, blocks, out, 0);
+}
+
+AVX512 size_t grains_rng_philox_centered_avx512(uint64_t key, uint64_t ctr_hi, uint64_t counter, size_t blocks,
+                                                double *out)
+{
+    return philox_blocks8(key, ctr_hi, counter, blocks, out, 1);
 }
 
 #else
