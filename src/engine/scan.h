@@ -73,6 +73,22 @@ static inline void scan_pair_apply(grains_sim *sim, pair_scan *ps, int32_t j, do
     }
 }
 
+/* The second pass of the two-pass kernels (scan_avx2.c, scan_avx512.c): for each
+ * candidate whose bit is set in `meets` (the pairs that meet), in candidate order, the
+ * rest of pair_contact_time_branchless from the first pass's b, c and d, then
+ * scan_pair_time's horizon (beyond it: INFINITY, which changes nothing). */
+static inline void scan_apply_meeting(grains_sim *sim, pair_scan *ps, const int32_t *cand, uint64_t meets,
+                                      const double *qb, const double *qc, const double *qd)
+{
+    for (; meets; meets &= meets - 1) {
+        const int l = __builtin_ctzll(meets);
+        const double c = qc[l];
+        double t = c / (-qb[l] + sqrt(qd[l]));
+        t = ps->now + (c <= 0.0 ? 0.0 : t);
+        if (t <= ps->horizon) scan_pair_apply(sim, ps, cand[l], t);
+    }
+}
+
 /* Test cand[0 .. nc-1] (images shifted by csx[q], csy[q]). nc is a multiple of 4 (the
  * caller pads with a itself, which never hits). */
 static inline void scan_candidates_scalar(grains_sim *sim, pair_scan *ps, const int32_t *cand,

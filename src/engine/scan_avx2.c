@@ -130,15 +130,7 @@ __attribute__((target("avx2"))) void scan_candidates_avx2_two_pass(grains_sim *s
                 _mm_or_si128(_mm_cmpeq_epi32(idx, self), _mm_cmpeq_epi32(idx, excl))));
             meets |= (uint64_t)_mm256_movemask_pd(_mm256_andnot_pd(same, hit)) << (q - first);
         }
-        for (; meets; meets &= meets - 1) {
-            const int l = __builtin_ctzll(meets);
-            /* the rest of pair_contact_time_branchless for a pair that meets, then
-             * scan_pair_time's horizon (beyond it: INFINITY, which changes nothing) */
-            const double c = qc[l];
-            double t = c / (-qb[l] + sqrt(qd[l]));
-            t = ps->now + (c <= 0.0 ? 0.0 : t);
-            if (t <= ps->horizon) scan_pair_apply(sim, ps, cand[first + l], t);
-        }
+        scan_apply_meeting(sim, ps, cand + first, meets, qb, qc, qd);
     }
 }
 

@@ -111,15 +111,7 @@ AVX512 void scan_candidates_avx512(grains_sim *sim, pair_scan *ps, const int32_t
         uint64_t meets = 0;
         for (int q = 0; q < n; q += 8)
             meets |= (uint64_t)group_quantities(P, &k, cand + first, csx + first, csy + first, q, n, qb, qc, qd) << q;
-        for (; meets; meets &= meets - 1) {
-            const int l = __builtin_ctzll(meets);
-            /* the rest of pair_contact_time_branchless for a pair that meets, then
-             * scan_pair_time's horizon (beyond it: INFINITY, which changes nothing) */
-            const double c = qc[l];
-            double t = c / (-qb[l] + sqrt(qd[l]));
-            t = ps->now + (c <= 0.0 ? 0.0 : t);
-            if (t <= ps->horizon) scan_pair_apply(sim, ps, cand[first + l], t);
-        }
+        scan_apply_meeting(sim, ps, cand + first, meets, qb, qc, qd);
     }
 }
 
