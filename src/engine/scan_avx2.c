@@ -32,31 +32,50 @@ static inline __attribute__((target("avx2"), always_inline)) void load_fields4(
     *tb = _mm256_set_pd(p3->t, p2->t, p1->t, p0->t);
 }
 
+/* The constants of one disk a's scan, broadcast to four lanes. */
+typedef struct scan_lanes4 {
+    __m256d now, ax, ay, avx, avy, s2;
+} scan_lanes4;
+
+/* b = dr.dv, c = |dr|^2 - s^2 and d = b^2 - |dv|^2 c of a against candidates
+ * cand[0..3] (scan_pair_time's expressions up to the square root, in its order). */
+static inline __attribute__((target("avx2"), always_inline)) void pair_quantities4(
+    const grains_particle *P, const scan_lanes4 *k, const int32_t *cand, const double *csx, const double *csy,
+    __m256d *b, __m256d *c, __m256d *d)
+{
+    __m256d bx, by, bvx, bvy, tb;
+    load_fields4(&P[cand[0]], &P[cand[1]], &P[cand[2]], &P[cand[3]], &bx, &by, &bvx, &bvy, &tb);
+    __m256d dtb = _mm256_sub_pd(k->now, tb);
+    __m256d drx = _mm256_add_pd(_mm256_sub_pd(k->ax, _mm256_add_pd(bx, _mm256_mul_pd(bvx, dtb))), _mm256_loadu_pd(csx));
+    __m256d dry = _mm256_add_pd(_mm256_sub_pd(k->ay, _mm256_add_pd(by, _mm256_mul_pd(bvy, dtb))), _mm256_loadu_pd(csy));
+    __m256d dvx = _mm256_sub_pd(k->avx, bvx), dvy = _mm256_sub_pd(k->avy, bvy);
+    *b = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
+    __m256d rr = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
+    *c = _mm256_sub_pd(rr, k->s2);
+    __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+    *d = _mm256_sub_pd(_mm256_mul_pd(*b, *b), _mm256_mul_pd(v2, *c));
+}
+
+static inline scan_lanes4 __attribute__((target("avx2"), always_inline)) scan_lanes4_of(const pair_scan *ps)
+{
+    return (scan_lanes4){.now = _mm256_set1_pd(ps->now), .ax = _mm256_set1_pd(ps->ax), .ay = _mm256_set1_pd(ps->ay),
+                         .avx = _mm256_set1_pd(ps->avx), .avy = _mm256_set1_pd(ps->avy),
+                         .s2 = _mm256_set1_pd(ps->s * ps->s)};
+}
+
 __attribute__((target("avx2"))) void scan_candidates_avx2(grains_sim *sim, pair_scan *ps, const int32_t *cand,
                                                           const double *csx, const double *csy, int nc)
 {
     const grains_particle *P = sim->p;
-    const __m256d now = _mm256_set1_pd(ps->now), horizon = _mm256_set1_pd(ps->horizon);
-    const __m256d ax = _mm256_set1_pd(ps->ax), ay = _mm256_set1_pd(ps->ay);
-    const __m256d avx = _mm256_set1_pd(ps->avx), avy = _mm256_set1_pd(ps->avy);
-    const __m256d s2 = _mm256_set1_pd(ps->s * ps->s), zero = _mm256_setzero_pd();
+    const scan_lanes4 k = scan_lanes4_of(ps);
+    const __m256d now = k.now, horizon = _mm256_set1_pd(ps->horizon), zero = _mm256_setzero_pd();
     const __m256d inf = _mm256_set1_pd(INFINITY);
     const __m128i self = _mm_set1_epi32(ps->i), excl = _mm_set1_epi32(ps->exclude);
     for (int q = 0; q < nc; q += 4) {
         const grains_particle *p0 = &P[cand[q]], *p1 = &P[cand[q + 1]], *p2 = &P[cand[q + 2]], *p3 = &P[cand[q + 3]];
-        __m256d bx, by, bvx, bvy, tb;
-        load_fields4(p0, p1, p2, p3, &bx, &by, &bvx, &bvy, &tb);
-
-        __m256d dtb = _mm256_sub_pd(now, tb);
-        __m256d drx = _mm256_add_pd(_mm256_sub_pd(ax, _mm256_add_pd(bx, _mm256_mul_pd(bvx, dtb))), _mm256_loadu_pd(csx + q));
-        __m256d dry = _mm256_add_pd(_mm256_sub_pd(ay, _mm256_add_pd(by, _mm256_mul_pd(bvy, dtb))), _mm256_loadu_pd(csy + q));
-        __m256d dvx = _mm256_sub_pd(avx, bvx), dvy = _mm256_sub_pd(avy, bvy);
         /* pair_contact_time_branchless */
-        __m256d b = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
-        __m256d rr = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
-        __m256d c = _mm256_sub_pd(rr, s2);
-        __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
-        __m256d d = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(v2, c));
+        __m256d b, c, d;
+        pair_quantities4(P, &k, cand + q, csx + q, csy + q, &b, &c, &d);
         __m256d t = _mm256_div_pd(c, _mm256_add_pd(_mm256_xor_pd(b, _mm256_set1_pd(-0.0)), _mm256_sqrt_pd(d)));
         __m256d touching = _mm256_cmp_pd(c, zero, _CMP_LE_OQ);
         t = _mm256_blendv_pd(t, zero, touching);
@@ -97,29 +116,17 @@ __attribute__((target("avx2"))) void scan_candidates_avx2_two_pass(grains_sim *s
                                                                    const double *csx, const double *csy, int nc)
 {
     const grains_particle *P = sim->p;
-    const __m256d now = _mm256_set1_pd(ps->now);
-    const __m256d ax = _mm256_set1_pd(ps->ax), ay = _mm256_set1_pd(ps->ay);
-    const __m256d avx = _mm256_set1_pd(ps->avx), avy = _mm256_set1_pd(ps->avy);
-    const __m256d s2 = _mm256_set1_pd(ps->s * ps->s), zero = _mm256_setzero_pd();
+    const scan_lanes4 k = scan_lanes4_of(ps);
+    const __m256d zero = _mm256_setzero_pd();
     const __m128i self = _mm_set1_epi32(ps->i), excl = _mm_set1_epi32(ps->exclude);
     double qb[64], qc[64], qd[64];
     for (int first = 0; first < nc; first += 64) {
         const int end = nc - first < 64 ? nc : first + 64;
         uint64_t meets = 0;
         for (int q = first; q < end; q += 4) {
-            const grains_particle *p0 = &P[cand[q]], *p1 = &P[cand[q + 1]], *p2 = &P[cand[q + 2]], *p3 = &P[cand[q + 3]];
-            __m256d bx, by, bvx, bvy, tb;
-            load_fields4(p0, p1, p2, p3, &bx, &by, &bvx, &bvy, &tb);
-            __m256d dtb = _mm256_sub_pd(now, tb);
-            __m256d drx = _mm256_add_pd(_mm256_sub_pd(ax, _mm256_add_pd(bx, _mm256_mul_pd(bvx, dtb))), _mm256_loadu_pd(csx + q));
-            __m256d dry = _mm256_add_pd(_mm256_sub_pd(ay, _mm256_add_pd(by, _mm256_mul_pd(bvy, dtb))), _mm256_loadu_pd(csy + q));
-            __m256d dvx = _mm256_sub_pd(avx, bvx), dvy = _mm256_sub_pd(avy, bvy);
             /* pair_contact_time_branchless up to the square root */
-            __m256d b = _mm256_add_pd(_mm256_mul_pd(drx, dvx), _mm256_mul_pd(dry, dvy));
-            __m256d rr = _mm256_add_pd(_mm256_mul_pd(drx, drx), _mm256_mul_pd(dry, dry));
-            __m256d c = _mm256_sub_pd(rr, s2);
-            __m256d v2 = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
-            __m256d d = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(v2, c));
+            __m256d b, c, d;
+            pair_quantities4(P, &k, cand + q, csx + q, csy + q, &b, &c, &d);
             _mm256_storeu_pd(qb + (q - first), b);
             _mm256_storeu_pd(qc + (q - first), c);
             _mm256_storeu_pd(qd + (q - first), d);
