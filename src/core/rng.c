@@ -32,17 +32,22 @@ void grains_rng_init(grains_rng *rng, uint64_t seed, const char *name)
     rng->has_spare = 0;
 }
 
+/* Block `block` of the stream: Philox2x64-10 with a one-word key. The seed word is the
+ * key, the name word the high counter word, so (seed, name) pairs give disjoint streams. */
+static inline philox2x64_ctr_t stream_block(const grains_rng *rng, uint64_t block)
+{
+    philox2x64_ctr_t ctr = {{block, rng->key[1]}};
+    philox2x64_key_t key = {{rng->key[0]}};
+    return philox2x64(ctr, key);
+}
+
 uint64_t grains_rng_u64(grains_rng *rng)
 {
     if (rng->has_spare) {
         rng->has_spare = 0;
         return rng->spare;
     }
-    /* Philox2x64 has a one-word key: the seed word is the key, the name word
-     * the high counter word, so (seed, name) pairs give disjoint streams. */
-    philox2x64_ctr_t ctr = {{rng->counter, rng->key[1]}};
-    philox2x64_key_t key = {{rng->key[0]}};
-    philox2x64_ctr_t out = philox2x64(ctr, key);
+    philox2x64_ctr_t out = stream_block(rng, rng->counter);
     rng->counter++;
     rng->spare = out.v[1];
     rng->has_spare = 1;
@@ -62,10 +67,8 @@ static void centered_fill(grains_rng *rng, double *out, size_t count, int vector
     }
     /* whole blocks: the loop's iterations are independent, so the multiplies of
      * successive blocks overlap (one call per draw serialises them) */
-    philox2x64_key_t key = {{rng->key[0]}};
     for (; k + 1 < count; k += 2) {
-        philox2x64_ctr_t ctr = {{counter++, rng->key[1]}};
-        philox2x64_ctr_t r = philox2x64(ctr, key);
+        philox2x64_ctr_t r = stream_block(rng, counter++);
         out[k] = (double)(r.v[0] >> 11) * 0x1.0p-53 - 0.5;
         out[k + 1] = (double)(r.v[1] >> 11) * 0x1.0p-53 - 0.5;
     }
@@ -78,14 +81,6 @@ void grains_rng_centered_fill(grains_rng *rng, double *out, size_t count) { cent
 void grains_rng_centered_fill_scalar(grains_rng *rng, double *out, size_t count)
 {
     centered_fill(rng, out, count, 0);
-}
-
-/* Block `block` of the stream (Philox2x64-10, as grains_rng_u64 computes it). */
-static philox2x64_ctr_t stream_block(const grains_rng *rng, uint64_t block)
-{
-    philox2x64_ctr_t ctr = {{block, rng->key[1]}};
-    philox2x64_key_t key = {{rng->key[0]}};
-    return philox2x64(ctr, key);
 }
 
 /* vector = 1: whole blocks eight at a time through the AVX-512 form where the machine has it */
