@@ -256,7 +256,7 @@ static int fit_two_regime(const double *x, const double *y, const double *y_err,
     size_t best = 0;
     for (size_t g = 0; g < ngrid; ++g) {
         double xc = lo + (hi - lo) * (double)g / (double)(ngrid - 1);
-        double slopes[2];
+        double slopes[2] = {NAN, NAN}; /* left unset where the normal equations fail (chi2 = inf) */
         chi2[g] = piecewise_scan_at(&k, x, n, &xc, 1, reference, slopes);
         a1[g] = -slopes[0];
         a2[g] = -(slopes[0] + slopes[1]);

@@ -7,9 +7,12 @@
 
 #include "grains/output.h"
 
+/* group/name; a path that does not fit becomes "" so that the HDF5 call on it
+ * fails with an error instead of using a truncated, wrong name. */
 static void join(char *buf, size_t len, const char *group, const char *name)
 {
-    snprintf(buf, len, "%s/%s", group, name);
+    int n = snprintf(buf, len, "%s/%s", group, name);
+    if (n < 0 || (size_t)n >= len) buf[0] = '\0';
 }
 
 /* ---- fields ---- */

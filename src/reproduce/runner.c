@@ -136,8 +136,9 @@ static void failure_reason(const rp_context *ctx, const rp_run *r, char *out, si
         if (!text) continue;
         char *end = text + strlen(text);
         while (end > text && (end[-1] == '\n' || end[-1] == '\r')) *--end = '\0';
-        char *start = strrchr(text, '\n');
-        snprintf(out, len, "%s", start ? start + 1 : text);
+        size_t last = (size_t)(end - text); /* start of the last line */
+        while (last > 0 && text[last - 1] != '\n') --last;
+        snprintf(out, len, "%s", text + last);
         free(text);
     }
     closedir(d);

@@ -57,7 +57,7 @@ static void unread_goes_back_to_the_earlier_stream(void **state)
     (void)state;
     for (uint64_t drawn = 0; drawn < 40; ++drawn)
         for (uint64_t back = 0; back <= drawn; ++back) {
-            grains_rng a, earlier;
+            grains_rng a, earlier = {0}; /* set in the loop or below; zero so -O3 sees it set */
             grains_rng_init(&a, 5, "model-pairs");
             uint64_t words[40];
             for (uint64_t k = 0; k < drawn; ++k) {

@@ -152,7 +152,7 @@ static void run_sweep(const char *prefix, const char *spec, const char *out, con
 static int count_entries(const char *path)
 {
     char cmd[1200];
-    snprintf(cmd, sizeof cmd, "ls -A '%s' | wc -l", path);
+    if (snprintf(cmd, sizeof cmd, "ls -A '%s' | wc -l", path) >= (int)sizeof cmd) return -1;
     FILE *p = popen(cmd, "r");
     int n = -1;
     if (p && fscanf(p, "%d", &n) != 1) n = -1;
