@@ -69,7 +69,7 @@ static void bench_programs_check_their_arguments(void **state)
 {
     (void)state;
     const char *dir = ts_tmpdir("bench-args");
-    const char *programs[] = {"bench_engine", "bench_heating", "bench_workload", "bench_model"};
+    const char *programs[] = {"bench_engine", "bench_heating", "bench_workload", "bench_model", "bench_kick_floor"};
     for (size_t p = 0; p < sizeof programs / sizeof *programs; ++p) {
         const char *bin = bench(programs[p]);
         char what[512];
