@@ -273,6 +273,12 @@ typedef struct grains_sim {
      * same events and bits either way (only calendar keys that would never be reached
      * differ; tests/unit/test_disc_occupancy.c). */
     int kick_horizon;
+    /* 1 (the default): the fused heating step re-lists only the disks that have drifted
+     * half the skin from where they were listed (src/engine/neighbour.c, "Re-listing");
+     * 0: the reference, every disk's list rebuilt when the two largest drifts sum to the
+     * skin. The same pairs can meet either way: the same events and bits
+     * (tests/unit/test_neighbour_lists.c). */
+    int nbr_relist;
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted

@@ -25,7 +25,32 @@
  * the trajectory never depends on when the lists were built. At a collision the two
  * largest speeds are a bound, not a scan: the two largest at the step and every velocity
  * a collision gave since (the other disks' speeds are unchanged between), tested in
- * test_neighbour_lists.c never to fall below the true two. */
+ * test_neighbour_lists.c never to fall below the true two.
+ *
+ * Re-listing (sim->nbr_relist, the fused step). Each disk i keeps its own build
+ * position b_i (bx, by), set when it was last listed, and the lists hold exactly the
+ * pairs with |b_i - b_j| < d + skin (minimum image), whatever the times the two were
+ * listed at: a full build lists every disk at once (b_i its position then); re-listing
+ * disk i moves b_i, drops every pair of i and lists i against every other disk's b_j
+ * (from bins of the build positions: the 3x3 bins of width >= d + skin around b_i hold
+ * every b_j within d + skin of it). b_i may be any point: let e_i(t) = |r_i(t) - b_i|.
+ * A pair not listed has |b_i - b_j| >= d + skin (it was tested with the two b's it has
+ * now: at the last full build, or when the later of the two was re-listed), so
+ *   |r_i(t) - r_j(t)| >= |b_i - b_j| - e_i(t) - e_j(t) >= d + skin - e_i(t) - e_j(t),
+ * and it stays farther apart than d while e_i + e_j < skin, which holds for every pair
+ * if the two largest e's to the horizon sum below the skin: the full builds' test,
+ * drift1 + drift2 < skin, each e bounded as there (convex along a segment: the
+ * largest at its ends, measured). At a step the first pass puts on the list every disk
+ * whose e (now or at the horizon) reached skin / 2 (NBR_RELIST); relist gives each a
+ * new b_i, NBR_AHEAD skin / 2 ahead of it along its velocity (so that it moves about
+ * 1.9 skin / 2 before it is re-listed again instead of skin / 2; wrapped into the
+ * box), measures its e now and at the horizon from there and keeps the two largest
+ * with the others' (all below skin / 2): if they reach the skin, a full build. The
+ * collisions' test is unchanged (a full build when it fails). The lists hold a
+ * superset of the pairs that can meet, as before, so every prediction is the same
+ * (only the order of the pair tests differs: exact ties of two contact times); a
+ * disk is re-listed at about |v| / (1.9 (v1 + v2) / 2) of the full builds' rate
+ * (uniform_phi: 19 disks a step instead of 125). */
 #include "neighbour.h"
 
 #include <float.h>
@@ -47,6 +72,17 @@
 #define NBR_SKIN 4.0
 /* below this fraction of a diameter the lists would be rebuilt at nearly every step */
 #define NBR_SKIN_MIN 0.05
+/* re-listing: a disk is re-listed when its drift reaches this fraction of the skin
+ * (at most 1/2: two disks just short of it must not reach the skin together) */
+#define NBR_RELIST 0.5
+/* a re-listed disk's build position is this fraction of that drift ahead of it along its
+ * velocity, so that it moves about (1 + NBR_AHEAD) NBR_RELIST skin before the next */
+#define NBR_AHEAD 0.9
+/* a bin's slots (a bin is about a list's reach wide: ~0.3 disks in uniform_phi); a bin
+ * found full turns re-listing off until the next full build */
+#define NBR_BIN_SLOTS 4
+/* an empty slot's position: its distance to any position is +inf, never listed */
+#define NBR_BIN_EMPTY 1e300
 
 int grains_nbr_wanted(const grains_sim *sim)
 {
@@ -68,6 +104,14 @@ void grains_nbr_free(grains_sim *sim)
     free(nb->cursor);
     free(nb->sx);
     free(nb->sy);
+    free(nb->bin_count);
+    free(nb->bin_id);
+    free(nb->bin_x);
+    free(nb->bin_y);
+    free(nb->bin_of);
+    free(nb->slot_of);
+    free(nb->relist);
+    free(nb->marked);
     free(nb);
     sim->nbr = NULL;
 }
@@ -78,7 +122,9 @@ size_t grains_nbr_bytes(const grains_sim *sim)
     if (!nb) return 0;
     const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + ((size_t)nb->n * 2 + 1) * sizeof(int32_t) +
-           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t);
+           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t) +
+           (size_t)nb->mb * (size_t)nb->mb * (sizeof(int32_t) + NBR_BIN_SLOTS * (sizeof(int32_t) + 2 * sizeof(double))) +
+           (size_t)nb->n * (4 * sizeof(int32_t) + 1);
 }
 
 /* Allocated once, at the first step that uses it (never in a hot path after). */
@@ -104,8 +150,23 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->cursor = malloc((cells + 1) * sizeof *nb->cursor);
     nb->sx = malloc((size_t)sim->n * sizeof *nb->sx);
     nb->sy = malloc((size_t)sim->n * sizeof *nb->sy);
+    /* the bins of the build positions, width L / mb >= (d + skin)(1 + 1e-6) (a margin
+     * for the bin index's rounding); at least 3 per side (3x3 distinct bins) */
+    double mb = floor(sim->size / ((sim->diameter + nb->skin) * (1.0 + 1e-6)));
+    nb->mb = mb >= 3.0 && mb <= 4096.0 ? (int32_t)mb : 0;
+    nb->bin_inv = nb->mb / sim->size;
+    const size_t bins = (size_t)nb->mb * (size_t)nb->mb + 1, slots = bins * NBR_BIN_SLOTS;
+    nb->bin_count = malloc(bins * sizeof *nb->bin_count);
+    nb->bin_id = malloc(slots * sizeof *nb->bin_id);
+    nb->bin_x = malloc(slots * sizeof *nb->bin_x);
+    nb->bin_y = malloc(slots * sizeof *nb->bin_y);
+    nb->bin_of = malloc((size_t)sim->n * sizeof *nb->bin_of);
+    nb->slot_of = malloc((size_t)sim->n * sizeof *nb->slot_of);
+    nb->relist = malloc((size_t)sim->n * sizeof *nb->relist);
+    nb->marked = calloc((size_t)sim->n, 1);
     if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
-        !nb->cursor || !nb->sx || !nb->sy) {
+        !nb->cursor || !nb->sx || !nb->sy || !nb->bin_count || !nb->bin_id || !nb->bin_x || !nb->bin_y ||
+        !nb->bin_of || !nb->slot_of || !nb->relist || !nb->marked) {
         grains_nbr_free(sim);
         return NULL;
     }
@@ -176,6 +237,128 @@ static inline void speeds_at_step(grains_neighbours *nb, double v1, double v2)
 
 /* the skin less a margin for round-off (the positions at the ends are computed) */
 static inline double usable_skin(const grains_neighbours *nb) { return nb->skin * (1.0 - 1e-9); }
+
+/* The bin of a build position: floor(x mb / L) wrapped into [0, mb) (for x in
+ * [-L, 2L), the positions of a periodic box, the truncation of x mb / L + mb; else
+ * floor and a remainder). */
+static inline int32_t bin_coordinate(double u, int32_t mb)
+{
+    if (u >= -(double)mb && u < 2.0 * mb) {
+        int32_t c = (int32_t)(u + mb) - mb; /* floor(u): u + mb >= 0 */
+        c = c < 0 ? c + mb : c;
+        return c >= mb ? c - mb : c;
+    }
+    int32_t c = (int32_t)fmod(floor(u), (double)mb);
+    return c < 0 ? c + mb : c;
+}
+
+static inline int32_t bin_index(const grains_neighbours *nb, double x, double y)
+{
+    return bin_coordinate(x * nb->bin_inv, nb->mb) + bin_coordinate(y * nb->bin_inv, nb->mb) * nb->mb;
+}
+
+/* Disk i (build position x, y) into a free slot of `bin`; -1 if the bin is full. */
+static inline int bin_insert(grains_neighbours *nb, int32_t i, int32_t bin, double x, double y)
+{
+    const int32_t c = nb->bin_count[bin];
+    if (c == NBR_BIN_SLOTS) return -1;
+    const size_t k = (size_t)bin * NBR_BIN_SLOTS + (size_t)c;
+    nb->bin_id[k] = i;
+    nb->bin_x[k] = x;
+    nb->bin_y[k] = y;
+    nb->bin_count[bin] = c + 1;
+    nb->bin_of[i] = bin;
+    nb->slot_of[i] = c;
+    return 0;
+}
+
+/* Disk i out of its bin: the bin's last slot moved into its own, the last made empty. */
+static inline void bin_remove(grains_neighbours *nb, int32_t i)
+{
+    const int32_t bin = nb->bin_of[i], last = --nb->bin_count[bin];
+    const size_t k = (size_t)bin * NBR_BIN_SLOTS + (size_t)nb->slot_of[i];
+    const size_t kl = (size_t)bin * NBR_BIN_SLOTS + (size_t)last;
+    const int32_t moved = nb->bin_id[kl];
+    nb->bin_id[k] = moved;
+    nb->bin_x[k] = nb->bin_x[kl];
+    nb->bin_y[k] = nb->bin_y[kl];
+    nb->slot_of[moved] = nb->slot_of[i];
+    nb->bin_id[kl] = -1;
+    nb->bin_x[kl] = nb->bin_y[kl] = NBR_BIN_EMPTY;
+}
+
+/* every disk into the bin of its build position (after a full build); bins_valid = 0
+ * if a bin is full (a crowded gas: no re-listing until the next full build) */
+static void bins_rebuild(const grains_sim *sim, grains_neighbours *nb)
+{
+    const size_t bins = (size_t)nb->mb * (size_t)nb->mb;
+    for (size_t b = 0; b < bins; ++b) nb->bin_count[b] = 0;
+    for (size_t k = 0; k < bins * NBR_BIN_SLOTS; ++k) {
+        nb->bin_id[k] = -1;
+        nb->bin_x[k] = nb->bin_y[k] = NBR_BIN_EMPTY;
+    }
+    nb->bins_valid = 0;
+    for (int32_t i = 0; i < sim->n; ++i)
+        if (bin_insert(nb, i, bin_index(nb, nb->bx[i], nb->by[i]), nb->bx[i], nb->by[i]) != 0) return;
+    nb->bins_valid = 1;
+}
+
+/* The 3x3 bins around bin b, and whether the differences of the positions in them are
+ * their own minimum images (0: an inner bin) or need the image (1). An inner bin's 3x3
+ * bins (mb > 6) hold positions less than 3 bin widths < L / 2 apart; a border bin can
+ * hold a position whose raw coordinate is off by L (a build position within rounding of
+ * the box's edge), but that one lies at the far edge of the border bin, farther than a
+ * bin width > reach from every position of an inner bin next to it, and the raw
+ * difference is larger still: both say not listed. */
+static inline int bins_around(const grains_neighbours *nb, int32_t b, int32_t out[9])
+{
+    const int32_t mb = nb->mb, row = b / mb, col = b - row * mb;
+    if (col > 0 && col + 1 < mb && row > 0 && row + 1 < mb && mb > 6) {
+        out[0] = b - mb - 1, out[1] = b - mb, out[2] = b - mb + 1;
+        out[3] = b - 1, out[4] = b, out[5] = b + 1;
+        out[6] = b + mb - 1, out[7] = b + mb, out[8] = b + mb + 1;
+        return 0;
+    }
+    const int32_t xl = col > 0 ? col - 1 : mb - 1, xh = col + 1 < mb ? col + 1 : 0;
+    const int32_t yl = (row > 0 ? row - 1 : mb - 1) * mb, y0 = row * mb, yh = (row + 1 < mb ? row + 1 : 0) * mb;
+    out[0] = xl + yl, out[1] = col + yl, out[2] = xh + yl;
+    out[3] = xl + y0, out[4] = col + y0, out[5] = xh + y0;
+    out[6] = xl + yh, out[7] = col + yh, out[8] = xh + yh;
+    return 1;
+}
+
+/* The listed disks of a build position (xi, yi): every disk j != i in the bins
+ * `around` whose build position is within reach (|d|^2 < reach2, with the minimum image
+ * when `wrap`), in the order of the bins and their slots, into out (9 NBR_BIN_SLOTS at
+ * most); their number returned. The scalar form; bins_query_avx2 the same, four slots
+ * at once. */
+static int32_t bins_query_scalar(const grains_neighbours *nb, const int32_t around[9], int wrap, int32_t i,
+                                 double xi, double yi, double L, double reach2, int32_t *out)
+{
+    int32_t found = 0;
+    for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < NBR_BIN_SLOTS; ++l) {
+            const size_t k = (size_t)around[c] * NBR_BIN_SLOTS + (size_t)l;
+            double dx = xi - nb->bin_x[k], dy = yi - nb->bin_y[k];
+            if (wrap) dx = grains_minimum_image(dx, L), dy = grains_minimum_image(dy, L);
+            const int32_t j = nb->bin_id[k];
+            if (dx * dx + dy * dy < reach2 && j != i) out[found++] = j;
+        }
+    return found;
+}
+
+static int32_t bins_query_avx2(const grains_neighbours *nb, const int32_t around[9], int wrap, int32_t i, double xi,
+                               double yi, double L, double reach2, int32_t *out);
+
+static inline int32_t bins_query(const grains_sim *sim, const grains_neighbours *nb, int32_t i, double reach2,
+                                 int32_t *out)
+{
+    int32_t around[9];
+    const int wrap = bins_around(nb, nb->bin_of[i], around);
+    const double xi = nb->bx[i], yi = nb->by[i];
+    return sim->scan_avx2 ? bins_query_avx2(nb, around, wrap, i, xi, yi, sim->size, reach2, out)
+                          : bins_query_scalar(nb, around, wrap, i, xi, yi, sim->size, reach2, out);
+}
 
 /* Every pair closer than d + skin at sim->time, from the cells: each disk against the
  * later disks of its own cell and every disk of the forward half of its neighbour cells
@@ -269,9 +452,93 @@ static int build(grains_sim *sim, grains_neighbours *nb)
     /* start[i + 1] now points at disk i's first entry: shift back to offsets */
     for (int32_t i = 0; i < n; ++i) start[i] = start[i + 1];
     start[n] = (int32_t)(2 * np);
+    nb->np = np;
+    nb->csr_stale = 0;
+    nb->bins_valid = 0;
+    if (sim->nbr_relist && nb->mb) bins_rebuild(sim, nb);
     reach_to_horizon(sim, nb, &nb->drift1, &nb->drift2);
     nb->valid = 1;
     nb->builds++;
+    return 0;
+}
+
+/* Re-listing (the argument at the top): the disks nb->relist[0 .. k - 1], whose clocks
+ * are at sim->time, get their position now as build position, every pair of theirs is
+ * dropped, and each is listed against every disk whose build position is within
+ * d + skin of its own (each pair once: a pair of two re-listed disks from the later
+ * one's side). */
+static int relist(grains_sim *sim, grains_neighbours *nb, int32_t k)
+{
+    const int32_t *S = nb->relist;
+    unsigned char *marked = nb->marked;
+    const grains_particle *P = sim->p;
+    const double L = sim->size, reach = sim->diameter + nb->skin, reach2 = reach * reach;
+    double *bx = nb->bx, *by = nb->by;
+    const double ahead = NBR_AHEAD * NBR_RELIST * usable_skin(nb), dt = sim->horizon - sim->time;
+    for (int32_t q = 0; q < k; ++q) {
+        int32_t i = S[q];
+        marked[i] = 1;
+        /* b = r + ahead v / |v|, wrapped into [0, L) (so that an inner bin's positions
+         * differ by their minimum images); its drift now and at the horizon kept */
+        const double vx = P[i].vx, vy = P[i].vy, speed = sqrt(vx * vx + vy * vy);
+        const double lead = speed > 0.0 ? ahead / speed : 0.0;
+        double x = P[i].x + vx * lead, y = P[i].y + vy * lead;
+        x = x >= L ? x - L : x < 0.0 ? x + L : x;
+        y = y >= L ? y - L : y < 0.0 ? y + L : y;
+        bx[i] = x;
+        by[i] = y;
+        double ex = grains_minimum_image(P[i].x - x, L), ey = grains_minimum_image(P[i].y - y, L);
+        double s0 = ex * ex + ey * ey;
+        ex += vx * dt;
+        ey += vy * dt;
+        double s1 = ex * ex + ey * ey;
+        keep_two_largest(sqrt(s0 > s1 ? s0 : s1), &nb->drift1, &nb->drift2);
+        const int32_t b = bin_index(nb, x, y);
+        if (b != nb->bin_of[i]) {
+            bin_remove(nb, i);
+            if (bin_insert(nb, i, b, x, y) != 0) { /* full: the caller builds every list */
+                nb->bins_valid = 0;
+                for (int32_t r = 0; r < k; ++r) marked[S[r]] = 0;
+                return -1;
+            }
+        } else {
+            const size_t slot = (size_t)b * NBR_BIN_SLOTS + (size_t)nb->slot_of[i];
+            nb->bin_x[slot] = x;
+            nb->bin_y[slot] = y;
+        }
+    }
+    /* drop the pairs of the re-listed disks (the others' order kept) */
+    int32_t *pi = nb->pi, *pj = nb->pj;
+    size_t np = 0;
+    const size_t old_np = nb->np;
+    for (size_t q = 0; q < old_np; ++q) {
+        int32_t i = pi[q], j = pj[q];
+        pi[np] = i;
+        pj[np] = j;
+        np += !(marked[i] | marked[j]);
+    }
+    int failed = 0;
+    for (int32_t q = 0; q < k && !failed; ++q) {
+        const int32_t i = S[q];
+        int32_t found[9 * NBR_BIN_SLOTS];
+        const int32_t nf = bins_query(sim, nb, i, reach2, found);
+        if (np + (size_t)nf > nb->cap && reserve_pairs(nb, np + (size_t)nf) != 0) {
+            failed = 1;
+            break;
+        }
+        pi = nb->pi, pj = nb->pj;
+        for (int32_t f = 0; f < nf; ++f) {
+            const int32_t j = found[f];
+            pi[np] = i;
+            pj[np] = j;
+            np += !(marked[j] && j < i); /* (a re-listed j < i lists i itself) */
+        }
+    }
+    for (int32_t q = 0; q < k; ++q) marked[S[q]] = 0;
+    if (failed) return -1;
+    nb->np = np;
+    nb->csr_stale = 1;
+    nb->relisted += (uint64_t)k;
     return 0;
 }
 
@@ -357,6 +624,7 @@ int grains_nbr_step(grains_sim *sim)
     const int32_t n = sim->n;
     const double now = sim->time, horizon = sim->horizon, dt = horizon - now;
     const double skin = usable_skin(nb);
+    if (nb->csr_stale) nb->valid = 0; /* re-listed by the fused form: start, list out of date */
     /* one pass: the two largest speeds, the two largest drifts (from the build position
      * now and at the horizon, no wrap between the two) */
     double v1 = 0.0, v2 = 0.0, a1 = 0.0, a2 = 0.0;
@@ -442,6 +710,8 @@ typedef struct fused_step {
     double origin, cw, lo_margin, hi_margin, dt_far;
     int32_t m;
     double ke, ein, v1, v2, a1, a2; /* the sums and the two largest speeds^2, drifts^2 */
+    double relist2;          /* re-listing: a drift^2 from here on re-lists the disk */
+    int32_t *relist, n_relist; /* the disks to re-list, in index order */
 } fused_step;
 
 /* The fused step's first pass over disk i: its clock brought to now (as
@@ -452,8 +722,10 @@ typedef struct fused_step {
  * horizon (grains_nbr_step's crossing test: predict_local only where the straight path
  * to the horizon leaves the cell's interior less a margin, a conservative test: any
  * other disk's crossing is beyond the horizon, where predict_local finds none). Inlined
- * into two loops (with and without the drift: the build positions are not read before
- * the first build). */
+ * into three loops (with and without the drift: the build positions are not read before
+ * the first build; with_drift = 2, re-listing: a disk whose drift reached f->relist2 is
+ * put on f->relist and its drift kept is the one it will have once re-listed now, its
+ * drift is left to relist, which sets its new build position). */
 static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fused_step *f, int32_t i, int with_drift)
 {
     grains_particle *p = &f->P[i];
@@ -480,7 +752,14 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
         ex += vx * f->dt;
         ey += vy * f->dt;
         double s1 = ex * ex + ey * ey;
-        keep_two_largest(s0 > s1 ? s0 : s1, &f->a1, &f->a2);
+        double drift = s0 > s1 ? s0 : s1;
+        if (with_drift == 2) {
+            const int again = drift >= f->relist2;
+            f->relist[f->n_relist] = i;
+            f->n_relist += again;
+            drift = again ? 0.0 : drift; /* (its drift from the new build position: relist) */
+        }
+        keep_two_largest(drift, &f->a1, &f->a2);
     }
     int32_t c = l->cell, cy = c / f->m, cx = c - cy * f->m;
     double lo_x = f->origin + cx * f->cw, lo_y = f->origin + cy * f->cw;
@@ -517,6 +796,37 @@ static inline __attribute__((target("avx2"), always_inline)) __m256d min_image4(
     return _mm256_blendv_pd(d, _mm256_add_pd(d, L), below);
 }
 
+/* bins_query_scalar four slots at a time: the same operations per lane (min_image4 is
+ * grains_minimum_image's selections), the hits in lane order. */
+__attribute__((target("avx2"))) static int32_t bins_query_avx2(const grains_neighbours *nb, const int32_t around[9],
+                                                               int wrap, int32_t i, double xi, double yi, double Ls,
+                                                               double reach2, int32_t *out)
+{
+    _Static_assert(NBR_BIN_SLOTS == 4, "one vector per bin");
+    const __m256d X = _mm256_set1_pd(xi), Y = _mm256_set1_pd(yi), R2 = _mm256_set1_pd(reach2);
+    const __m256d L = _mm256_set1_pd(Ls), half_L = _mm256_set1_pd(0.5 * Ls);
+    /* the nine bins' hits as one mask (bit 4 c + l: bin c, slot l), then the hits in
+     * its bit order (one loop over ~2 hits instead of a branch per bin) */
+    uint64_t hits = 0;
+#pragma GCC unroll 9
+    for (int c = 0; c < 9; ++c) {
+        const size_t k = (size_t)around[c] * NBR_BIN_SLOTS;
+        __m256d dx = _mm256_sub_pd(X, _mm256_loadu_pd(nb->bin_x + k));
+        __m256d dy = _mm256_sub_pd(Y, _mm256_loadu_pd(nb->bin_y + k));
+        if (wrap) dx = min_image4(dx, L, half_L), dy = min_image4(dy, L, half_L);
+        const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+        hits |= (uint64_t)_mm256_movemask_pd(_mm256_cmp_pd(d2, R2, _CMP_LT_OQ)) << (4 * c);
+    }
+    int32_t found = 0;
+    for (; hits; hits &= hits - 1) {
+        const int bit = __builtin_ctzll(hits);
+        const int32_t j = nb->bin_id[(size_t)around[bit >> 2] * NBR_BIN_SLOTS + (size_t)(bit & 3)];
+        out[found] = j;
+        found += j != i;
+    }
+    return found;
+}
+
 /* fused_disk on disks 0 .. 4 floor(n / 4) - 1, four at a time (AVX2): the same operations
  * in every lane (IEEE add, sub, mul: the same bits in any lane; no fused multiply-add),
  * the energy terms added one lane after the other (index order), the two largest speeds
@@ -536,7 +846,7 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
     const __m256d origin = _mm256_set1_pd(f->origin), cw = _mm256_set1_pd(f->cw);
     const __m256d lo_margin = _mm256_set1_pd(f->lo_margin), hi_margin = _mm256_set1_pd(f->hi_margin);
     const __m256d m = _mm256_set1_pd((double)f->m), inv_m = _mm256_set1_pd(1.0 / (double)f->m);
-    const __m256d zero = _mm256_setzero_pd();
+    const __m256d zero = _mm256_setzero_pd(), relist2 = _mm256_set1_pd(f->relist2);
     __m256d v1 = zero, v2 = zero, a1 = zero, a2 = zero;
     double ke = f->ke, ein = f->ein;
     int32_t i = 0;
@@ -584,7 +894,21 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
             ex = _mm256_add_pd(ex, _mm256_mul_pd(vx, dt));
             ey = _mm256_add_pd(ey, _mm256_mul_pd(vy, dt));
             const __m256d s1 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
-            const __m256d s = _mm256_max_pd(s0, s1); /* s0 > s1 ? s0 : s1 */
+            __m256d s = _mm256_max_pd(s0, s1); /* s0 > s1 ? s0 : s1 */
+            if (with_drift == 2) {
+                /* fused_disk's re-listing test: drift >= relist2 (the disks put on the
+                 * list in index order), no drift kept for those */
+                const __m256d again = _mm256_cmp_pd(s, relist2, _CMP_GE_OQ);
+                const int mask = _mm256_movemask_pd(again);
+                s = _mm256_andnot_pd(again, s);
+                int32_t *to = f->relist, nr = f->n_relist; /* (without a branch per disk) */
+#pragma GCC unroll 4
+                for (int l = 0; l < 4; ++l) {
+                    to[nr] = i + l;
+                    nr += mask >> l & 1;
+                }
+                f->n_relist = nr;
+            }
             a2 = _mm256_max_pd(_mm256_min_pd(s, a1), a2);
             a1 = _mm256_max_pd(s, a1);
         }
@@ -714,6 +1038,12 @@ __attribute__((target("avx2"))) static int32_t keys_pass_avx2(grains_calendar *c
     return i;
 }
 #else
+static int32_t bins_query_avx2(const grains_neighbours *nb, const int32_t around[9], int wrap, int32_t i, double xi,
+                               double yi, double L, double reach2, int32_t *out)
+{
+    return bins_query_scalar(nb, around, wrap, i, xi, yi, L, reach2, out);
+}
+
 static int32_t keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
                               int32_t n)
 {
@@ -764,8 +1094,17 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
                     .dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(sim->horizon),
                     .m = sim->cells_per_side, .ke = sim->kinetic_energy, .ein = sim->energy_in};
     /* four disks at a time where the machine has AVX2 (sim->scan_avx2; the same bits) */
-    int32_t done = sim->scan_avx2 && f.m * (double)f.m < 0x1.0p51 ? fused_pass_avx2(sim, &f, n, nb->valid) : 0;
-    if (nb->valid)
+    /* re-listing (the argument at the top) where the lists and their bins are kept */
+    const int relisting = nb->valid && sim->nbr_relist && nb->bins_valid;
+    const int drift_form = relisting ? 2 : nb->valid;
+    f.relist2 = NBR_RELIST * usable_skin(nb);
+    f.relist2 *= f.relist2;
+    f.relist = nb->relist;
+    f.n_relist = 0;
+    int32_t done = sim->scan_avx2 && f.m * (double)f.m < 0x1.0p51 ? fused_pass_avx2(sim, &f, n, drift_form) : 0;
+    if (drift_form == 2)
+        for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 2);
+    else if (drift_form == 1)
         for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 1);
     else
         for (int32_t i = done; i < n; ++i) fused_disk(sim, &f, i, 0);
@@ -779,11 +1118,14 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
         nb->drift1 = sqrt(a1);
         nb->drift2 = sqrt(a2);
         if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
+        else if (relisting && f.n_relist > 0 &&
+                 (relist(sim, nb, f.n_relist) != 0 || !(nb->drift1 + nb->drift2 < skin)))
+            nb->valid = 0; /* (the re-listed disks' drifts from their new build positions too large) */
     }
     if (!nb->valid && build(sim, nb) != 0) return 0;
     /* pass 2: the listed pairs, each once, in the order of the build; both disks keep
      * the result (as grains_nbr_step; only exact ties could tell the orders apart) */
-    const size_t np = (size_t)nb->start[n] / 2;
+    const size_t np = nb->np;
     const int32_t *pi = nb->pi, *pj = nb->pj;
     const double s = sim->diameter, horizon = sim->horizon;
     size_t q = sim->scan_avx2 ? pair_pass_avx2(P, pi, pj, np, s, sim->size, now, horizon) : 0;
@@ -843,12 +1185,25 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
         return 0;
     }
     pair_scan ps = scan_of(sim, i);
-    for (int32_t k = nb->start[i]; k < nb->start[i + 1]; ++k) {
-        int32_t j = nb->list[k];
-        if (j == exclude) continue;
-        double t = pair_time(sim, &ps, j);
-        if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-    }
+    if (nb->csr_stale) {
+        /* re-listed (only pi, pj kept): i's listed pairs are the disks of the 3x3 bins
+         * around its build position that pass the listing test */
+        const double reach = sim->diameter + nb->skin;
+        int32_t found[9 * NBR_BIN_SLOTS];
+        const int32_t nf = bins_query(sim, nb, i, reach * reach, found);
+        for (int32_t f = 0; f < nf; ++f) {
+            const int32_t j = found[f];
+            if (j == exclude) continue;
+            double t = pair_time(sim, &ps, j);
+            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
+        }
+    } else
+        for (int32_t k = nb->start[i]; k < nb->start[i + 1]; ++k) {
+            int32_t j = nb->list[k];
+            if (j == exclude) continue;
+            double t = pair_time(sim, &ps, j);
+            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
+        }
     grains_particle *a = &sim->p[i];
     if (ps.best_j >= 0) {
         a->pair_time = ps.best;

@@ -52,6 +52,22 @@ typedef struct grains_neighbours {
      * resumed checkpoint): not known, found by a scan */
     double speed2_1, speed2_2;
     int speeds_known;
+    size_t np;            /* the pairs in pi, pj */
+    /* Re-listing (sim->nbr_relist; neighbour.c, "Re-listing"): the build positions
+     * binned in mb x mb bins of width >= d + skin, NBR_BIN_SLOTS slots a bin (bin_count,
+     * and per slot bin_id and the position bin_x, bin_y; bin_of and slot_of each disk's),
+     * so the disks listed with disk i are found in the 3x3 bins around its build
+     * position; relist holds the disks to re-list at a step and marked flags them.
+     * bins_valid = 0: not binned (a bin was full): full builds only. csr_stale: start
+     * and list do not hold the pairs (re-listing keeps pi, pj only): grains_nbr_step
+     * builds again, grains_nbr_predict_pairs asks the bins. */
+    int32_t mb;
+    double bin_inv;       /* mb / L */
+    int32_t *bin_count, *bin_id, *bin_of, *slot_of, *relist;
+    double *bin_x, *bin_y;
+    unsigned char *marked;
+    int bins_valid, csr_stale;
+    uint64_t relisted;    /* statistics: disks re-listed one by one (tests, bench) */
     uint64_t builds;      /* statistics (tests, bench) */
     uint64_t fused_steps; /* steps taken through grains_nbr_step_fused's lists (tests) */
 } grains_neighbours;

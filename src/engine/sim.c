@@ -1240,6 +1240,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->comoving_frame = 1;
     sim->disc_occupancy = 1;
     sim->kick_horizon = 1;
+    sim->nbr_relist = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

@@ -60,6 +60,7 @@ static const member sim_not_stored[] = {
      * its form (the same kicked disks either way) */
     MEMBER(grains_sim, disc_cells), MEMBER(grains_sim, disc_occupancy),
     MEMBER(grains_sim, kick_horizon), /* the same events either way (sim.h), like scan_fast */
+    MEMBER(grains_sim, nbr_relist), /* the same events either way (sim.h), like scan_fast */
 };
 
 static int not_stored(size_t byte)

@@ -270,6 +270,146 @@ static void uniform_fused_vector_same_as_scalar(void **state)
     fused_vector_against_scalar(401, 400, 31);
 }
 
+/* Re-listing only the disks that drifted half the skin (sim->nbr_relist = 1, the
+ * default) against full builds of every list (nbr_relist = 0, the reference): the same
+ * collisions, and after every heating step every disk's state, predictions and calendar
+ * key the same bits (the lists are an index: the same contact times from the same
+ * state). With the AVX2 passes and bin queries (where the machine has them) and with
+ * the scalar ones; N = 347 runs the scalar tails; a hot gas (dt = 0.008) takes both
+ * paths and turns the lists off mid-step. */
+static void relist_against_full_builds(double dt, double phi, double eta, int64_t n, uint64_t steps, uint64_t seed,
+                                       int scalar, const char *what)
+{
+    grains_sim fast, ref;
+    grains_drive_state df, dr;
+    n_override = n;
+    init_drive(&fast, &df, GRAINS_DRIVE_UNIFORM, dt, phi, eta, 1, 0, seed);
+    init_drive(&ref, &dr, GRAINS_DRIVE_UNIFORM, dt, phi, eta, 1, 0, seed);
+    n_override = 0;
+    assert_int_equal(fast.nbr_relist, 1);
+    ref.nbr_relist = 0;
+    if (scalar) fast.scan_avx2 = ref.scan_avx2 = 0;
+    int collisions = 0, compared_steps = 0;
+    uint64_t last_step = 0;
+    while (fast.driver_events < steps) {
+        int32_t ai, aj, bi, bj;
+        assert_int_equal(grains_sim_step_physical(&fast, &ai, &aj), GRAINS_RUNNING);
+        assert_int_equal(grains_sim_step_physical(&ref, &bi, &bj), GRAINS_RUNNING);
+        if (ai != bi || aj != bj || fast.driver_events != ref.driver_events || fast.time != ref.time)
+            fail_msg("%s: collision %d differs: (%d,%d) vs (%d,%d) after %llu steps", what, collisions, ai, aj, bi, bj,
+                     (unsigned long long)fast.driver_events);
+        ++collisions;
+        if (fast.driver_events == last_step) continue;
+        last_step = fast.driver_events;
+        for (int32_t i = 0; i < fast.n; ++i) {
+            if (i == ai || i == aj) continue;
+            const grains_particle *a = &fast.p[i], *b = &ref.p[i];
+            assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+            assert_true(a->count == b->count && a->pair_time == b->pair_time);
+            if (a->pair_time < INFINITY) assert_int_equal(a->partner, b->partner);
+            assert_true(fast.loc[i].local_time == ref.loc[i].local_time);
+            assert_true(fast.calendar.key[i] == ref.calendar.key[i]);
+        }
+        ++compared_steps;
+    }
+    for (int32_t i = 0; i < fast.n; ++i) {
+        const grains_particle *a = &fast.p[i], *b = &ref.p[i];
+        assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+    }
+    assert_true(fast.energy_in == ref.energy_in && fast.energy_lost == ref.energy_lost);
+    assert_true(fast.kinetic_energy == ref.kinetic_energy);
+    assert_int_equal(fast.cell_crossings, ref.cell_crossings);
+    assert_int_equal(grains_sim_count_overlaps(&fast), 0);
+    assert_true(fast.nbr != NULL && ref.nbr != NULL);
+    printf("%s: %d collisions, %llu steps (%d compared disk by disk), the same bits; re-listing: %llu full builds, "
+           "%llu disks re-listed; reference: %llu full builds, %llu re-listed\n",
+           what, collisions, (unsigned long long)fast.driver_events, compared_steps,
+           (unsigned long long)fast.nbr->builds, (unsigned long long)fast.nbr->relisted,
+           (unsigned long long)ref.nbr->builds, (unsigned long long)ref.nbr->relisted);
+    assert_true(collisions > 300 && compared_steps > 100);
+    assert_int_equal(ref.nbr->relisted, 0);
+    assert_true(fast.nbr->relisted > 20 * (uint64_t)fast.n); /* the lists were kept by re-listing ... */
+    assert_true(fast.nbr->builds * 3 < ref.nbr->builds);      /* ... instead of full builds */
+    grains_drive_free(&df);
+    grains_drive_free(&dr);
+    grains_sim_free(&fast);
+    grains_sim_free(&ref);
+}
+
+static void uniform_relist_same_as_full_builds(void **state)
+{
+    (void)state;
+    relist_against_full_builds(0.0044, 0.02, 0.4, 350, 2000, 37, 0, "uniform_phi, re-listing vs full builds");
+    relist_against_full_builds(0.0044, 0.02, 0.4, 347, 1000, 41, 0, "N = 347, re-listing vs full builds");
+    relist_against_full_builds(0.0044, 0.02, 0.4, 350, 1000, 43, 1, "scalar passes, re-listing vs full builds");
+    relist_against_full_builds(0.0044, 0.1, 0.8, 350, 1000, 47, 0, "phi = 0.1, re-listing vs full builds");
+}
+
+/* The re-listing index checked against its definition after every heating step through
+ * the lists (neighbour.c, "Re-listing"): the pairs held are exactly those whose build
+ * positions are closer than d + skin (minimum image; each pair once), every disk sits in
+ * the bin of its build position with its position beside it, and every disk's distance
+ * from its build position, now and at the horizon, is at most drift1 (the two largest
+ * at most drift1 and drift2), drift1 + drift2 < skin: so every pair not held stays
+ * farther apart than d until the horizon. */
+static void relist_index_invariant(void **state)
+{
+    (void)state;
+    grains_sim sim;
+    grains_drive_state d;
+    init_uniform(&sim, &d, 1, 53);
+    static unsigned char held[350 * 350];
+    uint64_t checked = 0;
+    while (sim.driver_events < 400) {
+        grains_sim_advance(&sim, UINT64_MAX, sim.next_driver_time);
+        const grains_neighbours *nb = sim.nbr;
+        if (!sim.nbr_active || !nb || !nb->valid || !nb->bins_valid) continue;
+        const int32_t n = sim.n;
+        const double L = sim.size, reach = sim.diameter + nb->skin;
+        memset(held, 0, sizeof held);
+        for (size_t q = 0; q < nb->np; ++q) {
+            int32_t i = nb->pi[q], j = nb->pj[q];
+            assert_true(i != j && !held[i * n + j]);
+            held[i * n + j] = held[j * n + i] = 1;
+        }
+        for (int32_t i = 0; i < n; ++i)
+            for (int32_t j = i + 1; j < n; ++j) {
+                double dx = nb->bx[i] - nb->bx[j], dy = nb->by[i] - nb->by[j];
+                dx -= L * nearbyint(dx / L);
+                dy -= L * nearbyint(dy / L);
+                double r2 = dx * dx + dy * dy;
+                /* (exactly at the reach only the roundings of the two tests could differ) */
+                if (fabs(r2 - reach * reach) > 1e-12 * reach * reach) assert_int_equal(held[i * n + j], r2 < reach * reach);
+            }
+        double e1 = 0.0, e2 = 0.0;
+        for (int32_t i = 0; i < n; ++i) {
+            const int32_t b = nb->bin_of[i];
+            const size_t k = (size_t)b * 4 + (size_t)nb->slot_of[i];
+            assert_int_equal(nb->bin_id[k], i);
+            assert_true(nb->bin_x[k] == nb->bx[i] && nb->bin_y[k] == nb->by[i]);
+            assert_true(nb->slot_of[i] < nb->bin_count[b]);
+            const grains_particle *p = &sim.p[i];
+            double e = 0.0; /* the larger at the two ends of its path to the horizon */
+            for (int end = 0; end < 2; ++end) {
+                double at = end ? sim.horizon : sim.time, t = at - p->t;
+                double ex = p->x + p->vx * t - nb->bx[i], ey = p->y + p->vy * t - nb->by[i];
+                ex -= L * nearbyint(ex / L);
+                ey -= L * nearbyint(ey / L);
+                e = fmax(e, sqrt(ex * ex + ey * ey));
+            }
+            if (e > e1) { e2 = e1; e1 = e; } else if (e > e2) e2 = e;
+        }
+        assert_true(e1 <= nb->drift1 * (1.0 + 1e-12) + 1e-15 && e2 <= nb->drift2 * (1.0 + 1e-12) + 1e-15);
+        assert_true(nb->drift1 + nb->drift2 < nb->skin);
+        ++checked;
+    }
+    printf("re-listing index checked against its definition at %llu steps (%llu disks re-listed, %llu full builds)\n",
+           (unsigned long long)checked, (unsigned long long)sim.nbr->relisted, (unsigned long long)sim.nbr->builds);
+    assert_true(checked > 300 && sim.nbr->relisted > 1000);
+    grains_drive_free(&d);
+    grains_sim_free(&sim);
+}
+
 static void central_disc_same_as_full_rebuild(void **state)
 {
     (void)state;
@@ -444,6 +584,8 @@ int main(void)
         cmocka_unit_test(uniform_same_as_cells),
         cmocka_unit_test(uniform_fused_same_as_unfused),
         cmocka_unit_test(uniform_fused_vector_same_as_scalar),
+        cmocka_unit_test(uniform_relist_same_as_full_builds),
+        cmocka_unit_test(relist_index_invariant),
         cmocka_unit_test(central_disc_same_as_full_rebuild),
         cmocka_unit_test(uniform_brute_force),
         cmocka_unit_test(central_brute_force),
