@@ -162,7 +162,7 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->bin_y = malloc(slots * sizeof *nb->bin_y);
     nb->bin_of = malloc((size_t)sim->n * sizeof *nb->bin_of);
     nb->slot_of = malloc((size_t)sim->n * sizeof *nb->slot_of);
-    nb->relist = malloc((size_t)sim->n * sizeof *nb->relist);
+    nb->relist = malloc(((size_t)sim->n + 4) * sizeof *nb->relist); /* (+4: fused_pass_avx2 stores four at once) */
     nb->marked = calloc((size_t)sim->n, 1);
     if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
         !nb->cursor || !nb->sx || !nb->sy || !nb->bin_count || !nb->bin_id || !nb->bin_x || !nb->bin_y ||
@@ -724,8 +724,8 @@ typedef struct fused_step {
  * other disk's crossing is beyond the horizon, where predict_local finds none). Inlined
  * into three loops (with and without the drift: the build positions are not read before
  * the first build; with_drift = 2, re-listing: a disk whose drift reached f->relist2 is
- * put on f->relist and its drift kept is the one it will have once re-listed now, its
- * drift is left to relist, which sets its new build position). */
+ * put on f->relist and no drift kept for it: relist measures it from its new build
+ * position). */
 static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fused_step *f, int32_t i, int with_drift)
 {
     grains_particle *p = &f->P[i];
@@ -786,6 +786,11 @@ static inline __attribute__((always_inline)) void fused_disk(grains_sim *sim, fu
         f2 = _mm256_permute2f128_pd(lo01_, lo23_, 0x31);                                              \
         f3 = _mm256_permute2f128_pd(hi01_, hi23_, 0x31);                                              \
     } while (0)
+
+/* set_lanes[m]: the lanes of the bits of m, in increasing order (the rest padding) */
+static const int32_t set_lanes[16][4] __attribute__((aligned(16))) = {
+    {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+    {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
 
 /* min_image on four lanes, the scalar's selections as blends (d - L, d + L or d itself) */
 static inline __attribute__((target("avx2"), always_inline)) __m256d min_image4(__m256d d, __m256d L, __m256d half_L)
@@ -849,6 +854,7 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
     const __m256d zero = _mm256_setzero_pd(), relist2 = _mm256_set1_pd(f->relist2);
     __m256d v1 = zero, v2 = zero, a1 = zero, a2 = zero;
     double ke = f->ke, ein = f->ein;
+    int32_t *relist_to = f->relist, n_relist = f->n_relist; /* (locals: not reloaded after each int store) */
     int32_t i = 0;
     for (; i + 4 <= n; i += 4) {
         grains_particle *p = &P[i];
@@ -901,13 +907,11 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
                 const __m256d again = _mm256_cmp_pd(s, relist2, _CMP_GE_OQ);
                 const int mask = _mm256_movemask_pd(again);
                 s = _mm256_andnot_pd(again, s);
-                int32_t *to = f->relist, nr = f->n_relist; /* (without a branch per disk) */
-#pragma GCC unroll 4
-                for (int l = 0; l < 4; ++l) {
-                    to[nr] = i + l;
-                    nr += mask >> l & 1;
-                }
-                f->n_relist = nr;
+                /* the set lanes in order, four at once from a table (no branch; the
+                 * list has room for four beyond n) */
+                _mm_storeu_si128((__m128i *)(relist_to + n_relist),
+                                 _mm_add_epi32(_mm_set1_epi32(i), _mm_loadu_si128((const __m128i *)set_lanes[mask])));
+                n_relist += __builtin_popcount((unsigned)mask);
             }
             a2 = _mm256_max_pd(_mm256_min_pd(s, a1), a2);
             a1 = _mm256_max_pd(s, a1);
@@ -956,6 +960,7 @@ __attribute__((target("avx2"))) static int32_t fused_pass_avx2(grains_sim *sim, 
     }
     f->ke = ke;
     f->ein = ein;
+    f->n_relist = n_relist;
     return i;
 }
 
