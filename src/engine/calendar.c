@@ -187,20 +187,25 @@ static void tree_rebuild(grains_calendar *c)
 /* Particle i's key changed: the winners on its path to the root, each against the
  * winner of the sibling subtree (integer ranks, so the compiler selects without
  * branches). Where a node's winner is the same particle as before and not i, nothing
- * above it changes (only i's key did): stop there. */
+ * above it changes (only i's key did): the walk may stop there. It stops there only at
+ * the first node (the common case of a key far from the top: central-disc's kicked
+ * disks); above, it goes on to the root, writing the same winners, without the
+ * data-dependent exit (mispredicted at every other update in uniform and two-point
+ * runs; interleaved 1.03-1.04 faster there, central-disc 1.00). */
 static inline void tree_update(grains_calendar *c, int32_t i)
 {
     int32_t *t = c->tree;
     uint32_t w = (uint32_t)i;
     unsigned __int128 rw = rank_of(c->key, w);
-    for (int32_t k = c->leaves + i; k > 1; k >>= 1) {
+    const int32_t first = c->leaves + i;
+    for (int32_t k = first; k > 1; k >>= 1) {
         uint32_t s = (uint32_t)t[k ^ 1];
         unsigned __int128 rs = rank_of(c->key, s);
         int take = rs < rw;
         w = take ? s : w;
         rw = take ? rs : rw;
         int32_t *up = &t[k >> 1];
-        if (*up == (int32_t)w && w != (uint32_t)i) break;
+        if (k == first && *up == (int32_t)w && w != (uint32_t)i) break;
         *up = (int32_t)w;
     }
     c->top = t[1];
