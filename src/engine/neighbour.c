@@ -153,7 +153,9 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     /* the bins of the build positions, width L / mb >= (d + skin)(1 + 1e-6) (a margin
      * for the bin index's rounding); at least 3 per side (3x3 distinct bins) */
     double mb = floor(sim->size / ((sim->diameter + nb->skin) * (1.0 + 1e-6)));
-    nb->mb = mb >= 3.0 && mb <= 4096.0 ? (int32_t)mb : 0;
+    /* (no bins, so no re-listing, where they would outnumber the disks 8 to 1: a
+     * dilute gas; their memory, 84 bytes a bin, stays below 700 bytes a disk) */
+    nb->mb = mb >= 3.0 && mb <= 4096.0 && mb * mb <= 8.0 * sim->n + 64.0 ? (int32_t)mb : 0;
     nb->bin_inv = nb->mb / sim->size;
     const size_t bins = (size_t)nb->mb * (size_t)nb->mb + 1, slots = bins * NBR_BIN_SLOTS;
     nb->bin_count = malloc(bins * sizeof *nb->bin_count);
