@@ -19,15 +19,19 @@
  * list holds about one key: unlinking walks it (no back links, whose random writes
  * cost more than the walk).
  *
- * Small systems (n <= GRAINS_CALENDAR_TREE_MAX = 512) use a tournament tree instead, the same
- * order: tree[k] is the earlier of its two children's particles, leaves are the
- * particles, and a change climbs log2(n) levels with one branch-free comparison each
- * (~9 levels for n = 350). In a clustered gas the front of the calendar is sparse and
- * its keys spread over many turns of the ring: a load walked ~4 buckets (empty ones and
- * keys of later turns), ~260 instructions of calendar per event against ~70 for the
- * tree. The bucketed form stays the one for large n (a climb is a cache miss a level
- * there) and the reference the tree is tested against (test_calendar: the same
- * particle first after every change; test_engine_reference: the same trajectory).
+ * Small systems (n <= GRAINS_CALENDAR_TREE_MAX = 512) use the blocked form instead
+ * (calendar_blocks.c), the same order: the keys in blocks of 32, each block's earliest
+ * kept; a change rescans its block (eight AVX2 minima and compares) and, only where
+ * the earliest particle's block changed, the 16 block minima: ~60-100 instructions
+ * without a branch on the keys, against the tournament tree's ~190 (a climb of log2(n)
+ * levels with a 96-bit comparison each: tree[k] is the earlier of its two children's
+ * particles, leaves are the particles). The tree is kept (GRAINS_CALENDAR_TREE) as a
+ * reference with the same order; in a clustered gas the bucketed calendar's front is
+ * sparse and its keys spread over many turns of the ring (a load walked ~4 buckets,
+ * ~260 instructions of calendar per event), which is why small systems leave it. The
+ * bucketed form stays the one for large n (a climb or a block scan is a cache miss
+ * there) and the reference both are tested against (test_calendar: the same particle
+ * first after every change; test_engine_scan: the same trajectory).
  */
 #ifndef GRAINS_CALENDAR_H
 #define GRAINS_CALENDAR_H
@@ -35,7 +39,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* the largest n given the tournament tree by grains_calendar_init */
+/* the largest n given the blocked calendar by grains_calendar_init (the tree's before) */
 #define GRAINS_CALENDAR_TREE_MAX 512
 
 typedef struct grains_calendar {
@@ -62,12 +66,31 @@ typedef struct grains_calendar {
     int32_t leaves;     /* a power of two >= n */
     int32_t *tree;
     int32_t top;        /* the particle with the earliest key */
+    /* blocks of keys (use_blocks = 1, calendar_blocks.c): key[] padded with +inf to
+     * `blocks` blocks of GRAINS_CALENDAR_BLOCK keys, block_min[b] / block_arg[b] the
+     * earliest key of block b and its particle (padded with +inf to top_len, a
+     * multiple of 4); a change rescans its block and then the block minima */
+    int use_blocks;
+    int blocks_avx2;    /* 1: the scans four keys at a time (AVX2), 0: the scalar form */
+    int32_t blocks, top_len;
+    double *block_min;
+    int32_t *block_arg;
 } grains_calendar;
+
+/* the keys of one block of the blocked calendar */
+#define GRAINS_CALENDAR_BLOCK 32
+/* the largest n of the blocked calendar (16 blocks) */
+#define GRAINS_CALENDAR_BLOCKS_MAX 512
+
+/* the kinds of grains_calendar_init_kind */
+enum { GRAINS_CALENDAR_BUCKETS = 0, GRAINS_CALENDAR_TREE = 1, GRAINS_CALENDAR_BLOCKS = 2 };
 
 /* The tournament tree for n <= GRAINS_CALENDAR_TREE_MAX, else the bucketed form. */
 int grains_calendar_init(grains_calendar *c, int32_t n);
-/* use_tree 0: the bucketed form whatever n (the reference), 1: the tree (any n). */
-int grains_calendar_init_kind(grains_calendar *c, int32_t n, int use_tree);
+/* kind GRAINS_CALENDAR_BUCKETS (0): the bucketed form whatever n (the reference),
+ * GRAINS_CALENDAR_TREE (1): the tournament tree, GRAINS_CALENDAR_BLOCKS (2): the
+ * blocked form (any n; its cost grows as sqrt(n)). */
+int grains_calendar_init_kind(grains_calendar *c, int32_t n, int kind);
 void grains_calendar_free(grains_calendar *c);
 
 /* Set the key (>= 0, not NaN) of particle i and restore the order. */

@@ -1,6 +1,8 @@
 /* The bucketed calendar (see include/grains/calendar.h). */
 #include "grains/calendar.h"
 
+#include "calendar_blocks.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -213,6 +215,10 @@ static inline void tree_update(grains_calendar *c, int32_t i)
 
 void grains_calendar_rebuild(grains_calendar *c)
 {
+    if (c->use_blocks) {
+        grains_calendar_blocks_rebuild(c);
+        return;
+    }
     if (c->use_tree) {
         tree_rebuild(c);
         return;
@@ -224,12 +230,17 @@ void grains_calendar_rebuild(grains_calendar *c)
 
 int grains_calendar_init(grains_calendar *c, int32_t n)
 {
-    return grains_calendar_init_kind(c, n, n <= GRAINS_CALENDAR_TREE_MAX);
+    return grains_calendar_init_kind(c, n, n <= GRAINS_CALENDAR_TREE_MAX ? GRAINS_CALENDAR_BLOCKS : GRAINS_CALENDAR_BUCKETS);
 }
 
-int grains_calendar_init_kind(grains_calendar *c, int32_t n, int use_tree)
+int grains_calendar_init_kind(grains_calendar *c, int32_t n, int kind)
 {
-    if (use_tree) {
+    if (kind == GRAINS_CALENDAR_BLOCKS) {
+        if (grains_calendar_blocks_init(c, n) == 0) return 0;
+        grains_calendar_free(c);
+        return -1;
+    }
+    if (kind == GRAINS_CALENDAR_TREE) {
         int32_t leaves = 1;
         while (leaves < n) leaves *= 2;
         if (leaves < 2) leaves = 2; /* (n = 1: the root has two children) */
@@ -273,12 +284,17 @@ void grains_calendar_free(grains_calendar *c)
     free(c->where);
     free(c->heap);
     free(c->tree);
-    c->key = NULL;
-    c->head = c->next = c->where = c->heap = c->tree = NULL;
+    free(c->block_min);
+    free(c->block_arg);
+    c->key = c->block_min = NULL;
+    c->head = c->next = c->where = c->heap = c->tree = c->block_arg = NULL;
 }
 
 size_t grains_calendar_bytes(const grains_calendar *c)
 {
+    if (c->use_blocks)
+        return (size_t)c->blocks * GRAINS_CALENDAR_BLOCK * sizeof *c->key +
+               (size_t)c->top_len * (sizeof *c->block_min + sizeof *c->block_arg);
     if (c->use_tree) return (size_t)c->leaves * (sizeof *c->key + 2 * sizeof *c->tree);
     return (size_t)c->n * (sizeof *c->key + 3 * sizeof(int32_t)) + (size_t)c->nb * sizeof *c->head;
 }
@@ -302,6 +318,10 @@ static void maybe_retune(grains_calendar *c)
 
 void grains_calendar_update(grains_calendar *c, int32_t i, double key)
 {
+    if (c->use_blocks) {
+        grains_calendar_blocks_update(c, i, key);
+        return;
+    }
     if (c->use_tree) {
         c->key[i] = key + 0.0; /* (-0.0 + 0.0 = +0.0: the ranks need the sign bit clear) */
         tree_update(c, i);

@@ -1,5 +1,6 @@
-/* The bucketed calendar against a linear scan: after any sequence of key changes
- * (increases, decreases, ties, infinities, huge keys, width retuning, rebuilds) its
+/* The bucketed calendar, the tournament tree and the blocked calendar (its four-lane
+ * scans and its scalar ones) against a linear scan: after any sequence of key changes
+ * (increases, decreases, ties, infinities, huge keys, width retuning, rebuilds) the
  * next particle is the one with the smallest key, lowest index first among equals. */
 #include "test_support.h"
 
@@ -16,16 +17,35 @@ static int32_t linear_argmin(const double *key, int32_t n)
     return best;
 }
 
+/* the blocked calendar with its scalar scans (test only: the kind given to init is
+ * GRAINS_CALENDAR_BLOCKS, then blocks_avx2 cleared) */
+enum { BLOCKS_SCALAR = 3 };
+
+static int init_kind(grains_calendar *c, int32_t n, int kind)
+{
+    int rc = grains_calendar_init_kind(c, n, kind == BLOCKS_SCALAR ? GRAINS_CALENDAR_BLOCKS : kind);
+    if (rc == 0 && kind == BLOCKS_SCALAR) c->blocks_avx2 = 0;
+    return rc;
+}
+
+/* the blocked calendar holds at most GRAINS_CALENDAR_BLOCKS_MAX particles */
+static int size_too_large(int kind, int32_t n)
+{
+    return (kind == GRAINS_CALENDAR_BLOCKS || kind == BLOCKS_SCALAR) && n > GRAINS_CALENDAR_BLOCKS_MAX;
+}
+
 static void random_updates_kind(int use_tree)
 {
-    int32_t sizes[] = {1, 2, 3, 7, 64, 1000};
+    int32_t sizes[] = {1, 2, 3, 7, 64, 350, 512, 1000};
     grains_rng rng;
     grains_rng_init(&rng, 7, "test-calendar");
     for (size_t s = 0; s < sizeof sizes / sizeof *sizes; ++s) {
         int32_t n = sizes[s];
+        if (size_too_large(use_tree, n)) continue;
         grains_calendar c;
-        assert_int_equal(grains_calendar_init_kind(&c, n, use_tree), 0);
-        assert_int_equal(c.use_tree, use_tree);
+        assert_int_equal(init_kind(&c, n, use_tree), 0);
+        assert_int_equal(c.use_tree, use_tree == GRAINS_CALENDAR_TREE);
+        assert_int_equal(c.use_blocks, use_tree >= GRAINS_CALENDAR_BLOCKS);
         for (int k = 0; k < 20000; ++k) {
             int32_t i = (int32_t)grains_rng_below(&rng, (uint64_t)n);
             double u = grains_rng_uniform(&rng);
@@ -56,13 +76,14 @@ static void check_next(const grains_calendar *c)
  * get earlier ones; the delays change scale so that the width is retuned both ways. */
 static void simulation_like_kind(int use_tree)
 {
-    int32_t sizes[] = {2, 5, 100, 3000};
+    int32_t sizes[] = {2, 5, 100, 350, 3000};
     grains_rng rng;
     grains_rng_init(&rng, 11, "test-calendar-sim");
     for (size_t s = 0; s < sizeof sizes / sizeof *sizes; ++s) {
         int32_t n = sizes[s];
+        if (size_too_large(use_tree, n)) continue;
         grains_calendar c;
-        assert_int_equal(grains_calendar_init_kind(&c, n, use_tree), 0);
+        assert_int_equal(init_kind(&c, n, use_tree), 0);
         for (int32_t i = 0; i < n; ++i) c.key[i] = grains_rng_uniform(&rng);
         grains_calendar_rebuild(&c);
         check_next(&c);
@@ -98,23 +119,34 @@ static void random_updates(void **state) { (void)state; random_updates_kind(0); 
 static void simulation_like(void **state) { (void)state; simulation_like_kind(0); }
 static void tree_random_updates(void **state) { (void)state; random_updates_kind(1); }
 static void tree_simulation_like(void **state) { (void)state; simulation_like_kind(1); }
+static void blocks_random_updates(void **state) { (void)state; random_updates_kind(GRAINS_CALENDAR_BLOCKS); }
+static void blocks_simulation_like(void **state) { (void)state; simulation_like_kind(GRAINS_CALENDAR_BLOCKS); }
+static void blocks_scalar_random_updates(void **state) { (void)state; random_updates_kind(BLOCKS_SCALAR); }
+static void blocks_scalar_simulation_like(void **state) { (void)state; simulation_like_kind(BLOCKS_SCALAR); }
 
-/* The kind chosen by grains_calendar_init, and -0.0 ranked as +0.0 (the tree compares
- * the keys' bit patterns) */
+/* The kind chosen by grains_calendar_init (the blocked calendar up to
+ * GRAINS_CALENDAR_TREE_MAX), and -0.0 ranked as +0.0 by the tree (which compares the
+ * keys' bit patterns) and the blocks alike */
 static void default_kinds(void **state)
 {
     (void)state;
     grains_calendar c;
     assert_int_equal(grains_calendar_init(&c, GRAINS_CALENDAR_TREE_MAX), 0);
-    assert_int_equal(c.use_tree, 1);
-    grains_calendar_update(&c, 3, 0.0);
-    grains_calendar_update(&c, 1, -0.0);
-    assert_int_equal(grains_calendar_next(&c), 1); /* a tie at zero: the lower index */
-    grains_calendar_update(&c, 0, 1e-300);
-    assert_int_equal(grains_calendar_next(&c), 1);
+    assert_int_equal(c.use_blocks, 1);
+    assert_int_equal(c.use_tree, 0);
     grains_calendar_free(&c);
+    for (int kind = GRAINS_CALENDAR_TREE; kind <= BLOCKS_SCALAR; ++kind) {
+        assert_int_equal(init_kind(&c, GRAINS_CALENDAR_TREE_MAX, kind), 0);
+        grains_calendar_update(&c, 3, 0.0);
+        grains_calendar_update(&c, 1, -0.0);
+        assert_int_equal(grains_calendar_next(&c), 1); /* a tie at zero: the lower index */
+        grains_calendar_update(&c, 0, 1e-300);
+        assert_int_equal(grains_calendar_next(&c), 1);
+        grains_calendar_free(&c);
+    }
     assert_int_equal(grains_calendar_init(&c, GRAINS_CALENDAR_TREE_MAX + 1), 0);
     assert_int_equal(c.use_tree, 0);
+    assert_int_equal(c.use_blocks, 0);
     grains_calendar_free(&c);
 }
 
@@ -122,6 +154,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(random_updates), cmocka_unit_test(simulation_like),
                                        cmocka_unit_test(tree_random_updates), cmocka_unit_test(tree_simulation_like),
-                                       cmocka_unit_test(default_kinds)};
+                                       cmocka_unit_test(blocks_random_updates), cmocka_unit_test(blocks_simulation_like),
+                                       cmocka_unit_test(blocks_scalar_random_updates),
+                                       cmocka_unit_test(blocks_scalar_simulation_like), cmocka_unit_test(default_kinds)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

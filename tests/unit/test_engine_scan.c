@@ -20,7 +20,8 @@
 
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
-enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR, ONE_PASS_AGAINST_SCALAR };
+enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR, ONE_PASS_AGAINST_SCALAR,
+       OTHER_TREE_CALENDAR, OTHER_SCALAR_BLOCKS };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -51,11 +52,24 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         grains_sim_repredict_all(&simple);
     }
     else if (other == OTHER_REFERENCE_SCANS) simple.scan_fast = 0;
-    else {
-        /* the bucketed calendar instead of the tournament tree of small systems */
-        assert_int_equal(fast.calendar.use_tree, 1);
+    else if (other == OTHER_SCALAR_BLOCKS) {
+        /* the blocked calendar's scalar scans instead of its four-lane ones */
+        assert_int_equal(fast.calendar.use_blocks, 1);
+        if (!fast.calendar.blocks_avx2) {
+            grains_sim_free(&fast);
+            grains_sim_free(&simple);
+            skip(); /* no AVX2: both would run the scalar scans */
+        }
+        simple.calendar.blocks_avx2 = 0;
+    } else {
+        /* the bucketed calendar or the tournament tree instead of the blocked calendar
+         * of small systems */
+        assert_int_equal(fast.calendar.use_blocks, 1);
         grains_calendar_free(&simple.calendar);
-        assert_int_equal(grains_calendar_init_kind(&simple.calendar, n, 0), 0);
+        assert_int_equal(grains_calendar_init_kind(&simple.calendar, n,
+                                                   other == OTHER_TREE_CALENDAR ? GRAINS_CALENDAR_TREE
+                                                                                : GRAINS_CALENDAR_BUCKETS),
+                         0);
         memcpy(simple.calendar.key, fast.calendar.key, (size_t)n * sizeof *fast.calendar.key);
         grains_calendar_rebuild(&simple.calendar);
     }
@@ -72,7 +86,9 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         assert_int_equal(a, b);
         if (fi != si || fj != sj || fast.time != simple.time)
             fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
-                     kernels ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans" : "bucketed calendar",
+                     kernels ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans"
+                     : other == OTHER_TREE_CALENDAR ? "tournament tree"
+                     : other == OTHER_SCALAR_BLOCKS ? "scalar blocks" : "bucketed calendar",
                      si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
@@ -99,11 +115,17 @@ static void compare_scans(grains_box_kind box, int32_t n, double phi, double eta
     compare_with(box, n, phi, eta, occupancy, horizon, seed, OTHER_REFERENCE_SCANS);
 }
 
-/* the tournament tree of small systems (n <= GRAINS_CALENDAR_TREE_MAX) against the
- * bucketed calendar: the same (key, index) order, so the same events to the bit */
+/* the blocked calendar of small systems (n <= GRAINS_CALENDAR_TREE_MAX) against the
+ * bucketed calendar, the tournament tree and its own scalar form: the same (key, index)
+ * order, so the same events to the bit */
 static void calendar_kinds_periodic(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.05, 0.5, 0.0, INFINITY, 31, OTHER_BUCKETED_CALENDAR); }
 static void calendar_kinds_circle(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 350, 0.1, 0.6, 0.0, INFINITY, 32, OTHER_BUCKETED_CALENDAR); }
 static void calendar_kinds_horizon(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 500, 0.1, 0.9, 0.3, 0.05, 33, OTHER_BUCKETED_CALENDAR); }
+static void calendar_tree_periodic(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.05, 0.5, 0.0, INFINITY, 34, OTHER_TREE_CALENDAR); }
+static void calendar_tree_crowded_circle(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 350, 0.2, 0.8, 7.0, INFINITY, 35, OTHER_TREE_CALENDAR); }
+static void calendar_tree_horizon(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 512, 0.1, 0.9, 0.3, 0.05, 36, OTHER_TREE_CALENDAR); }
+static void calendar_tree_small(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 37, OTHER_TREE_CALENDAR); }
+static void calendar_blocks_scalar(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.1, 0.7, 0.0, INFINITY, 38, OTHER_SCALAR_BLOCKS); }
 
 static void fast_scans_periodic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 3000, 0.05, 1.0, 0.0, INFINITY, 21); }
 static void fast_scans_dense_inelastic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 22); }
@@ -330,6 +352,11 @@ int main(void)
         cmocka_unit_test(calendar_kinds_periodic),
         cmocka_unit_test(calendar_kinds_circle),
         cmocka_unit_test(calendar_kinds_horizon),
+        cmocka_unit_test(calendar_tree_periodic),
+        cmocka_unit_test(calendar_tree_crowded_circle),
+        cmocka_unit_test(calendar_tree_horizon),
+        cmocka_unit_test(calendar_tree_small),
+        cmocka_unit_test(calendar_blocks_scalar),
         cmocka_unit_test(repredict_periodic),
         cmocka_unit_test(repredict_sparse_periodic),
         cmocka_unit_test(repredict_sparse_circle),

@@ -1,0 +1,179 @@
+/* The blocked calendar of small systems (include/grains/calendar.h, use_blocks = 1).
+ *
+ * The keys in blocks of GRAINS_CALENDAR_BLOCK = 32; each block's earliest key and its
+ * particle are kept (block_min, block_arg, 16 of them: n <= 512). A change rescans the
+ * changed key's block (eight AVX2 minima, then the compares that find the first lane
+ * holding it) and, only when the earliest particle was in that block, the 16 block
+ * minima the same way; no branch depends on where the minimum is. The order is the
+ * tournament tree's, (key, index): within a block the first lane holding the minimum
+ * is the lowest index among equal keys, and among the blocks the first one holding it
+ * has the lowest such index. 2point-0.01 (N = 350): ~100 instructions a change against
+ * the tree's ~190 (docs/performance.md, session 8); the tree stays as the reference
+ * (test_calendar, test_engine_scan), and so does the scalar form of these scans
+ * (blocks_avx2 = 0, machines without AVX2), which always rescans the minima. */
+#include "calendar_blocks.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+enum { BLOCK = GRAINS_CALENDAR_BLOCK, TOP = GRAINS_CALENDAR_BLOCKS_MAX / GRAINS_CALENDAR_BLOCK };
+
+/* The earliest of k[0 .. len-1] (first position among equal keys). */
+static inline int32_t first_min_scalar(const double *k, int32_t len)
+{
+    int32_t a = 0;
+    for (int32_t q = 1; q < len; ++q)
+        if (k[q] < k[a]) a = q;
+    return a;
+}
+
+static void block_scalar(grains_calendar *c, int32_t b)
+{
+    int32_t a = first_min_scalar(c->key + (size_t)b * BLOCK, BLOCK);
+    c->block_min[b] = c->key[b * BLOCK + a];
+    c->block_arg[b] = b * BLOCK + a;
+}
+
+static void top_scalar(grains_calendar *c)
+{
+    c->top = c->block_arg[first_min_scalar(c->block_min, c->top_len)];
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+
+static int avx2_available(void)
+{
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2");
+}
+
+/* the minimum of the four lanes of m, in every lane */
+static inline __attribute__((target("avx2"), always_inline)) __m256d all_lanes_min(__m256d m)
+{
+    m = _mm256_min_pd(m, _mm256_permute2f128_pd(m, m, 1));
+    return _mm256_min_pd(m, _mm256_permute_pd(m, 5));
+}
+
+static inline __attribute__((target("avx2"), always_inline)) unsigned equal_lanes(__m256d v, __m256d m)
+{
+    return (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(v, m, _CMP_EQ_OQ));
+}
+
+/* a[at] = x written as the whole aligned 32-byte group of four holding it (a load, a
+ * blend, a store): the block's vector loads that follow then take the group from the
+ * store as it is (a 32-byte load over a pending 8-byte store would wait for it to
+ * complete: measured 0.94 of the tree's speed that way, 1.06 with the groups). */
+static inline __attribute__((target("avx2"), always_inline)) void set_in_group(double *a, int32_t at, double x)
+{
+    static const int64_t one_lane[4][4] = {{-1, 0, 0, 0}, {0, -1, 0, 0}, {0, 0, -1, 0}, {0, 0, 0, -1}};
+    double *g = a + (at & ~3);
+    __m256d lane = _mm256_castsi256_pd(_mm256_loadu_si256((const __m256i *)one_lane[at & 3]));
+    _mm256_store_pd(g, _mm256_blendv_pd(_mm256_load_pd(g), _mm256_set1_pd(x), lane));
+}
+
+/* The minimum of the 4 v lanes of k[0 .. 4 v - 1] and its first position (v a
+ * constant: the loops unroll; keys are not NaN, so min_pd is the exact minimum and the
+ * compare finds it again). */
+static inline __attribute__((target("avx2"), always_inline)) double first_min_avx2(const double *k, int v,
+                                                                                     int32_t *pos)
+{
+    __m256d m = _mm256_load_pd(k);
+#pragma GCC unroll 8
+    for (int q = 1; q < v; ++q) m = _mm256_min_pd(m, _mm256_load_pd(k + 4 * q));
+    m = all_lanes_min(m);
+    uint64_t lanes = 0;
+#pragma GCC unroll 8
+    for (int q = 0; q < v; ++q) lanes |= (uint64_t)equal_lanes(_mm256_load_pd(k + 4 * q), m) << (4 * q);
+    *pos = __builtin_ctzll(lanes);
+    return _mm256_cvtsd_f64(m);
+}
+
+static inline __attribute__((target("avx2"), always_inline)) void block_avx2(grains_calendar *c, int32_t b)
+{
+    int32_t pos;
+    double m = first_min_avx2(c->key + (size_t)b * BLOCK, BLOCK / 4, &pos);
+    set_in_group(c->block_min, b, m);
+    c->block_arg[b] = b * BLOCK + pos;
+}
+
+static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grains_calendar *c)
+{
+    int32_t pos;
+    first_min_avx2(c->block_min, TOP / 4, &pos);
+    c->top = c->block_arg[pos];
+}
+
+/* Only block b changed. If the earliest particle was elsewhere, its block's minimum is
+ * as it was: the new earliest is the earlier of it and block b's (no scan of the
+ * minima; most kicked disks and collision partners). If it was in block b, block b's
+ * new minimum is still the earliest when not later than the old earliest key (the
+ * other blocks hold no earlier key, and equal keys only at higher indices); else
+ * (the earliest disk's own key grew: the event just processed) the minima are scanned. */
+static __attribute__((target("avx2"))) void update_avx2(grains_calendar *c, int32_t i, double key)
+{
+    const int32_t b = i / BLOCK, top = c->top;
+    const double top_key = c->key[top];
+    set_in_group(c->key, i, key);
+    block_avx2(c, b);
+    const double bmin = c->block_min[b];
+    const int32_t barg = c->block_arg[b];
+    if (top / BLOCK != b) c->top = bmin < top_key || (bmin == top_key && barg < top) ? barg : top;
+    else if (bmin <= top_key) c->top = barg;
+    else top_avx2(c);
+}
+
+static __attribute__((target("avx2"))) void rebuild_avx2(grains_calendar *c)
+{
+    for (int32_t b = 0; b < c->blocks; ++b) block_avx2(c, b);
+    top_avx2(c);
+}
+#else
+static int avx2_available(void) { return 0; }
+static void update_avx2(grains_calendar *c, int32_t i, double key) { (void)c; (void)i; (void)key; }
+static void rebuild_avx2(grains_calendar *c) { (void)c; }
+#endif
+
+int grains_calendar_blocks_init(grains_calendar *c, int32_t n)
+{
+    if (n > GRAINS_CALENDAR_BLOCKS_MAX) return -1;
+    int32_t blocks = n > 0 ? (n + BLOCK - 1) / BLOCK : 1;
+    int32_t top_len = TOP; /* (the block minima's scan of fixed length: its loops unroll) */
+    *c = (grains_calendar){.n = n, .use_blocks = 1, .blocks_avx2 = avx2_available(), .blocks = blocks,
+                           .top_len = top_len};
+    /* (32-byte aligned for the vector loads; both sizes are multiples of 32) */
+    c->key = aligned_alloc(32, sizeof *c->key * (size_t)blocks * BLOCK);
+    c->block_min = aligned_alloc(32, sizeof *c->block_min * (size_t)top_len);
+    c->block_arg = malloc(sizeof *c->block_arg * (size_t)top_len);
+    if (!c->key || !c->block_min || !c->block_arg) return -1;
+    for (int32_t i = 0; i < blocks * BLOCK; ++i) c->key[i] = INFINITY; /* padding: never first */
+    for (int32_t b = 0; b < top_len; ++b) {
+        c->block_min[b] = INFINITY;
+        c->block_arg[b] = b * BLOCK;
+    }
+    grains_calendar_blocks_rebuild(c);
+    return 0;
+}
+
+void grains_calendar_blocks_rebuild(grains_calendar *c)
+{
+    if (c->blocks_avx2) {
+        rebuild_avx2(c);
+        return;
+    }
+    for (int32_t b = 0; b < c->blocks; ++b) block_scalar(c, b);
+    top_scalar(c);
+}
+
+void grains_calendar_blocks_update(grains_calendar *c, int32_t i, double key)
+{
+    key += 0.0; /* (-0.0 as +0.0, as the tree ranks it) */
+    if (key == c->key[i]) return; /* the same (key, index) order (central-disc: most kicked disks) */
+    if (c->blocks_avx2) {
+        update_avx2(c, i, key);
+        return;
+    }
+    c->key[i] = key;
+    block_scalar(c, i / BLOCK);
+    top_scalar(c);
+}
