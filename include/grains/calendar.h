@@ -20,9 +20,9 @@
  * cost more than the walk).
  *
  * Small systems (n <= GRAINS_CALENDAR_TREE_MAX = 512) use the blocked form instead
- * (calendar_blocks.c), the same order: the keys in blocks of 32, each block's earliest
- * kept; a change rescans its block (eight AVX2 minima and compares) and, only where
- * the earliest particle's block changed, the 16 block minima: ~60-100 instructions
+ * (calendar_blocks.c), the same order: the keys in blocks of 16, each block's earliest
+ * kept; a change rescans its block (four AVX2 minima and compares) and, only where
+ * the earliest particle's block changed, the block minima: ~50-100 instructions
  * without a branch on the keys, against the tournament tree's ~190 (a climb of log2(n)
  * levels with a 96-bit comparison each: tree[k] is the earlier of its two children's
  * particles, leaves are the particles). The tree is kept (GRAINS_CALENDAR_TREE) as a
@@ -78,8 +78,8 @@ typedef struct grains_calendar {
 } grains_calendar;
 
 /* the keys of one block of the blocked calendar */
-#define GRAINS_CALENDAR_BLOCK 32
-/* the largest n of the blocked calendar (16 blocks) */
+#define GRAINS_CALENDAR_BLOCK 16
+/* the largest n of the blocked calendar (32 blocks) */
 #define GRAINS_CALENDAR_BLOCKS_MAX 512
 
 /* the kinds of grains_calendar_init_kind */

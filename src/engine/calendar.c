@@ -316,12 +316,10 @@ static void maybe_retune(grains_calendar *c)
     rebuild_with_width(c);
 }
 
-void grains_calendar_update(grains_calendar *c, int32_t i, double key)
+/* The tree's and the bucketed form's update: a function of its own, so that the
+ * blocked form's calls (grains_calendar_update) do not save this one's registers. */
+static __attribute__((noinline)) void update_tree_or_buckets(grains_calendar *c, int32_t i, double key)
 {
-    if (c->use_blocks) {
-        grains_calendar_blocks_update(c, i, key);
-        return;
-    }
     if (c->use_tree) {
         c->key[i] = key + 0.0; /* (-0.0 + 0.0 = +0.0: the ranks need the sign bit clear) */
         tree_update(c, i);
@@ -354,4 +352,11 @@ void grains_calendar_update(grains_calendar *c, int32_t i, double key)
     if (c->heap_n == 0) load(c);
     if (++c->updates >= 4 * (int64_t)c->n + 4096) maybe_retune(c);
     c->top = c->heap_n > 0 ? c->heap[0] : 0;
+}
+
+void grains_calendar_update(grains_calendar *c, int32_t i, double key)
+{
+    if (!c->use_blocks) update_tree_or_buckets(c, i, key);
+    else if (c->blocks_avx2) grains_calendar_blocks_update_avx2(c, i, key);
+    else grains_calendar_blocks_update(c, i, key);
 }

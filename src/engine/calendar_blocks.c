@@ -1,10 +1,10 @@
 /* The blocked calendar of small systems (include/grains/calendar.h, use_blocks = 1).
  *
- * The keys in blocks of GRAINS_CALENDAR_BLOCK = 32; each block's earliest key and its
- * particle are kept (block_min, block_arg, 16 of them: n <= 512). A change rescans the
- * changed key's block (eight AVX2 minima, then the compares that find the first lane
- * holding it) and, only when the earliest particle was in that block, the 16 block
- * minima the same way; no branch depends on where the minimum is. The order is the
+ * The keys in blocks of GRAINS_CALENDAR_BLOCK = 16; each block's earliest key and its
+ * particle are kept (block_min, block_arg: up to 32 of them, n <= 512; padded to a
+ * multiple of 4). A change rescans the changed key's block (four AVX2 minima, then
+ * the compares that find the first lane holding it) and, only when the earliest
+ * particle was in that block, the block minima the same way (N = 350: 22, padded to 24); no branch depends on where the minimum is. The order is the
  * tournament tree's, (key, index): within a block the first lane holding the minimum
  * is the lowest index among equal keys, and among the blocks the first one holding it
  * has the lowest such index. 2point-0.01 (N = 350): ~100 instructions a change against
@@ -16,7 +16,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-enum { BLOCK = GRAINS_CALENDAR_BLOCK, TOP = GRAINS_CALENDAR_BLOCKS_MAX / GRAINS_CALENDAR_BLOCK };
+enum { BLOCK = GRAINS_CALENDAR_BLOCK };
 
 /* The earliest of k[0 .. len-1] (first position among equal keys). */
 static inline int32_t first_min_scalar(const double *k, int32_t len)
@@ -97,10 +97,22 @@ static inline __attribute__((target("avx2"), always_inline)) void block_avx2(gra
     c->block_arg[b] = b * BLOCK + pos;
 }
 
+/* The block minima's scan, unrolled for each count of vectors (a switch on a count
+ * fixed at init: always predicted). */
 static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grains_calendar *c)
 {
     int32_t pos;
-    first_min_avx2(c->block_min, TOP / 4, &pos);
+    const double *t = c->block_min;
+    switch ((uint32_t)c->top_len / 4) {
+    case 1: first_min_avx2(t, 1, &pos); break;
+    case 2: first_min_avx2(t, 2, &pos); break;
+    case 3: first_min_avx2(t, 3, &pos); break;
+    case 4: first_min_avx2(t, 4, &pos); break;
+    case 5: first_min_avx2(t, 5, &pos); break;
+    case 6: first_min_avx2(t, 6, &pos); break;
+    case 7: first_min_avx2(t, 7, &pos); break;
+    default: first_min_avx2(t, 8, &pos); break;
+    }
     c->top = c->block_arg[pos];
 }
 
@@ -110,15 +122,17 @@ static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grain
  * new minimum is still the earliest when not later than the old earliest key (the
  * other blocks hold no earlier key, and equal keys only at higher indices); else
  * (the earliest disk's own key grew: the event just processed) the minima are scanned. */
-static __attribute__((target("avx2"))) void update_avx2(grains_calendar *c, int32_t i, double key)
+__attribute__((target("avx2"))) void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key)
 {
-    const int32_t b = i / BLOCK, top = c->top;
+    key += 0.0; /* (-0.0 as +0.0, as the tree ranks it) */
+    if (key == c->key[i]) return; /* the same (key, index) order (central-disc: most kicked disks) */
+    const int32_t b = (int32_t)((uint32_t)i / BLOCK) /* (i >= 0: a shift) */, top = c->top;
     const double top_key = c->key[top];
     set_in_group(c->key, i, key);
     block_avx2(c, b);
     const double bmin = c->block_min[b];
     const int32_t barg = c->block_arg[b];
-    if (top / BLOCK != b) c->top = bmin < top_key || (bmin == top_key && barg < top) ? barg : top;
+    if ((int32_t)((uint32_t)top / BLOCK) != b) c->top = bmin < top_key || (bmin == top_key && barg < top) ? barg : top;
     else if (bmin <= top_key) c->top = barg;
     else top_avx2(c);
 }
@@ -130,7 +144,10 @@ static __attribute__((target("avx2"))) void rebuild_avx2(grains_calendar *c)
 }
 #else
 static int avx2_available(void) { return 0; }
-static void update_avx2(grains_calendar *c, int32_t i, double key) { (void)c; (void)i; (void)key; }
+void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key)
+{
+    grains_calendar_blocks_update(c, i, key);
+}
 static void rebuild_avx2(grains_calendar *c) { (void)c; }
 #endif
 
@@ -138,7 +155,7 @@ int grains_calendar_blocks_init(grains_calendar *c, int32_t n)
 {
     if (n > GRAINS_CALENDAR_BLOCKS_MAX) return -1;
     int32_t blocks = n > 0 ? (n + BLOCK - 1) / BLOCK : 1;
-    int32_t top_len = TOP; /* (the block minima's scan of fixed length: its loops unroll) */
+    int32_t top_len = (blocks + 3) & ~3; /* <= 32 */
     *c = (grains_calendar){.n = n, .use_blocks = 1, .blocks_avx2 = avx2_available(), .blocks = blocks,
                            .top_len = top_len};
     /* (32-byte aligned for the vector loads; both sizes are multiples of 32) */
@@ -168,11 +185,7 @@ void grains_calendar_blocks_rebuild(grains_calendar *c)
 void grains_calendar_blocks_update(grains_calendar *c, int32_t i, double key)
 {
     key += 0.0; /* (-0.0 as +0.0, as the tree ranks it) */
-    if (key == c->key[i]) return; /* the same (key, index) order (central-disc: most kicked disks) */
-    if (c->blocks_avx2) {
-        update_avx2(c, i, key);
-        return;
-    }
+    if (key == c->key[i]) return; /* the same (key, index) order */
     c->key[i] = key;
     block_scalar(c, i / BLOCK);
     top_scalar(c);

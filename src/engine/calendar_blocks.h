@@ -7,6 +7,9 @@
 /* -1 if out of memory (then grains_calendar_free releases what was taken). */
 int grains_calendar_blocks_init(grains_calendar *c, int32_t n);
 void grains_calendar_blocks_rebuild(grains_calendar *c);
+/* the scalar form (blocks_avx2 = 0) */
 void grains_calendar_blocks_update(grains_calendar *c, int32_t i, double key);
+/* the four-lane form (blocks_avx2 = 1, only on machines with AVX2) */
+void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key);
 
 #endif
