@@ -97,44 +97,65 @@ static inline __attribute__((target("avx2"), always_inline)) void block_avx2(gra
     c->block_arg[b] = b * BLOCK + pos;
 }
 
-/* The block minima's scan, unrolled for each count of vectors (a switch on a count
- * fixed at init: always predicted). */
-static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grains_calendar *c)
+/* The earliest of the block minima and its block (the first among equal ones): the
+ * scan unrolled for each count of vectors (a switch on a count fixed at init: always
+ * predicted). */
+static inline __attribute__((target("avx2"), always_inline)) double top_block_avx2(const grains_calendar *c,
+                                                                                     int32_t *block)
 {
-    int32_t pos;
     const double *t = c->block_min;
     switch ((uint32_t)c->top_len / 4) {
-    case 1: first_min_avx2(t, 1, &pos); break;
-    case 2: first_min_avx2(t, 2, &pos); break;
-    case 3: first_min_avx2(t, 3, &pos); break;
-    case 4: first_min_avx2(t, 4, &pos); break;
-    case 5: first_min_avx2(t, 5, &pos); break;
-    case 6: first_min_avx2(t, 6, &pos); break;
-    case 7: first_min_avx2(t, 7, &pos); break;
-    default: first_min_avx2(t, 8, &pos); break;
+    case 1: return first_min_avx2(t, 1, block);
+    case 2: return first_min_avx2(t, 2, block);
+    case 3: return first_min_avx2(t, 3, block);
+    case 4: return first_min_avx2(t, 4, block);
+    case 5: return first_min_avx2(t, 5, block);
+    case 6: return first_min_avx2(t, 6, block);
+    case 7: return first_min_avx2(t, 7, block);
+    default: return first_min_avx2(t, 8, block);
     }
-    c->top = c->block_arg[pos];
+}
+
+static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grains_calendar *c)
+{
+    int32_t block;
+    top_block_avx2(c, &block);
+    c->top = c->block_arg[block];
 }
 
 /* Only block b changed. If the earliest particle was elsewhere, its block's minimum is
  * as it was: the new earliest is the earlier of it and block b's (no scan of the
  * minima; most kicked disks and collision partners). If it was in block b, block b's
  * new minimum is still the earliest when not later than the old earliest key (the
- * other blocks hold no earlier key, and equal keys only at higher indices); else
- * (the earliest disk's own key grew: the event just processed) the minima are scanned. */
+ * other blocks hold no earlier key, and equal keys only at higher indices), unless it
+ * is the earliest disk whose key grew (the event just processed): then the earliest is the
+ * earlier of block b's new minimum and the earliest of the other blocks, whose scan
+ * (block b's minimum set to +inf first) does not wait for block b's: the two scans
+ * overlap. The next event waits for this update, so its latency counts: measured
+ * 0.9x of the time of scanning block b first, then all the minima. */
 __attribute__((target("avx2"))) void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key)
 {
     key += 0.0; /* (-0.0 as +0.0, as the tree ranks it) */
     if (key == c->key[i]) return; /* the same (key, index) order (central-disc: most kicked disks) */
     const int32_t b = (int32_t)((uint32_t)i / BLOCK) /* (i >= 0: a shift) */, top = c->top;
     const double top_key = c->key[top];
+    const int top_here = (int32_t)((uint32_t)top / BLOCK) == b;
     set_in_group(c->key, i, key);
+    if (i == top && key > top_key) {
+        set_in_group(c->block_min, b, INFINITY);
+        int32_t other, pos;
+        const double omin = top_block_avx2(c, &other);
+        const double bmin = first_min_avx2(c->key + (size_t)b * BLOCK, BLOCK / 4, &pos);
+        set_in_group(c->block_min, b, bmin);
+        c->block_arg[b] = b * BLOCK + pos;
+        c->top = bmin < omin || (bmin == omin && b < other) ? b * BLOCK + pos : c->block_arg[other];
+        return;
+    }
     block_avx2(c, b);
     const double bmin = c->block_min[b];
     const int32_t barg = c->block_arg[b];
-    if ((int32_t)((uint32_t)top / BLOCK) != b) c->top = bmin < top_key || (bmin == top_key && barg < top) ? barg : top;
-    else if (bmin <= top_key) c->top = barg;
-    else top_avx2(c);
+    if (!top_here) c->top = bmin < top_key || (bmin == top_key && barg < top) ? barg : top;
+    else c->top = barg; /* (the earliest's block, its key not later than the earliest key before) */
 }
 
 static __attribute__((target("avx2"))) void rebuild_avx2(grains_calendar *c)
