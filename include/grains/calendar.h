@@ -75,6 +75,11 @@ typedef struct grains_calendar {
     int32_t blocks, top_len;
     double *block_min;
     int32_t *block_arg;
+    /* grains_calendar_prepare_top_change's results, for the next update if it is of
+     * prep_top (-1: none): the earliest key among the other blocks' minima and its
+     * block, the earliest of prep_top's block without it and its lane */
+    int32_t prep_top, prep_other, prep_rest_lane;
+    double prep_other_min, prep_rest_min;
 } grains_calendar;
 
 /* the keys of one block of the blocked calendar */
@@ -95,6 +100,12 @@ void grains_calendar_free(grains_calendar *c);
 
 /* Set the key (>= 0, not NaN) of particle i and restore the order. */
 void grains_calendar_update(grains_calendar *c, int32_t i, double key);
+
+/* The earliest particle's key is about to change (a particle event begins): the blocked
+ * calendar finds now what does not depend on the new key (the earliest of the others),
+ * so that the update, which the next event waits for, is a few comparisons. Changes no
+ * order: any other update first, or a rebuild, discards it. A no-op for the other kinds. */
+void grains_calendar_prepare_top_change(grains_calendar *c);
 
 /* Rebuild from the keys (O(N)), after setting c->key[] directly. */
 void grains_calendar_rebuild(grains_calendar *c);

@@ -354,6 +354,11 @@ static __attribute__((noinline)) void update_tree_or_buckets(grains_calendar *c,
     c->top = c->heap_n > 0 ? c->heap[0] : 0;
 }
 
+void grains_calendar_prepare_top_change(grains_calendar *c)
+{
+    if (c->use_blocks && c->blocks_avx2) grains_calendar_blocks_prepare_avx2(c);
+}
+
 void grains_calendar_update(grains_calendar *c, int32_t i, double key)
 {
     if (!c->use_blocks) update_tree_or_buckets(c, i, key);

@@ -133,14 +133,59 @@ static inline __attribute__((target("avx2"), always_inline)) void top_avx2(grain
  * (block b's minimum set to +inf first) does not wait for block b's: the two scans
  * overlap. The next event waits for this update, so its latency counts: measured
  * 0.9x of the time of scanning block b first, then all the minima. */
+/* The earliest particle's key is about to change: the earliest of the other blocks'
+ * minima (block b's set to +inf for the scan, then restored) and the earliest of block
+ * b without the earliest particle (its key likewise), neither depending on the new key. */
+__attribute__((target("avx2"))) void grains_calendar_blocks_prepare_avx2(grains_calendar *c)
+{
+    const int32_t top = c->top, b = (int32_t)((uint32_t)top / BLOCK);
+    const double top_key = c->key[top];
+    int32_t other, lane;
+    set_in_group(c->block_min, b, INFINITY);
+    c->prep_other_min = top_block_avx2(c, &other);
+    set_in_group(c->block_min, b, top_key);
+    set_in_group(c->key, top, INFINITY);
+    c->prep_rest_min = first_min_avx2(c->key + (size_t)b * BLOCK, BLOCK / 4, &lane);
+    set_in_group(c->key, top, top_key);
+    c->prep_other = other;
+    c->prep_rest_lane = lane;
+    c->prep_top = top;
+}
+
+/* Only block b changed. The earliest particle's change after
+ * grains_calendar_blocks_prepare_avx2: block b's new minimum is the earlier of the new
+ * key and the rest of the block (ties to the lower lane), the earliest overall the
+ * earlier of that and the other blocks' (ties to the lower block). Else, if the
+ * earliest particle was elsewhere, its block's minimum is as it was: the new earliest
+ * is the earlier of it and block b's (no scan of the minima; most kicked disks and
+ * collision partners). If it was in block b, block b's new minimum is still the
+ * earliest when not later than the old earliest key (the other blocks hold no earlier
+ * key, and equal keys only at higher indices), unless it is the earliest disk whose key
+ * grew: then the earliest is the earlier of block b's new minimum and the earliest of
+ * the other blocks, whose scan (block b's minimum set to +inf first) does not wait for
+ * block b's: the two scans overlap. The next event waits for this update, so its
+ * latency counts (docs/performance.md, session 8). */
 __attribute__((target("avx2"))) void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key)
 {
     key += 0.0; /* (-0.0 as +0.0, as the tree ranks it) */
+    const int32_t prepared = c->prep_top;
+    c->prep_top = -1;
     if (key == c->key[i]) return; /* the same (key, index) order (central-disc: most kicked disks) */
     const int32_t b = (int32_t)((uint32_t)i / BLOCK) /* (i >= 0: a shift) */, top = c->top;
-    const double top_key = c->key[top];
-    const int top_here = (int32_t)((uint32_t)top / BLOCK) == b;
+    const double top_key = c->key[top]; /* (before the store: i may be top) */
     set_in_group(c->key, i, key);
+    if (i == prepared) {
+        const int32_t lane = i & (BLOCK - 1);
+        const int take = key < c->prep_rest_min || (key == c->prep_rest_min && lane < c->prep_rest_lane);
+        const double bmin = take ? key : c->prep_rest_min;
+        const int32_t barg = b * BLOCK + (take ? lane : c->prep_rest_lane), other = c->prep_other;
+        const double omin = c->prep_other_min;
+        set_in_group(c->block_min, b, bmin);
+        c->block_arg[b] = barg;
+        c->top = bmin < omin || (bmin == omin && b < other) ? barg : c->block_arg[other];
+        return;
+    }
+    const int top_here = (int32_t)((uint32_t)top / BLOCK) == b;
     if (i == top && key > top_key) {
         set_in_group(c->block_min, b, INFINITY);
         int32_t other, pos;
@@ -160,6 +205,7 @@ __attribute__((target("avx2"))) void grains_calendar_blocks_update_avx2(grains_c
 
 static __attribute__((target("avx2"))) void rebuild_avx2(grains_calendar *c)
 {
+    c->prep_top = -1;
     for (int32_t b = 0; b < c->blocks; ++b) block_avx2(c, b);
     top_avx2(c);
 }
@@ -170,6 +216,7 @@ void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double ke
     grains_calendar_blocks_update(c, i, key);
 }
 static void rebuild_avx2(grains_calendar *c) { (void)c; }
+void grains_calendar_blocks_prepare_avx2(grains_calendar *c) { (void)c; }
 #endif
 
 int grains_calendar_blocks_init(grains_calendar *c, int32_t n)
@@ -178,7 +225,7 @@ int grains_calendar_blocks_init(grains_calendar *c, int32_t n)
     int32_t blocks = n > 0 ? (n + BLOCK - 1) / BLOCK : 1;
     int32_t top_len = (blocks + 3) & ~3; /* <= 32 */
     *c = (grains_calendar){.n = n, .use_blocks = 1, .blocks_avx2 = avx2_available(), .blocks = blocks,
-                           .top_len = top_len};
+                           .top_len = top_len, .prep_top = -1};
     /* (32-byte aligned for the vector loads; both sizes are multiples of 32) */
     c->key = aligned_alloc(32, sizeof *c->key * (size_t)blocks * BLOCK);
     c->block_min = aligned_alloc(32, sizeof *c->block_min * (size_t)top_len);

@@ -11,5 +11,7 @@ void grains_calendar_blocks_rebuild(grains_calendar *c);
 void grains_calendar_blocks_update(grains_calendar *c, int32_t i, double key);
 /* the four-lane form (blocks_avx2 = 1, only on machines with AVX2) */
 void grains_calendar_blocks_update_avx2(grains_calendar *c, int32_t i, double key);
+/* grains_calendar_prepare_top_change for the four-lane form */
+void grains_calendar_blocks_prepare_avx2(grains_calendar *c);
 
 #endif

@@ -964,6 +964,9 @@ static int process_next_event(grains_sim *sim, int32_t *ei, int32_t *ej)
         return 3;
     }
     if (t_particle == INFINITY) return -1; /* nothing will ever happen */
+    /* every particle event's first calendar update is of disk i: what the new order
+     * needs besides i's new key is found now, off the path the next event waits on */
+    grains_calendar_prepare_top_change(&sim->calendar);
     sim->time = t_particle;
     sim->events++;
     grains_particle *p = &sim->p[i];

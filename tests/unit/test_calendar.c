@@ -100,6 +100,21 @@ static void simulation_like_kind(int use_tree)
             double scale = (k / 15000) % 2 ? 1e-4 : 10.0; /* crowded, then sparse */
             double u = grains_rng_uniform(&rng);
             double key = u < 0.02 ? INFINITY : u < 0.04 ? now + 1e300 : now + scale * grains_rng_uniform(&rng);
+            /* as the engine does at a particle event (the blocked calendar then updates
+             * the earliest from what it found); sometimes another disk changes first, or
+             * the same key is set again, which must discard it */
+            grains_calendar_prepare_top_change(&c);
+            if (k % 7 == 3) {
+                int32_t j = (int32_t)grains_rng_below(&rng, (uint64_t)n);
+                /* (the same key; earlier than the earliest, so j comes first; later) */
+                double kj = k % 14 == 3 ? c.key[j] : k % 21 == 10 ? 0.5 * now : now + scale * grains_rng_uniform(&rng);
+                grains_calendar_update(&c, j, kj);
+                check_next(&c);
+                if (kj < now) { /* j, now the earliest, changes again before i */
+                    grains_calendar_update(&c, j, now + scale * grains_rng_uniform(&rng));
+                    check_next(&c);
+                }
+            }
             grains_calendar_update(&c, i, key);
             check_next(&c);
             if (u > 0.7) { /* a tie with a partner, or an earlier prediction for another */
