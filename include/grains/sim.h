@@ -227,6 +227,12 @@ typedef struct grains_sim {
      * shifts stored. The same pairs in the same order through the same kernel, the same
      * bits (tests/unit/test_engine_scan.c compares the trajectories). */
     int scan_fast;
+    /* 1 (the default): a disk's next cell crossing is predicted without a branch on the
+     * signs of its velocity (both walls' times selected, not branched to: a disk's
+     * direction is a coin flip for the predictor, ~2 mispredictions a prediction); 0: the
+     * branching form, the reference. The same divisions of the same values and the same
+     * choice among equal times: the same bits (tests/unit/test_engine_scan.c). */
+    int local_branch_free;
     /* 1 (the default): in the periodic box, heating steps that change every velocity
      * (driver changes_all) predict through neighbour lists with a skin,
      * testing only listed pairs for the interval to the next step (src/engine/neighbour.h);

@@ -205,6 +205,49 @@ static inline void cell_xy(const grains_sim *sim, int32_t c, int32_t *cx, int32_
     *cx = c - *cy * m;
 }
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+/* predict_local's cell crossing without a branch on the velocity's signs (a disk's
+ * direction is a coin flip for the branch predictor), both axes in the two lanes of
+ * SSE2 vectors: the wall ahead selected by masks ((lo + w) for v > 0, lo for v < 0),
+ * t = (wall - x) / v per lane (the same IEEE operations on the same values as the
+ * branching form), +inf where there is no wall ahead (v = 0, or the circle box's grid
+ * edge: open_up / open_down say whether the cell above / below exists). Then y only if
+ * strictly earlier than x (min_sd(ty, tx) is ty < tx ? ty : tx), and the kind from a
+ * table indexed by the lanes' signs, finiteness and that choice (a time of +inf, from a
+ * speed so small that it overflows, leaves NONE, as in the branching form). */
+static inline double crossing_branch_free(grains_vec2 x, const grains_particle *p, double lo_x, double lo_y, double w,
+                                          int periodic, int32_t cx, int32_t cy, int32_t m, int *kind)
+{
+    const __m128d v = _mm_set_pd(p->vy, p->vx), pos = _mm_set_pd(x.y, x.x), lo = _mm_set_pd(lo_y, lo_x);
+    const __m128d up = _mm_cmpgt_pd(v, _mm_setzero_pd()), down = _mm_cmplt_pd(v, _mm_setzero_pd());
+    const __m128d hi = _mm_add_pd(lo, _mm_set1_pd(w));
+    const __m128d wall = _mm_or_pd(_mm_and_pd(up, hi), _mm_andnot_pd(up, lo));
+    const __m128d t = _mm_div_pd(_mm_sub_pd(wall, pos), v);
+    const __m128d open_up = _mm_castsi128_pd(_mm_set_epi64x(periodic | (cy + 1 < m) ? -1 : 0, periodic | (cx + 1 < m) ? -1 : 0));
+    const __m128d open_down = _mm_castsi128_pd(_mm_set_epi64x(periodic | (cy > 0) ? -1 : 0, periodic | (cx > 0) ? -1 : 0));
+    const __m128d ahead = _mm_or_pd(_mm_and_pd(up, open_up), _mm_and_pd(down, open_down));
+    const __m128d inf = _mm_set1_pd(INFINITY);
+    const __m128d tt = _mm_or_pd(_mm_and_pd(ahead, t), _mm_andnot_pd(ahead, inf)); /* [tx, ty] */
+    const __m128d ty = _mm_unpackhi_pd(tt, tt);
+    const __m128d best = _mm_min_sd(ty, tt); /* ty < tx ? ty : tx */
+    const int up_bits = _mm_movemask_pd(up), finite_bits = _mm_movemask_pd(_mm_cmplt_pd(tt, inf));
+    const int y_first = _mm_movemask_pd(_mm_cmplt_sd(ty, tt)) & 1;
+    /* index: bit 0 x up, bit 1 y up, bit 2 x finite, bit 3 y finite, bit 4 y first */
+    static const signed char kinds[32] = {
+        GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,
+        GRAINS_LOCAL_XMINUS, GRAINS_LOCAL_XPLUS,  GRAINS_LOCAL_XMINUS, GRAINS_LOCAL_XPLUS,
+        GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,
+        GRAINS_LOCAL_XMINUS, GRAINS_LOCAL_XPLUS,  GRAINS_LOCAL_XMINUS, GRAINS_LOCAL_XPLUS,
+        GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,
+        GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,   GRAINS_LOCAL_NONE,
+        GRAINS_LOCAL_YMINUS, GRAINS_LOCAL_YMINUS, GRAINS_LOCAL_YPLUS,  GRAINS_LOCAL_YPLUS,
+        GRAINS_LOCAL_YMINUS, GRAINS_LOCAL_YMINUS, GRAINS_LOCAL_YPLUS,  GRAINS_LOCAL_YPLUS};
+    *kind = kinds[up_bits | finite_bits << 2 | y_first << 4];
+    return _mm_cvtsd_f64(best);
+}
+#endif
+
 /* Next cell crossing (and, in the circle box, wall contact) of disk i, in cell (cx, cy),
  * from the current time. */
 static void predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
@@ -219,20 +262,26 @@ static void predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
         double lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
         /* In the circle box the outer cells have no outer neighbour: the wall comes first. */
         int periodic = sim->box == GRAINS_BOX_PERIODIC;
-        double t;
-        if (p->vx > 0.0 && (periodic || cx + 1 < m)) {
-            t = (lo_x + w - x.x) / p->vx;
-            if (t < best) { best = t; kind = GRAINS_LOCAL_XPLUS; }
-        } else if (p->vx < 0.0 && (periodic || cx > 0)) {
-            t = (lo_x - x.x) / p->vx;
-            if (t < best) { best = t; kind = GRAINS_LOCAL_XMINUS; }
-        }
-        if (p->vy > 0.0 && (periodic || cy + 1 < m)) {
-            t = (lo_y + w - x.y) / p->vy;
-            if (t < best) { best = t; kind = GRAINS_LOCAL_YPLUS; }
-        } else if (p->vy < 0.0 && (periodic || cy > 0)) {
-            t = (lo_y - x.y) / p->vy;
-            if (t < best) { best = t; kind = GRAINS_LOCAL_YMINUS; }
+#if defined(__SSE2__)
+        if (sim->local_branch_free) best = crossing_branch_free(x, p, lo_x, lo_y, w, periodic, cx, cy, m, &kind);
+        else
+#endif
+        { /* the branching form, the reference */
+            double t;
+            if (p->vx > 0.0 && (periodic || cx + 1 < m)) {
+                t = (lo_x + w - x.x) / p->vx;
+                if (t < best) { best = t; kind = GRAINS_LOCAL_XPLUS; }
+            } else if (p->vx < 0.0 && (periodic || cx > 0)) {
+                t = (lo_x - x.x) / p->vx;
+                if (t < best) { best = t; kind = GRAINS_LOCAL_XMINUS; }
+            }
+            if (p->vy > 0.0 && (periodic || cy + 1 < m)) {
+                t = (lo_y + w - x.y) / p->vy;
+                if (t < best) { best = t; kind = GRAINS_LOCAL_YPLUS; }
+            } else if (p->vy < 0.0 && (periodic || cy > 0)) {
+                t = (lo_y - x.y) / p->vy;
+                if (t < best) { best = t; kind = GRAINS_LOCAL_YMINUS; }
+            }
         }
         if (best < 0.0) best = 0.0; /* round-off: already on the boundary */
     }
@@ -1238,6 +1287,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->scan_two_pass = 1;
     sim->scan_avx512 = 0; /* grains_scan_avx512_available() machines can set it: slower here */
     sim->scan_fast = 1;
+    sim->local_branch_free = 1;
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;
     sim->comoving_frame = 1;

@@ -16,12 +16,13 @@
 
 #include "grains/sim.h"
 
-#include "../../src/engine/scan.h" /* the kernels, for the call-by-call comparison */
+#include "../../src/engine/neighbour.h" /* grains_engine_predict_local, for the call-by-call comparison */
+#include "../../src/engine/scan.h"      /* the kernels, for the call-by-call comparison */
 
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
 enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR, ONE_PASS_AGAINST_SCALAR,
-       OTHER_TREE_CALENDAR, OTHER_SCALAR_BLOCKS };
+       OTHER_TREE_CALENDAR, OTHER_SCALAR_BLOCKS, OTHER_LOCAL_BRANCHING };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -52,7 +53,13 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         grains_sim_repredict_all(&simple);
     }
     else if (other == OTHER_REFERENCE_SCANS) simple.scan_fast = 0;
-    else if (other == OTHER_SCALAR_BLOCKS) {
+    else if (other == OTHER_LOCAL_BRANCHING) {
+        /* the branching prediction of the cell crossings, the reference */
+        assert_int_equal(fast.local_branch_free, 1);
+        simple.local_branch_free = 0;
+        grains_sim_repredict_all(&fast);
+        grains_sim_repredict_all(&simple);
+    } else if (other == OTHER_SCALAR_BLOCKS) {
         /* the blocked calendar's scalar scans instead of its four-lane ones */
         assert_int_equal(fast.calendar.use_blocks, 1);
         if (!fast.calendar.blocks_avx2) {
@@ -88,7 +95,8 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
             fail_msg("event %d differs: default (%d,%d) at %.17g, %s (%d,%d) at %.17g", k, fi, fj, fast.time,
                      kernels ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans"
                      : other == OTHER_TREE_CALENDAR ? "tournament tree"
-                     : other == OTHER_SCALAR_BLOCKS ? "scalar blocks" : "bucketed calendar",
+                     : other == OTHER_SCALAR_BLOCKS ? "scalar blocks"
+                     : other == OTHER_LOCAL_BRANCHING ? "branching crossings" : "bucketed calendar",
                      si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
@@ -125,6 +133,63 @@ static void calendar_tree_periodic(void **state) { (void)state; compare_with(GRA
 static void calendar_tree_crowded_circle(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 350, 0.2, 0.8, 7.0, INFINITY, 35, OTHER_TREE_CALENDAR); }
 static void calendar_tree_horizon(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 512, 0.1, 0.9, 0.3, 0.05, 36, OTHER_TREE_CALENDAR); }
 static void calendar_tree_small(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 37, OTHER_TREE_CALENDAR); }
+/* the cell crossings predicted without branches on the velocity's signs against the
+ * branching form: the same events to the bit (the circle box: cells at the grid's edge) */
+static void local_branch_free_periodic(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.1, 0.7, 0.0, INFINITY, 41, OTHER_LOCAL_BRANCHING); }
+static void local_branch_free_circle(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 800, 0.1, 0.8, 0.0, INFINITY, 42, OTHER_LOCAL_BRANCHING); }
+static void local_branch_free_crowded(void **state) { (void)state; compare_with(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 43, OTHER_LOCAL_BRANCHING); }
+
+/* Call by call: the crossing of disks placed anywhere in their cell (on its walls too)
+ * with velocities of either sign, zero (+0.0 and -0.0), tiny (times that overflow to
+ * +inf) and ties between the axes, in every cell of a circle box's grid (edges without
+ * an outer neighbour) and of a periodic one: the same time (bits) and kind. */
+static void local_branch_free_calls(void **state)
+{
+    (void)state;
+    const grains_box_kind boxes[2] = {GRAINS_BOX_CIRCLE, GRAINS_BOX_PERIODIC};
+    for (int bx = 0; bx < 2; ++bx) {
+        grains_sim_config cfg = {.n = 200, .phi = 0.05, .eta = 1.0, .box = boxes[bx],
+                                 .size = boxes[bx] == GRAINS_BOX_PERIODIC ? 2.0 : 1.0, .init_temperature = 1.0,
+                                 .sample_dt = 0.0, .seed = 44, .cell_occupancy = 0.0};
+        grains_sim sim;
+        char err[512];
+        assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
+        const int32_t m = sim.cells_per_side;
+        assert_true(m > 2);
+        const double speeds[] = {1.0, -1.0, 0.0, -0.0, 1e-310, -1e-310, 0.37, -2.5};
+        const int ns = (int)(sizeof speeds / sizeof *speeds);
+        uint64_t u = 12345;
+        int tested = 0;
+        for (int32_t c = 0; c < m * m; ++c)
+            for (int k = 0; k < 40; ++k) {
+                int32_t cx = c % m, cy = c / m;
+                grains_particle *p = &sim.p[0];
+                u = u * 6364136223846793005u + 1442695040888963407u;
+                double fx = (double)(u >> 11) * 0x1p-53, fy = (double)((u >> 3) & 0xffff) / 65535.0;
+                if (k % 5 == 0) fx = 0.0; /* on the lower wall */
+                if (k % 7 == 0) fy = 1.0; /* on the upper wall */
+                p->x = sim.cell_origin + (cx + fx) * sim.cell_width;
+                p->y = sim.cell_origin + (cy + fy) * sim.cell_width;
+                p->t = sim.time;
+                p->vx = speeds[(u >> 20) % ns] * (k % 3 ? 1.0 : 0.5);
+                p->vy = k % 11 == 0 ? p->vx : speeds[(u >> 30) % ns];
+                if (k % 13 == 0) { p->x = sim.cell_origin + (cx + 0.5) * sim.cell_width; p->y = sim.cell_origin + (cy + 0.5) * sim.cell_width; p->vy = p->vx; } /* a tie */
+                sim.local_branch_free = 1;
+                grains_engine_predict_local(&sim, 0, cx, cy);
+                double t1 = sim.loc[0].local_time;
+                int k1 = sim.loc[0].local_kind;
+                sim.local_branch_free = 0;
+                grains_engine_predict_local(&sim, 0, cx, cy);
+                if (memcmp(&t1, &sim.loc[0].local_time, sizeof t1) != 0 || k1 != sim.loc[0].local_kind)
+                    fail_msg("cell (%d,%d) v (%g,%g): branch-free %.17g kind %d, branching %.17g kind %d", cx, cy,
+                             p->vx, p->vy, t1, k1, sim.loc[0].local_time, sim.loc[0].local_kind);
+                ++tested;
+            }
+        assert_true(tested > 1000);
+        grains_sim_free(&sim);
+    }
+}
+
 static void calendar_blocks_scalar(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.1, 0.7, 0.0, INFINITY, 38, OTHER_SCALAR_BLOCKS); }
 
 static void fast_scans_periodic(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 3000, 0.05, 1.0, 0.0, INFINITY, 21); }
@@ -357,6 +422,10 @@ int main(void)
         cmocka_unit_test(calendar_tree_horizon),
         cmocka_unit_test(calendar_tree_small),
         cmocka_unit_test(calendar_blocks_scalar),
+        cmocka_unit_test(local_branch_free_periodic),
+        cmocka_unit_test(local_branch_free_circle),
+        cmocka_unit_test(local_branch_free_crowded),
+        cmocka_unit_test(local_branch_free_calls),
         cmocka_unit_test(repredict_periodic),
         cmocka_unit_test(repredict_sparse_periodic),
         cmocka_unit_test(repredict_sparse_circle),
