@@ -306,7 +306,7 @@ int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_sp
  * the dirty list (empty between events), scan_avx2 (this machine's), scan_two_pass and
  * scan_avx512 (this build's kernel: the same bits either way), the neighbour lists and
  * the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
- * disc_occupancy, kick_horizon and nbr_relist flags (this build's forms: the same bits as their
+ * local_branch_free, disc_occupancy, kick_horizon and nbr_relist flags (this build's forms: the same bits as their
  * references, set to 1 on loading). tests/unit/test_checkpoint_fields.c compares
  * every other byte of the struct after a round trip. */
 #define SIM_FIELD(m) GRAINS_CKPT_FIELD(grains_sim, m)
@@ -396,6 +396,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
      * again when first needed: an index only, the trajectory does not depend on it) */
     sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */
+    sim->local_branch_free = 1; /* likewise the crossings' prediction */
     sim->disc_occupancy = 1; /* likewise: the same kicked disks as the cell scan */
     sim->kick_horizon = 1;   /* and the same events as predictions to any time */
     sim->nbr_relist = 1;     /* and the same events as full list builds */
