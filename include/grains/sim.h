@@ -279,6 +279,22 @@ typedef struct grains_sim {
      * skin. The same pairs can meet either way: the same events and bits
      * (tests/unit/test_neighbour_lists.c). */
     int nbr_relist;
+    /* 1 (the default): those disks (predicted only up to the next driver event, above)
+     * scan only the cells of their 3x3 block they can reach before it: a partner's centre
+     * must be within d + 2 V (next - now) of theirs, V a bound on every speed
+     * (speed2_bound; the argument at scan_block_within_reach in src/engine/sim.c); 0: the
+     * reference, the whole block. The same pairs meet in both, so the same events and
+     * bits (tests/unit/test_disc_occupancy.c). */
+    int kick_reach;
+    /* A bound on every disk's stored |v|^2 while speed_bound_known: raised at every
+     * velocity change the engine makes one disk at a time (collisions, walls,
+     * grains_sim_set_velocity, grains_sim_shift_velocity); forgotten (known = 0) where
+     * velocities change otherwise (steps that change every velocity, repredict_all after
+     * a state set by hand, init, a load) and every 64 driver events, then found again by
+     * an O(N) pass when next needed (so it never drifts far above the largest speed). */
+    double speed2_bound;
+    int speed_bound_known;
+    uint64_t kick_reach_scans; /* statistics (tests, bench): scans through the cells in reach */
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted

@@ -507,6 +507,79 @@ static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32
     scan_keep(sim, &ps);
 }
 
+/* scan_block_sparse for a disk predicted only up to the horizon H = sim->horizon (a disk
+ * kicked again at the next driver event: sim->kick_reach), testing only the cells of its
+ * 3x3 block that hold a partner it can meet before H: those whose rectangle (at the image
+ * the block sees it in) comes within `reach` of the disk at sim->time, where
+ *   reach = d + 2 V tau (1 + 1e-6) + 1e-9 L,  tau = H - now,
+ * and V^2 = sim->speed2_bound bounds every disk's stored |v|^2 (speed_bound_reach).
+ * Nothing is missed: the result is the reference's to the bit. Take a disk j in a
+ * skipped cell C and suppose scan_block_sparse's test of j (the same image) gives a
+ * contact at t <= H. Its computed dr, dv satisfy |dr + dv s| = d at s = t - now (to the
+ * root's few ulps), so |dr| <= d + |dv| s, with |dv| <= |v_a| + |v_j| <= 2V and
+ * s <= tau + ulp(H):  (1) |dr| <= d + 2V (tau + ulp(H)) (1 + 1e-15).
+ * But at sim->time j lies in C and a in its own cell (every crossing before now has been
+ * processed: scan_cells), up to the round-off of positions computed from clocks (a
+ * crossing's time is rounded: |v| ulp(H) for each disk, and a few ulp(L)), and C's
+ * rectangle is at least `reach` from a (along x or y for the cells beside a's, by the
+ * corner distance for the corners; a's offsets from its cell's sides, negative by
+ * round-off at most, squared for the corners: far below the margin), so
+ * (2) |dr| >= reach - 2V ulp(H) - a few ulp(L). (1) and (2) together need
+ * 2V tau 1e-6 + 1e-9 L <= 2V (3 ulp(H) + 1e-15 tau) + a few ulp(L), which is false when
+ * ulp(H) <= 2.2e-16 H < 2.2e-8 tau, i.e. tau > 1e-8 H (checked: else the whole block).
+ * So every skipped disk's test is a miss (INFINITY), which the reference applies to
+ * nothing: the same pairs hit, tested in the same order, the same best, partner and
+ * count. The cells kept are visited in scan_block_sparse's order (increasing index) and
+ * their disks in its order (slots, then the overflow list), a itself left out (a miss).
+ * With reach >= w / 2 (both sides of a column may be in reach) or a cell on the grid's
+ * edge (wrapped images) it is scan_block_sparse itself.
+ * The scan invariant (scan_cells) then holds for collisions up to H; after H the disk is
+ * kicked and predicted again (the kick horizon's argument, sim.h), and a collision or
+ * crossing of it before H rescans with the horizon infinite.
+ * Form: at reach < w / 2 at most one column beside a's and one row are in reach, so at
+ * most four cells: a's, the one beside it, the one above or below, the corner between
+ * (if within reach). The block's cells in reach are a 9-bit mask (bit 3 (dy + 1) + dx + 1:
+ * increasing index), made without a branch; only the loop over its bits branches. */
+typedef struct kick_reach {
+    double reach, far_side, reach2; /* reach, w - reach, reach^2 */
+    int32_t offset[9];              /* cell of bit k: (a's cell - m - 1) + offset[k] */
+} kick_reach;
+
+static void scan_block_within_reach(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
+{
+    const int32_t m = sim->cells_per_side;
+    const double w = sim->cell_width;
+    if (!(kr->far_side > kr->reach) || (uint32_t)(cx - 1) >= (uint32_t)(m - 2) || (uint32_t)(cy - 1) >= (uint32_t)(m - 2)) {
+        scan_block_sparse(sim, i, -1, cx, cy);
+        return;
+    }
+    /* rows of the block by their three bits (below, a's, above) as a 9-bit mask */
+    static const uint16_t rows_mask[8] = {0x000, 0x007, 0x038, 0x03f, 0x1c0, 0x1c7, 0x1f8, 0x1ff};
+    sim->kick_reach_scans++;
+    pair_scan ps = scan_start(sim, i, -1, 0);
+    /* a's offsets from its cell's lower sides, in [0, w] up to round-off */
+    const double fx = ps.ax - (sim->cell_origin + cx * w), fy = ps.ay - (sim->cell_origin + cy * w);
+    const unsigned cols = 2u | (unsigned)(fx < kr->reach) | (unsigned)(fx > kr->far_side) << 2;
+    const unsigned rows = 2u | (unsigned)(fy < kr->reach) | (unsigned)(fy > kr->far_side) << 2;
+    unsigned mask = (cols * 0x49u) & rows_mask[rows];
+    /* the corner (set only if a column and a row beside a's are both in reach), dropped if
+     * farther than reach: the gaps to the nearer sides are those to the sides in reach */
+    const unsigned corner = ((cols & 5u) * 0x49u) & rows_mask[rows & 5u];
+    const double gx = fx < w - fx ? fx : w - fx, gy = fy < w - fy ? fy : w - fy;
+    mask &= ~(corner & -(unsigned)(gx * gx + gy * gy >= kr->reach2));
+    const grains_cell *block = &sim->cells[(cy - 1) * m + cx - 1];
+    for (; mask; mask &= mask - 1) {
+        const grains_cell *c = block + kr->offset[__builtin_ctz(mask)];
+        if (c->count == 0) continue;
+        const int32_t in_slots = c->count < GRAINS_CELL_SLOTS ? c->count : GRAINS_CELL_SLOTS;
+        for (int32_t q = 0; q < in_slots; ++q)
+            if (c->slot[q] != i) scan_pair_apply(sim, &ps, c->slot[q], scan_pair_time_early(sim, &ps, c->slot[q], 0.0, 0.0));
+        for (int32_t j = c->overflow; j >= 0; j = sim->p[j].cell_next)
+            if (j != i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
+    }
+    scan_keep(sim, &ps);
+}
+
 /* For a prediction of every disk at once: disk i against the disks after it (by index)
  * in its own cell and every disk in the forward half of its neighbour cells, (x+1, y)
  * and the row above, each pair once. The result goes to both disks of a pair (pair
@@ -592,6 +665,57 @@ static void predict_full(grains_sim *sim, int32_t i, int32_t exclude)
     schedule(sim, i);
 }
 
+/* The speed bound (sim->speed2_bound): raised at a velocity change of one disk. */
+static inline void raise_speed_bound(grains_sim *sim, double vx, double vy)
+{
+    double s = vx * vx + vy * vy;
+    sim->speed2_bound = s > sim->speed2_bound ? s : sim->speed2_bound;
+}
+
+/* The reach of scan_block_within_reach for predictions up to sim->horizon: d + 2 V tau
+ * (1 + 1e-6) + 1e-9 L, with V^2 found again by an O(N) pass over the stored speeds when
+ * not known or every 64 driver events (so it stays near the largest speed). Returns 0
+ * when the horizon is too close for the margins (tau <= 1e-8 H: the whole block). */
+static int speed_bound_reach(grains_sim *sim, kick_reach *kr)
+{
+    if (!sim->speed_bound_known || sim->driver_events % 64 == 0) {
+        double b = 0.0;
+        for (int32_t i = 0; i < sim->n; ++i) {
+            double s = sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
+            b = s > b ? s : b;
+        }
+        sim->speed2_bound = b;
+        sim->speed_bound_known = 1;
+    }
+    const double tau = sim->horizon - sim->time;
+    if (!(tau > 1e-8 * fabs(sim->horizon))) return 0;
+    kr->reach = sim->diameter + 2.0 * sqrt(sim->speed2_bound) * tau * (1.0 + 1e-6) + 1e-9 * sim->size;
+    kr->far_side = sim->cell_width - kr->reach;
+    kr->reach2 = kr->reach * kr->reach;
+    for (int k = 0; k < 9; ++k) kr->offset[k] = k / 3 * sim->cells_per_side + k % 3;
+    return 1;
+}
+
+/* predict_full(sim, i, -1) for a disk predicted up to sim->horizon: in sparse cells
+ * through scan_block_within_reach (kr from speed_bound_reach; NULL: the whole block).
+ * The same prediction to the bit. */
+static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *kr)
+{
+    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
+    if (sim->nbr_active || !(2 * (size_t)sim->n < ncells) || !kr) {
+        predict_full(sim, i, -1);
+        return;
+    }
+    grains_particle *p = &sim->p[i];
+    int32_t cx, cy;
+    cell_xy(sim, sim->loc[i].cell, &cx, &cy);
+    p->pair_time = INFINITY;
+    p->partner = -1;
+    scan_block_within_reach(sim, i, cx, cy, kr);
+    predict_local(sim, i, cx, cy);
+    schedule(sim, i);
+}
+
 /* Every prediction from scratch. each_pair_once: scan_half (each pair tested once, both
  * disks keep the result); else every disk scans its 3x3 cells in turn (the reference). */
 static void repredict_all(grains_sim *sim, int each_pair_once)
@@ -599,6 +723,7 @@ static void repredict_all(grains_sim *sim, int each_pair_once)
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     int sparse = 2 * (size_t)sim->n < ncells;
     sim->nbr_active = 0;
+    sim->speed_bound_known = 0; /* (velocities may have been set by hand) */
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_particle *p = &sim->p[i];
         p->pair_time = INFINITY;
@@ -656,6 +781,8 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     double lost = collision_rule(&va, &vb, n, eta, &impulse);
     a->vx = va.x; a->vy = va.y;
     b->vx = vb.x; b->vy = vb.y;
+    raise_speed_bound(sim, va.x, va.y);
+    raise_speed_bound(sim, vb.x, vb.y);
     a->count++;
     b->count++;
     la->last_collision = lb->last_collision = sim->time;
@@ -684,6 +811,7 @@ static void process_wall(grains_sim *sim, int32_t i)
     else v = reflect_velocity(v, n);
     p->vx = v.x;
     p->vy = v.y;
+    raise_speed_bound(sim, v.x, v.y);
     count_velocity_change(sim, p, old_v2);
     double gained = 0.5 * (vec2_norm2(v) - old_v2);
     sim->energy_in += gained;
@@ -751,6 +879,7 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     double old_v2 = old.x * old.x + old.y * old.y;
     p->vx = v.x - sim->frame_u.x;
     p->vy = v.y - sim->frame_u.y;
+    raise_speed_bound(sim, p->vx, p->vy);
     p->count++;
     /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
     sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
@@ -769,6 +898,7 @@ void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     double old_v2 = old.x * old.x + old.y * old.y;
     p->vx = v.x - sim->frame_u.x;
     p->vy = v.y - sim->frame_u.y;
+    raise_speed_bound(sim, p->vx, p->vy);
     /* the same sums, in the same order, as grains_sim_set_velocity (same bits); no count++ */
     sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
     sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
@@ -854,6 +984,7 @@ static void process_fused_heating_step(grains_sim *sim)
     sim->n_dirty = 0;
     sim->galilean_shift = 0;
     const double *w = ops->new_velocities(sim->driver.self, sim, &mean);
+    sim->speed_bound_known = 0; /* (every velocity set at once) */
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
     sim->horizon = sim->next_driver_time;
@@ -877,6 +1008,7 @@ static void process_driver_event(grains_sim *sim)
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
     if (ops->changes_all) {
+        sim->speed_bound_known = 0; /* (every velocity changed) */
         /* (a Galilean shift, central-disc, keeps the shifted disks' predictions instead:
          * measured faster in time than the lists, though 10% more instructions) */
         sim->horizon = sim->next_driver_time;
@@ -901,13 +1033,19 @@ static void process_driver_event(grains_sim *sim)
     } else {
         /* (central-disc with the co-moving frame: the kicked disks only; those the
          * driver will change again at its next event predicted up to it) */
+        kick_reach kr;
+        int reach_known = -1; /* (-1: not found yet at this event; 0: the whole blocks) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
             int until_next = sim->is_dirty[i] == GRAINS_DIRTY_UNTIL_NEXT_EVENT && sim->kick_horizon;
             sim->is_dirty[i] = 0;
             if (until_next) {
                 sim->horizon = sim->next_driver_time; /* (infinite in this branch) */
-                predict_full(sim, i, -1);
+                if (sim->kick_reach) {
+                    if (reach_known < 0) reach_known = speed_bound_reach(sim, &kr);
+                    predict_within_reach(sim, i, reach_known ? &kr : NULL);
+                } else
+                    predict_full(sim, i, -1);
                 sim->horizon = INFINITY;
             } else
                 predict_full(sim, i, -1);
@@ -1241,6 +1379,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->disc_occupancy = 1;
     sim->kick_horizon = 1;
     sim->nbr_relist = 1;
+    sim->kick_reach = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

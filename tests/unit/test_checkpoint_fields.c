@@ -61,6 +61,10 @@ static const member sim_not_stored[] = {
     MEMBER(grains_sim, disc_cells), MEMBER(grains_sim, disc_occupancy),
     MEMBER(grains_sim, kick_horizon), /* the same events either way (sim.h), like scan_fast */
     MEMBER(grains_sim, nbr_relist), /* the same events either way (sim.h), like scan_fast */
+    MEMBER(grains_sim, kick_reach),   /* likewise (the same bits) */
+    /* a bound on the speeds, found again by a pass over them when next needed */
+    MEMBER(grains_sim, speed2_bound), MEMBER(grains_sim, speed_bound_known),
+    MEMBER(grains_sim, kick_reach_scans), /* statistics of this build's form */
 };
 
 static int not_stored(size_t byte)

@@ -12,6 +12,11 @@
  *   - the disks kicked again at the next step predicted only up to it (sim->kick_horizon
  *     = 1, the default) against predictions to any time (0): the same events in the
  *     same order and the same bits, only predictions beyond the next step left out;
+ *   - the disks kicked again scanning only the cells of their 3x3 block they can reach
+ *     before the next step (sim->kick_reach = 1, the default) against the whole block
+ *     (0): the same bits at every step, the speed bound above every speed, and a designed
+ *     head-on collision across a cell side at 97.5% of the reach, which a bound 5% short
+ *     misses;
  *   - the frame moved and the classes were remade during the runs. */
 #include "test_support.h"
 
@@ -27,7 +32,8 @@
  * disks), or the horizon of the disks kicked again (predictions to any time) */
 enum { REFERENCE_CELL_SCAN, REFERENCE_NO_KICK_HORIZON };
 
-static void init_central(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius)
+static void init_central_h(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius,
+                           double dt, double h)
 {
     grains_sim_config cfg = {.n = 350, .phi = 0.05, .eta = 0.8, .box = GRAINS_BOX_PERIODIC, .size = 2.0, .tc = 1e-5,
                              .init_temperature = 0.05, .sample_dt = 0.0, .seed = seed, .cell_occupancy = 0.3};
@@ -35,8 +41,19 @@ static void init_central(grains_sim *sim, grains_drive_state *d, int occupancy, 
     assert_int_equal(grains_sim_init(sim, &cfg, err, sizeof err), 0);
     sim->neighbour_lists = 0;
     sim->disc_occupancy = occupancy;
-    assert_int_equal(grains_drive_init(d, GRAINS_DRIVE_CENTRAL_DISC, 1.0, 1e-3, radius, seed, sim->n), 0);
+    assert_int_equal(grains_drive_init(d, GRAINS_DRIVE_CENTRAL_DISC, h, dt, radius, seed, sim->n), 0);
     grains_sim_set_driver(sim, grains_drive_driver(d));
+}
+
+static void init_central_dt(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius,
+                            double dt)
+{
+    init_central_h(sim, d, occupancy, seed, radius, dt, 1.0);
+}
+
+static void init_central(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius)
+{
+    init_central_dt(sim, d, occupancy, seed, radius, 1e-3);
 }
 
 /* The same state to the bit. With keys = 0 (the horizon of the disks kicked again) the
@@ -149,6 +166,180 @@ static void same_events_with_kick_horizon(void **state)
     run_side_by_side(0.04, 3, 500, 0.1, REFERENCE_NO_KICK_HORIZON);
 }
 
+/* The disks kicked again scanning only the cells they can reach before the next step
+ * (sim->kick_reach = 1, the default) against the whole 3x3 block (0), side by side: at
+ * every step the same state to the bit (every prediction and key included: a cell left
+ * out may hold no partner met before the step), and the speed bound above every speed
+ * whenever it is known. Returns the scans through the cells in reach per step. */
+/* Every disk at lab speed v (disks 2k and 2k + 1 opposite: the momentum 0), random
+ * directions, then every prediction made again (the bound forgotten): every speed near
+ * the largest, pairs approaching head-on close at nearly 2 V. (Half the bound's term
+ * still passes here: a miss needs a disk within a thin band of its cell's side and a
+ * partner across it; designed_collision_within_reach below makes one.) */
+static void equal_speeds(grains_sim *sim, double v, grains_rng *rng)
+{
+    for (int32_t i = 0; i < sim->n; ++i) { /* every clock to sim->time first */
+        grains_particle *p = &sim->p[i];
+        p->x += p->vx * (sim->time - p->t);
+        p->y += p->vy * (sim->time - p->t);
+        p->t = sim->time;
+    }
+    for (int32_t i = 0; i + 1 < sim->n; i += 2) {
+        double phi = 2.0 * GRAINS_PI * grains_rng_uniform(rng), wx = v * cos(phi), wy = v * sin(phi);
+        sim->p[i].vx = wx - sim->frame_u.x;
+        sim->p[i].vy = wy - sim->frame_u.y;
+        sim->p[i + 1].vx = -wx - sim->frame_u.x;
+        sim->p[i + 1].vy = -wy - sim->frame_u.y;
+    }
+    sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
+    grains_sim_repredict_all(sim);
+}
+
+static double run_reach_side_by_side(double radius, uint64_t seed, int steps, double dt, double diameters_per_step)
+{
+    grains_sim a, b;
+    grains_drive_state da, db;
+    init_central_dt(&a, &da, 1, seed, radius, dt);
+    init_central_dt(&b, &db, 1, seed, radius, dt);
+    b.kick_reach = 0;
+    grains_rng ra, rb;
+    grains_rng_init(&ra, seed, "equal speeds");
+    grains_rng_init(&rb, seed, "equal speeds");
+    uint64_t kicked = 0, bound_checks = 0;
+    double fastest = 0.0;
+    for (int s = 0; s < steps; ++s) {
+        if (diameters_per_step > 0.0 && s % 5 == 0) { /* (again every 5 steps, before the speeds spread) */
+            equal_speeds(&a, diameters_per_step * a.diameter / dt, &ra);
+            equal_speeds(&b, diameters_per_step * b.diameter / dt, &rb);
+        }
+        uint64_t h0 = a.heatings;
+        double t_step = a.next_driver_time;
+        grains_sim_advance(&a, UINT64_MAX, t_step);
+        grains_sim_advance(&b, UINT64_MAX, t_step);
+        kicked += a.heatings - h0;
+        assert_same_bits(&a, &b, 1);
+        if (a.speed_bound_known) {
+            double v2 = 0.0;
+            for (int32_t i = 0; i < a.n; ++i) {
+                double s2 = a.p[i].vx * a.p[i].vx + a.p[i].vy * a.p[i].vy;
+                v2 = s2 > v2 ? s2 : v2;
+            }
+            if (!(a.speed2_bound >= v2)) fail_msg("step %d: speed bound %g below the largest |v|^2 %g", s, a.speed2_bound, v2);
+            fastest = v2 > fastest ? v2 : fastest;
+            ++bound_checks;
+        }
+    }
+    double per_step = (double)a.kick_reach_scans / steps;
+    printf("cells in reach vs whole block, radius %g, dt %g: %d steps, %.1f kicked and %.1f scans in reach per step, "
+           "%llu collisions, %llu crossings, largest speed %.3g (%.3g diameters per step), bound checked %llu times: "
+           "the same bits\n", radius, dt, steps, (double)kicked / steps, per_step, (unsigned long long)a.collisions,
+           (unsigned long long)a.cell_crossings, sqrt(fastest), sqrt(fastest) * dt / a.diameter,
+           (unsigned long long)bound_checks);
+    assert_int_equal(b.kick_reach_scans, 0);
+    assert_true(bound_checks > (uint64_t)steps / 2 && a.collisions > 100);
+    grains_drive_free(&da);
+    grains_drive_free(&db);
+    grains_sim_free(&a);
+    grains_sim_free(&b);
+    return per_step;
+}
+
+static void same_bits_with_cells_in_reach(void **state)
+{
+    (void)state;
+    /* (the fastest disks move 0.04 d per step: the reach d + 2 V dt is near half a cell,
+     * 1.08 d, beyond which the whole block is scanned) */
+    assert_true(run_reach_side_by_side(0.5, 17, 2000, 1e-3, 0.0) > 20.0);
+    /* the disc wraps across the edges: cells on the grid's edge take the whole block */
+    assert_true(run_reach_side_by_side(1.0, 19, 500, 1e-3, 0.0) > 100.0);
+    /* a disc smaller than a cell */
+    assert_true(run_reach_side_by_side(0.04, 29, 1000, 1e-3, 0.0) > 0.05);
+    /* every disk as fast as the fastest (again every 5 steps): the reach's speed term matters */
+    assert_true(run_reach_side_by_side(1.0, 31, 1000, 1e-3, 0.035) > 100.0);
+}
+
+/* The bound's margin, by a designed collision: two disks i, j at speed v (every other
+ * at rest, the kicks negligible: the bound V = v), head-on along x across the left side
+ * of i's cell, at the step t1 i at g = d + 1.9 v dt from that side and j just beyond it,
+ * 1.95 v dt apart from contact: they meet at 0.975 dt after t1. The reach d + 2 V dt
+ * holds j's cell; d + 1.9 V dt would not (95% of the bound's term, or half of it), and
+ * i's prediction would miss j. */
+static void place_head_on_pair(grains_sim *sim, double v, double dt, int32_t *pi, int32_t *pj)
+{
+    const int32_t m = sim->cells_per_side;
+    const double w = sim->cell_width, d = sim->diameter, g = d + 1.9 * v * dt, rho = d + 1.95 * v * dt;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        int32_t ci = sim->loc[i].cell, cx = ci % m, cy = ci / m;
+        if (cx < 2 || cx > m - 3 || cy < 2 || cy > m - 3) continue;
+        for (int32_t j = 0; j < sim->n; ++j) {
+            if (sim->loc[j].cell != ci - 1) continue;
+            /* at t1 = dt: i at (lo + g, mid), j at (lo + g - rho, mid); at 0 each v dt back */
+            double lo = sim->cell_origin + cx * w, mid = sim->cell_origin + (cy + 0.5) * w;
+            double xi = lo + g + v * dt, xj = lo + g - rho - v * dt;
+            int clear = 1;
+            for (int32_t k = 0; k < sim->n && clear; ++k) {
+                if (k == i || k == j) continue;
+                for (int q = 0; q < 2; ++q) {
+                    double x0 = q ? xj : xi, x1 = q ? xj + v * dt : xi - v * dt, y = mid;
+                    double dx0 = sim->p[k].x - x0, dx1 = sim->p[k].x - x1, dy = sim->p[k].y - y;
+                    if (dx0 * dx0 + dy * dy < 4.0 * d * d || dx1 * dx1 + dy * dy < 4.0 * d * d) clear = 0;
+                }
+            }
+            if (!clear) continue;
+            for (int32_t k = 0; k < sim->n; ++k) { /* every clock at 0, every other disk at rest */
+                grains_particle *p = &sim->p[k];
+                p->x += p->vx * (sim->time - p->t);
+                p->y += p->vy * (sim->time - p->t);
+                p->t = sim->time;
+                p->vx = p->vy = 0.0;
+            }
+            sim->p[i].x = xi;
+            sim->p[i].y = mid;
+            sim->p[i].vx = -v;
+            sim->p[j].x = xj;
+            sim->p[j].y = mid;
+            sim->p[j].vx = v;
+            sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
+            grains_sim_repredict_all(sim);
+            *pi = i;
+            *pj = j;
+            return;
+        }
+    }
+    fail_msg("no pair of disks in neighbouring cells with room around them");
+}
+
+static void designed_collision_within_reach(void **state)
+{
+    (void)state;
+    grains_sim a, b;
+    grains_drive_state da, db;
+    const double dt = 1e-3;
+    init_central_h(&a, &da, 1, 37, 1.0, dt, 1e-14);
+    init_central_h(&b, &db, 1, 37, 1.0, dt, 1e-14);
+    b.kick_reach = 0;
+    assert_true(a.time == 0.0 && a.next_driver_time == dt);
+    const double v = 0.025 * a.diameter / dt; /* 2 v dt: 0.05 d, the reach below half a cell */
+    int32_t i, j, bi, bj;
+    place_head_on_pair(&a, v, dt, &i, &j);
+    place_head_on_pair(&b, v, dt, &bi, &bj);
+    assert_int_equal(i, bi);
+    for (int s = 0; s < 3; ++s) {
+        double t_step = a.next_driver_time;
+        grains_sim_advance(&a, UINT64_MAX, t_step);
+        grains_sim_advance(&b, UINT64_MAX, t_step);
+        assert_same_bits(&a, &b, 1);
+        if (s == 0) assert_true(a.p[i].partner == j && a.p[i].pair_time < 2.0 * dt); /* i found j */
+    }
+    printf("designed collision: disks %d and %d met at step 1 (%llu collisions), %llu scans in reach: the same bits\n",
+           i, j, (unsigned long long)a.collisions, (unsigned long long)a.kick_reach_scans);
+    assert_true(a.collisions >= 1 && a.kick_reach_scans > 100);
+    grains_drive_free(&da);
+    grains_drive_free(&db);
+    grains_sim_free(&a);
+    grains_sim_free(&b);
+}
+
 /* the driver's test, the disk's offset from c in the engine frame by the minimum image */
 static int within(const grains_sim *sim, int32_t i, grains_vec2 c, double r)
 {
@@ -211,6 +402,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_kicks_and_bits_as_cell_scan),
         cmocka_unit_test(same_events_with_kick_horizon),
+        cmocka_unit_test(same_bits_with_cells_in_reach),
+        cmocka_unit_test(designed_collision_within_reach),
         cmocka_unit_test(occupants_hold_every_disk_in_the_disc),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
