@@ -286,12 +286,14 @@ typedef struct grains_sim {
      * reference, the whole block. The same pairs meet in both, so the same events and
      * bits (tests/unit/test_disc_occupancy.c). */
     int kick_reach;
-    /* A bound on every disk's stored |v|^2 while speed_bound_known: raised at every
-     * velocity change the engine makes one disk at a time (collisions, walls,
-     * grains_sim_set_velocity, grains_sim_shift_velocity); forgotten (known = 0) where
-     * velocities change otherwise (steps that change every velocity, repredict_all after
-     * a state set by hand, init, a load) and every 64 driver events, then found again by
-     * an O(N) pass when next needed (so it never drifts far above the largest speed). */
+    /* A bound on every disk's stored |v|^2 while speed_bound_known, where it is used
+     * (the predictions after a driver event that kicks some disks): raised at every
+     * collision, wall contact and grains_sim_shift_velocity, and for the driver's dirty
+     * disks (grains_sim_set_velocity) before their predictions; forgotten (known = 0)
+     * where velocities change otherwise (steps that change every velocity, repredict_all
+     * after a state set by hand, init, a load, kick_reach = 0) and every 64 driver events,
+     * then found again by an O(N) pass when next needed (so it stays near the largest
+     * speed). */
     double speed2_bound;
     int speed_bound_known;
     uint64_t kick_reach_scans; /* statistics (tests, bench): scans through the cells in reach */

@@ -530,53 +530,67 @@ static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32
  * So every skipped disk's test is a miss (INFINITY), which the reference applies to
  * nothing: the same pairs hit, tested in the same order, the same best, partner and
  * count. The cells kept are visited in scan_block_sparse's order (increasing index) and
- * their disks in its order (slots, then the overflow list), a itself left out (a miss).
- * With reach >= w / 2 (both sides of a column may be in reach) or a cell on the grid's
- * edge (wrapped images) it is scan_block_sparse itself.
+ * their disks in its order (inner cells: slots, then the overflow list, a itself left
+ * out, a miss; cells on the grid's edge: wrapped, their images shifted, as there).
  * The scan invariant (scan_cells) then holds for collisions up to H; after H the disk is
  * kicked and predicted again (the kick horizon's argument, sim.h), and a collision or
  * crossing of it before H rescans with the horizon infinite.
- * Form: at reach < w / 2 at most one column beside a's and one row are in reach, so at
- * most four cells: a's, the one beside it, the one above or below, the corner between
- * (if within reach). The block's cells in reach are a 9-bit mask (bit 3 (dy + 1) + dx + 1:
- * increasing index), made without a branch; only the loop over its bits branches. */
+ * Form: the block's cells in reach are a 9-bit mask (bit 3 (dy + 1) + dx + 1: increasing
+ * index): the columns and rows whose side is nearer than reach, less the corners
+ * farther than reach, made without a branch; at the bench's reach (~1.07 d, cells 2.2 d
+ * wide) ~3.5 of the 9 cells. */
 typedef struct kick_reach {
-    double reach, far_side, reach2; /* reach, w - reach, reach^2 */
+    double reach, reach2;
+    double tau_margin, slack;       /* tau (1 + 1e-6), 1e-9 L */
     int32_t offset[9];              /* cell of bit k: (a's cell - m - 1) + offset[k] */
 } kick_reach;
 
 static void scan_block_within_reach(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
 {
-    const int32_t m = sim->cells_per_side;
-    const double w = sim->cell_width;
-    if (!(kr->far_side > kr->reach) || (uint32_t)(cx - 1) >= (uint32_t)(m - 2) || (uint32_t)(cy - 1) >= (uint32_t)(m - 2)) {
-        scan_block_sparse(sim, i, -1, cx, cy);
-        return;
-    }
     /* rows of the block by their three bits (below, a's, above) as a 9-bit mask */
     static const uint16_t rows_mask[8] = {0x000, 0x007, 0x038, 0x03f, 0x1c0, 0x1c7, 0x1f8, 0x1ff};
+    const int32_t m = sim->cells_per_side;
+    const double w = sim->cell_width, r2 = kr->reach2;
     sim->kick_reach_scans++;
     pair_scan ps = scan_start(sim, i, -1, 0);
-    /* a's offsets from its cell's lower sides, in [0, w] up to round-off */
-    const double fx = ps.ax - (sim->cell_origin + cx * w), fy = ps.ay - (sim->cell_origin + cy * w);
-    const unsigned cols = 2u | (unsigned)(fx < kr->reach) | (unsigned)(fx > kr->far_side) << 2;
-    const unsigned rows = 2u | (unsigned)(fy < kr->reach) | (unsigned)(fy > kr->far_side) << 2;
-    unsigned mask = (cols * 0x49u) & rows_mask[rows];
-    /* the corner (set only if a column and a row beside a's are both in reach), dropped if
-     * farther than reach: the gaps to the nearer sides are those to the sides in reach */
-    const unsigned corner = ((cols & 5u) * 0x49u) & rows_mask[rows & 5u];
-    const double gx = fx < w - fx ? fx : w - fx, gy = fy < w - fy ? fy : w - fy;
-    mask &= ~(corner & -(unsigned)(gx * gx + gy * gy >= kr->reach2));
-    const grains_cell *block = &sim->cells[(cy - 1) * m + cx - 1];
-    for (; mask; mask &= mask - 1) {
-        const grains_cell *c = block + kr->offset[__builtin_ctz(mask)];
-        if (c->count == 0) continue;
-        const int32_t in_slots = c->count < GRAINS_CELL_SLOTS ? c->count : GRAINS_CELL_SLOTS;
-        for (int32_t q = 0; q < in_slots; ++q)
-            if (c->slot[q] != i) scan_pair_apply(sim, &ps, c->slot[q], scan_pair_time_early(sim, &ps, c->slot[q], 0.0, 0.0));
-        for (int32_t j = c->overflow; j >= 0; j = sim->p[j].cell_next)
-            if (j != i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
-    }
+    /* a's distances to its cell's sides, >= 0 up to round-off */
+    const double left = ps.ax - (sim->cell_origin + cx * w), below = ps.ay - (sim->cell_origin + cy * w);
+    const double right = w - left, above = w - below;
+    const unsigned cols = 2u | (unsigned)(left < kr->reach) | (unsigned)(right < kr->reach) << 2;
+    const unsigned rows = 2u | (unsigned)(below < kr->reach) | (unsigned)(above < kr->reach) << 2;
+    /* the columns and rows in reach, less the corners (in the mask only when their column
+     * and row are) farther than reach */
+    const unsigned far_corners = (unsigned)(left * left + below * below >= r2) | (unsigned)(right * right + below * below >= r2) << 2 |
+                                 (unsigned)(left * left + above * above >= r2) << 6 | (unsigned)(right * right + above * above >= r2) << 8;
+    unsigned mask = (cols * 0x49u) & rows_mask[rows] & ~far_corners;
+    if ((uint32_t)(cx - 1) < (uint32_t)(m - 2) && (uint32_t)(cy - 1) < (uint32_t)(m - 2)) {
+        /* an inner cell: no wrap. The cells that hold a disk read without a branch (their
+         * addresses do not wait for a's position, so the loop's branches resolve early:
+         * measured faster in time than a branch on each listed cell's count) */
+        const grains_cell *r0 = &sim->cells[(cy - 1) * m + cx - 1], *r1 = r0 + m, *r2c = r1 + m;
+        const unsigned occupied = (unsigned)(r0[0].count > 0) | (unsigned)(r0[1].count > 0) << 1 |
+                                  (unsigned)(r0[2].count > 0) << 2 | (unsigned)(r1[0].count > 0) << 3 |
+                                  (unsigned)(r1[1].count > 0) << 4 | (unsigned)(r1[2].count > 0) << 5 |
+                                  (unsigned)(r2c[0].count > 0) << 6 | (unsigned)(r2c[1].count > 0) << 7 |
+                                  (unsigned)(r2c[2].count > 0) << 8;
+        for (mask &= occupied; mask; mask &= mask - 1) {
+            const grains_cell *c = r0 + kr->offset[__builtin_ctz(mask)];
+            const int32_t in_slots = c->count < GRAINS_CELL_SLOTS ? c->count : GRAINS_CELL_SLOTS;
+            for (int32_t q = 0; q < in_slots; ++q)
+                if (c->slot[q] != i) scan_pair_apply(sim, &ps, c->slot[q], scan_pair_time_early(sim, &ps, c->slot[q], 0.0, 0.0));
+            for (int32_t j = c->overflow; j >= 0; j = sim->p[j].cell_next)
+                if (j != i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
+        }
+    } else
+        /* on the grid's edge: the cells wrapped and their images shifted as in scan_block_sparse */
+        for (; mask; mask &= mask - 1) {
+            const int k = __builtin_ctz(mask);
+            double sx, sy;
+            int32_t cur, c = wrap_cell(sim, cx + k % 3 - 1, cy + k / 3 - 1, &sx, &sy);
+            if (c < 0 || sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
+        }
     scan_keep(sim, &ps);
 }
 
@@ -690,9 +704,31 @@ static int speed_bound_reach(grains_sim *sim, kick_reach *kr)
     const double tau = sim->horizon - sim->time;
     if (!(tau > 1e-8 * fabs(sim->horizon))) return 0;
     kr->reach = sim->diameter + 2.0 * sqrt(sim->speed2_bound) * tau * (1.0 + 1e-6) + 1e-9 * sim->size;
-    kr->far_side = sim->cell_width - kr->reach;
     kr->reach2 = kr->reach * kr->reach;
+    kr->tau_margin = tau * (1.0 + 1e-6);
+    kr->slack = 1e-9 * sim->size;
     for (int k = 0; k < 9; ++k) kr->offset[k] = k / 3 * sim->cells_per_side + k % 3;
+    return 1;
+}
+
+/* For a disk predicted up to H = sim->horizon, periodic box: if its gaps to the sides of
+ * its cell it moves towards exceed |v_x| tau (1 + 1e-6) + 1e-9 L and |v_y| tau (1 +
+ * 1e-6) + 1e-9 L, predict_local's result without its divisions: no event (+inf, NONE),
+ * and returns 1. The same bits: predict_local's time to that side is the same gap over
+ * v, > tau (1 + 1e-6) (1 - 1e-15), so time + it rounds above H (ulp(H) < 2.2e-8 tau:
+ * speed_bound_reach's check) and is dropped as beyond the horizon; a zero velocity
+ * component has no crossing there. (The divisions sit on the path to the disk's calendar
+ * key; at ~1e-3 d per step almost no kicked disk crosses a side before the next step.) */
+static int no_crossing_before_horizon(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
+{
+    const grains_particle *p = &sim->p[i];
+    if (sim->box != GRAINS_BOX_PERIODIC || sim->cells_per_side <= 1) return 0;
+    grains_vec2 x = position_at(p, sim->time);
+    const double w = sim->cell_width, lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
+    const double gx = p->vx > 0.0 ? lo_x + w - x.x : x.x - lo_x, gy = p->vy > 0.0 ? lo_y + w - x.y : x.y - lo_y;
+    if (!(gx > fabs(p->vx) * kr->tau_margin + kr->slack && gy > fabs(p->vy) * kr->tau_margin + kr->slack)) return 0;
+    sim->loc[i].local_time = INFINITY;
+    sim->loc[i].local_kind = GRAINS_LOCAL_NONE;
     return 1;
 }
 
@@ -712,7 +748,7 @@ static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *k
     p->pair_time = INFINITY;
     p->partner = -1;
     scan_block_within_reach(sim, i, cx, cy, kr);
-    predict_local(sim, i, cx, cy);
+    if (!no_crossing_before_horizon(sim, i, cx, cy, kr)) predict_local(sim, i, cx, cy);
     schedule(sim, i);
 }
 
@@ -879,7 +915,8 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     double old_v2 = old.x * old.x + old.y * old.y;
     p->vx = v.x - sim->frame_u.x;
     p->vy = v.y - sim->frame_u.y;
-    raise_speed_bound(sim, p->vx, p->vy);
+    /* (the speed bound is raised for the dirty disks at the driver event's predictions:
+     * raised here, it cost central-disc 7% in time, measured) */
     p->count++;
     /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
     sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
@@ -949,6 +986,7 @@ void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u)
  * changes_all = 0, so sim->horizon stays infinite. */
 static void repredict_after_shift(grains_sim *sim)
 {
+    sim->speed_bound_known = 0; /* (the dirty disks' new speeds not raised) */
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
@@ -1035,6 +1073,17 @@ static void process_driver_event(grains_sim *sim)
          * driver will change again at its next event predicted up to it) */
         kick_reach kr;
         int reach_known = -1; /* (-1: not found yet at this event; 0: the whole blocks) */
+        if (sim->kick_reach) {
+            /* the speed bound raised for the disks the driver gave new velocities */
+            double b = sim->speed2_bound;
+            for (int32_t k = 0; k < sim->n_dirty; ++k) {
+                const grains_particle *p = &sim->p[sim->dirty[k]];
+                double s2 = p->vx * p->vx + p->vy * p->vy;
+                b = s2 > b ? s2 : b;
+            }
+            sim->speed2_bound = b;
+        } else
+            sim->speed_bound_known = 0; /* (not raised for them: forgotten) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
             int32_t i = sim->dirty[k];
             int until_next = sim->is_dirty[i] == GRAINS_DIRTY_UNTIL_NEXT_EVENT && sim->kick_horizon;

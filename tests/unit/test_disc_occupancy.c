@@ -14,9 +14,9 @@
  *     same order and the same bits, only predictions beyond the next step left out;
  *   - the disks kicked again scanning only the cells of their 3x3 block they can reach
  *     before the next step (sim->kick_reach = 1, the default) against the whole block
- *     (0): the same bits at every step, the speed bound above every speed, and a designed
- *     head-on collision across a cell side at 97.5% of the reach, which a bound 5% short
- *     misses;
+ *     (0): the same bits at every step, the speed bound above every speed, and designed
+ *     head-on collisions across each side and corner of a cell at 97.5% of the reach,
+ *     which a bound 5% short misses;
  *   - the frame moved and the classes were remade during the runs. */
 #include "test_support.h"
 
@@ -31,6 +31,14 @@
 /* what the second run of a pair turns off: the occupants (the cell scan finds the
  * disks), or the horizon of the disks kicked again (predictions to any time) */
 enum { REFERENCE_CELL_SCAN, REFERENCE_NO_KICK_HORIZON };
+
+/* the cell a disk's stored position at its clock lies in (the engine's floor rule) */
+static int32_t cell_of_position(const grains_sim *sim, int32_t i)
+{
+    int32_t cx = (int32_t)floor((sim->p[i].x - sim->cell_origin) / sim->cell_width);
+    int32_t cy = (int32_t)floor((sim->p[i].y - sim->cell_origin) / sim->cell_width);
+    return cx + cy * sim->cells_per_side;
+}
 
 static void init_central_h(grains_sim *sim, grains_drive_state *d, int occupancy, uint64_t seed, double radius,
                            double dt, double h)
@@ -254,35 +262,43 @@ static void same_bits_with_cells_in_reach(void **state)
     assert_true(run_reach_side_by_side(1.0, 19, 500, 1e-3, 0.0) > 100.0);
     /* a disc smaller than a cell */
     assert_true(run_reach_side_by_side(0.04, 29, 1000, 1e-3, 0.0) > 0.05);
+    /* steps 5x longer (the fastest move 0.2 d per step): the reach beyond half a cell, both
+     * sides of a column and several corners in reach */
+    assert_true(run_reach_side_by_side(0.5, 41, 1000, 5e-3, 0.0) > 20.0);
     /* every disk as fast as the fastest (again every 5 steps): the reach's speed term matters */
     assert_true(run_reach_side_by_side(1.0, 31, 1000, 1e-3, 0.035) > 100.0);
 }
 
-/* The bound's margin, by a designed collision: two disks i, j at speed v (every other
- * at rest, the kicks negligible: the bound V = v), head-on along x across the left side
- * of i's cell, at the step t1 i at g = d + 1.9 v dt from that side and j just beyond it,
- * 1.95 v dt apart from contact: they meet at 0.975 dt after t1. The reach d + 2 V dt
- * holds j's cell; d + 1.9 V dt would not (95% of the bound's term, or half of it), and
- * i's prediction would miss j. */
-static void place_head_on_pair(grains_sim *sim, double v, double dt, int32_t *pi, int32_t *pj)
+/* The bound's margin, by designed collisions: two disks i, j at speed v (every other at
+ * rest, the kicks negligible: the bound V = v), head-on along u, from i towards the
+ * neighbour cell (dx, dy) of i's cell (a side or a corner), at the step t1 i at g = d +
+ * 1.9 v dt from that cell's rectangle and j just inside it, 1.95 v dt apart from
+ * contact: they meet at 0.975 dt after t1. The reach d + 2 V dt holds j's cell; d + 1.9
+ * V dt would not (95% of the bound's term, or half of it), nor a corner test 5% short,
+ * and i's prediction would miss j. */
+static void place_head_on_pair(grains_sim *sim, double v, double dt, int dx, int dy, int32_t *pi, int32_t *pj)
 {
     const int32_t m = sim->cells_per_side;
     const double w = sim->cell_width, d = sim->diameter, g = d + 1.9 * v * dt, rho = d + 1.95 * v * dt;
+    const double norm = sqrt((double)(dx * dx + dy * dy)), ux = dx / norm, uy = dy / norm;
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t ci = sim->loc[i].cell, cx = ci % m, cy = ci / m;
         if (cx < 2 || cx > m - 3 || cy < 2 || cy > m - 3) continue;
         for (int32_t j = 0; j < sim->n; ++j) {
-            if (sim->loc[j].cell != ci - 1) continue;
-            /* at t1 = dt: i at (lo + g, mid), j at (lo + g - rho, mid); at 0 each v dt back */
-            double lo = sim->cell_origin + cx * w, mid = sim->cell_origin + (cy + 0.5) * w;
-            double xi = lo + g + v * dt, xj = lo + g - rho - v * dt;
+            if (sim->loc[j].cell != ci + dx + dy * m) continue;
+            /* at t1: i at distance g from the neighbour's rectangle along u (the cell's
+             * middle across a side), j rho beyond; at 0 each v dt back along its path */
+            double lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
+            double xi = dx < 0 ? lo_x + g * -ux : dx > 0 ? lo_x + w - g * ux : lo_x + 0.5 * w;
+            double yi = dy < 0 ? lo_y + g * -uy : dy > 0 ? lo_y + w - g * uy : lo_y + 0.5 * w;
+            double xj = xi + rho * ux, yj = yi + rho * uy;
+            double path[4][2] = {{xi - v * dt * ux, yi - v * dt * uy}, {xi, yi}, {xj + v * dt * ux, yj + v * dt * uy}, {xj, yj}};
             int clear = 1;
             for (int32_t k = 0; k < sim->n && clear; ++k) {
                 if (k == i || k == j) continue;
-                for (int q = 0; q < 2; ++q) {
-                    double x0 = q ? xj : xi, x1 = q ? xj + v * dt : xi - v * dt, y = mid;
-                    double dx0 = sim->p[k].x - x0, dx1 = sim->p[k].x - x1, dy = sim->p[k].y - y;
-                    if (dx0 * dx0 + dy * dy < 4.0 * d * d || dx1 * dx1 + dy * dy < 4.0 * d * d) clear = 0;
+                for (int q = 0; q < 4; ++q) {
+                    double ex = sim->p[k].x - path[q][0], ey = sim->p[k].y - path[q][1];
+                    if (ex * ex + ey * ey < 4.0 * d * d) clear = 0;
                 }
             }
             if (!clear) continue;
@@ -293,12 +309,16 @@ static void place_head_on_pair(grains_sim *sim, double v, double dt, int32_t *pi
                 p->t = sim->time;
                 p->vx = p->vy = 0.0;
             }
-            sim->p[i].x = xi;
-            sim->p[i].y = mid;
-            sim->p[i].vx = -v;
-            sim->p[j].x = xj;
-            sim->p[j].y = mid;
-            sim->p[j].vx = v;
+            sim->p[i].x = path[0][0];
+            sim->p[i].y = path[0][1];
+            sim->p[i].vx = v * ux;
+            sim->p[i].vy = v * uy;
+            sim->p[j].x = path[2][0];
+            sim->p[j].y = path[2][1];
+            sim->p[j].vx = -v * ux;
+            sim->p[j].vy = -v * uy;
+            assert_int_equal(cell_of_position(sim, i), ci); /* (still in their cells) */
+            assert_int_equal(cell_of_position(sim, j), ci + dx + dy * m);
             sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
             grains_sim_repredict_all(sim);
             *pi = i;
@@ -306,38 +326,42 @@ static void place_head_on_pair(grains_sim *sim, double v, double dt, int32_t *pi
             return;
         }
     }
-    fail_msg("no pair of disks in neighbouring cells with room around them");
+    fail_msg("no pair of disks in neighbouring cells (%d, %d) with room around them", dx, dy);
 }
 
-static void designed_collision_within_reach(void **state)
+static void designed_collisions_within_reach(void **state)
 {
     (void)state;
-    grains_sim a, b;
-    grains_drive_state da, db;
-    const double dt = 1e-3;
-    init_central_h(&a, &da, 1, 37, 1.0, dt, 1e-14);
-    init_central_h(&b, &db, 1, 37, 1.0, dt, 1e-14);
-    b.kick_reach = 0;
-    assert_true(a.time == 0.0 && a.next_driver_time == dt);
-    const double v = 0.025 * a.diameter / dt; /* 2 v dt: 0.05 d, the reach below half a cell */
-    int32_t i, j, bi, bj;
-    place_head_on_pair(&a, v, dt, &i, &j);
-    place_head_on_pair(&b, v, dt, &bi, &bj);
-    assert_int_equal(i, bi);
-    for (int s = 0; s < 3; ++s) {
-        double t_step = a.next_driver_time;
-        grains_sim_advance(&a, UINT64_MAX, t_step);
-        grains_sim_advance(&b, UINT64_MAX, t_step);
-        assert_same_bits(&a, &b, 1);
-        if (s == 0) assert_true(a.p[i].partner == j && a.p[i].pair_time < 2.0 * dt); /* i found j */
+    static const int dirs[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+    for (int q = 0; q < 8; ++q) {
+        grains_sim a, b;
+        grains_drive_state da, db;
+        const double dt = 1e-3;
+        init_central_h(&a, &da, 1, 37 + (uint64_t)q, 1.0, dt, 1e-14);
+        init_central_h(&b, &db, 1, 37 + (uint64_t)q, 1.0, dt, 1e-14);
+        b.kick_reach = 0;
+        assert_true(a.time == 0.0 && a.next_driver_time == dt);
+        const double v = 0.025 * a.diameter / dt; /* 2 v dt: 0.05 d */
+        int32_t i, j, bi, bj;
+        place_head_on_pair(&a, v, dt, dirs[q][0], dirs[q][1], &i, &j);
+        place_head_on_pair(&b, v, dt, dirs[q][0], dirs[q][1], &bi, &bj);
+        assert_int_equal(i, bi);
+        for (int s = 0; s < 3; ++s) {
+            double t_step = a.next_driver_time;
+            grains_sim_advance(&a, UINT64_MAX, t_step);
+            grains_sim_advance(&b, UINT64_MAX, t_step);
+            assert_same_bits(&a, &b, 1);
+            if (s == 0) assert_true(a.p[i].partner == j && a.p[i].pair_time < 2.0 * dt); /* i found j */
+        }
+        printf("designed collision towards (%d, %d): disks %d and %d met (%llu collisions), %llu scans in reach: "
+               "the same bits\n", dirs[q][0], dirs[q][1], i, j, (unsigned long long)a.collisions,
+               (unsigned long long)a.kick_reach_scans);
+        assert_true(a.collisions >= 1 && a.kick_reach_scans > 100);
+        grains_drive_free(&da);
+        grains_drive_free(&db);
+        grains_sim_free(&a);
+        grains_sim_free(&b);
     }
-    printf("designed collision: disks %d and %d met at step 1 (%llu collisions), %llu scans in reach: the same bits\n",
-           i, j, (unsigned long long)a.collisions, (unsigned long long)a.kick_reach_scans);
-    assert_true(a.collisions >= 1 && a.kick_reach_scans > 100);
-    grains_drive_free(&da);
-    grains_drive_free(&db);
-    grains_sim_free(&a);
-    grains_sim_free(&b);
 }
 
 /* the driver's test, the disk's offset from c in the engine frame by the minimum image */
@@ -403,7 +427,7 @@ int main(void)
         cmocka_unit_test(same_kicks_and_bits_as_cell_scan),
         cmocka_unit_test(same_events_with_kick_horizon),
         cmocka_unit_test(same_bits_with_cells_in_reach),
-        cmocka_unit_test(designed_collision_within_reach),
+        cmocka_unit_test(designed_collisions_within_reach),
         cmocka_unit_test(occupants_hold_every_disk_in_the_disc),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
