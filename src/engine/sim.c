@@ -909,18 +909,26 @@ static void process_cell_crossing(grains_sim *sim, int32_t i)
 
 void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
 {
+    /* (v's components as scalars: GCC otherwise stores the two argument registers and
+     * reloads them as one 16-byte vector, a load no store can forward to: a ~15-cycle
+     * stall per call, measured as ~half of this function's time in central-disc) */
+    double vx = v.x, vy = v.y;
+#if defined(__GNUC__) && defined(__SSE2__)
+    __asm__("" : "+x"(vx), "+x"(vy)); /* (no code: keeps them in their registers) */
+#endif
     grains_particle *p = &sim->p[i];
     advance_particle(sim, p);
     grains_vec2 old = grains_sim_velocity(sim, i); /* lab (the frame: stored + frame_u) */
     double old_v2 = old.x * old.x + old.y * old.y;
-    p->vx = v.x - sim->frame_u.x;
-    p->vy = v.y - sim->frame_u.y;
+    p->vx = vx - sim->frame_u.x;
+    p->vy = vy - sim->frame_u.y;
     /* (the speed bound is raised for the dirty disks at the driver event's predictions:
      * raised here, it cost central-disc 7% in time, measured) */
     p->count++;
     /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
-    sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
-    sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
+    const double v2 = vx * vx + vy * vy; /* (vec2_norm2(v): the same expression) */
+    sim->kinetic_energy += 0.5 * (v2 - old_v2);
+    sim->energy_in += 0.5 * (v2 - old_v2);
     if (!sim->is_dirty[i]) {
         sim->is_dirty[i] = 1;
         sim->dirty[sim->n_dirty++] = i;
