@@ -749,6 +749,10 @@ static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *k
     p->partner = -1;
     scan_block_within_reach(sim, i, cx, cy, kr);
     if (!no_crossing_before_horizon(sim, i, cx, cy, kr)) predict_local(sim, i, cx, cy);
+    /* most of these disks have no event before the next step, as at the step before:
+     * a key that stays +inf needs no calendar update (the order of events is that of
+     * (key, index), whatever the calendar's internal state) */
+    if (particle_key(sim, i) == INFINITY && sim->calendar.key[i] == INFINITY) return;
     schedule(sim, i);
 }
 
