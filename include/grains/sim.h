@@ -282,9 +282,11 @@ typedef struct grains_sim {
     /* 1 (the default): those disks (predicted only up to the next driver event, above)
      * scan only the cells of their 3x3 block they can reach before it: a partner's centre
      * must be within d + 2 V (next - now) of theirs, V a bound on every speed
-     * (speed2_bound; the argument at scan_block_within_reach in src/engine/sim.c); 0: the
-     * reference, the whole block. The same pairs meet in both, so the same events and
-     * bits (tests/unit/test_disc_occupancy.c). */
+     * (speed2_bound; the argument at scan_block_within_reach in src/engine/sim.c); a disk
+     * too far from the sides it moves towards to cross one before the event gets no
+     * crossing without predict_local's divisions, and a key that stays +inf no calendar
+     * update. 0: the reference, the whole block and predict_local. The same pairs meet in
+     * both, so the same events and bits (tests/unit/test_disc_occupancy.c). */
     int kick_reach;
     /* A bound on every disk's stored |v|^2 while speed_bound_known, where it is used
      * (the predictions after a driver event that kicks some disks): raised at every
