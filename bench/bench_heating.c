@@ -14,6 +14,7 @@
 #include "grains/sim.h"
 
 #include "bench_args.h"
+#include "bench_uniform.h"
 
 static double now_seconds(void)
 {
@@ -42,22 +43,9 @@ int main(int argc, char **argv)
     fprintf(f, "# N\tdt\theating_steps_per_second\tcollisions_per_second\tdisk_kicks_per_second\tq\n");
     for (int b = 0; b < (quick ? 2 : 3); ++b) {
         grains_run_params p;
-        grains_run_params_defaults(&p);
-        p.n = ns[b];
-        p.phi = 0.02;
-        p.eta = 0.4;
-        p.drive = GRAINS_DRIVE_UNIFORM;
-        char err[256];
-        if (grains_run_params_resolve(&p, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return 1; }
-        grains_sim_config cfg = {.n = (int32_t)p.n, .phi = p.phi, .eta = p.eta, .box = GRAINS_BOX_PERIODIC,
-                                 .size = p.size, .init_temperature = 0.05, .sample_dt = 0.0, .seed = 1,
-                                 .cell_occupancy = occupancy > 0 ? occupancy : p.cell_occupancy};
         grains_sim sim;
-        if (grains_sim_init(&sim, &cfg, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return 1; }
         grains_drive_state d;
-        grains_drive_init(&d, GRAINS_DRIVE_UNIFORM, p.h, p.dt, p.heat_radius, 1, sim.n);
-        grains_sim_set_driver(&sim, grains_drive_driver(&d));
-        grains_sim_advance(&sim, UINT64_MAX, 200 * p.dt); /* settle */
+        if (bench_uniform_init(&sim, &d, &p, ns[b], occupancy) != 0) return 1;
         double steps = quick ? 200 : 2000;
         if (sim.n >= 100000) steps /= 10;
         uint64_t s0 = sim.driver_events, c0 = sim.collisions, h0 = sim.heatings;

@@ -20,6 +20,7 @@
 #include "grains/sim.h"
 
 #include "bench_args.h"
+#include "bench_uniform.h"
 
 static double now_seconds(void)
 {
@@ -79,22 +80,9 @@ int main(int argc, char **argv)
     fprintf(file, "# N\tdt\tfloor_steps_per_second\treal_steps_per_second\treal_over_floor\tfloor_ns_per_disk\n");
     for (int c = 0; c < 2; ++c) {
         grains_run_params p;
-        grains_run_params_defaults(&p);
-        p.n = ns[c];
-        p.phi = 0.02;
-        p.eta = 0.4;
-        p.drive = GRAINS_DRIVE_UNIFORM;
-        char err[256];
-        if (grains_run_params_resolve(&p, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return 1; }
-        grains_sim_config cfg = {.n = (int32_t)p.n, .phi = p.phi, .eta = p.eta, .box = GRAINS_BOX_PERIODIC,
-                                 .size = p.size, .init_temperature = 0.05, .sample_dt = 0.0, .seed = 1,
-                                 .cell_occupancy = p.cell_occupancy};
         grains_sim sim;
-        if (grains_sim_init(&sim, &cfg, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return 1; }
         grains_drive_state d;
-        grains_drive_init(&d, GRAINS_DRIVE_UNIFORM, p.h, p.dt, p.heat_radius, 1, sim.n);
-        grains_sim_set_driver(&sim, grains_drive_driver(&d));
-        grains_sim_advance(&sim, UINT64_MAX, 200 * p.dt); /* settle */
+        if (bench_uniform_init(&sim, &d, &p, ns[c], 0.0) != 0) return 1;
 
         const int32_t n = sim.n;
         floor_disk *disk = malloc((size_t)n * sizeof *disk);

@@ -210,6 +210,22 @@ static void uniform_fused_same_as_unfused(void **state)
     fused_against_unfused(0.01, 300, 19, "uniform, cells too small for a skin, fused vs unfused");
 }
 
+/* After a heating step and the collision of ai and aj that followed it: every other
+ * disk's state, prediction, local record and calendar key the same bits in both
+ * simulations (and, with partners = 1, the partner of every finite pair prediction). */
+static void expect_disks_same_but(const grains_sim *fast, const grains_sim *ref, int32_t ai, int32_t aj, int partners)
+{
+    for (int32_t i = 0; i < fast->n; ++i) {
+        if (i == ai || i == aj) continue;
+        const grains_particle *a = &fast->p[i], *b = &ref->p[i];
+        assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
+        assert_true(a->count == b->count && a->pair_time == b->pair_time);
+        if (partners && a->pair_time < INFINITY) assert_int_equal(a->partner, b->partner);
+        assert_true(fast->loc[i].local_time == ref->loc[i].local_time);
+        assert_true(fast->calendar.key[i] == ref->calendar.key[i]);
+    }
+}
+
 /* The fused step's AVX2 passes (four disks, four pairs at a time; sim->scan_avx2 = 1,
  * chosen at init where the machine has AVX2) against its scalar passes (scan_avx2 = 0):
  * event for event, and after every heating step every disk's state, predictions and
@@ -239,14 +255,7 @@ static void fused_vector_against_scalar(int64_t n, uint64_t steps, uint64_t seed
             last_step = fast.driver_events;
             /* a step happened before this collision: the state it left, as far as it
              * survives the collision (every disk but the two) */
-            for (int32_t i = 0; i < fast.n; ++i) {
-                if (i == ai || i == aj) continue;
-                const grains_particle *a = &fast.p[i], *b = &ref.p[i];
-                assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
-                assert_true(a->count == b->count && a->pair_time == b->pair_time);
-                assert_true(fast.loc[i].local_time == ref.loc[i].local_time);
-                assert_true(fast.calendar.key[i] == ref.calendar.key[i]);
-            }
+            expect_disks_same_but(&fast, &ref, ai, aj, 0);
             ++compared_steps;
         }
         assert_true(fast.energy_in == ref.energy_in && fast.kinetic_energy == ref.kinetic_energy);
@@ -301,15 +310,7 @@ static void relist_against_full_builds(double dt, double phi, double eta, int64_
         ++collisions;
         if (fast.driver_events == last_step) continue;
         last_step = fast.driver_events;
-        for (int32_t i = 0; i < fast.n; ++i) {
-            if (i == ai || i == aj) continue;
-            const grains_particle *a = &fast.p[i], *b = &ref.p[i];
-            assert_true(a->x == b->x && a->y == b->y && a->vx == b->vx && a->vy == b->vy && a->t == b->t);
-            assert_true(a->count == b->count && a->pair_time == b->pair_time);
-            if (a->pair_time < INFINITY) assert_int_equal(a->partner, b->partner);
-            assert_true(fast.loc[i].local_time == ref.loc[i].local_time);
-            assert_true(fast.calendar.key[i] == ref.calendar.key[i]);
-        }
+        expect_disks_same_but(&fast, &ref, ai, aj, 1);
         ++compared_steps;
     }
     for (int32_t i = 0; i < fast.n; ++i) {
