@@ -45,7 +45,7 @@ int main(int argc, char **argv)
         grains_run_params p;
         grains_sim sim;
         grains_drive_state d;
-        if (bench_uniform_init(&sim, &d, &p, ns[b], occupancy) != 0) return 1;
+        if (bench_uniform_init(&sim, &d, &p, ns[b], 0.0, occupancy) != 0) return 1;
         double steps = quick ? 200 : 2000;
         if (sim.n >= 100000) steps /= 10;
         uint64_t s0 = sim.driver_events, c0 = sim.collisions, h0 = sim.heatings;

@@ -5,7 +5,8 @@
  * flight x += v dt wrapped into the periodic box. No collision, no prediction, no
  * calendar. Beside it, in the same process and alternating with it (so both see the same
  * machine), the engine's real uniform step at the same parameters (as bench_heating:
- * the paper's N = 350, phi = 0.02, eta = 0.4, the default dt). The ratio real / floor
+ * the paper's N = 350, phi = 0.02, eta = 0.4, the default dt; and N = 350 at
+ * uniform_phi's dt = 0.0044, bench_workload's uniform case). The ratio real / floor
  * says how far the step is from the cost of its kicks.
  * usage: bench_kick_floor [OUTPUT.tsv] [--quick] */
 #include <math.h>
@@ -74,15 +75,18 @@ int main(int argc, char **argv)
     if (!out) out = "bench_kick_floor.tsv";
     FILE *file = fopen(out, "w");
     if (!file) { perror(out); return 1; }
-    const int64_t ns[] = {350, 10000};
+    /* the default dt at N = 350 and 10^4 (bench_heating's), and uniform_phi's dt = 0.0044
+     * at N = 350 (bench_workload's uniform case, ~1.45 collisions per step) */
+    const int64_t ns[] = {350, 10000, 350};
+    const double dts[] = {0.0, 0.0, 0.0044};
     printf("%-8s %-12s %-18s %-18s %-10s %s\n", "N", "dt", "floor steps/s", "real steps/s", "real/floor",
            "floor ns/disk");
     fprintf(file, "# N\tdt\tfloor_steps_per_second\treal_steps_per_second\treal_over_floor\tfloor_ns_per_disk\n");
-    for (int c = 0; c < 2; ++c) {
+    for (int c = 0; c < 3; ++c) {
         grains_run_params p;
         grains_sim sim;
         grains_drive_state d;
-        if (bench_uniform_init(&sim, &d, &p, ns[c], 0.0) != 0) return 1;
+        if (bench_uniform_init(&sim, &d, &p, ns[c], dts[c], 0.0) != 0) return 1;
 
         const int32_t n = sim.n;
         floor_disk *disk = malloc((size_t)n * sizeof *disk);
