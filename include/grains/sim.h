@@ -227,6 +227,12 @@ typedef struct grains_sim {
      * shifts stored. The same pairs in the same order through the same kernel, the same
      * bits (tests/unit/test_engine_scan.c compares the trajectories). */
     int scan_fast;
+    /* 1 (the default, used with scan_fast): in the periodic box, scans whose cells wrap
+     * find the wrapped columns and rows and their image shifts once per scan, without a
+     * branch, and store the shifts two lanes at a time; 0: the reference, each cell
+     * wrapped by wrap_cell and gathered by gather_cell. The same candidates in the same
+     * order with the same shifts, the same bits (tests/unit/test_engine_scan.c). */
+    int scan_wrap_fast;
     /* 1 (the default): a disk's next cell crossing is predicted without a branch on the
      * signs of its velocity (both walls' times selected, not branched to: a disk's
      * direction is a coin flip for the predictor, ~2 mispredictions a prediction); 0: the

@@ -305,7 +305,7 @@ int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_sp
  * plug-ins (driver, wall rule, observers, progress callback: re-plugged by their owners),
  * the dirty list (empty between events), scan_avx2 (this machine's), scan_two_pass and
  * scan_avx512 (this build's kernel: the same bits either way), the neighbour lists and
- * the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
+ * the disc's occupants (indexes, rebuilt when needed) and the scan_fast, scan_wrap_fast,
  * local_branch_free, disc_occupancy, kick_horizon, nbr_relist and kick_reach flags (this
  * build's forms: the same bits as their references, set to 1 on loading) and the speed
  * bound (found again when needed). tests/unit/test_checkpoint_fields.c compares
@@ -397,6 +397,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
      * again when first needed: an index only, the trajectory does not depend on it) */
     sim->scan_fast = 1; /* this build's scans (the same bits as the reference) */
+    sim->scan_wrap_fast = 1; /* likewise the wrapped ones */
     sim->local_branch_free = 1; /* likewise the crossings' prediction */
     sim->disc_occupancy = 1; /* likewise: the same kicked disks as the cell scan */
     sim->kick_horizon = 1;   /* and the same events as predictions to any time */

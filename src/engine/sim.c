@@ -410,7 +410,7 @@ static const double no_shift[INNER_BUF + 4];
  * a hit). */
 static inline void scan_inner_flush(grains_sim *sim, pair_scan *ps, int32_t *cand, int nc)
 {
-    for (int q = nc; q & 3; ++q) cand[q] = ps->i;
+    for (int q = 0; q < 3; ++q) cand[nc + q] = ps->i; /* the lanes up to a multiple of 4, without a loop */
     int padded = (nc + 3) & ~3;
     if (padded > 0) {
         scan_kernel(sim, ps, cand, no_shift, no_shift, padded);
@@ -485,6 +485,93 @@ static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_
     scan_inner_finish(sim, ps, cand, nc, over, no, 0);
 }
 
+/* The slots of cells col[k] + row[r] (k < ncol, r < nrow, row by row) appended to cand
+ * with their image shifts (sx[k], sy[r]) stored two lanes at a time, and the cells'
+ * overflow lists to over with the same shifts; *nc and *no advanced. */
+static inline __attribute__((always_inline)) void gather_wrapped(const grains_sim *sim, const int32_t *col,
+                                                                 const double *sx, const int32_t *row,
+                                                                 const double *sy, int ncol, int nrow,
+                                                                 int32_t *cand, double *csx, double *csy, int *nc,
+                                                                 int32_t *over, double *over_sx, double *over_sy,
+                                                                 int *no)
+{
+    int n = *nc, o = *no;
+#pragma GCC unroll 3
+    for (int r = 0; r < nrow; ++r) {
+#if defined(__SSE2__)
+        const __m128d vy = _mm_set1_pd(sy[r]);
+#endif
+#pragma GCC unroll 3
+        for (int k = 0; k < ncol; ++k) {
+            const grains_cell *cell = &sim->cells[col[k] + row[r]];
+            memcpy(cand + n, cell->slot, sizeof cell->slot);
+#if defined(__SSE2__) && GRAINS_CELL_SLOTS == 4
+            const __m128d vx = _mm_set1_pd(sx[k]);
+            _mm_storeu_pd(csx + n, vx);
+            _mm_storeu_pd(csx + n + 2, vx);
+            _mm_storeu_pd(csy + n, vy);
+            _mm_storeu_pd(csy + n + 2, vy);
+#else
+            for (int q = 0; q < GRAINS_CELL_SLOTS; ++q) { csx[n + q] = sx[k]; csy[n + q] = sy[r]; }
+#endif
+            n += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
+            over[o] = cell->overflow;
+            over_sx[o] = sx[k];
+            over_sy[o] = sy[r];
+            o += cell->overflow >= 0;
+        }
+    }
+    *nc = n;
+    *no = o;
+}
+
+/* scan_cells in the periodic box where some cell of the range wraps (sim->scan_wrap_fast,
+ * with scan_fast): the three columns' wrapped indexes and x shifts and the three rows'
+ * offsets and y shifts found once per scan without a branch (only cx - 1 and cx + 1 can
+ * wrap: cx - 1 < 0 gives m - 1 and the shift +L, cx + 1 >= m gives 0 and -L, else +0.0:
+ * wrap_cell's values), the slots gathered with their shifts stored two lanes at a time
+ * (a full 3x3 block unrolled), and the overflow disks after the slots in the same buffer
+ * (as scan_inner_finish), flushed when it fills. The same candidates in the same order
+ * (cells row by row, then the overflow lists in that order) with the same shifts as
+ * wrap_cell, gather_cell and scan_finish (the reference, scan_wrap_fast = 0); only the
+ * padding lanes (a itself, never a hit) differ: the same bits (test_engine_scan). */
+static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32_t cy,
+                               int dx0, int dx1, int dy0, int dy1)
+{
+    const int32_t m = sim->cells_per_side;
+    const double L = sim->size;
+    const int x_low = cx == 0, x_high = cx == m - 1, y_low = cy == 0, y_high = cy == m - 1;
+    const int32_t col[3] = {x_low ? m - 1 : cx - 1, cx, x_high ? 0 : cx + 1};
+    const int32_t row[3] = {(y_low ? m - 1 : cy - 1) * m, cy * m, (y_high ? 0 : cy + 1) * m};
+    const double sx[3] = {x_low ? L : 0.0, 0.0, x_high ? -L : 0.0};
+    const double sy[3] = {y_low ? L : 0.0, 0.0, y_high ? -L : 0.0};
+    int32_t cand[INNER_BUF + 4], over[9];
+    double csx[INNER_BUF + 4], csy[INNER_BUF + 4], over_sx[9], over_sy[9];
+    int nc = 0, no = 0;
+    if (dx0 == -1 && dx1 == 1 && dy0 == -1 && dy1 == 1)
+        gather_wrapped(sim, col, sx, row, sy, 3, 3, cand, csx, csy, &nc, over, over_sx, over_sy, &no);
+    else
+        gather_wrapped(sim, col + dx0 + 1, sx + dx0 + 1, row + dy0 + 1, sy + dy0 + 1, dx1 - dx0 + 1, dy1 - dy0 + 1,
+                       cand, csx, csy, &nc, over, over_sx, over_sy, &no);
+    const grains_particle *P = sim->p;
+    if (!state_in_l1(sim))
+        for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
+    for (int q = 0; q < no; ++q)
+        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next) {
+            cand[nc] = j;
+            csx[nc] = over_sx[q];
+            csy[nc++] = over_sy[q];
+            if (nc == INNER_BUF) {
+                scan_kernel(sim, ps, cand, csx, csy, nc); /* INNER_BUF: a multiple of 4 */
+                nc = 0;
+            }
+        }
+    /* padding to a multiple of 4: a itself (never a hit), three lanes written without a loop */
+    for (int q = 0; q < 3; ++q) { cand[nc + q] = ps->i; csx[nc + q] = csy[nc + q] = 0.0; }
+    if (nc > 0) scan_kernel(sim, ps, cand, csx, csy, (nc + 3) & ~3);
+    scan_keep(sim, ps);
+}
+
 /* Pair predictions of disk i (in cell (cx, cy)) against every disk in the cells
  * [cx+dx0, cx+dx1] x [cy+dy0, cy+dy1] except i and `exclude`. The earliest is kept as
  * i's prediction if earlier than its current one. Nothing is written to the other
@@ -510,6 +597,10 @@ static void scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, 
     if (sim->scan_fast && cx + dx0 >= 0 && cx + dx1 < m && cy + dy0 >= 0 && cy + dy1 < m) {
         if (dx0 == dx1 || dy0 == dy1) scan_row_inner(sim, &ps, cx + dx0 + (cy + dy0) * m, dx0 == dx1 ? m : 1);
         else scan_block_inner(sim, &ps, cx + cy * m);
+        return;
+    }
+    if (sim->scan_fast && sim->scan_wrap_fast && sim->box == GRAINS_BOX_PERIODIC) {
+        scan_cells_wrapped(sim, &ps, cx, cy, dx0, dx1, dy0, dy1);
         return;
     }
     scan_candidates sc;
@@ -1486,6 +1577,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->scan_two_pass = 1;
     sim->scan_avx512 = 0; /* grains_scan_avx512_available() machines can set it: slower here */
     sim->scan_fast = 1;
+    sim->scan_wrap_fast = 1;
     sim->local_branch_free = 1;
     sim->neighbour_lists = 1;
     sim->heating_fused = 1;

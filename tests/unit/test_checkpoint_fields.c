@@ -56,6 +56,7 @@ static const member sim_not_stored[] = {
     MEMBER(grains_sim, progress_ctx), MEMBER(grains_sim, scan_avx2), MEMBER(grains_sim, nbr),
     MEMBER(grains_sim, scan_avx512), MEMBER(grains_sim, scan_two_pass), /* the kernel, like scan_avx2 */
     MEMBER(grains_sim, scan_fast), /* this build's gather (the same bits either way), like scan_avx2 */
+    MEMBER(grains_sim, scan_wrap_fast), /* likewise the wrapped gather */
     MEMBER(grains_sim, local_branch_free), /* this build's crossing prediction (the same bits), likewise */
     /* central-disc's occupants of its disc: an index rebuilt when needed, and the flag of
      * its form (the same kicked disks either way) */

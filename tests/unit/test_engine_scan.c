@@ -22,7 +22,8 @@
 /* what the second simulation changes: the scalar kernel, or the reference scans
  * (sim->scan_fast = 0: every block wrapped and gathered with its shifts) */
 enum { OTHER_SCALAR, OTHER_REFERENCE_SCANS, OTHER_BUCKETED_CALENDAR, AVX512_AGAINST_SCALAR, ONE_PASS_AGAINST_SCALAR,
-       OTHER_TREE_CALENDAR, OTHER_SCALAR_BLOCKS, OTHER_LOCAL_BRANCHING };
+       OTHER_TREE_CALENDAR, OTHER_SCALAR_BLOCKS, OTHER_LOCAL_BRANCHING, OTHER_WRAP_REFERENCE,
+       WRAP_REFERENCE_SCALAR };
 
 static void compare_with(grains_box_kind box, int32_t n, double phi, double eta, double occupancy,
                          double horizon, uint64_t seed, int other)
@@ -53,6 +54,15 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
         grains_sim_repredict_all(&simple);
     }
     else if (other == OTHER_REFERENCE_SCANS) simple.scan_fast = 0;
+    else if (other == OTHER_WRAP_REFERENCE || other == WRAP_REFERENCE_SCALAR) {
+        /* the wrapped scans through wrap_cell, gather_cell and scan_finish, the reference
+         * (the scans that need no wrap the same fast ones in both) */
+        assert_int_equal(fast.scan_wrap_fast, 1);
+        simple.scan_wrap_fast = 0;
+        if (other == WRAP_REFERENCE_SCALAR) fast.scan_avx2 = simple.scan_avx2 = 0; /* both kernels scalar */
+        grains_sim_repredict_all(&fast);
+        grains_sim_repredict_all(&simple);
+    }
     else if (other == OTHER_LOCAL_BRANCHING) {
         /* the branching prediction of the cell crossings, the reference */
         assert_int_equal(fast.local_branch_free, 1);
@@ -96,7 +106,9 @@ static void compare_with(grains_box_kind box, int32_t n, double phi, double eta,
                      kernels ? "scalar" : other == OTHER_REFERENCE_SCANS ? "reference scans"
                      : other == OTHER_TREE_CALENDAR ? "tournament tree"
                      : other == OTHER_SCALAR_BLOCKS ? "scalar blocks"
-                     : other == OTHER_LOCAL_BRANCHING ? "branching crossings" : "bucketed calendar",
+                     : other == OTHER_LOCAL_BRANCHING ? "branching crossings"
+                     : other == OTHER_WRAP_REFERENCE || other == WRAP_REFERENCE_SCALAR ? "reference wrapped scans"
+                     : "bucketed calendar",
                      si, sj, simple.time);
         if (fi < 0) break; /* nothing left before the horizon */
     }
@@ -200,6 +212,18 @@ static void fast_scans_crowded(void **state) { (void)state; compare_scans(GRAINS
  * gas): the overflow disks through the kernel after the slots */
 static void fast_scans_crowded_circle(void **state) { (void)state; compare_scans(GRAINS_BOX_CIRCLE, 1000, 0.2, 0.8, 7.0, INFINITY, 27); }
 static void fast_scans_horizon(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 1000, 0.1, 0.9, 0.3, 0.05, 25); }
+/* the wrapped scans' gather (columns, rows and shifts found once, the overflow disks in
+ * the slots' buffer) against wrap_cell + gather_cell + scan_finish: the same events to
+ * the bit; a clustered two-point-like state (eta 0.4), crowded cells (overflow lists
+ * longer than the buffer's spare room at occupancy 30), a horizon, a box of 4 cells a
+ * side, and the scalar kernel */
+static void wrap_scans_periodic(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 350, 0.1, 0.4, 0.0, INFINITY, 51, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_dense(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 1000, 0.4, 0.7, 0.0, INFINITY, 52, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_crowded(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 53, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_very_crowded(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 600, 0.3, 0.9, 30.0, INFINITY, 54, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_horizon(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 500, 0.1, 0.9, 0.3, 0.05, 55, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_small_box(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 56, OTHER_WRAP_REFERENCE); }
+static void wrap_scans_scalar(void **state) { (void)state; compare_with(GRAINS_BOX_PERIODIC, 1000, 0.2, 0.9, 7.0, INFINITY, 57, WRAP_REFERENCE_SCALAR); }
 static void fast_scans_small_box(void **state) { (void)state; compare_scans(GRAINS_BOX_PERIODIC, 40, 0.3, 1.0, 0.0, INFINITY, 26); }
 
 static void periodic_dilute(void **state) { (void)state; compare_forms(GRAINS_BOX_PERIODIC, 2000, 0.05, 1.0, 0.0, INFINITY, 1); }
@@ -414,6 +438,13 @@ int main(void)
         cmocka_unit_test(fast_scans_crowded_circle),
         cmocka_unit_test(fast_scans_horizon),
         cmocka_unit_test(fast_scans_small_box),
+        cmocka_unit_test(wrap_scans_periodic),
+        cmocka_unit_test(wrap_scans_dense),
+        cmocka_unit_test(wrap_scans_crowded),
+        cmocka_unit_test(wrap_scans_very_crowded),
+        cmocka_unit_test(wrap_scans_horizon),
+        cmocka_unit_test(wrap_scans_small_box),
+        cmocka_unit_test(wrap_scans_scalar),
         cmocka_unit_test(calendar_kinds_periodic),
         cmocka_unit_test(calendar_kinds_circle),
         cmocka_unit_test(calendar_kinds_horizon),
