@@ -304,6 +304,15 @@ typedef struct grains_sim {
      * speed). */
     double speed2_bound;
     int speed_bound_known;
+    /* The first dirty disks (dirty[0 .. n_dirty_bound_raised - 1]) whose new speeds
+     * grains_sim_kick_velocities has already raised speed2_bound for (the driver event's
+     * own pass then starts after them); 0 at every driver event's start. */
+    int32_t n_dirty_bound_raised;
+    /* 1 (the default): central-disc kicks its disks through grains_sim_kick_velocities
+     * (the kicks, the energy sums and the raise of the speed bound in one pass); 0: the
+     * reference, grains_sim_set_velocity per disk and the bound raised in the driver
+     * event's own pass. The same bits (tests/unit/test_disc_occupancy.c). */
+    int kick_pass;
     uint64_t kick_reach_scans; /* statistics (tests, bench): scans through the cells in reach */
 } grains_sim;
 
@@ -351,6 +360,12 @@ static inline grains_vec2 grains_sim_velocity(const grains_sim *sim, int32_t i)
  * date, the energy change is added to energy_in, and it is re-predicted after the
  * driver's apply returns. */
 void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
+/* For drivers: for q = 0 .. n - 1 in turn, disk i = idx[q] given the lab velocity
+ * v_i + amp (kick[2 q], kick[2 q + 1]), v_i its lab velocity now: the same bits as
+ * grains_sim_set_velocity for each in turn (the same operations in the same order), in
+ * one pass that also raises the speed bound for them (sim->speed2_bound). Returns the
+ * sum of the kicks amp kick[.], in that order. */
+grains_vec2 grains_sim_kick_velocities(grains_sim *sim, const int32_t *idx, size_t n, const double *kick, double amp);
 
 /* For drivers, periodic box: remove the centre-of-mass velocity u of all disks, every
  * lab velocity v -> v - u, in O(1): the co-moving frame's velocity changes by -u and no

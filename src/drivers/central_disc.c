@@ -154,14 +154,17 @@ static void central_step_in_frame(grains_drive_state *d, grains_sim *sim)
     }
     grains_rng_centered_fill(&d->rng, d->kick, 2 * nk);
     grains_vec2 kicks = vec2(0.0, 0.0);
-    for (size_t q = 0; q < nk; ++q) {
-        int32_t i = kicked[q];
-        double kx = amp * d->kick[2 * q], ky = amp * d->kick[2 * q + 1];
-        grains_vec2 v = grains_sim_velocity(sim, i);
-        grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
-        kicks.x += kx;
-        kicks.y += ky;
-    }
+    if (sim->kick_pass) {
+        kicks = grains_sim_kick_velocities(sim, kicked, nk, d->kick, amp); /* (one pass, the same bits) */
+    } else
+        for (size_t q = 0; q < nk; ++q) { /* the reference */
+            int32_t i = kicked[q];
+            double kx = amp * d->kick[2 * q], ky = amp * d->kick[2 * q + 1];
+            grains_vec2 v = grains_sim_velocity(sim, i);
+            grains_sim_set_velocity(sim, i, vec2(v.x + kx, v.y + ky));
+            kicks.x += kx;
+            kicks.y += ky;
+        }
     sim->heatings += nk;
     grains_vec2 u;
     if (d->steps % 256 == 255) {

@@ -306,7 +306,7 @@ int grains_ckpt_load_params(hid_t file, const char *group, const grains_param_sp
  * the dirty list (empty between events), scan_avx2 (this machine's), scan_two_pass and
  * scan_avx512 (this build's kernel: the same bits either way), the neighbour lists and
  * the disc's occupants (indexes, rebuilt when needed) and the scan_fast,
- * local_branch_free, disc_occupancy, kick_horizon, nbr_relist and kick_reach flags (this
+ * local_branch_free, disc_occupancy, kick_horizon, nbr_relist, kick_reach and kick_pass flags (this
  * build's forms: the same bits as their references, set to 1 on loading) and the speed
  * bound (found again when needed). tests/unit/test_checkpoint_fields.c compares
  * every other byte of the struct after a round trip. */
@@ -402,6 +402,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     sim->kick_horizon = 1;   /* and the same events as predictions to any time */
     sim->nbr_relist = 1;     /* and the same events as full list builds */
     sim->kick_reach = 1;     /* and the same bits as the whole 3x3 block (the bound: unknown) */
+    sim->kick_pass = 1;      /* and as grains_sim_set_velocity per disk */
     if (!sim->p || !sim->loc || !sim->cells || !sim->dirty || !sim->is_dirty ||
         grains_calendar_init(&sim->calendar, sim->n) != 0) {
         grains_sim_free(sim);

@@ -988,6 +988,47 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     }
 }
 
+grains_vec2 grains_sim_kick_velocities(grains_sim *sim, const int32_t *idx, size_t n, const double *kick, double amp)
+{
+    /* (the sums and the bound in registers: the same additions and maxima, in the same
+     * order, as grains_sim_set_velocity's stores and the driver event's pass) */
+    const double ux = sim->frame_u.x, uy = sim->frame_u.y, now = sim->time;
+    double ke = sim->kinetic_energy, e_in = sim->energy_in, b = sim->speed2_bound, sx = 0.0, sy = 0.0;
+    const int all_raised = sim->n_dirty_bound_raised == sim->n_dirty;
+    for (size_t q = 0; q < n; ++q) {
+        const int32_t i = idx[q];
+        const double kx = amp * kick[2 * q], ky = amp * kick[2 * q + 1];
+        grains_particle *p = &sim->p[i];
+        const double ox = p->vx + ux, oy = p->vy + uy; /* lab (grains_sim_velocity) */
+        const double vx = ox + kx, vy = oy + ky;
+        const double dt = now - p->t; /* advance_particle */
+        p->x += p->vx * dt;
+        p->y += p->vy * dt;
+        p->t = now;
+        const double old_v2 = ox * ox + oy * oy;
+        const double svx = vx - ux, svy = vy - uy;
+        p->vx = svx;
+        p->vy = svy;
+        p->count++;
+        const double v2 = vx * vx + vy * vy;
+        ke += 0.5 * (v2 - old_v2);
+        e_in += 0.5 * (v2 - old_v2);
+        const double s2 = svx * svx + svy * svy;
+        b = s2 > b ? s2 : b;
+        if (!sim->is_dirty[i]) {
+            sim->is_dirty[i] = 1;
+            sim->dirty[sim->n_dirty++] = i;
+        }
+        sx += kx;
+        sy += ky;
+    }
+    sim->kinetic_energy = ke;
+    sim->energy_in = e_in;
+    sim->speed2_bound = b;
+    if (all_raised) sim->n_dirty_bound_raised = sim->n_dirty;
+    return vec2(sx, sy);
+}
+
 void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
 {
     grains_particle *p = &sim->p[i];
@@ -1102,6 +1143,7 @@ static void process_driver_event(grains_sim *sim)
     if (ops->changes_all)
         for (int32_t i = 0; i < sim->n; ++i) advance_particle(sim, &sim->p[i]);
     sim->n_dirty = 0;
+    sim->n_dirty_bound_raised = 0;
     sim->galilean_shift = 0;
     ops->apply(sim->driver.self, sim);
     sim->driver_events++;
@@ -1135,9 +1177,10 @@ static void process_driver_event(grains_sim *sim)
         kick_reach kr;
         int reach_known = -1; /* (-1: not found yet at this event; 0: the whole blocks) */
         if (sim->kick_reach) {
-            /* the speed bound raised for the disks the driver gave new velocities */
+            /* the speed bound raised for the disks the driver gave new velocities (those
+             * of grains_sim_kick_velocities already) */
             double b = sim->speed2_bound;
-            for (int32_t k = 0; k < sim->n_dirty; ++k) {
+            for (int32_t k = sim->n_dirty_bound_raised; k < sim->n_dirty; ++k) {
                 const grains_particle *p = &sim->p[sim->dirty[k]];
                 double s2 = p->vx * p->vx + p->vy * p->vy;
                 b = s2 > b ? s2 : b;
@@ -1494,6 +1537,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->kick_horizon = 1;
     sim->nbr_relist = 1;
     sim->kick_reach = 1;
+    sim->kick_pass = 1;
     grains_sim_repredict_all(sim);
     return 0;
 }

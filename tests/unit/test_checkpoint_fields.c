@@ -66,6 +66,8 @@ static const member sim_not_stored[] = {
     /* a bound on the speeds, found again by a pass over them when next needed */
     MEMBER(grains_sim, speed2_bound), MEMBER(grains_sim, speed_bound_known),
     MEMBER(grains_sim, kick_reach_scans), /* statistics of this build's form */
+    MEMBER(grains_sim, n_dirty_bound_raised), /* within a driver event only */
+    MEMBER(grains_sim, kick_pass), /* the same bits either way (sim.h) */
 };
 
 static int not_stored(size_t byte)

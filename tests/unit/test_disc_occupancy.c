@@ -269,6 +269,72 @@ static void same_bits_with_cells_in_reach(void **state)
     assert_true(run_reach_side_by_side(1.0, 31, 1000, 1e-3, 0.035) > 100.0);
 }
 
+/* The kicks in one pass (sim->kick_pass = 1, the default: grains_sim_kick_velocities,
+ * the speed bound raised there) against grains_sim_set_velocity per disk and the driver
+ * event's raise (0), side by side from the same seed: at every step the same state to
+ * the bit, the speed bound and its flag included. */
+static void run_kick_pass_side_by_side(double radius, uint64_t seed, int steps, double dt, int kick_reach)
+{
+    grains_sim a, b;
+    grains_drive_state da, db;
+    init_central_dt(&a, &da, 1, seed, radius, dt);
+    init_central_dt(&b, &db, 1, seed, radius, dt);
+    a.kick_reach = b.kick_reach = kick_reach;
+    b.kick_pass = 0;
+    uint64_t known = 0;
+    for (int s = 0; s < steps; ++s) {
+        double t_step = a.next_driver_time;
+        grains_sim_advance(&a, UINT64_MAX, t_step);
+        grains_sim_advance(&b, UINT64_MAX, t_step);
+        assert_same_bits(&a, &b, 1);
+        assert_int_equal(a.speed_bound_known, b.speed_bound_known);
+        if (b.speed_bound_known) {
+            assert_memory_equal(&a.speed2_bound, &b.speed2_bound, sizeof(double));
+            ++known;
+        }
+    }
+    printf("kicks in one pass vs set_velocity per disk, radius %g, dt %g, kick_reach %d: %d steps, %llu heatings, "
+           "%llu collisions, bound compared %llu times: the same bits\n", radius, dt, kick_reach, steps,
+           (unsigned long long)a.heatings, (unsigned long long)a.collisions, (unsigned long long)known);
+    assert_true(a.collisions > 100 && a.heatings > (uint64_t)steps);
+    assert_true(kick_reach == 0 || known > (uint64_t)steps / 2);
+    grains_drive_free(&da);
+    grains_drive_free(&db);
+    grains_sim_free(&a);
+    grains_sim_free(&b);
+}
+
+static void same_bits_with_kicks_in_one_pass(void **state)
+{
+    (void)state;
+    run_kick_pass_side_by_side(0.5, 23, 2000, 1e-3, 1);
+    run_kick_pass_side_by_side(1.0, 37, 500, 5e-3, 1); /* the disc across the edges */
+    run_kick_pass_side_by_side(0.5, 43, 500, 1e-3, 0); /* the bound not used */
+    /* a disk given its velocity by grains_sim_set_velocity before the pass: its speed not
+     * raised, so the driver event's own pass must start at it (n_dirty_bound_raised 0);
+     * after the pass, the pass's disks are raised */
+    grains_sim sim;
+    grains_drive_state d;
+    init_central(&sim, &d, 1, 5, 0.5);
+    const int32_t idx[2] = {3, 4};
+    const double kick[4] = {0.5, -0.25, 0.125, 1.0};
+    sim.n_dirty = sim.n_dirty_bound_raised = 0;
+    grains_sim_set_velocity(&sim, 0, vec2(10.0, 0.0));
+    grains_sim_kick_velocities(&sim, idx, 2, kick, 0.1);
+    assert_int_equal(sim.n_dirty, 3);
+    assert_int_equal(sim.n_dirty_bound_raised, 0);
+    for (int32_t k = 0; k < sim.n_dirty; ++k) sim.is_dirty[sim.dirty[k]] = 0;
+    sim.n_dirty = 0;
+    grains_sim_kick_velocities(&sim, idx, 2, kick, 0.1);
+    grains_sim_set_velocity(&sim, 0, vec2(10.0, 0.0));
+    assert_int_equal(sim.n_dirty, 3);
+    assert_int_equal(sim.n_dirty_bound_raised, 2);
+    for (int32_t k = 0; k < sim.n_dirty; ++k) sim.is_dirty[sim.dirty[k]] = 0;
+    sim.n_dirty = sim.n_dirty_bound_raised = 0;
+    grains_drive_free(&d);
+    grains_sim_free(&sim);
+}
+
 /* The bound's margin, by designed collisions: two disks i, j at speed v (every other at
  * rest, the kicks negligible: the bound V = v), head-on along u, from i towards the
  * neighbour cell (dx, dy) of i's cell (a side or a corner), at the step t1 i at g = d +
@@ -427,6 +493,7 @@ int main(void)
         cmocka_unit_test(same_kicks_and_bits_as_cell_scan),
         cmocka_unit_test(same_events_with_kick_horizon),
         cmocka_unit_test(same_bits_with_cells_in_reach),
+        cmocka_unit_test(same_bits_with_kicks_in_one_pass),
         cmocka_unit_test(designed_collisions_within_reach),
         cmocka_unit_test(occupants_hold_every_disk_in_the_disc),
     };
