@@ -594,7 +594,7 @@ typedef struct kick_reach {
     int32_t offset[9];              /* cell of bit k: (a's cell - m - 1) + offset[k] */
 } kick_reach;
 
-static void scan_block_within_reach(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
+static inline __attribute__((always_inline)) void scan_block_within_reach(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
 {
     /* rows of the block by their three bits (below, a's, above) as a 9-bit mask */
     static const uint16_t rows_mask[8] = {0x000, 0x007, 0x038, 0x03f, 0x1c0, 0x1c7, 0x1f8, 0x1ff};
@@ -768,7 +768,7 @@ static int speed_bound_reach(grains_sim *sim, kick_reach *kr)
  * speed_bound_reach's check) and is dropped as beyond the horizon; a zero velocity
  * component has no crossing there. (The divisions sit on the path to the disk's calendar
  * key; at ~1e-3 d per step almost no kicked disk crosses a side before the next step.) */
-static int no_crossing_before_horizon(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
+static inline __attribute__((always_inline)) int no_crossing_before_horizon(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
 {
     const grains_particle *p = &sim->p[i];
     if (sim->box != GRAINS_BOX_PERIODIC || sim->cells_per_side <= 1) return 0;
@@ -784,13 +784,15 @@ static int no_crossing_before_horizon(grains_sim *sim, int32_t i, int32_t cx, in
 /* predict_full(sim, i, -1) for a disk predicted up to sim->horizon: in sparse cells
  * through scan_block_within_reach (kr from speed_bound_reach; NULL: the whole block).
  * The same prediction to the bit. */
-static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *kr)
+static inline int within_reach_applies(const grains_sim *sim)
 {
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    if (sim->nbr_active || !(2 * (size_t)sim->n < ncells) || !kr) {
-        predict_full(sim, i, -1);
-        return;
-    }
+    return !sim->nbr_active && 2 * (size_t)sim->n < ncells;
+}
+
+/* predict_within_reach where it applies (within_reach_applies, kr not NULL) */
+static inline __attribute__((always_inline)) void predict_in_reach(grains_sim *sim, int32_t i, const kick_reach *kr)
+{
     grains_particle *p = &sim->p[i];
     int32_t cx, cy;
     cell_xy(sim, sim->loc[i].cell, &cx, &cy);
@@ -803,6 +805,50 @@ static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *k
      * (key, index), whatever the calendar's internal state) */
     if (particle_key(sim, i) == INFINITY && sim->calendar.key[i] == INFINITY) return;
     schedule(sim, i);
+}
+
+static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *kr)
+{
+    if (!within_reach_applies(sim) || !kr) predict_full(sim, i, -1);
+    else predict_in_reach(sim, i, kr);
+}
+
+/* The driver event's predictions of its dirty disks when they go through
+ * predict_within_reach (sim->kick_pass, kick_reach, kick_horizon, within_reach_applies):
+ * the same predictions in the same order as the general loop of process_driver_event
+ * (its reference), with its per-disk tests of the flags and of the cells' occupancy
+ * made once, and the horizon set once for the run of disks kicked again. */
+static void predict_kicked_disks(grains_sim *sim)
+{
+    /* the speed bound raised for the disks the driver gave new velocities (those of
+     * grains_sim_kick_velocities already) */
+    double b = sim->speed2_bound;
+    for (int32_t k = sim->n_dirty_bound_raised; k < sim->n_dirty; ++k) {
+        const grains_particle *p = &sim->p[sim->dirty[k]];
+        double s2 = p->vx * p->vx + p->vy * p->vy;
+        b = s2 > b ? s2 : b;
+    }
+    sim->speed2_bound = b;
+    kick_reach kr;
+    int reach_known = -1;
+    const int32_t n_dirty = sim->n_dirty;
+    const double next = sim->next_driver_time;
+    sim->horizon = next; /* (infinite outside this loop) */
+    for (int32_t k = 0; k < n_dirty; ++k) {
+        const int32_t i = sim->dirty[k];
+        const int until_next = sim->is_dirty[i] == GRAINS_DIRTY_UNTIL_NEXT_EVENT;
+        sim->is_dirty[i] = 0;
+        if (until_next) {
+            if (reach_known < 0) reach_known = speed_bound_reach(sim, &kr);
+            if (reach_known) predict_in_reach(sim, i, &kr);
+            else predict_full(sim, i, -1);
+        } else {
+            sim->horizon = INFINITY;
+            predict_full(sim, i, -1);
+            sim->horizon = next;
+        }
+    }
+    sim->horizon = INFINITY;
 }
 
 /* Every prediction from scratch. each_pair_once: scan_half (each pair tested once, both
@@ -1171,6 +1217,8 @@ static void process_driver_event(grains_sim *sim)
         sim->horizon = INFINITY;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
+    } else if (sim->kick_pass && sim->kick_reach && sim->kick_horizon && within_reach_applies(sim)) {
+        predict_kicked_disks(sim); /* (the same predictions as the loop below) */
     } else {
         /* (central-disc with the co-moving frame: the kicked disks only; those the
          * driver will change again at its next event predicted up to it) */
