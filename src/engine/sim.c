@@ -818,7 +818,7 @@ static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *k
  * the same predictions in the same order as the general loop of process_driver_event
  * (its reference), with its per-disk tests of the flags and of the cells' occupancy
  * made once, and the horizon set once for the run of disks kicked again. */
-static void predict_kicked_disks(grains_sim *sim)
+static __attribute__((noinline)) void predict_kicked_disks(grains_sim *sim)
 {
     /* the speed bound raised for the disks the driver gave new velocities (those of
      * grains_sim_kick_velocities already) */
