@@ -224,8 +224,8 @@ static inline double crossing_branch_free(grains_vec2 x, const grains_particle *
     const __m128d hi = _mm_add_pd(lo, _mm_set1_pd(w));
     const __m128d wall = _mm_or_pd(_mm_and_pd(up, hi), _mm_andnot_pd(up, lo));
     const __m128d t = _mm_div_pd(_mm_sub_pd(wall, pos), v);
-    const __m128d open_up = _mm_castsi128_pd(_mm_set_epi64x(periodic | (cy + 1 < m) ? -1 : 0, periodic | (cx + 1 < m) ? -1 : 0));
-    const __m128d open_down = _mm_castsi128_pd(_mm_set_epi64x(periodic | (cy > 0) ? -1 : 0, periodic | (cx > 0) ? -1 : 0));
+    const __m128d open_up = _mm_castsi128_pd(_mm_set_epi64x((periodic | (cy + 1 < m)) ? -1 : 0, (periodic | (cx + 1 < m)) ? -1 : 0));
+    const __m128d open_down = _mm_castsi128_pd(_mm_set_epi64x((periodic | (cy > 0)) ? -1 : 0, (periodic | (cx > 0)) ? -1 : 0));
     const __m128d ahead = _mm_or_pd(_mm_and_pd(up, open_up), _mm_and_pd(down, open_down));
     const __m128d inf = _mm_set1_pd(INFINITY);
     const __m128d tt = _mm_or_pd(_mm_and_pd(ahead, t), _mm_andnot_pd(ahead, inf)); /* [tx, ty] */
@@ -551,7 +551,7 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
     if (dx0 == -1 && dx1 == 1 && dy0 == -1 && dy1 == 1)
         gather_wrapped(sim, col, sx, row, sy, 3, 3, cand, csx, csy, &nc, over, over_sx, over_sy, &no);
     else
-        gather_wrapped(sim, col + dx0 + 1, sx + dx0 + 1, row + dy0 + 1, sy + dy0 + 1, dx1 - dx0 + 1, dy1 - dy0 + 1,
+        gather_wrapped(sim, col + (dx0 + 1), sx + (dx0 + 1), row + (dy0 + 1), sy + (dy0 + 1), dx1 - dx0 + 1, dy1 - dy0 + 1,
                        cand, csx, csy, &nc, over, over_sx, over_sy, &no);
     const grains_particle *P = sim->p;
     if (!state_in_l1(sim))
