@@ -904,15 +904,10 @@ static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *k
     else predict_in_reach(sim, i, kr);
 }
 
-/* The driver event's predictions of its dirty disks when they go through
- * predict_within_reach (sim->kick_pass, kick_reach, kick_horizon, within_reach_applies):
- * the same predictions in the same order as the general loop of process_driver_event
- * (its reference), with its per-disk tests of the flags and of the cells' occupancy
- * made once, and the horizon set once for the run of disks kicked again. */
-static __attribute__((noinline)) void predict_kicked_disks(grains_sim *sim)
+/* The speed bound raised for the disks the driver gave new velocities at this event
+ * (those of grains_sim_kick_velocities, dirty[0 .. n_dirty_bound_raised - 1], already). */
+static inline void raise_speed_bound_for_dirty(grains_sim *sim)
 {
-    /* the speed bound raised for the disks the driver gave new velocities (those of
-     * grains_sim_kick_velocities already) */
     double b = sim->speed2_bound;
     for (int32_t k = sim->n_dirty_bound_raised; k < sim->n_dirty; ++k) {
         const grains_particle *p = &sim->p[sim->dirty[k]];
@@ -920,6 +915,16 @@ static __attribute__((noinline)) void predict_kicked_disks(grains_sim *sim)
         b = s2 > b ? s2 : b;
     }
     sim->speed2_bound = b;
+}
+
+/* The driver event's predictions of its dirty disks when they go through
+ * predict_within_reach (sim->kick_pass, kick_reach, kick_horizon, within_reach_applies):
+ * the same predictions in the same order as the general loop of process_driver_event
+ * (its reference), with its per-disk tests of the flags and of the cells' occupancy
+ * made once, and the horizon set once for the run of disks kicked again. */
+static __attribute__((noinline)) void predict_kicked_disks(grains_sim *sim)
+{
+    raise_speed_bound_for_dirty(sim);
     kick_reach kr;
     int reach_known = -1;
     const int32_t n_dirty = sim->n_dirty;
@@ -1316,15 +1321,7 @@ static void process_driver_event(grains_sim *sim)
         kick_reach kr;
         int reach_known = -1; /* (-1: not found yet at this event; 0: the whole blocks) */
         if (sim->kick_reach) {
-            /* the speed bound raised for the disks the driver gave new velocities (those
-             * of grains_sim_kick_velocities already) */
-            double b = sim->speed2_bound;
-            for (int32_t k = sim->n_dirty_bound_raised; k < sim->n_dirty; ++k) {
-                const grains_particle *p = &sim->p[sim->dirty[k]];
-                double s2 = p->vx * p->vx + p->vy * p->vy;
-                b = s2 > b ? s2 : b;
-            }
-            sim->speed2_bound = b;
+            raise_speed_bound_for_dirty(sim);
         } else
             sim->speed_bound_known = 0; /* (not raised for them: forgotten) */
         for (int32_t k = 0; k < sim->n_dirty; ++k) {
