@@ -872,9 +872,8 @@ static inline __attribute__((always_inline)) int no_crossing_before_horizon(grai
     return 1;
 }
 
-/* predict_full(sim, i, -1) for a disk predicted up to sim->horizon: in sparse cells
- * through scan_block_within_reach (kr from speed_bound_reach; NULL: the whole block).
- * The same prediction to the bit. */
+/* 1 where the reach-limited prediction applies: sparse cells (scan_block_sparse's
+ * condition) and no neighbour lists active. */
 static inline int within_reach_applies(const grains_sim *sim)
 {
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
@@ -898,6 +897,9 @@ static inline __attribute__((always_inline)) void predict_in_reach(grains_sim *s
     schedule(sim, i);
 }
 
+/* predict_full(sim, i, -1) for a disk predicted up to sim->horizon: in sparse cells
+ * through scan_block_within_reach (kr from speed_bound_reach; NULL: the whole block).
+ * The same prediction to the bit. */
 static void predict_within_reach(grains_sim *sim, int32_t i, const kick_reach *kr)
 {
     if (!within_reach_applies(sim) || !kr) predict_full(sim, i, -1);
