@@ -1,6 +1,7 @@
 /* The events (collision, wall contact, cell crossing, driver event, sample) and the
  * advance loop. See include/grains/sim.h and docs/engine.md for the design. */
 #include <assert.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,20 @@ static void count_velocity_change(grains_sim *sim, grains_particle *p, double ol
     sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
 }
 
+/* Whether a pair found at distance^2 dist2 < d^2 (1 - 1e-9) at its collision overlaps by
+ * more than round-off explains. Contact times are absolute, so a prediction is exact only
+ * to the clock's resolution ulp(t): at t ~ 1e4 that is 1.8e-12, and a closing speed of 5
+ * moves a disk 9e-12 in it, 1.4e-9 of a diameter of 0.0063 (n = 100 at phi = 1e-3 in the
+ * unit circle). Allowed: 1e-9 d / 2 (the relative tolerance) plus 8 ulps of the clock at
+ * the closing speed and 8 ulps of the positions (|x| <= the box size). */
+static int overlap_beyond_round_off(const grains_sim *sim, double dist2, grains_vec2 dv)
+{
+    const double d = sim->diameter;
+    const double ulp_t = nextafter(sim->time, INFINITY) - sim->time;
+    const double slack = 0.5e-9 * d + 8.0 * (ulp_t * sqrt(vec2_norm2(dv)) + sim->size * DBL_EPSILON);
+    return slack < d && dist2 < (d - slack) * (d - slack);
+}
+
 static void process_collision(grains_sim *sim, int32_t i, int32_t j)
 {
     grains_particle *a = &sim->p[i], *b = &sim->p[j];
@@ -25,7 +40,8 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     advance_particle(sim, b);
     grains_vec2 dr = minimum_image(sim, vec2(a->x - b->x, a->y - b->y));
     double dist2 = vec2_norm2(dr);
-    if (dist2 < sim->diameter * sim->diameter * (1.0 - 1e-9)) {
+    if (dist2 < sim->diameter * sim->diameter * (1.0 - 1e-9) &&
+        overlap_beyond_round_off(sim, dist2, vec2(a->vx - b->vx, a->vy - b->vy))) {
         sim->overlaps++;
         assert(!"overlap at a collision");
     }

@@ -1,12 +1,9 @@
-/* q of the wall reading normal-reheat at the paper's three points (ctest -L validation;
- * 12 runs of 3000 collisions per particle): within 3% of the values of issue 24's table,
- * per kick and per contact, and within 12% of the paper's 0.08, 1.3, 0.13. The unit
- * suite's test_drives checks the rule itself (wall_kick_reheat_counts, wall_every_reading).
- * KNOWN BUG, why this is not in the unit suite: built with asserts live (the sanitizer
- * build), a run at n = 100, phi = 1e-3, eta = 0.8 meets the engine's overlap assertion at
- * t = 8440 (disks 20 and 66, d^2 short of the diameter's square by 1.5e-7 relative, 150
- * times the engine's 1e-9 tolerance); the -O2 build passes. To be found, not hidden: move
- * this test back to tests/unit once it is fixed. */
+/* q of the wall reading normal-reheat at the paper's three points (12 runs of 3000
+ * collisions per particle, ~5 s): within 3% of the values of issue 24's table, per kick
+ * and per contact, and within 12% of the paper's 0.08, 1.3, 0.13. test_drives checks the
+ * rule itself (wall_kick_reheat_counts, wall_every_reading). Under live asserts (the
+ * sanitizer build) the n = 100, phi = 1e-3 runs also check that the clock's round-off at
+ * t ~ 1e4 is not taken for an overlap (test_collision_round_off). */
 #include "test_support.h"
 
 #include <math.h>
