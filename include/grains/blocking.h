@@ -46,7 +46,7 @@ double grains_blocking_error(const grains_blocking *b, const double *w, uint64_t
 /* The same at level k alone (NaN with fewer than 2 blocks): for tests and diagnostics. */
 double grains_blocking_level_error(const grains_blocking *b, const double *w, int k);
 
-/* As checkpoint fields in group (checkpoint.h's typed datasets). 0 or -1. */
+/* As checkpoint fields in group (ckpt_fields.h's typed datasets). 0 or -1. */
 int grains_blocking_save(const grains_blocking *b, hid_t file, const char *group);
 int grains_blocking_load(grains_blocking *b, hid_t file, const char *group);
 

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "grains/checkpoint.h"
+#include "grains/ckpt_fields.h"
 
 void grains_blocking_init(grains_blocking *b, int dim)
 {
