@@ -176,12 +176,11 @@ static void process_driver_event(grains_sim *sim)
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
     if (ops->changes_all) {
-        sim->speed_bound_known = 0; /* (every velocity changed) */
-        /* (a Galilean shift, central-disc, keeps the shifted disks' predictions instead:
-         * measured faster in time than the lists, though 10% more instructions) */
+        /* (without new_velocities, or in the circle box: no lists, every prediction
+         * rebuilt, the same bits as the lists give) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        if (!grains_nbr_step(sim)) grains_sim_repredict_all(sim);
+        grains_sim_repredict_all(sim);
     } else if (sim->galilean_shift) {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a

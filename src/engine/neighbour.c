@@ -4,7 +4,7 @@
  * at the build. A disk moves on straight segments between its velocity changes, and the
  * distance from its build position is convex along a segment, so it is largest at the
  * segment's ends: the step start, a collision, the horizon. Those ends are measured (the
- * step start and the horizon in grains_nbr_step, the new segment's end at each
+ * step start and the horizon in grains_nbr_step_fused, the new segment's end at each
  * collision in grains_nbr_collided) and the two largest kept, drift1 + drift2 < skin, so
  * until the horizon every pair not listed stays farther apart than d + skin - drift1 -
  * drift2 > d. Listed pairs are tested at
@@ -394,98 +394,14 @@ static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb
 
 
 
-int grains_nbr_step(grains_sim *sim)
-{
-    sim->nbr_active = 0;
-    if (!grains_nbr_wanted(sim) || !(sim->horizon < INFINITY)) return 0;
-    grains_neighbours *nb = nbr_get(sim);
-    if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter)) return 0;
-    grains_particle *P = sim->p;
-    const int32_t n = sim->n;
-    const double now = sim->time, horizon = sim->horizon, dt = horizon - now;
-    const double skin = grains_nbr_usable_skin(nb);
-    if (nb->csr_stale) nb->valid = 0; /* re-listed by the fused form: start, list out of date */
-    /* one pass: the two largest speeds, the two largest drifts (from the build position
-     * now and at the horizon, no wrap between the two) */
-    double v1 = 0.0, v2 = 0.0, a1 = 0.0, a2 = 0.0;
-    const double L = sim->size;
-    const double *bx = nb->bx, *by = nb->by;
-    for (int32_t i = 0; i < n; ++i) {
-        const double vx = P[i].vx, vy = P[i].vy, dtp = now - P[i].t;
-        keep_two_largest(vx * vx + vy * vy, &v1, &v2);
-        double ex = grains_minimum_image(P[i].x + vx * dtp - bx[i], L);
-        double ey = grains_minimum_image(P[i].y + vy * dtp - by[i], L);
-        double s0 = ex * ex + ey * ey;
-        ex += vx * dt;
-        ey += vy * dt;
-        double s1 = ex * ex + ey * ey;
-        keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
-    }
-    speeds_at_step(nb, v1, v2);
-    /* the path taken depends on the speeds only: can a list built now last to the horizon? */
-    if (!((sqrt(v1) + sqrt(v2)) * dt < skin)) return 0;
-    if (nb->valid) {
-        nb->drift1 = sqrt(a1);
-        nb->drift2 = sqrt(a2);
-        if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
-    }
-    if (!nb->valid && build(sim, nb) != 0) return 0;
-
-    /* pair predictions: each listed pair once, both disks keep it (times are symmetric
-     * to the bit), as scan_half_sparse */
-    for (int32_t i = 0; i < n; ++i) {
-        P[i].pair_time = INFINITY;
-        P[i].partner = -1;
-    }
-    const int32_t *start = nb->start, *list = nb->list;
-    for (int32_t i = 0; i < n; ++i) {
-        if (start[i] == start[i + 1]) continue;
-        pair_scan ps = scan_of(sim, i);
-        for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-            int32_t j = list[k];
-            if (j < i) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
-            if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
-        }
-    }
-    /* cell crossings: only a disk whose straight path to the horizon leaves its cell's
-     * interior (less a margin for round-off) can cross one before the horizon; the others'
-     * next crossing is beyond it (as predict_local would find) */
-    const int32_t m = sim->cells_per_side;
-    const double w = sim->cell_width, margin = 1e-9 * w;
-    const double dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(horizon);
-    grains_calendar *cal = &sim->calendar;
-    for (int32_t i = 0; i < n; ++i) {
-        grains_particle *p = &P[i];
-        grains_particle_local *l = &sim->loc[i];
-        int32_t c = l->cell, cy = c / m, cx = c - cy * m;
-        double lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
-        double dtp = now - p->t;
-        double x0 = p->x + p->vx * dtp, y0 = p->y + p->vy * dtp;
-        double x1 = x0 + p->vx * dt_far, y1 = y0 + p->vy * dt_far;
-        double xa = x0 < x1 ? x0 : x1, xb = x0 < x1 ? x1 : x0;
-        double ya = y0 < y1 ? y0 : y1, yb = y0 < y1 ? y1 : y0;
-        int inside = (xa > lo_x + margin) & (xb < lo_x + w - margin) & (ya > lo_y + margin) & (yb < lo_y + w - margin);
-        if (inside) {
-            l->local_time = INFINITY;
-            l->local_kind = GRAINS_LOCAL_NONE;
-        } else grains_engine_predict_local(sim, i, cx, cy);
-        double key = p->pair_time < l->local_time ? p->pair_time : l->local_time;
-        if (key != cal->key[i]) grains_calendar_update(cal, i, key);
-    }
-    sim->nbr_active = 1;
-    return 1;
-}
-
 /* The fused step's first pass over disk i: its clock brought to now (as
  * process_driver_event's advance), its velocity set (as grains_sim_set_velocity: that
  * call's own advance is by 0, no change), its energy terms added in index order, its
  * speed and (with_drift) its drift from the build position now and at the horizon
  * kept; its pair prediction reset and its next cell crossing predicted up to the
- * horizon (grains_nbr_step's crossing test: predict_local only where the straight path
- * to the horizon leaves the cell's interior less a margin, a conservative test: any
- * other disk's crossing is beyond the horizon, where predict_local finds none). Inlined
+ * horizon (predict_local only where the straight path to the horizon leaves the
+ * cell's interior less a margin, a conservative test: any other disk's crossing is
+ * beyond the horizon, where predict_local finds none). Inlined
  * into three loops (with and without the drift: the build positions are not read before
  * the first build; with_drift = 2, re-listing: a disk whose drift reached f->relist2 is
  * put on f->relist and no drift kept for it: relist measures it from its new build
@@ -597,7 +513,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     }
     if (!nb->valid && build(sim, nb) != 0) return 0;
     /* pass 2: the listed pairs, each once, in the order of the build; both disks keep
-     * the result (as grains_nbr_step; only exact ties could tell the orders apart) */
+     * the result (only exact ties could tell the orders of the pair tests apart) */
     const size_t np = nb->np;
     const int32_t *pi = nb->pi, *pj = nb->pj;
     const double s = sim->diameter, horizon = sim->horizon;
@@ -608,7 +524,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
         if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
         if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
     }
-    /* the keys, in index order as grains_nbr_step updates them */
+    /* the keys, in index order */
     grains_calendar *cal = &sim->calendar;
     const grains_particle_local *loc = sim->loc;
     for (int32_t i = grains_cpu_avx2() ? grains_nbr_keys_pass_avx2(cal, P, loc, n) : 0; i < n; ++i) {

@@ -14,12 +14,12 @@
  * and whether or when a list was built
  * never changes a trajectory (so a checkpoint need not hold them).
  *
- * Uniform heating takes the fused form of the step (grains_nbr_step_fused, driver op
- * new_velocities): one pass over the disks sets the velocities
- * (v = w - mean), the energy sums, the two largest speeds and drifts and the crossing
- * tests; a second tests the listed pairs from the build's pair array; a third updates
- * the calendar keys. The same bits as the unfused form (the driver's apply, then
- * grains_nbr_step: drivers without new_velocities). */
+ * The step (grains_nbr_step_fused, for drivers with new_velocities: uniform heating):
+ * one pass over the disks sets the velocities (v = w - mean), the energy sums, the two
+ * largest speeds and drifts and the crossing tests; a second tests the listed pairs from
+ * the build's pair array; a third updates the calendar keys. A changes_all driver
+ * without new_velocities (central-disc's reference form, in the tests) has every
+ * prediction rebuilt from the cells instead: the same bits. */
 #ifndef GRAINS_ENGINE_NEIGHBOUR_H
 #define GRAINS_ENGINE_NEIGHBOUR_H
 
@@ -59,8 +59,8 @@ typedef struct grains_neighbours {
      * so the disks listed with disk i are found in the 3x3 bins around its build
      * position; relist holds the disks to re-list at a step and marked flags them.
      * bins_valid = 0: not binned (a bin was full): full builds only. csr_stale: start
-     * and list do not hold the pairs (re-listing keeps pi, pj only): grains_nbr_step
-     * builds again, grains_nbr_predict_pairs asks the bins. */
+     * and list do not hold the pairs (re-listing keeps pi, pj only):
+     * grains_nbr_predict_pairs asks the bins. */
     int32_t mb;
     double bin_inv;       /* mb / L */
     int32_t *bin_count, *bin_id, *bin_of, *slot_of, *relist;
@@ -75,20 +75,15 @@ typedef struct grains_neighbours {
 /* 1 if heating steps of this simulation use the lists (the periodic box). */
 int grains_nbr_wanted(const grains_sim *sim);
 
-/* At a heating step, after the driver changed the velocities, with every disk's clock
- * at sim->time and sim->horizon the next step: every prediction for [time, horizon]
- * through the lists. Returns 1 (sim->nbr_active = 1) or 0 when this step must take the
- * cell path (grains_sim_repredict_all): a disk fast enough to cross its skin
- * within one step, cells too small for a skin, or out of memory. Which path a step
- * takes depends only on the physical state, never on the lists' history. */
-int grains_nbr_step(grains_sim *sim);
-
-/* grains_nbr_step, with the velocities set in its first pass (process_driver_event's
- * fused heating step, driver op new_velocities): every disk's clock brought to
- * sim->time, v_i = w_i - mean, count++ and the energy sums in index order, the same
- * bits as grains_sim_set_velocity for each disk in turn followed by grains_nbr_step;
- * the calendar keys are updated in the pass of the pair tests. The velocities are set
- * even when it returns 0 (the caller then rebuilds every prediction). */
+/* A heating step (driver op new_velocities), with every disk's clock brought to
+ * sim->time in its first pass and sim->horizon the next step: v_i = w_i - mean, count++
+ * and the energy sums in index order, the same bits as grains_sim_set_velocity for each
+ * disk in turn; then every prediction for [time, horizon] through the lists. Returns 1
+ * (sim->nbr_active = 1), or 0 when this step must take the cell path
+ * (grains_sim_repredict_all): a disk fast enough to cross its skin within one step,
+ * cells too small for a skin, or out of memory; which path a step takes depends only on
+ * the physical state, never on the lists' history. The velocities are set even when it
+ * returns 0. */
 int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean);
 
 /* After the collision of i and j in a step taken through the lists (before their new

@@ -1,17 +1,16 @@
 /* Heating steps through neighbour lists (src/engine/neighbour.c) against the references:
- *   (uniform's steps take the fused form, grains_nbr_step_fused: the velocities set in
- *   the pass of the step's speeds, drifts and crossing tests; a driver without
- *   new_velocities takes the unfused form, its apply with grains_sim_set_velocity and then
- *   grains_nbr_step)
- *   - uniform with new_velocities removed (the unfused form) beside uniform: the same bits
+ *   (uniform's steps go through the lists, grains_nbr_step_fused: the velocities set in
+ *   the pass of the step's speeds, drifts and crossing tests; a changes_all driver
+ *   without new_velocities has its apply call grains_sim_set_velocity and every
+ *   prediction rebuilt from the cells)
+ *   - uniform with new_velocities removed (the cell path) beside uniform: the same bits
  *     event for event, also with cells too small for a skin (the fused step then only
  *     sets the velocities);
  *   - the O(N^2) brute-force finder before every collision between steps, in the
- *     uniform_phi and central_disc (full rebuild: every step through the lists)
- *     configurations and in a hot gas where steps take both paths (a disk too fast for
- *     the skin) and the lists are turned off mid-step (fused and unfused); there also the
- *     bound on the two largest speeds kept for the collisions (never below the true two,
- *     checked at every collision);
+ *     uniform_phi and central_disc configurations and in a hot gas where steps take
+ *     both paths (a disk too fast for the skin) and the lists are turned off mid-step;
+ *     there also the bound on the two largest speeds kept for the collisions (never
+ *     below the true two, checked at every collision);
  *   - the re-listing's invariant (every pair closer than d + skin of their build
  *     positions listed);
  *   - a run whose lists are thrown away at random (as a resumed checkpoint has none):
@@ -28,8 +27,8 @@
 #include "grains/sim.h"
 
 /* The workload's configurations (bench/bench_workload.c): uniform_phi and central_disc. */
-/* the step's form (1: the drive's ops; 0: uniform without new_velocities, the unfused
- * form) and the cell occupancy (0: the run default) */
+/* the step's form (1: the drive's ops; 0: uniform without new_velocities, the cell
+ * path) and the cell occupancy (0: the run default) */
 static int fused_form = 1;
 static double occupancy_override = 0.0;
 static int64_t n_override = 0; /* 0: N = 350 */
@@ -70,7 +69,7 @@ static void init_uniform(grains_sim *sim, grains_drive_state *d, int lists, uint
     init_drive(sim, d, GRAINS_DRIVE_UNIFORM, 0.0044, 0.02, 0.4, lists, 0, seed);
 }
 
-/* The fused step against the unfused list path (its reference): the same bits. */
+/* The step through the lists against the cell path (every prediction rebuilt): the same bits. */
 static void fused_against_unfused(double occupancy, uint64_t steps, uint64_t seed, const char *what)
 {
     grains_sim fast, ref;
@@ -116,9 +115,9 @@ static void fused_against_unfused(double occupancy, uint64_t steps, uint64_t see
 static void uniform_fused_same_as_unfused(void **state)
 {
     (void)state;
-    fused_against_unfused(0.0, 1000, 17, "uniform, fused vs unfused lists");
+    fused_against_unfused(0.0, 1000, 17, "uniform, lists vs cell path");
     /* cells one diameter wide: no skin fits, every step rebuilt from the cells */
-    fused_against_unfused(0.01, 300, 19, "uniform, cells too small for a skin, fused vs unfused");
+    fused_against_unfused(0.01, 300, 19, "uniform, cells too small for a skin, lists vs cell path");
 }
 
 /* The re-listing index checked against its definition after every heating step through
@@ -192,7 +191,8 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
 {
     grains_sim sim;
     grains_drive_state d;
-    init_drive(&sim, &d, kind, dt, phi, eta, 1, kind == GRAINS_DRIVE_CENTRAL_DISC, seed);
+    init_drive(&sim, &d, kind, dt, phi, eta, 1, 0, seed);
+    const int lists = kind == GRAINS_DRIVE_UNIFORM; /* (central-disc keeps the unkicked disks' predictions) */
     int checked = 0;
     uint64_t listed = 0, cells = 0, switched = 0, bounded = 0;
     grains_rng pick;
@@ -234,8 +234,7 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
     printf("  steps through the fused step %llu; the speed bound checked at %llu collisions\n",
            (unsigned long long)(sim.nbr ? sim.nbr->fused_steps : 0), (unsigned long long)bounded);
     assert_true(checked > 500);
-    assert_true(bounded > 100);
-    assert_true(listed > 0);
+    if (lists) assert_true(bounded > 100 && listed > 0);
     if (expect_both_paths) assert_true(cells > 10 && switched > 10);
     assert_int_equal(grains_sim_count_overlaps(&sim), 0);
     grains_drive_free(&d);
@@ -246,13 +245,6 @@ static void uniform_brute_force(void **state) { (void)state; brute_force(GRAINS_
 static void central_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_CENTRAL_DISC, 0.0, 0.05, 0.8, 3000, 5, 0); }
 /* steps long enough that the fastest disks sometimes outrun the skin */
 static void hot_brute_force(void **state) { (void)state; brute_force(GRAINS_DRIVE_UNIFORM, 0.008, 0.05, 0.9, 500, 9, 1); }
-static void hot_brute_force_unfused(void **state)
-{
-    (void)state;
-    fused_form = 0;
-    brute_force(GRAINS_DRIVE_UNIFORM, 0.008, 0.05, 0.9, 500, 10, 1);
-    fused_form = 1;
-}
 
 /* Lists thrown away at random moments, between steps and within them (a resumed
  * checkpoint has none): the same trajectory, bit for bit. */
@@ -295,7 +287,6 @@ int main(void)
         cmocka_unit_test(uniform_brute_force),
         cmocka_unit_test(central_brute_force),
         cmocka_unit_test(hot_brute_force),
-        cmocka_unit_test(hot_brute_force_unfused),
         cmocka_unit_test(lists_are_only_an_index),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
