@@ -84,8 +84,6 @@ void grains_nbr_free(grains_sim *sim)
     if (!nb) return;
     free(nb->bx);
     free(nb->by);
-    free(nb->start);
-    free(nb->list);
     free(nb->pi);
     free(nb->pj);
     free(nb->sorted);
@@ -110,8 +108,8 @@ size_t grains_nbr_bytes(const grains_sim *sim)
     const grains_neighbours *nb = sim->nbr;
     if (!nb) return 0;
     const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + ((size_t)nb->n * 2 + 1) * sizeof(int32_t) +
-           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t) +
+    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + (size_t)nb->n * sizeof(int32_t) +
+           nb->cap * 2 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t) +
            (size_t)nb->mb * (size_t)nb->mb * (sizeof(int32_t) + NBR_BIN_SLOTS * (sizeof(int32_t) + 2 * sizeof(double))) +
            (size_t)nb->n * (4 * sizeof(int32_t) + 1);
 }
@@ -129,8 +127,6 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->cap = (size_t)sim->n + 16;
     nb->bx = malloc((size_t)sim->n * sizeof *nb->bx);
     nb->by = malloc((size_t)sim->n * sizeof *nb->by);
-    nb->start = malloc(((size_t)sim->n + 1) * sizeof *nb->start);
-    nb->list = malloc(2 * nb->cap * sizeof *nb->list);
     nb->pi = malloc(nb->cap * sizeof *nb->pi);
     nb->pj = malloc(nb->cap * sizeof *nb->pj);
     const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
@@ -155,7 +151,7 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->slot_of = malloc((size_t)sim->n * sizeof *nb->slot_of);
     nb->relist = malloc(((size_t)sim->n + 4) * sizeof *nb->relist); /* (+4: fused_pass_avx2 stores four at once) */
     nb->marked = calloc((size_t)sim->n, 1);
-    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
+    if (!nb->bx || !nb->by || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
         !nb->cursor || !nb->sx || !nb->sy || !nb->bin_count || !nb->bin_id || !nb->bin_x || !nb->bin_y ||
         !nb->bin_of || !nb->slot_of || !nb->relist || !nb->marked) {
         grains_nbr_free(sim);
@@ -164,7 +160,7 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     return nb;
 }
 
-/* room for `need` pairs (the pair and list arrays grown together) */
+/* room for `need` pairs */
 int grains_nbr_reserve_pairs(grains_neighbours *nb, size_t need)
 {
     if (need <= nb->cap) return 0;
@@ -173,9 +169,7 @@ int grains_nbr_reserve_pairs(grains_neighbours *nb, size_t need)
     if (pi) nb->pi = pi;
     int32_t *pj = realloc(nb->pj, cap * sizeof *pj);
     if (pj) nb->pj = pj;
-    int32_t *list = realloc(nb->list, 2 * cap * sizeof *list);
-    if (list) nb->list = list;
-    if (!pi || !pj || !list) return -1;
+    if (!pi || !pj) return -1;
     nb->cap = cap;
     return 0;
 }
@@ -299,21 +293,7 @@ static int build(grains_sim *sim, grains_neighbours *nb)
             }
         }
     }
-    /* both directions, grouped by disk (a counting sort) */
-    int32_t *start = nb->start;
-    memset(start, 0, ((size_t)n + 1) * sizeof *start);
-    for (size_t q = 0; q < np; ++q) { start[nb->pi[q] + 1]++; start[nb->pj[q] + 1]++; }
-    for (int32_t i = 0; i < n; ++i) start[i + 1] += start[i];
-    for (size_t q = np; q-- > 0;) {
-        int32_t i = nb->pi[q], j = nb->pj[q];
-        nb->list[--start[i + 1]] = j;
-        nb->list[--start[j + 1]] = i;
-    }
-    /* start[i + 1] now points at disk i's first entry: shift back to offsets */
-    for (int32_t i = 0; i < n; ++i) start[i] = start[i + 1];
-    start[n] = (int32_t)(2 * np);
     nb->np = np;
-    nb->csr_stale = 0;
     nb->bins_valid = 0;
     if (nb->mb) grains_nbr_bins_rebuild(sim, nb);
     reach_to_horizon(sim, nb, &nb->drift1, &nb->drift2);
@@ -568,31 +548,24 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
 {
     grains_neighbours *nb = nbr_get(sim);
     /* not built in this process (a resumed checkpoint): build now; it lasts to the
-     * horizon (the speeds were checked at the step and at every collision since) */
-    if (!nb || (!nb->valid && build(sim, nb) != 0)) {
+     * horizon (the speeds were checked at the step and at every collision since). i's
+     * listed pairs are the disks of the 3x3 bins around its build position that pass
+     * the listing test; without bins (a bin full, or too many bins), the cell path for
+     * the rest of the step */
+    if (!nb || (!nb->valid && build(sim, nb) != 0) || !nb->bins_valid) {
         sim->nbr_active = 0;
         return 0;
     }
     pair_scan ps = scan_of(sim, i);
-    if (nb->csr_stale) {
-        /* re-listed (only pi, pj kept): i's listed pairs are the disks of the 3x3 bins
-         * around its build position that pass the listing test */
-        const double reach = sim->diameter + nb->skin;
-        int32_t found[9 * NBR_BIN_SLOTS];
-        const int32_t nf = grains_nbr_bins_query(sim, nb, i, reach * reach, found);
-        for (int32_t f = 0; f < nf; ++f) {
-            const int32_t j = found[f];
-            if (j == exclude) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-        }
-    } else
-        for (int32_t k = nb->start[i]; k < nb->start[i + 1]; ++k) {
-            int32_t j = nb->list[k];
-            if (j == exclude) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-        }
+    const double reach = sim->diameter + nb->skin;
+    int32_t found[9 * NBR_BIN_SLOTS];
+    const int32_t nf = grains_nbr_bins_query(sim, nb, i, reach * reach, found);
+    for (int32_t f = 0; f < nf; ++f) {
+        const int32_t j = found[f];
+        if (j == exclude) continue;
+        double t = pair_time(sim, &ps, j);
+        if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
+    }
     grains_particle *a = &sim->p[i];
     if (ps.best_j >= 0) {
         a->pair_time = ps.best;
@@ -601,5 +574,3 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
     }
     return 1;
 }
-
-

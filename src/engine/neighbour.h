@@ -32,8 +32,6 @@ typedef struct grains_neighbours {
     int32_t n;
     double skin;          /* listed: pairs closer than diameter + skin at the build */
     double *bx, *by;      /* every disk's position at the build */
-    int32_t *start;       /* n + 1 offsets: disk i's neighbours are list[start[i] .. start[i + 1] - 1] */
-    int32_t *list;        /* 2 * cap */
     int32_t *pi, *pj;     /* the pairs found at the build, each once (cap) */
     size_t cap;
     /* the build's disks in cell order (a counting sort by cell, index order within a
@@ -58,15 +56,14 @@ typedef struct grains_neighbours {
      * and per slot bin_id and the position bin_x, bin_y; bin_of and slot_of each disk's),
      * so the disks listed with disk i are found in the 3x3 bins around its build
      * position; relist holds the disks to re-list at a step and marked flags them.
-     * bins_valid = 0: not binned (a bin was full): full builds only. csr_stale: start
-     * and list do not hold the pairs (re-listing keeps pi, pj only):
-     * grains_nbr_predict_pairs asks the bins. */
+     * grains_nbr_predict_pairs asks the bins too. bins_valid = 0: not binned (a bin
+     * was full, or mb = 0): full builds only, and a collision turns the lists off. */
     int32_t mb;
     double bin_inv;       /* mb / L */
     int32_t *bin_count, *bin_id, *bin_of, *slot_of, *relist;
     double *bin_x, *bin_y;
     unsigned char *marked;
-    int bins_valid, csr_stale;
+    int bins_valid;
     uint64_t relisted;    /* statistics: disks re-listed one by one (tests, bench) */
     uint64_t builds;      /* statistics (tests, bench) */
     uint64_t fused_steps; /* steps taken through grains_nbr_step_fused's lists (tests) */

@@ -205,7 +205,6 @@ int grains_nbr_relist(grains_sim *sim, grains_neighbours *nb, int32_t k)
     for (int32_t q = 0; q < k; ++q) marked[S[q]] = 0;
     if (failed) return -1;
     nb->np = np;
-    nb->csr_stale = 1;
     nb->relisted += (uint64_t)k;
     return 0;
 }
