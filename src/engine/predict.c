@@ -101,71 +101,6 @@ void grains_engine_predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t
 }
 
 
-/* The candidates of one scan: up to 9 cells' slots, padded to a multiple of 4 with a
- * itself (never a hit), plus the overflow lists of crowded cells. */
-typedef struct scan_candidates {
-    int32_t cand[9 * GRAINS_CELL_SLOTS + 4];
-    double csx[9 * GRAINS_CELL_SLOTS + 4], csy[9 * GRAINS_CELL_SLOTS + 4]; /* periodic shifts */
-    int nc;
-    int32_t over[9];
-    double over_sx[9], over_sy[9];
-    int no;
-} scan_candidates;
-
-/* Append the disks of cell c, image shifted by (sx, sy): all slots copied, the count
- * advanced by the slots in use (no branch on the cell's contents). */
-static inline void gather_cell(const grains_sim *sim, scan_candidates *sc, int32_t c, double sx, double sy)
-{
-    const grains_cell *cell = &sim->cells[c];
-    memcpy(sc->cand + sc->nc, cell->slot, sizeof cell->slot);
-    for (int q = 0; q < GRAINS_CELL_SLOTS; ++q) { sc->csx[sc->nc + q] = sx; sc->csy[sc->nc + q] = sy; }
-    sc->nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-    if (cell->overflow >= 0) {
-        sc->over[sc->no] = cell->overflow;
-        sc->over_sx[sc->no] = sx;
-        sc->over_sy[sc->no++] = sy;
-    }
-}
-
-
-
-/* Test the gathered candidates against a and keep a's earliest. */
-static void scan_finish(grains_sim *sim, pair_scan *ps, scan_candidates *sc)
-{
-    grains_particle *P = sim->p;
-    int nc = sc->nc;
-    for (int q = nc; q & 3; ++q) { sc->cand[q] = ps->i; sc->csx[q] = sc->csy[q] = 0.0; }
-    int padded = (nc + 3) & ~3;
-    /* all the candidates' lines requested at once, so their fetches overlap */
-    for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[sc->cand[q]]);
-    if (padded > 0) {
-        scan_kernel(sim, ps, sc->cand, sc->csx, sc->csy, padded);
-    }
-    if (sc->no) {
-        /* crowded cells (a clustered state): the overflow disks through the kernel too,
-         * in chunks, in list order */
-        enum { CHUNK = 64 };
-        int32_t cand[CHUNK];
-        double csx[CHUNK], csy[CHUNK];
-        int k = 0;
-        for (int q = 0; q < sc->no; ++q)
-            for (int32_t j = sc->over[q]; j >= 0; j = P[j].cell_next) {
-                cand[k] = j;
-                csx[k] = sc->over_sx[q];
-                csy[k] = sc->over_sy[q];
-                if (++k == CHUNK) {
-                    scan_kernel(sim, ps, cand, csx, csy, k);
-                    k = 0;
-                }
-            }
-        for (; k & 3; ++k) { cand[k] = ps->i; csx[k] = csy[k] = 0.0; } /* padding: a itself never hits */
-        if (k) scan_kernel(sim, ps, cand, csx, csy, k);
-    }
-    scan_keep(sim, ps);
-}
-
-
-
 /* Candidates of the no-wrap scans (scan_block_inner, scan_row_inner): the slots of up
  * to 9 cells, then the overflow disks of crowded cells in the same buffer, flushed
  * through the kernel when it fills (a state with many disks in a cell). */
@@ -191,8 +126,7 @@ static inline int state_in_l1(const grains_sim *sim) { return (size_t)sim->n * s
 
 /* The tail of a no-wrap scan: cand[0 .. nc-1] holds the cells' slots, over[0 .. no-1] the
  * overflow lists of the crowded ones. The overflow disks go through the same kernel
- * as the slots, after them in list order, as scan_finish does for the wrapped scans
- * (they were tested one by one with the scalar pair test here: 24% of a wall-0.02 run,
+ * as the slots, after them in list order, as in scan_cells_wrapped (they were tested one by one with the scalar pair test here: 24% of a wall-0.02 run,
  * whose dense centre holds ~7 disks a cell). The same pairs in the same order and the
  * same IEEE operations (scan.h), so the same bits: test_engine_scan compares this with
  * the reference prediction (a 3x3 scan by the scalar pair test) and the kernels with each other,
@@ -293,30 +227,39 @@ static inline __attribute__((always_inline)) void gather_wrapped(const grains_si
     *no = o;
 }
 
-/* scan_cells in the periodic box where some cell of the range wraps: the three columns' wrapped indexes and x shifts and the three rows'
- * offsets and y shifts found once per scan without a branch (only cx - 1 and cx + 1 can
- * wrap: cx - 1 < 0 gives m - 1 and the shift +L, cx + 1 >= m gives 0 and -L, else +0.0:
- * wrap_cell's values), the slots gathered with their shifts stored two lanes at a time
- * (a full 3x3 block unrolled), and the overflow disks after the slots in the same buffer
- * (as scan_inner_finish), flushed when it fills. The same candidates in the same order
- * (cells row by row, then the overflow lists in that order) with the same shifts as
- * wrap_cell and gather_cell would give (the circle box's form): the same bits. */
+/* scan_cells where some cell of the range is on the grid's edge: in the periodic box
+ * the three columns' wrapped indexes and x shifts and the three rows' offsets and y
+ * shifts found once per scan without a branch (only cx - 1 and cx + 1 can wrap:
+ * cx - 1 < 0 gives m - 1 and the shift +L, cx + 1 >= m gives 0 and -L, else +0.0:
+ * wrap_cell's values); in the circle box the columns and rows outside the grid left
+ * out. The slots gathered with their shifts stored two lanes at a time (a full 3x3
+ * block unrolled), and the overflow disks after the slots in the same buffer (as
+ * scan_inner_finish), flushed when it fills: the cells row by row, then the overflow
+ * lists in that order. */
 static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32_t cy,
                                int dx0, int dx1, int dy0, int dy1)
 {
     const int32_t m = sim->cells_per_side;
     const double L = sim->size;
     const int x_low = cx == 0, x_high = cx == m - 1, y_low = cy == 0, y_high = cy == m - 1;
-    const int32_t col[3] = {x_low ? m - 1 : cx - 1, cx, x_high ? 0 : cx + 1};
-    const int32_t row[3] = {(y_low ? m - 1 : cy - 1) * m, cy * m, (y_high ? 0 : cy + 1) * m};
-    const double sx[3] = {x_low ? L : 0.0, 0.0, x_high ? -L : 0.0};
-    const double sy[3] = {y_low ? L : 0.0, 0.0, y_high ? -L : 0.0};
+    int32_t col[3] = {x_low ? m - 1 : cx - 1, cx, x_high ? 0 : cx + 1};
+    int32_t row[3] = {(y_low ? m - 1 : cy - 1) * m, cy * m, (y_high ? 0 : cy + 1) * m};
+    double sx[3] = {x_low ? L : 0.0, 0.0, x_high ? -L : 0.0};
+    double sy[3] = {y_low ? L : 0.0, 0.0, y_high ? -L : 0.0};
     int32_t cand[INNER_BUF + 4], over[9];
     double csx[INNER_BUF + 4], csy[INNER_BUF + 4], over_sx[9], over_sy[9];
     int nc = 0, no = 0;
+    if (sim->box != GRAINS_BOX_PERIODIC) {
+        /* the circle box: the columns and rows outside the grid left out, no shifts */
+        dx0 += x_low && dx0 < 0;
+        dx1 -= x_high && dx1 > 0;
+        dy0 += y_low && dy0 < 0;
+        dy1 -= y_high && dy1 > 0;
+        sx[0] = sx[2] = sy[0] = sy[2] = 0.0;
+    }
     if (dx0 == -1 && dx1 == 1 && dy0 == -1 && dy1 == 1)
         gather_wrapped(sim, col, sx, row, sy, 3, 3, cand, csx, csy, &nc, over, over_sx, over_sy, &no);
-    else
+    else if (dx0 <= dx1 && dy0 <= dy1)
         gather_wrapped(sim, col + (dx0 + 1), sx + (dx0 + 1), row + (dy0 + 1), sy + (dy0 + 1), dx1 - dx0 + 1, dy1 - dy0 + 1,
                        cand, csx, csy, &nc, over, over_sx, over_sy, &no);
     const grains_particle *P = sim->p;
@@ -365,24 +308,12 @@ void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32
         else scan_block_inner(sim, &ps, cx + cy * m);
         return;
     }
-    if (sim->box == GRAINS_BOX_PERIODIC) {
-        scan_cells_wrapped(sim, &ps, cx, cy, dx0, dx1, dy0, dy1);
-        return;
-    }
-    scan_candidates sc;
-    sc.nc = sc.no = 0;
-    for (int dy = dy0; dy <= dy1; ++dy)
-        for (int dx = dx0; dx <= dx1; ++dx) {
-            double sx, sy;
-            int32_t c = wrap_cell(sim, cx + dx, cy + dy, &sx, &sy);
-            if (c >= 0) gather_cell(sim, &sc, c, sx, sy);
-        }
-    scan_finish(sim, &ps, &sc);
+    scan_cells_wrapped(sim, &ps, cx, cy, dx0, dx1, dy0, dy1);
 }
 
 /* scan_cells over the 3x3 block where most cells are empty (mean occupancy below one
  * half: the heating drivers' 0.3): the four-lane gather costs per cell whether it holds a
- * disk or not (see scan_half_sparse), so the disks of the non-empty cells are tested one
+ * disk or not, so the disks of the non-empty cells are tested one
  * by one with scan_pair_time_early, whose hits are the same bits. The same pairs are
  * tested, in the same cell order (only ties could differ). */
 static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, int32_t cy)
@@ -416,41 +347,11 @@ static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32
 
 /* For a prediction of every disk at once: disk i against the disks after it (by index)
  * in its own cell and every disk in the forward half of its neighbour cells, (x+1, y)
- * and the row above, each pair once. The result goes to both disks of a pair (pair
- * times are symmetric to the bit: dr and dv only change sign, exactly), so every disk
- * ends with the earliest over its 3x3 cells, as with a full scan each, at half the
- * pair tests. */
+ * and the row above, each pair once, tested one by one with scan_pair_time_early (the
+ * kernel's bits for a hit). The result goes to both disks of a pair (pair times are
+ * symmetric to the bit: dr and dv only change sign, exactly), so every disk ends with
+ * the earliest over its 3x3 cells, as with a full scan each, at half the pair tests. */
 static void scan_half(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
-{
-    pair_scan ps = scan_start(sim, i, -1, 1);
-    scan_candidates sc;
-    sc.nc = sc.no = 0;
-    static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-    int32_t own = cx + cy * sim->cells_per_side, cur;
-    for (int32_t j = grains_cell_first(sim, own, &cur); j >= 0; j = grains_cell_next(sim, own, j, &cur))
-        if (j > i) {
-            sc.cand[sc.nc] = j;
-            sc.csx[sc.nc] = sc.csy[sc.nc] = 0.0;
-            if (++sc.nc == GRAINS_CELL_SLOTS) break; /* the rest of a crowded cell below */
-        }
-    int32_t rest = -1; /* own-cell disks beyond the first SLOTS found, tested one by one */
-    if (sc.nc == GRAINS_CELL_SLOTS) rest = grains_cell_next(sim, own, sc.cand[sc.nc - 1], &cur);
-    for (int k = 0; k < 4; ++k) {
-        double sx, sy;
-        int32_t c = wrap_cell(sim, cx + forward[k][0], cy + forward[k][1], &sx, &sy);
-        if (c >= 0) gather_cell(sim, &sc, c, sx, sy);
-    }
-    for (int32_t j = rest; j >= 0; j = grains_cell_next(sim, own, j, &cur))
-        if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time(sim, &ps, j, 0.0, 0.0));
-    scan_finish(sim, &ps, &sc);
-}
-
-/* scan_half where most cells are empty (mean occupancy below one half, as the heating
- * drivers' 0.3): the gather for the four-lane kernel costs per cell (slot copies, image
- * shifts, padding) whether the cell holds a disk or not, so here the non-empty cells'
- * disks are tested one by one with the scalar form, which gives the same bits. The same
- * pairs are tested; only their order differs, which changes nothing but exact ties. */
-static void scan_half_sparse(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
 {
     pair_scan ps = scan_start(sim, i, -1, 1);
     static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
@@ -504,8 +405,6 @@ void grains_engine_predict_full(grains_sim *sim, int32_t i, int32_t exclude)
  * result). */
 void grains_sim_repredict_all(grains_sim *sim)
 {
-    size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    int sparse = 2 * (size_t)sim->n < ncells;
     sim->nbr_active = 0;
     sim->speed_bound_known = 0; /* (velocities may have been set by hand) */
     for (int32_t i = 0; i < sim->n; ++i) {
@@ -516,8 +415,7 @@ void grains_sim_repredict_all(grains_sim *sim)
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
-        if (sparse) scan_half_sparse(sim, i, cx, cy);
-        else scan_half(sim, i, cx, cy);
+        scan_half(sim, i, cx, cy);
     }
     /* keys only now: a disk's prediction is final after all scans */
     for (int32_t i = 0; i < sim->n; ++i) {
