@@ -311,40 +311,6 @@ void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32
     scan_cells_wrapped(sim, &ps, cx, cy, dx0, dx1, dy0, dy1);
 }
 
-/* scan_cells over the 3x3 block where most cells are empty (mean occupancy below one
- * half: the heating drivers' 0.3): the four-lane gather costs per cell whether it holds a
- * disk or not, so the disks of the non-empty cells are tested one
- * by one with scan_pair_time_early, whose hits are the same bits. The same pairs are
- * tested, in the same cell order (only ties could differ). */
-static void scan_block_sparse(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, int32_t cy)
-{
-    pair_scan ps = scan_start(sim, i, exclude, 0);
-    const int32_t m = sim->cells_per_side;
-    if (cx > 0 && cx + 1 < m && cy > 0 && cy + 1 < m) {
-        /* an inner cell: no wrap, no image shift */
-        for (int32_t c0 = (cy - 1) * m + cx - 1; c0 <= (cy + 1) * m + cx - 1; c0 += m)
-            for (int32_t c = c0; c < c0 + 3; ++c) {
-                const grains_cell *cell = &sim->cells[c];
-                if (cell->count == 0) continue;
-                int32_t in_slots = cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-                for (int32_t k = 0; k < in_slots; ++k)
-                    scan_pair_apply(sim, &ps, cell->slot[k], scan_pair_time_early(sim, &ps, cell->slot[k], 0.0, 0.0));
-                for (int32_t j = cell->overflow; j >= 0; j = sim->p[j].cell_next)
-                    scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
-            }
-    } else
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                double sx, sy;
-                int32_t cur, c = wrap_cell(sim, cx + dx, cy + dy, &sx, &sy);
-                if (c < 0 || sim->cells[c].count == 0) continue;
-                for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                    scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
-            }
-    scan_keep(sim, &ps);
-}
-
-
 /* For a prediction of every disk at once: disk i against the disks after it (by index)
  * in its own cell and every disk in the forward half of its neighbour cells, (x+1, y)
  * and the row above, each pair once, tested one by one with scan_pair_time_early (the
@@ -393,8 +359,12 @@ void grains_engine_predict_full(grains_sim *sim, int32_t i, int32_t exclude)
     p->partner = -1;
     if (!(sim->nbr_active && grains_nbr_predict_pairs(sim, i, exclude))) {
         size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-        if (2 * (size_t)sim->n < ncells) scan_block_sparse(sim, i, exclude, cx, cy);
-        else grains_engine_scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
+        if (2 * (size_t)sim->n < ncells) {
+            /* most cells empty (mean occupancy below one half: the heating drivers' 0.3) */
+            pair_scan ps = scan_start(sim, i, exclude, 0);
+            scan_block_cells(sim, &ps, cx, cy, 0x1ff);
+        } else
+            grains_engine_scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
     }
     grains_engine_predict_local(sim, i, cx, cy);
     schedule(sim, i);

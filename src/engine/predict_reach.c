@@ -9,14 +9,14 @@
 #include "neighbour.h"
 #include "scan.h"
 
-/* scan_block_sparse for a disk predicted only up to the horizon H = sim->horizon (a disk
+/* scan_block_cells for a disk predicted only up to the horizon H = sim->horizon (a disk
  * kicked again at the next driver event), testing only the cells of its
  * 3x3 block that hold a partner it can meet before H: those whose rectangle (at the image
  * the block sees it in) comes within `reach` of the disk at sim->time, where
  *   reach = d + 2 V tau (1 + 1e-6) + 1e-9 L,  tau = H - now,
  * and V^2 = sim->speed2_bound bounds every disk's stored |v|^2 (speed_bound_reach).
- * Nothing is missed: the result is scan_block_sparse's (the whole block's) to the bit. Take a disk j in a
- * skipped cell C and suppose scan_block_sparse's test of j (the same image) gives a
+ * Nothing is missed: the result is the whole block's scan's (scan_block_cells, every cell) to the bit. Take a disk j in a
+ * skipped cell C and suppose the whole block's test of j (the same image) gives a
  * contact at t <= H. Its computed dr, dv satisfy |dr + dv s| = d at s = t - now (to the
  * root's few ulps), so |dr| <= d + |dv| s, with |dv| <= |v_a| + |v_j| <= 2V and
  * s <= tau + ulp(H):  (1) |dr| <= d + 2V (tau + ulp(H)) (1 + 1e-15).
@@ -31,7 +31,7 @@
  * ulp(H) <= 2.2e-16 H < 2.2e-8 tau, i.e. tau > 1e-8 H (checked: else the whole block).
  * So every skipped disk's test is a miss (INFINITY), which the whole block's scan applies to
  * nothing: the same pairs hit, tested in the same order, the same best, partner and
- * count. The cells kept are visited in scan_block_sparse's order (increasing index) and
+ * count. The cells kept are visited in the whole block's order (increasing index) and
  * their disks in its order (inner cells: slots, then the overflow list, a itself left
  * out, a miss; cells on the grid's edge: wrapped, their images shifted, as there).
  * The scan invariant (scan_cells) then holds for collisions up to H; after H the disk is
@@ -44,14 +44,12 @@
 typedef struct kick_reach {
     double reach, reach2;
     double tau_margin, slack;       /* tau (1 + 1e-6), 1e-9 L */
-    int32_t offset[9];              /* cell of bit k: (a's cell - m - 1) + offset[k] */
 } kick_reach;
 
 static inline __attribute__((always_inline)) void scan_block_within_reach(grains_sim *sim, int32_t i, int32_t cx, int32_t cy, const kick_reach *kr)
 {
     /* rows of the block by their three bits (below, a's, above) as a 9-bit mask */
     static const uint16_t rows_mask[8] = {0x000, 0x007, 0x038, 0x03f, 0x1c0, 0x1c7, 0x1f8, 0x1ff};
-    const int32_t m = sim->cells_per_side;
     const double w = sim->cell_width, r2 = kr->reach2;
     sim->kick_reach_scans++;
     pair_scan ps = scan_start(sim, i, -1, 0);
@@ -64,36 +62,7 @@ static inline __attribute__((always_inline)) void scan_block_within_reach(grains
      * and row are) farther than reach */
     const unsigned far_corners = (unsigned)(left * left + below * below >= r2) | (unsigned)(right * right + below * below >= r2) << 2 |
                                  (unsigned)(left * left + above * above >= r2) << 6 | (unsigned)(right * right + above * above >= r2) << 8;
-    unsigned mask = (cols * 0x49u) & rows_mask[rows] & ~far_corners;
-    if ((uint32_t)(cx - 1) < (uint32_t)(m - 2) && (uint32_t)(cy - 1) < (uint32_t)(m - 2)) {
-        /* an inner cell: no wrap. The cells that hold a disk read without a branch (their
-         * addresses do not wait for a's position, so the loop's branches resolve early:
-         * measured faster in time than a branch on each listed cell's count) */
-        const grains_cell *r0 = &sim->cells[(cy - 1) * m + cx - 1], *r1 = r0 + m, *r2c = r1 + m;
-        const unsigned occupied = (unsigned)(r0[0].count > 0) | (unsigned)(r0[1].count > 0) << 1 |
-                                  (unsigned)(r0[2].count > 0) << 2 | (unsigned)(r1[0].count > 0) << 3 |
-                                  (unsigned)(r1[1].count > 0) << 4 | (unsigned)(r1[2].count > 0) << 5 |
-                                  (unsigned)(r2c[0].count > 0) << 6 | (unsigned)(r2c[1].count > 0) << 7 |
-                                  (unsigned)(r2c[2].count > 0) << 8;
-        for (mask &= occupied; mask; mask &= mask - 1) {
-            const grains_cell *c = r0 + kr->offset[__builtin_ctz(mask)];
-            const int32_t in_slots = c->count < GRAINS_CELL_SLOTS ? c->count : GRAINS_CELL_SLOTS;
-            for (int32_t q = 0; q < in_slots; ++q)
-                if (c->slot[q] != i) scan_pair_apply(sim, &ps, c->slot[q], scan_pair_time_early(sim, &ps, c->slot[q], 0.0, 0.0));
-            for (int32_t j = c->overflow; j >= 0; j = sim->p[j].cell_next)
-                if (j != i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
-        }
-    } else
-        /* on the grid's edge: the cells wrapped and their images shifted as in scan_block_sparse */
-        for (; mask; mask &= mask - 1) {
-            const int k = __builtin_ctz(mask);
-            double sx, sy;
-            int32_t cur, c = wrap_cell(sim, cx + k % 3 - 1, cy + k / 3 - 1, &sx, &sy);
-            if (c < 0 || sim->cells[c].count == 0) continue;
-            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
-        }
-    scan_keep(sim, &ps);
+    scan_block_cells(sim, &ps, cx, cy, (cols * 0x49u) & rows_mask[rows] & ~far_corners);
 }
 
 
@@ -119,7 +88,6 @@ static int speed_bound_reach(grains_sim *sim, kick_reach *kr)
     kr->reach2 = kr->reach * kr->reach;
     kr->tau_margin = tau * (1.0 + 1e-6);
     kr->slack = 1e-9 * sim->size;
-    for (int k = 0; k < 9; ++k) kr->offset[k] = k / 3 * sim->cells_per_side + k % 3;
     return 1;
 }
 
@@ -144,7 +112,7 @@ static inline __attribute__((always_inline)) int no_crossing_before_horizon(grai
     return 1;
 }
 
-/* 1 where the reach-limited prediction applies: sparse cells (scan_block_sparse's
+/* 1 where the reach-limited prediction applies: sparse cells (predict_full's
  * condition) and no neighbour lists active. */
 static inline int grains_engine_within_reach_applies(const grains_sim *sim)
 {

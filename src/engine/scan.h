@@ -12,8 +12,8 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "engine_internal.h"
 #include "grains/kinematics.h"
-#include "grains/sim.h"
 
 typedef struct pair_scan {
     double ax, ay, avx, avy;  /* a at sim->time */
@@ -108,6 +108,47 @@ static inline pair_scan scan_start(const grains_sim *sim, int32_t i, int32_t exc
                        .now = sim->time, .horizon = sim->horizon, .s = sim->diameter,
                        .i = i, .exclude = exclude, .symmetric = symmetric, .acount = a->count,
                        .best = a->pair_time, .best_j = -1, .best_count = 0};
+}
+
+/* The disks of the cells of a's 3x3 block (a in cell (cx, cy)) whose bits are set in
+ * `mask` (bit 3 (dy + 1) + dx + 1: increasing cell index), one by one with
+ * scan_pair_time_early, in the order of the cells and their slots, then their overflow
+ * lists (cells on the grid's edge wrapped, their images shifted); a's earliest kept.
+ * For sparse cells, where a four-lane gather costs per cell whether it holds a disk or
+ * not. An inner block's occupied cells are read without a branch (their addresses do
+ * not wait for a's position, so the loop's branches resolve early: measured faster in
+ * time than a branch on each cell's count). */
+static inline __attribute__((always_inline)) void scan_block_cells(grains_sim *sim, pair_scan *ps, int32_t cx,
+                                                                   int32_t cy, unsigned mask)
+{
+    static const uint8_t kdx[9] = {0, 1, 2, 0, 1, 2, 0, 1, 2}, kdy[9] = {0, 0, 0, 1, 1, 1, 2, 2, 2};
+    const int32_t m = sim->cells_per_side, i = ps->i;
+    if ((uint32_t)(cx - 1) < (uint32_t)(m - 2) && (uint32_t)(cy - 1) < (uint32_t)(m - 2)) {
+        const grains_cell *r0 = &sim->cells[(cy - 1) * m + cx - 1], *r1 = r0 + m, *r2 = r1 + m;
+        const unsigned occupied = (unsigned)(r0[0].count > 0) | (unsigned)(r0[1].count > 0) << 1 |
+                                  (unsigned)(r0[2].count > 0) << 2 | (unsigned)(r1[0].count > 0) << 3 |
+                                  (unsigned)(r1[1].count > 0) << 4 | (unsigned)(r1[2].count > 0) << 5 |
+                                  (unsigned)(r2[0].count > 0) << 6 | (unsigned)(r2[1].count > 0) << 7 |
+                                  (unsigned)(r2[2].count > 0) << 8;
+        for (mask &= occupied; mask; mask &= mask - 1) {
+            const int k = __builtin_ctz(mask);
+            const grains_cell *c = r0 + kdy[k] * m + kdx[k];
+            const int32_t in_slots = c->count < GRAINS_CELL_SLOTS ? c->count : GRAINS_CELL_SLOTS;
+            for (int32_t q = 0; q < in_slots; ++q)
+                if (c->slot[q] != i) scan_pair_apply(sim, ps, c->slot[q], scan_pair_time_early(sim, ps, c->slot[q], 0.0, 0.0));
+            for (int32_t j = c->overflow; j >= 0; j = sim->p[j].cell_next)
+                if (j != i) scan_pair_apply(sim, ps, j, scan_pair_time_early(sim, ps, j, 0.0, 0.0));
+        }
+    } else
+        for (; mask; mask &= mask - 1) {
+            const int k = __builtin_ctz(mask);
+            double sx, sy;
+            int32_t cur, c = wrap_cell(sim, cx + kdx[k] - 1, cy + kdy[k] - 1, &sx, &sy);
+            if (c < 0 || sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
+                scan_pair_apply(sim, ps, j, scan_pair_time_early(sim, ps, j, sx, sy));
+        }
+    scan_keep(sim, ps);
 }
 
 /* Test cand[0 .. nc-1] (images shifted by csx[q], csy[q]). nc is a multiple of 4 (the

@@ -195,7 +195,7 @@ static void repredict_circle(void **state) { (void)state; compare_repredictions(
 static void repredict_crowded(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 1000, 0.2, 9.0, INFINITY, 10); }
 static void repredict_crowded_circle(void **state) { (void)state; compare_repredictions(GRAINS_BOX_CIRCLE, 1000, 0.2, 7.0, INFINITY, 15); }
 static void repredict_small_box(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 40, 0.3, 0.0, INFINITY, 11); }
-/* sparse cells (occupancy 0.3, the heating drivers' default): scan_half_sparse */
+/* sparse cells (occupancy 0.3, the heating drivers' default): scan_half and scan_block_cells */
 static void repredict_sparse_periodic(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 2000, 0.05, 0.3, INFINITY, 13); }
 static void repredict_sparse_circle(void **state) { (void)state; compare_repredictions(GRAINS_BOX_CIRCLE, 1000, 0.1, 0.3, INFINITY, 14); }
 static void repredict_horizon(void **state) { (void)state; compare_repredictions(GRAINS_BOX_PERIODIC, 2000, 0.1, 0.3, 0.2, 12); }
