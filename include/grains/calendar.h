@@ -20,7 +20,7 @@
  * cost more than the walk).
  *
  * Small systems (n <= GRAINS_CALENDAR_BLOCKS_MAX = 512) use the blocked form instead
- * (calendar_blocks.c), the same order: the keys in blocks of 16, each block's earliest
+ * (src/engine/calendar.c), the same order: the keys in blocks of 16, each block's earliest
  * kept; a change rescans its block (four AVX2 minima and compares where the machine has
  * AVX2, decided at start-up; else the scalar twin) and, only where the earliest
  * particle's block changed, the block minima: ~50-100 instructions without a branch on
@@ -53,7 +53,7 @@ typedef struct grains_calendar {
     /* cost statistics for retuning the width */
     int64_t updates, empty_steps, loads, loaded;
     int32_t top;        /* the particle with the earliest key */
-    /* blocks of keys (use_blocks = 1, calendar_blocks.c): key[] padded with +inf to
+    /* blocks of keys (use_blocks = 1): key[] padded with +inf to
      * `blocks` blocks of GRAINS_CALENDAR_BLOCK keys, block_min[b] / block_arg[b] the
      * earliest key of block b and its particle (padded with +inf to top_len, a
      * multiple of 4); a change rescans its block and then the block minima */
