@@ -310,8 +310,6 @@ grains_vec2 grains_sim_lab_to_frame(const grains_sim *sim, grains_vec2 x);
  * the cells. */
 int grains_sim_disc_occupants(grains_sim *sim, grains_vec2 c, double r, const uint64_t **maybe,
                               const uint64_t **surely);
-/* How often the cells were classed against the disc (statistics: tests, bench). */
-uint64_t grains_sim_disc_occupants_builds(const grains_sim *sim);
 
 /* For drivers, after grains_sim_set_velocity(sim, i, ...) in apply: disk i will surely be
  * given a new velocity at the driver's next event (sim->next_driver_time as next_time
@@ -346,9 +344,8 @@ grains_vec2 grains_sim_momentum(const grains_sim *sim);
 /* Minimum-image separation r_i - r_j at sim->time. */
 grains_vec2 grains_sim_separation(const grains_sim *sim, int32_t i, int32_t j);
 
-/* Count pairs closer than the diameter (1 - 1e-9): O(N^2), for tests and checks. */
-uint64_t grains_sim_count_overlaps(const grains_sim *sim);
-/* The same through the cell list, O(N): checked at the end of every run. */
+/* Count pairs closer than the diameter (1 - 1e-9), through the cell list, O(N):
+ * checked at the end of every run (the O(N^2) count: the tests' ts_count_overlaps). */
 uint64_t grains_sim_count_overlaps_fast(const grains_sim *sim);
 
 /* Iteration over the disks of cell c:

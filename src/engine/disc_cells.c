@@ -96,8 +96,3 @@ int grains_sim_disc_occupants(grains_sim *sim, grains_vec2 c, double r, const ui
     *surely = dc->surely;
     return 0;
 }
-
-uint64_t grains_sim_disc_occupants_builds(const grains_sim *sim)
-{
-    return sim->disc_cells ? sim->disc_cells->builds : 0;
-}

@@ -181,24 +181,20 @@ static void process_driver_event(grains_sim *sim)
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
         grains_sim_repredict_all(sim);
-    } else if (sim->galilean_shift) {
+    } else {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a
-             * checkpoint of an older build): none can be kept, rebuild them all once */
+             * checkpoint of an older build) are not enough for a driver that keeps the
+             * others' predictions: rebuild them once */
             sim->horizon = INFINITY;
             for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
             grains_sim_repredict_all(sim);
-        } else
+        } else if (sim->galilean_shift)
             grains_engine_repredict_after_shift(sim);
+        else
+            grains_engine_predict_kicked_disks(sim);
         sim->galilean_shift = 0;
-    } else if (sim->horizon < INFINITY) {
-        /* predictions cut at a horizon (a state from a changes_all driver) are not
-         * enough for a driver that keeps the others' predictions: rebuild them once */
-        sim->horizon = INFINITY;
-        for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        grains_sim_repredict_all(sim);
-    } else
-        grains_engine_predict_kicked_disks(sim);
+    }
     sim->n_dirty = 0;
     if (ops->samples_at_events) sample(sim);
 }

@@ -133,16 +133,6 @@ grains_vec2 grains_sim_momentum(const grains_sim *sim)
     return m;
 }
 
-uint64_t grains_sim_count_overlaps(const grains_sim *sim)
-{
-    uint64_t count = 0;
-    double lim = sim->diameter * sim->diameter * (1.0 - 1e-9);
-    for (int32_t i = 0; i < sim->n; ++i)
-        for (int32_t j = i + 1; j < sim->n; ++j)
-            if (vec2_norm2(grains_sim_separation(sim, i, j)) < lim) ++count;
-    return count;
-}
-
 uint64_t grains_sim_count_overlaps_fast(const grains_sim *sim)
 {
     /* every overlapping pair is in neighbouring cells (cells are >= one diameter wide) */

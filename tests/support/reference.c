@@ -27,3 +27,13 @@ double ts_reference_next_event(const grains_sim *sim, int32_t *ei, int32_t *ej)
     }
     return sim->time + best;
 }
+
+uint64_t ts_count_overlaps(const grains_sim *sim)
+{
+    uint64_t count = 0;
+    double lim = sim->diameter * sim->diameter * (1.0 - 1e-9);
+    for (int32_t i = 0; i < sim->n; ++i)
+        for (int32_t j = i + 1; j < sim->n; ++j)
+            if (vec2_norm2(grains_sim_separation(sim, i, j)) < lim) ++count;
+    return count;
+}

@@ -53,6 +53,9 @@ char *ts_read_file(const char *path, size_t *len);
  * wall contact (absolute) and its particles (j = -1: wall). INFINITY if none. */
 double ts_reference_next_event(const grains_sim *sim, int32_t *i, int32_t *j);
 
+/* Pairs closer than the diameter (1 - 1e-9), every pair tested: O(N^2). */
+uint64_t ts_count_overlaps(const grains_sim *sim);
+
 /* One physical event of sim checked against the O(N^2) brute-force finder: the same pair, or disk and wall, at the same time to 1e-9
  * (a failure names event `index`). If the next timed driver event comes first (the
  * reference's time >= sim->next_driver_time), nothing is stepped and 0 is returned, for

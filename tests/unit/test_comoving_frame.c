@@ -92,7 +92,7 @@ static void matches_brute_force_finder(void **state)
     assert_true(kicked > 1900 * 10);
     assert_true(worst_p < 1e-12);
     assert_true(worst_e < 1e-10);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     char err[256];
     assert_int_equal(grains_sim_check_state(&sim, err, sizeof err), 0);
     free(count);

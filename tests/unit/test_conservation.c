@@ -51,7 +51,7 @@ static void elastic_energy_and_momentum(grains_box_kind box)
         assert_true(sim.wall_contacts > 0);
     }
     assert_int_equal(sim.overlaps, 0);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_sim_free(&sim);
 }
 
@@ -83,7 +83,7 @@ static void inelastic_losses_account_for_the_energy(void **state)
             grains_vec2 p = grains_sim_momentum(&sim);
             assert_true(fabs(p.x) < 1e-10 && fabs(p.y) < 1e-10);
         }
-        assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+        assert_int_equal(ts_count_overlaps(&sim), 0);
         grains_sim_free(&sim);
     }
 }
@@ -129,7 +129,7 @@ static void collapse_is_detected_not_a_hang(void **state)
     c.tc = 1e-4;
     assert_int_equal(grains_sim_init(&sim, &c, err, sizeof err), 0);
     assert_int_equal(grains_sim_advance(&sim, 200000, INFINITY), GRAINS_DONE);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_sim_free(&sim);
 }
 

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../src/engine/disc_cells.h" /* the disc's statistics */
 #include "grains/drivers.h"
 #include "grains/sim.h"
 
@@ -96,7 +97,7 @@ static void against_brute_force(double radius, double dt, uint64_t seed, uint64_
            (unsigned long long)kicked, (unsigned long long)sim.kick_reach_scans);
     assert_true(checked > 100 && kicked > steps);
     assert_true(sim.frame_moved);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     free(count);
     grains_drive_free(&d);
     grains_sim_free(&sim);
@@ -222,7 +223,7 @@ static void occupants_hold_every_disk_in_the_disc(void **state)
     const double L = sim.size, w = sim.cell_width;
     grains_vec2 c = vec2(0.5 * L, 0.5 * L);
     const double radii[] = {0.5, 0.5, 0.5, 0.3, 0.9};
-    uint64_t checks = 0, inside = 0, maybe_only = 0, builds0 = grains_sim_disc_occupants_builds(&sim);
+    uint64_t checks = 0, inside = 0, maybe_only = 0, builds0 = (sim.disc_cells ? sim.disc_cells->builds : 0);
     for (int round = 0; round < 3000; ++round) {
         int32_t i, j;
         assert_int_equal(grains_sim_step_physical(&sim, &i, &j), GRAINS_RUNNING);
@@ -244,7 +245,7 @@ static void occupants_hold_every_disk_in_the_disc(void **state)
         }
         ++checks;
     }
-    uint64_t builds = grains_sim_disc_occupants_builds(&sim) - builds0;
+    uint64_t builds = (sim.disc_cells ? sim.disc_cells->builds : 0) - builds0;
     printf("disc occupants: %llu checks of %d disks, %.1f inside per check, %.1f to test exactly; classes made %llu "
            "times, %llu crossings\n", (unsigned long long)checks, sim.n, (double)inside / checks,
            (double)maybe_only / checks, (unsigned long long)builds, (unsigned long long)sim.cell_crossings);

@@ -126,7 +126,7 @@ static void momentum_under_heating(void **state)
         assert_true(sim.driver_events > 100);
         grains_vec2 p = grains_sim_momentum(&sim);
         assert_true(fabs(p.x) < 1e-10 && fabs(p.y) < 1e-10);
-        assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+        assert_int_equal(ts_count_overlaps(&sim), 0);
         grains_drive_free(&d);
         grains_sim_free(&sim);
     }

@@ -35,7 +35,7 @@ static void compare_engines_in_cells(grains_box_kind box, int32_t n, double phi,
     assert_true(pairs > events / 4);
     if (box == GRAINS_BOX_CIRCLE) assert_true(walls > 0);
     assert_int_equal(sim.overlaps, 0);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_sim_free(&sim);
 }
 
@@ -74,7 +74,7 @@ static void overlap_counts_agree(grains_box_kind box)
     double shrink = 0.9 * sim.diameter / best; /* now 0.9 diameters from disk 0 */
     sim.p[near].x -= dr.x * (1.0 - shrink);
     sim.p[near].y -= dr.y * (1.0 - shrink);
-    uint64_t slow = grains_sim_count_overlaps(&sim);
+    uint64_t slow = ts_count_overlaps(&sim);
     assert_true(slow >= 1);
     assert_int_equal(grains_sim_count_overlaps_fast(&sim), slow);
     grains_sim_free(&sim);

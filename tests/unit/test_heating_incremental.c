@@ -50,7 +50,7 @@ static void matches_brute_force_finder(void **state)
     assert_true(checked > 500);
     assert_true(sim.horizon == INFINITY);
     assert_true(sim.heatings > 0);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_drive_free(&d);
     grains_sim_free(&sim);
 }
@@ -99,7 +99,7 @@ static void large_shifts_match_brute_force_finder(grains_box_kind box, uint64_t 
            box == GRAINS_BOX_PERIODIC ? "periodic" : "circle", checked, (unsigned long long)sim.cell_crossings);
     assert_true(checked > 1000);
     assert_true(box == GRAINS_BOX_PERIODIC || sim.wall_contacts > 100);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_sim_free(&sim);
 }
 static void large_shifts_periodic(void **state) { (void)state; large_shifts_match_brute_force_finder(GRAINS_BOX_PERIODIC, 1500); }

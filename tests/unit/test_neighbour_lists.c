@@ -236,7 +236,7 @@ static void brute_force(grains_drive_kind kind, double dt, double phi, double et
     assert_true(checked > 500);
     if (lists) assert_true(bounded > 100 && listed > 0);
     if (expect_both_paths) assert_true(cells > 10 && switched > 10);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     grains_drive_free(&d);
     grains_sim_free(&sim);
 }
