@@ -507,7 +507,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     /* the keys, in index order */
     grains_calendar *cal = &sim->calendar;
     const grains_particle_local *loc = sim->loc;
-    for (int32_t i = grains_cpu_avx2() ? grains_nbr_keys_pass_avx2(cal, P, loc, n) : 0; i < n; ++i) {
+    for (int32_t i = 0; i < n; ++i) {
         double local = loc[i].local_time;
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);

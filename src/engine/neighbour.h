@@ -163,8 +163,5 @@ int32_t grains_nbr_fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n, in
 /* The fused step's pair pass, four pairs at a time; returns the pairs done. */
 size_t grains_nbr_pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
                                  double Lsize, double now_s, double horizon_s);
-/* The fused step's calendar keys, four disks at a time; returns the disks done. */
-int32_t grains_nbr_keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
-                                  int32_t n);
 
 #endif

@@ -253,41 +253,11 @@ __attribute__((target("avx2"))) size_t grains_nbr_pair_pass_avx2(grains_particle
     return q;
 }
 
-/* The fused step's keys four disks at a time (AVX2): key = min(pair_time, local_time)
- * (minpd selects as the scalar's a < b ? a : b), compared with the calendar's (!=, true
- * for NaN as the scalar's); the changed ones updated in index order (an update writes
- * only its own disk's key). Returns the disks done (the first multiple of 4). */
-__attribute__((target("avx2"))) int32_t grains_nbr_keys_pass_avx2(grains_calendar *cal, const grains_particle *P,
-                                                              const grains_particle_local *loc, int32_t n)
-{
-    int32_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-        const __m256d pair = _mm256_set_pd(P[i + 3].pair_time, P[i + 2].pair_time, P[i + 1].pair_time, P[i].pair_time);
-        const __m256d local = _mm256_set_pd(loc[i + 3].local_time, loc[i + 2].local_time, loc[i + 1].local_time,
-                                            loc[i].local_time);
-        const __m256d key = _mm256_min_pd(pair, local);
-        const int changed = _mm256_movemask_pd(_mm256_cmp_pd(key, _mm256_loadu_pd(cal->key + i), _CMP_NEQ_UQ));
-        if (changed) {
-            double k[4];
-            _mm256_storeu_pd(k, key);
-            for (int l = 0; l < 4; ++l)
-                if (changed >> l & 1) grains_calendar_update(cal, i + l, k[l]);
-        }
-    }
-    return i;
-}
 #else
 int32_t grains_nbr_bins_query_avx2(const grains_neighbours *nb, const int32_t around[9], int wrap, int32_t i, double xi,
                                double yi, double L, double reach2, int32_t *out)
 {
     return grains_nbr_bins_query_scalar(nb, around, wrap, i, xi, yi, L, reach2, out);
-}
-
-int32_t grains_nbr_keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
-                              int32_t n)
-{
-    (void)cal, (void)P, (void)loc, (void)n;
-    return 0;
 }
 
 size_t grains_nbr_pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
