@@ -1,56 +1,38 @@
 /* Neighbour lists for heating steps: see neighbour.h.
  *
- * Why no collision is missed. A pair not in the list was farther apart than d + skin
- * at the build. A disk moves on straight segments between its velocity changes, and the
- * distance from its build position is convex along a segment, so it is largest at the
- * segment's ends: the step start, a collision, the horizon. Those ends are measured (the
- * step start and the horizon in grains_nbr_step_fused, the new segment's end at each
- * collision in grains_nbr_collided) and the two largest kept, drift1 + drift2 < skin, so
- * until the horizon every pair not listed stays farther apart than d + skin - drift1 -
- * drift2 > d. Listed pairs are tested at
- * the step for [t, horizon] and again whenever one of the two changes velocity (its
- * prediction against all its neighbours), which is the scan invariant of scan_cells
- * (predict.c) with the list in place of the 3x3 cells, so the calendar always holds a key no
- * later than the next collision. Cell crossings are still events (the cell list stays
- * exact for its other readers and for the cell path), but they scan nothing.
- * Turning the lists off within a step (grains_nbr_collided) is safe: until then every
- * pair that can meet before the horizon was tested, and from then on the cell
- * path scans the 3x3 cells at every velocity change and the new row at every crossing.
- *
- * The same bits as the cell scans: a pair is tested with scan_pair_time_early from
- * the same state, the periodic image chosen as the minimum image of the difference
- * (for a pair in neighbouring cells the image shift the cell wrap gives, +-L or 0).
- * Which step takes which path depends only on the speeds (the two largest |v| dt against
- * the skin), so
- * the trajectory never depends on when the lists were built. At a collision the two
- * largest speeds are a bound, not a scan: the two largest at the step and every velocity
- * a collision gave since (the other disks' speeds are unchanged between), tested in
- * test_neighbour_lists.c never to fall below the true two.
- *
- * Re-listing (the fused step). Each disk i keeps its own build
- * position b_i (bx, by), set when it was last listed, and the lists hold exactly the
- * pairs with |b_i - b_j| < d + skin (minimum image), whatever the times the two were
- * listed at: a full build lists every disk at once (b_i its position then); re-listing
- * disk i moves b_i, drops every pair of i and lists i against every other disk's b_j
- * (from bins of the build positions: the 3x3 bins of width >= d + skin around b_i hold
- * every b_j within d + skin of it). b_i may be any point: let e_i(t) = |r_i(t) - b_i|.
- * A pair not listed has |b_i - b_j| >= d + skin (it was tested with the two b's it has
- * now: at the last full build, or when the later of the two was re-listed), so
+ * Why no collision is missed. Each disk i has a build position b_i (bx, by: where it
+ * was when last listed) and the lists hold exactly the pairs with |b_i - b_j| < d + skin
+ * (minimum image): a full build lists every disk at once; re-listing disk i moves b_i,
+ * drops i's pairs and lists i against every b_j in the 3x3 bins (width >= d + skin)
+ * around b_i. With e_i(t) = |r_i(t) - b_i|, a pair not listed has
  *   |r_i(t) - r_j(t)| >= |b_i - b_j| - e_i(t) - e_j(t) >= d + skin - e_i(t) - e_j(t),
- * and it stays farther apart than d while e_i + e_j < skin, which holds for every pair
- * if the two largest e's to the horizon sum below the skin: the full builds' test,
- * drift1 + drift2 < skin, each e bounded as there (convex along a segment: the
- * largest at its ends, measured). At a step the first pass puts on the list every disk
- * whose e (now or at the horizon) reached skin / 2 (NBR_RELIST); relist gives each a
- * new b_i, NBR_AHEAD skin / 2 ahead of it along its velocity (so that it moves about
- * 1.9 skin / 2 before it is re-listed again instead of skin / 2; wrapped into the
- * box), measures its e now and at the horizon from there and keeps the two largest
- * with the others' (all below skin / 2): if they reach the skin, a full build. The
- * collisions' test is unchanged (a full build when it fails). The lists hold a
- * superset of the pairs that can meet, as before, so every prediction is the same
- * (only the order of the pair tests differs: exact ties of two contact times); a
- * disk is re-listed at about |v| / (1.9 (v1 + v2) / 2) of the full builds' rate
- * (uniform_phi: 19 disks a step instead of 125). */
+ * so it stays farther apart than d while the two largest e's sum below the skin
+ * (drift1 + drift2 < skin). e_i is convex along a straight segment, so it is largest at
+ * the segment's ends (the step start, a collision, the horizon), and those ends are
+ * measured: at the step in grains_nbr_step_fused, at each collision for the new
+ * segments in grains_nbr_collided. Listed pairs are tested at the step for [t, horizon]
+ * and again whenever one of the two changes velocity: the scan invariant of scan_cells
+ * (predict.c) with the list for the 3x3 cells, so the calendar always holds a key no
+ * later than the next collision. Crossings stay events (the cell list stays exact) but
+ * scan nothing. Turning the lists off within a step is safe: until then every pair that
+ * can meet before the horizon was tested, and from then on the cell path scans the 3x3
+ * cells at every velocity change and the new row at every crossing.
+ *
+ * The same bits as the cell scans: a pair is tested with scan_pair_time_early from the
+ * same state, the image the minimum image of the difference (for a pair in neighbouring
+ * cells the shift the cell wrap gives). Which path a step takes depends only on the
+ * speeds (the two largest |v| dt against the skin), never on when the lists were
+ * built. At a collision the two largest speeds are a bound (the two at the step and
+ * every velocity a collision gave since), checked by test_neighbour_lists.c.
+ *
+ * Re-listing: the first pass of a step puts on the list every disk whose e (now or at
+ * the horizon) reached skin / 2 (NBR_RELIST); relist gives each a new b_i NBR_AHEAD
+ * skin / 2 ahead along its velocity (so it moves about 1.9 skin / 2 before the next
+ * re-listing), measures its e from there and keeps the two largest with the others'
+ * (all below skin / 2); if they reach the skin, a full build. The lists hold a superset
+ * of the pairs that can meet, so every prediction is the same (only exact ties of two
+ * contact times could see the order of the tests); uniform_phi re-lists 19 disks a step
+ * instead of building 125. */
 #include "neighbour.h"
 
 #include <float.h>

@@ -1,25 +1,19 @@
 /* Neighbour lists for heating steps (private to the engine; neighbour.c).
  *
- * A driver that changes every velocity every dt (changes_all: uniform heating, and
- * central-disc's full-rebuild form) makes every prediction stale at every step, and only
- * pairs that can meet before the next step matter. The lists hold every pair closer than d + skin
- * (Verlet's skin; as in the neighbour-list EDMD of De Michele, Comput. Phys. Commun.
- * 2011, or Isobe, Int. J. Mod. Phys. C 1999), built from the cells and kept while the
- * two disks farthest from where they were at the build have moved less than the skin
- * together: then every pair not listed stays farther apart than d. A heating step tests the listed pairs for the interval
- * [t, t + dt] only and predicts exact cell crossings only for the disks that can leave
- * their cell in it; the calendar is updated only where a key changes (a few disks per
- * step instead of a rebuild of N keys). The lists are only an index: every prediction
+ * A driver that changes every velocity every dt (changes_all with new_velocities:
+ * uniform heating) makes every prediction stale at every step, and only pairs that can
+ * meet before the next step matter. The lists hold every pair closer than d + skin
+ * (Verlet's skin; as in the EDMD of De Michele, Comput. Phys. Commun. 2011, or Isobe,
+ * Int. J. Mod. Phys. C 1999), kept while the two disks farthest from their build
+ * positions have moved less than the skin together. A step (grains_nbr_step_fused) sets
+ * the velocities in a first pass with the energy sums, the two largest speeds and
+ * drifts and the crossing tests (exact crossings only for disks that can leave their
+ * cell before the next step); a second tests the listed pairs for [t, t + dt]; a third
+ * updates the calendar keys that changed. The lists are only an index: every prediction
  * is computed by the same expressions from the same state as the cell scans compute it,
- * and whether or when a list was built
- * never changes a trajectory (so a checkpoint need not hold them).
- *
- * The step (grains_nbr_step_fused, for drivers with new_velocities: uniform heating):
- * one pass over the disks sets the velocities (v = w - mean), the energy sums, the two
- * largest speeds and drifts and the crossing tests; a second tests the listed pairs from
- * the build's pair array; a third updates the calendar keys. A changes_all driver
- * without new_velocities (central-disc's reference form, in the tests) has every
- * prediction rebuilt from the cells instead: the same bits. */
+ * so whether or when a list was built never changes a trajectory (a checkpoint need not
+ * hold them). A changes_all driver without new_velocities (central-disc's reference
+ * form, in the tests) has every prediction rebuilt from the cells instead. */
 #ifndef GRAINS_ENGINE_NEIGHBOUR_H
 #define GRAINS_ENGINE_NEIGHBOUR_H
 

@@ -15,8 +15,8 @@
  * the block sees it in) comes within `reach` of the disk at sim->time, where
  *   reach = d + 2 V tau (1 + 1e-6) + 1e-9 L,  tau = H - now,
  * and V^2 = sim->speed2_bound bounds every disk's stored |v|^2 (speed_bound_reach).
- * Nothing is missed: the result is the whole block's scan's (scan_block_cells, every cell) to the bit. Take a disk j in a
- * skipped cell C and suppose the whole block's test of j (the same image) gives a
+ * Nothing is missed: the result is the whole block's scan's to the bit. Take a disk j
+ * in a skipped cell C and suppose the whole block's test of j (the same image) gives a
  * contact at t <= H. Its computed dr, dv satisfy |dr + dv s| = d at s = t - now (to the
  * root's few ulps), so |dr| <= d + |dv| s, with |dv| <= |v_a| + |v_j| <= 2V and
  * s <= tau + ulp(H):  (1) |dr| <= d + 2V (tau + ulp(H)) (1 + 1e-15).
@@ -30,10 +30,8 @@
  * 2V tau 1e-6 + 1e-9 L <= 2V (3 ulp(H) + 1e-15 tau) + a few ulp(L), which is false when
  * ulp(H) <= 2.2e-16 H < 2.2e-8 tau, i.e. tau > 1e-8 H (checked: else the whole block).
  * So every skipped disk's test is a miss (INFINITY), which the whole block's scan applies to
- * nothing: the same pairs hit, tested in the same order, the same best, partner and
- * count. The cells kept are visited in the whole block's order (increasing index) and
- * their disks in its order (inner cells: slots, then the overflow list, a itself left
- * out, a miss; cells on the grid's edge: wrapped, their images shifted, as there).
+ * nothing: the same pairs hit, tested in the same order (scan_block_cells with a mask
+ * of the cells kept), the same best, partner and count.
  * The scan invariant (scan_cells) then holds for collisions up to H; after H the disk is
  * kicked and predicted again (the kick horizon's argument, sim.h), and a collision or
  * crossing of it before H rescans with the horizon infinite.

@@ -9,35 +9,24 @@
 
 /* ---- the co-moving frame ---------------------------------------------------
  * The drives remove the centre-of-mass velocity u after every heating step (the paper,
- * eq. (2): "After heating the system is transferred to the center-of-mass frame";
- * central-disc does the same for all disks after kicking those in its disc). Done disk
- * by disk that is an O(N) step for the K disks kicked. Instead the engine keeps its
- * state in a frame moving at U relative to the lab (sim->frame_u): lab v = v_i + U, lab
- * x = x_i + D(t) with D' = U (frame_x at frame_t), and a removal is U -> U - u, O(1).
- * Why the dynamics is the same (exactly, in real arithmetic):
- *  - free flight: the stored x_i' = v_i, so the lab x' = v_i + U = lab v. At a removal
- *    every lab velocity jumps by -u, no stored one does, and D is continuous.
- *  - collisions depend on relative velocities only (collision_rule: vn = (v_i - v_j).n,
- *    the impulse along n, the energy lost (1 - eta^2) vn^2 / 4), and the contact time of
- *    a pair on its relative position and velocity (pair_contact_time): the same in both
- *    frames, so no pair prediction changes at a removal.
+ * eq. (2)); disk by disk that is O(N) for the K disks kicked. Instead the periodic
+ * box's state is kept in a frame moving at U relative to the lab (sim->frame_u): lab
+ * v = v_i + U, lab x = x_i + D(t) with D' = U (frame_x at frame_t), and a removal is
+ * U -> U - u, O(1). Why the dynamics is the same (exactly, in real arithmetic):
+ *  - free flight: x_i' = v_i, so the lab x' = v_i + U = lab v; at a removal every lab
+ *    velocity jumps by -u, no stored one does, and D is continuous;
+ *  - collisions (collision_rule) and a pair's contact time (pair_contact_time) depend
+ *    on relative positions and velocities only: no pair prediction changes;
  *  - the periodic box is invariant under translations: the stored positions wrapped
- *    into [0, L) are a periodic box of the same side whose minimum images are the lab's
- *    (the lab dr differs from the stored one by a multiple of L). So the cells are fixed
- *    in the co-moving frame, i.e. the whole grid moves through the lab at D(t), one
- *    uniform translation. A disk's crossings of its cell then depend on its stored
- *    velocity only, which a removal leaves alone: no local prediction changes either.
- *    (With the grid fixed in the lab, every disk's crossings move at each removal: the
- *    shift path's repredict_after_shift predicts all N again.)
- *  - the circle box's wall is fixed in the lab and breaks the invariance: no frame there
- *    (grains_sim_remove_cm_velocity shifts every disk instead).
- * What does depend on the frame: where a lab-fixed region lies among the cells (the
- * heated disc: grains_sim_lab_to_frame) and what is read out (grains_sim_position and
- * grains_sim_velocity give lab values; kinetic_energy and energy_in are lab sums:
- * set_velocity counts changes of |v_lab|^2, a removal -N |u|^2 / 2).
- * Round-off: stored = lab - U, so trajectories agree with the shift path to round-off,
- * not to the bit. U itself is a random walk of the kicks' means (~ sqrt(h dt K / 6) / N
- * per step), D is kept wrapped into [0, L). */
+ *    into [0, L) have the lab's minimum images, so the cells are fixed in the frame
+ *    (the grid moves through the lab at D(t)) and a disk's crossings depend on its
+ *    stored velocity only: no local prediction changes either;
+ *  - the circle box's wall is fixed in the lab: no frame there (every disk shifted).
+ * What depends on the frame: where a lab-fixed region lies among the cells
+ * (grains_sim_lab_to_frame) and what is read out (grains_sim_position and
+ * grains_sim_velocity give lab values; kinetic_energy and energy_in are lab sums).
+ * Round-off: stored = lab - U, so trajectories agree with shifting every disk to
+ * round-off, not to the bit. */
 
 /* x wrapped into [0, L) (x is within a few L of the box in practice) */
 static inline double wrap_into_box(double x, double L)
@@ -182,23 +171,17 @@ void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u)
 }
 
 /* After a Galilean shift (every disk not in the dirty list got v - u, the same u; the
- * dirty ones got new velocities). Why the shifted disks' pair predictions stay valid:
- * the contact time of a pair solves |dr + dv s| = d with dr, dv the relative position
- * and velocity; v -> v - u for both disks leaves dv unchanged, and dr(t) is unchanged
- * for all t (both positions move by -u (t - t_shift)), so a pair prediction made before
- * the shift is still its contact time (exactly in real arithmetic; computed again after
- * the shift it would differ at round-off level only), and a pair predicted to miss
- * still misses. In the periodic box the minimum image is a function of dr alone, so the
- * same holds across images. What does change: a disk's motion relative to the fixed
- * grid of cells and to the circle box's wall, so every shifted disk's local event
- * (cell crossing, wall contact) is predicted again from its new velocity. The scan
- * invariant (scan_cells: for the earliest future collision of a and b at T the calendar
- * holds a key <= T) is kept: the cell list still records where every disk is, a disk
- * entering another's 3x3 block still scans it at its (re-predicted) crossing, and a
- * dirty disk scans its whole block now. Predictions with a dirty partner are stale (its
- * counter moved) and are recomputed when they reach the top of the calendar. The
- * predictions kept must not have been cut at a horizon: drivers using the shift have
- * changes_all = 0, so sim->horizon stays infinite. */
+ * dirty ones got new velocities). The shifted disks' pair predictions stay valid: a
+ * pair's contact time solves |dr + dv s| = d, and v -> v - u for both leaves dv and
+ * dr(t) unchanged for all t (exactly in real arithmetic), across periodic images too
+ * (the minimum image is a function of dr alone). What changes is each shifted disk's
+ * motion relative to the cells and the circle's wall: its local event is predicted
+ * again. The scan invariant (scan_cells) holds: the cell list still records where every
+ * disk is, a disk entering another's 3x3 block scans it at its re-predicted crossing,
+ * a dirty disk scans its whole block now, and predictions with a dirty partner are
+ * stale (its counter moved). The predictions kept must not be cut at a horizon:
+ * drivers using the shift have changes_all = 0 (process_driver_event rebuilds every
+ * prediction otherwise). */
 void grains_engine_repredict_after_shift(grains_sim *sim)
 {
     sim->speed_bound_known = 0; /* (the dirty disks' new speeds not raised) */
