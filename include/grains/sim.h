@@ -131,6 +131,10 @@ typedef struct grains_particle_local {
     double last_collision;/* for the TC model */
     int32_t cell;
     int32_t local_kind;
+    /* periodic box: how often the stored position was wrapped, +1 for each -L at an x (y)
+     * cell crossing through the box's edge (stored x + L image_x is continuous);
+     * grains_sim_image gives the lab counts */
+    int32_t image_x, image_y;
 } grains_particle_local;
 
 /* A cell of the cell list. Its first GRAINS_CELL_SLOTS disks sit in `slot`, so that a
@@ -217,6 +221,7 @@ typedef struct grains_sim {
      * to grains_sim_set_velocity. Both 0 until the first such removal. */
     grains_vec2 frame_u;
     grains_vec2 frame_x;  /* in [0, L) */
+    int32_t frame_image_x, frame_image_y; /* the wraps of frame_x: frame_x + L frame_image is continuous */
     double frame_t;
     int frame_moved;      /* 1 once frame_u or frame_x has been non-zero */
     struct grains_disc_cells *disc_cells; /* made when first needed (NULL until then) */
@@ -270,6 +275,9 @@ void grains_sim_repredict_all(grains_sim *sim);
 /* (lab frame: with a moving co-moving frame, its displacement added and the result
  * wrapped into [0, L)) */
 grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i);
+/* Image counts of disk i at sim->time (lab frame): grains_sim_position + L image is
+ * continuous in time, the unwrapped position (periodic box; circle box: 0). */
+void grains_sim_image(const grains_sim *sim, int32_t i, int32_t image[2]);
 /* Velocity of disk i in the lab frame (the stored one plus the frame's). */
 static inline grains_vec2 grains_sim_velocity(const grains_sim *sim, int32_t i)
 {

@@ -328,7 +328,7 @@ static const grains_ckpt_field sim_fields[] = {
     RETIRED_FIELD(neighbour_lists), RETIRED_FIELD(heating_fused), SIM_FIELD(nbr_active),
     /* the co-moving frame (sim.h): the stored state is relative to it */
     SIM_FIELD(frame_u.x), SIM_FIELD(frame_u.y), SIM_FIELD(frame_x.x), SIM_FIELD(frame_x.y), SIM_FIELD(frame_t),
-    SIM_FIELD(frame_moved), RETIRED_FIELD(comoving_frame),
+    SIM_FIELD(frame_moved), RETIRED_FIELD(comoving_frame), SIM_FIELD(frame_image_x), SIM_FIELD(frame_image_y),
 };
 #undef SIM_FIELD
 #undef RETIRED_FIELD
@@ -344,6 +344,7 @@ static const grains_ckpt_field particle_fields[] = {
 static const grains_ckpt_field local_fields[] = {
     GRAINS_CKPT_FIELD(grains_particle_local, local_time), GRAINS_CKPT_FIELD(grains_particle_local, last_collision),
     GRAINS_CKPT_FIELD(grains_particle_local, cell), GRAINS_CKPT_FIELD(grains_particle_local, local_kind),
+    GRAINS_CKPT_FIELD(grains_particle_local, image_x), GRAINS_CKPT_FIELD(grains_particle_local, image_y),
 };
 
 static const grains_ckpt_field cell_fields[] = {

@@ -39,16 +39,26 @@
  * not to the bit. U itself is a random walk of the kicks' means (~ sqrt(h dt K / 6) / N
  * per step), D is kept wrapped into [0, L). */
 
-/* x wrapped into [0, L) (x is within a few L of the box in practice) */
-static inline double wrap_into_box(double x, double L)
+/* x wrapped into [0, L) (x is within a few L of the box in practice); *k: the number
+ * of L taken off (x = result + k L up to round-off) */
+static inline double wrap_into_box_count(double x, double L, int32_t *k)
 {
-    if (x >= L) x -= L;
-    else if (x < 0.0) x += L;
+    *k = 0;
+    if (x >= L) x -= L, *k = 1;
+    else if (x < 0.0) x += L, *k = -1;
     if (!(x >= 0.0 && x < L)) {
-        x -= L * floor(x / L);
-        if (x >= L) x = 0.0; /* round-off of the line above */
+        double f = floor(x / L);
+        x -= L * f;
+        *k += (int32_t)f;
+        if (x >= L) x = 0.0, ++*k; /* round-off of the line above */
     }
     return x;
+}
+
+static inline double wrap_into_box(double x, double L)
+{
+    int32_t k;
+    return wrap_into_box_count(x, L, &k);
 }
 
 /* The frame's displacement D at sim->time (not wrapped). */
@@ -64,6 +74,20 @@ grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i)
     if (!sim->frame_moved) return x;
     grains_vec2 d = frame_displacement(sim);
     return vec2(wrap_into_box(x.x + d.x, sim->size), wrap_into_box(x.y + d.y, sim->size));
+}
+
+/* lab image = the stored position's + the frame's + the wrap of their sum above */
+void grains_sim_image(const grains_sim *sim, int32_t i, int32_t image[2])
+{
+    image[0] = sim->loc[i].image_x;
+    image[1] = sim->loc[i].image_y;
+    if (!sim->frame_moved) return;
+    grains_vec2 x = position_at(&sim->p[i], sim->time), d = frame_displacement(sim);
+    int32_t kx, ky;
+    (void)wrap_into_box_count(x.x + d.x, sim->size, &kx);
+    (void)wrap_into_box_count(x.y + d.y, sim->size, &ky);
+    image[0] += sim->frame_image_x + kx;
+    image[1] += sim->frame_image_y + ky;
 }
 
 grains_vec2 grains_sim_lab_to_frame(const grains_sim *sim, grains_vec2 x)
@@ -170,7 +194,10 @@ void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u)
     }
     /* the displacement so far, at the old velocity, then the new velocity */
     grains_vec2 d = frame_displacement(sim);
-    sim->frame_x = vec2(wrap_into_box(d.x, sim->size), wrap_into_box(d.y, sim->size));
+    int32_t kx, ky;
+    sim->frame_x = vec2(wrap_into_box_count(d.x, sim->size, &kx), wrap_into_box_count(d.y, sim->size, &ky));
+    sim->frame_image_x += kx;
+    sim->frame_image_y += ky;
     sim->frame_t = sim->time;
     sim->frame_u.x -= u.x;
     sim->frame_u.y -= u.y;
