@@ -67,6 +67,7 @@
 /* snapshot observer: every frame, and the final state alone (attributes on snapshot/x) */
 #define GRAINS_DF_SNAPSHOTS_TIME "snapshots/time"
 #define GRAINS_DF_SNAPSHOTS_STATE "snapshots/state"
+#define GRAINS_DF_SNAPSHOTS_IMAGE "snapshots/image" /* [frames][2n] int32: image_x, image_y blocks */
 #define GRAINS_DF_SNAPSHOT_X "snapshot/x"
 #define GRAINS_DF_SNAPSHOT_Y "snapshot/y"
 #define GRAINS_DF_SNAPSHOT_VX "snapshot/vx"

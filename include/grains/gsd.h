@@ -74,6 +74,7 @@ void grains_gsd_discard(grains_gsd_writer *w);
  * dimensions 2, the box (Lx, Ly, Lz = 0, 0, 0, 0: HOOMD's 2D box; periodic: L x L;
  * circle: 4R x 4R about the circle's centre, so that no minimum image differs from the
  * pair itself, with the radius in log/radius), positions centred at 0, velocities, diameters,
+ * images (periodic: particles/image, position + image * L the unwrapped position),
  * and log/time, log/temperature (sum |v - v_cm|^2 / 2N of the frame), log/collisions,
  * log/heatings. */
 int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_sim *sim,

@@ -12,6 +12,9 @@
  *     position {step, time, value [frames][N][2]}   the snapshots (data.h5 snapshots/; time a
  *                             hard link to snapshots/time)
  *     velocity {step, time, value [frames][N][2]}   step and time hard links to position's
+ *     image {step, time, value [frames][N][2]}      periodic box: Integer image counts
+ *                             (data.h5 snapshots/image), position + image * edges the
+ *                             unwrapped position; step and time links to position's
  *     species [N]             Integer, 0 (one species)
  *     id [N]                  Integer, the disk's index 0 .. N-1 (the XYZ files' id)
  *     mass [N]                Float, 1

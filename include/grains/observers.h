@@ -159,6 +159,8 @@ typedef struct grains_snapshot_obs {
     int32_t n;
     double *time;           /* [max_frames + 1] */
     double *state;          /* [(max_frames + 1) * 4n]: x, y, vx, vy blocks per frame */
+    int32_t *image;         /* [(max_frames + 1) * 2n]: image_x, image_y blocks per frame
+                             * (grains_sim_image: x + L image_x is the unwrapped position) */
     uint64_t *counters;     /* [(max_frames + 1) * 2]: sim->collisions, sim->heatings at each frame
                              * (the step and the log of the GSD and H5MD trajectories) */
     uint64_t skipped;       /* occasions not kept (thinned: more than max_frames of them) */

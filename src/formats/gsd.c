@@ -208,11 +208,12 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     size_t n = (size_t)o->n;
     float *xyz = malloc(3 * n * sizeof *xyz), *vel = malloc(3 * n * sizeof *vel);
     float *diameter = malloc(n * sizeof *diameter);
+    int32_t *image = calloc(3 * n, sizeof *image);
     grains_gsd_writer w;
     char application[64];
     snprintf(application, sizeof application, "grains %s", grains_version());
-    if (!xyz || !vel || !diameter || grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
-        free(xyz); free(vel); free(diameter);
+    if (!xyz || !vel || !diameter || !image || grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
+        free(xyz); free(vel); free(diameter); free(image);
         snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return -1;
     }
@@ -225,18 +226,26 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     uint64_t step = 0;
     for (size_t k = 0; k < o->frames; ++k) {
         const double *x = o->state + k * 4 * n, *y = x + n, *vx = x + 2 * n, *vy = x + 3 * n;
+        const int32_t *ix = o->image + k * 2 * n, *iy = ix + n;
         double svx = 0.0, svy = 0.0, sv2 = 0.0;
         for (size_t i = 0; i < n; ++i) {
             double u = x[i] - centre, v = y[i] - centre;
+            /* HOOMD's particles/image: position + image * L unwrapped, the snapshot's
+             * counts plus the wraps into [-L/2, L/2) here */
+            int32_t ku = 0, kv = 0;
             if (periodic) { /* the image in [-L/2, L/2) */
-                u -= L * floor(u / L + 0.5);
-                v -= L * floor(v / L + 0.5);
+                double su = floor(u / L + 0.5), sv = floor(v / L + 0.5);
+                u -= L * su;
+                v -= L * sv;
+                ku = ix[i] + (int32_t)su, kv = iy[i] + (int32_t)sv;
             }
             float fu = (float)u, fv = (float)v;
             if (periodic) { /* rounding to float may land on +L/2 */
-                if (fu >= half) fu -= (float)L;
-                if (fv >= half) fv -= (float)L;
+                if (fu >= half) fu -= (float)L, ++ku;
+                if (fv >= half) fv -= (float)L, ++kv;
             }
+            image[3 * i] = ku;
+            image[3 * i + 1] = kv;
             xyz[3 * i] = fu;
             xyz[3 * i + 1] = fv;
             xyz[3 * i + 2] = 0.0f;
@@ -263,6 +272,7 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         }
         grains_gsd_chunk(&w, "particles/position", GRAINS_GSD_FLOAT, n, 3, xyz);
         grains_gsd_chunk(&w, "particles/velocity", GRAINS_GSD_FLOAT, n, 3, vel);
+        if (periodic) grains_gsd_chunk(&w, "particles/image", GRAINS_GSD_INT32, n, 3, image);
         grains_gsd_chunk(&w, "log/time", GRAINS_GSD_DOUBLE, 1, 1, &o->time[k]);
         grains_gsd_chunk(&w, "log/temperature", GRAINS_GSD_DOUBLE, 1, 1, &temperature);
         grains_gsd_chunk(&w, "log/collisions", GRAINS_GSD_UINT64, 1, 1, &o->counters[2 * k]);
@@ -270,6 +280,6 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         if (!periodic) grains_gsd_chunk(&w, "log/radius", GRAINS_GSD_DOUBLE, 1, 1, &sim->size);
         grains_gsd_end_frame(&w);
     }
-    free(xyz); free(vel); free(diameter);
+    free(xyz); free(vel); free(diameter); free(image);
     return grains_gsd_commit(&w, path, err, errlen);
 }

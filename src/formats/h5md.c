@@ -106,13 +106,15 @@ static int write_particle_ints(hid_t file, const char *path, const int32_t *v, s
     return rc;
 }
 
-/* value [frames][n][2] as a view of snapshots/state ([frames][4n]: x, y, vx, vy blocks),
- * an HDF5 virtual dataset in the same file: H5MD's layout without a second copy of the
- * data. Axis a of disk i in frame k is state[k][(first + a) n + i]; first = 0 for the
- * positions, 2 for the velocities. */
-static int write_state_view(hid_t file, const char *path, size_t frames, size_t n, int first)
+/* value [frames][n][2] as a view of a source [frames][blocks n] of type (snapshots/state:
+ * 4 blocks x, y, vx, vy; snapshots/image: 2 blocks image_x, image_y), an HDF5 virtual
+ * dataset in the same file: H5MD's layout without a second copy of the data. Axis a of
+ * disk i in frame k is source[k][(first + a) n + i]; first = 0 for the positions and
+ * images, 2 for the velocities. */
+static int write_view(hid_t file, const char *path, const char *source, hid_t type, int blocks, size_t frames,
+                      size_t n, int first)
 {
-    hsize_t vdims[3] = {(hsize_t)frames, (hsize_t)n, 2}, sdims[2] = {(hsize_t)frames, 4 * (hsize_t)n};
+    hsize_t vdims[3] = {(hsize_t)frames, (hsize_t)n, 2}, sdims[2] = {(hsize_t)frames, (hsize_t)blocks * (hsize_t)n};
     hid_t vspace = H5Screate_simple(3, vdims, NULL), sspace = H5Screate_simple(2, sdims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     int rc = vspace >= 0 && sspace >= 0 && dcpl >= 0 && H5Pset_obj_track_times(dcpl, 0) >= 0 ? 0 : -1;
@@ -121,12 +123,12 @@ static int write_state_view(hid_t file, const char *path, size_t frames, size_t 
         hsize_t sstart[2] = {0, (hsize_t)(first + a) * n}, scount[2] = {(hsize_t)frames, (hsize_t)n};
         if (H5Sselect_hyperslab(vspace, H5S_SELECT_SET, vstart, NULL, vcount, NULL) < 0 ||
             H5Sselect_hyperslab(sspace, H5S_SELECT_SET, sstart, NULL, scount, NULL) < 0 ||
-            H5Pset_virtual(dcpl, vspace, ".", GRAINS_DF_SNAPSHOTS_STATE, sspace) < 0)
+            H5Pset_virtual(dcpl, vspace, ".", source, sspace) < 0)
             rc = -1;
     }
     if (rc == 0) {
         H5Sselect_all(vspace);
-        hid_t ds = H5Dcreate2(file, path, H5T_IEEE_F64LE, vspace, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+        hid_t ds = H5Dcreate2(file, path, type, vspace, H5P_DEFAULT, dcpl, H5P_DEFAULT);
         if (ds < 0) rc = -1;
         else H5Dclose(ds);
     }
@@ -216,9 +218,16 @@ static int write_particles(hid_t file, const grains_sim *sim, const grains_snaps
         if (g2 >= 0) H5Gclose(g2);
         rc |= grains_h5_write_u64s(file, "particles/all/position/step", step, frames);
         rc |= link_to(file, GRAINS_DF_SNAPSHOTS_TIME, "particles/all/position/time");
-        rc |= write_state_view(file, "particles/all/position/value", frames, n, 0);
+        rc |= write_view(file, "particles/all/position/value", GRAINS_DF_SNAPSHOTS_STATE, H5T_IEEE_F64LE, 4, frames, n, 0);
         rc |= link_step_time(file, "particles/all/position", "particles/all/velocity");
-        rc |= write_state_view(file, "particles/all/velocity/value", frames, n, 2);
+        rc |= write_view(file, "particles/all/velocity/value", GRAINS_DF_SNAPSHOTS_STATE, H5T_IEEE_F64LE, 4, frames, n, 2);
+        if (periodic) { /* H5MD's image: position + image * edges is the unwrapped position */
+            hid_t g3 = make_group(file, "particles/all/image");
+            if (g3 < 0) rc = -1;
+            else H5Gclose(g3);
+            rc |= link_step_time(file, "particles/all/position", "particles/all/image");
+            rc |= write_view(file, "particles/all/image/value", GRAINS_DF_SNAPSHOTS_IMAGE, H5T_STD_I32LE, 2, frames, n, 0);
+        }
         rc |= set_unit(file, "particles/all/position/time", GRAINS_H5MD_UNIT_TIME);
         rc |= set_unit(file, "particles/all/position/value", GRAINS_H5MD_UNIT_LENGTH);
         rc |= set_unit(file, "particles/all/velocity/value", GRAINS_H5MD_UNIT_VELOCITY);

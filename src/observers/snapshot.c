@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,7 +19,8 @@ int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, doub
     o->time = malloc((max_frames + 1) * sizeof *o->time);
     o->state = malloc((max_frames + 1) * 4 * (size_t)sim->n * sizeof *o->state);
     o->counters = malloc((max_frames + 1) * 2 * sizeof *o->counters);
-    if (!o->time || !o->state || !o->counters) {
+    o->image = malloc((max_frames + 1) * 2 * (size_t)sim->n * sizeof *o->image);
+    if (!o->time || !o->state || !o->counters || !o->image) {
         grains_snapshot_obs_free(o);
         return -1;
     }
@@ -30,14 +32,21 @@ void grains_snapshot_obs_free(grains_snapshot_obs *o)
     free(o->time);
     free(o->state);
     free(o->counters);
+    free(o->image);
     o->time = o->state = NULL;
     o->counters = NULL;
+    o->image = NULL;
 }
 
 void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim)
 {
     double *frame = o->state + o->frames * 4 * (size_t)o->n;
+    int32_t *image = o->image + o->frames * 2 * (size_t)o->n;
     for (int32_t i = 0; i < sim->n; ++i) {
+        int32_t k[2];
+        grains_sim_image(sim, i, k);
+        image[i] = k[0];
+        image[sim->n + i] = k[1];
         grains_vec2 x = grains_sim_position(sim, i);
         frame[i] = x.x;
         frame[sim->n + i] = x.y;
@@ -75,6 +84,7 @@ static void snapshot_on_sample(void *self, const grains_sim *sim)
         size_t block = 4 * (size_t)o->n, kept = (o->frames + 1) / 2;
         for (size_t j = 1; j < kept; ++j) {
             memmove(o->state + j * block, o->state + 2 * j * block, block * sizeof *o->state);
+            memmove(o->image + j * block / 2, o->image + j * block, block / 2 * sizeof *o->image);
             o->time[j] = o->time[2 * j];
             o->counters[2 * j] = o->counters[4 * j];
             o->counters[2 * j + 1] = o->counters[4 * j + 1];
@@ -119,6 +129,10 @@ static void snapshot_destroy(void *self)
     free(self);
 }
 
+/* the image counts of every frame: one int32 field (a group of its own: a load lists
+ * its members) */
+static const grains_ckpt_field image_field[] = {{"image", GRAINS_CKPT_I32, 0, 1}};
+
 static int snapshot_save(const void *self, hid_t file, const char *group)
 {
     const grains_snapshot_obs *o = self;
@@ -129,6 +143,9 @@ static int snapshot_save(const void *self, hid_t file, const char *group)
     rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->frames);
     rc |= grains_ckpt_put_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
     rc |= grains_ckpt_put_u64s(file, group, "counters", o->counters, o->frames * 2);
+    char path[512];
+    snprintf(path, sizeof path, "%s/images", group);
+    rc |= grains_ckpt_save_fields(file, path, image_field, 1, o->image, sizeof *o->image, o->frames * 2 * (size_t)o->n);
     return rc ? -1 : 0;
 }
 
@@ -145,12 +162,17 @@ static int snapshot_load(void *self, hid_t file, const char *group)
     rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->frames);
     rc |= grains_ckpt_get_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
     rc |= grains_ckpt_get_u64s(file, group, "counters", o->counters, o->frames * 2);
+    char path[512], err[256];
+    snprintf(path, sizeof path, "%s/images", group);
+    rc |= grains_ckpt_load_fields(file, path, image_field, 1, o->image, sizeof *o->image, o->frames * 2 * (size_t)o->n,
+                                  err, sizeof err);
     return rc ? -1 : 0;
 }
 
 static void snapshot_finish(void *self, const grains_sim *sim) { grains_snapshot_take(self, sim); }
 
-/* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy); the final
+/* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy), snapshots/image
+ * [frames][2][n] (image_x, image_y: x + L image_x unwrapped); the final
  * state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy */
 static int snapshot_write(const void *self, const grains_sim *sim, hid_t f)
 {
@@ -159,6 +181,8 @@ static int snapshot_write(const void *self, const grains_sim *sim, hid_t f)
     int rc = 0;
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOTS_TIME, o->time, o->frames);
     rc |= grains_h5_write_doubles_2d(f, GRAINS_DF_SNAPSHOTS_STATE, o->state, o->frames, 4 * (size_t)o->n);
+    hsize_t idims[2] = {(hsize_t)o->frames, 2 * (hsize_t)o->n};
+    rc |= grains_h5_write_array(f, GRAINS_DF_SNAPSHOTS_IMAGE, H5T_NATIVE_INT32, o->image, 2, idims);
     const double *last = o->state + (o->frames - 1) * 4 * (size_t)o->n;
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_X, last, (size_t)sim->n);
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_Y, last + sim->n, (size_t)sim->n);

@@ -22,6 +22,7 @@ eps = np.finfo(np.float32).eps
 with h5py.File(d + "/data.h5", "r") as h5:
     times = h5["snapshots/time"][...]
     state = h5["snapshots/state"][...].reshape(len(times), 4, n)
+    image = h5["snapshots/image"][...].reshape(len(times), 2, n)
     ts_time = h5["timeseries/time"][...]
     ts_coll = h5["timeseries/collisions"][...]
     ts_heat = h5["timeseries/heatings"][...]
@@ -43,6 +44,7 @@ check(len(traj) == len(times), "%d frames, data.h5 has %d" % (len(traj), len(tim
 matched = 0
 prev_step = prev_collisions = None
 bumped = 0  # frames with no collision since the previous one
+wrapped = False  # some image count not 0
 for k, frame in enumerate(traj):
     c = frame.configuration
     check(c.dimensions == 2, "frame %d: dimensions %s" % (k, c.dimensions))
@@ -64,6 +66,16 @@ for k, frame in enumerate(traj):
         if periodic:
             diff -= L * np.round(diff / L)  # the same disk in another image
         check(np.max(np.abs(diff)) <= 2 * eps * L, "frame %d: positions differ by %g" % (k, np.max(np.abs(diff))))
+    # HOOMD's particles/image: position + image * L is data.h5's unwrapped position
+    if periodic:
+        img = frame.particles.image
+        check(img.shape == (n, 3) and img.dtype.kind == "i" and np.all(img[:, 2] == 0), "frame %d: image %s" % (k, img.shape))
+        for a in range(2):
+            got = pos[:, a].astype(np.float64) + L * img[:, a]
+            want = state[k][a] + L * image[k][a] - shift
+            check(np.max(np.abs(got - want)) <= 2 * eps * L,
+                  "frame %d: unwrapped positions differ by %g" % (k, np.max(np.abs(got - want))))
+        wrapped |= bool(np.any(img[:, :2] != 0))
     check(np.array_equal(vel[:, 0], vx.astype(np.float32)) and np.array_equal(vel[:, 1], vy.astype(np.float32)),
           "frame %d: velocities differ" % k)
     log = frame.log
@@ -99,6 +111,7 @@ last = traj[len(traj) - 1].log
 check(int(last["heatings"][0]) >= ts_heat[-1] and int(last["collisions"][0]) >= ts_coll[-1], "final counters went back")
 check(matched >= len(times) - 1, "only %d of %d frames found in the time series" % (matched, len(times)))
 check(ts_heat[-1] > 0, "no heatings in the run: the heating log is not tested")
+check(wrapped or not periodic, "no image count other than 0: particles/image is not tested")
 steps = [int(f.configuration.step) for f in traj]
 check(all(b > a for a, b in zip(steps, steps[1:])), "steps not strictly increasing: %s" % steps)
 if len(sys.argv) > 2 and sys.argv[2] == "--close-frames":

@@ -132,6 +132,23 @@ with h5py.File(d + "/data.h5", "r") as f:
           "position/value differs from snapshots/state")
     check(np.array_equal(vel[:, :, 0], state[:, 2]) and np.array_equal(vel[:, :, 1], state[:, 3]),
           "velocity/value differs from snapshots/state")
+    # ---- image (periodic box): Integer counts, position + image * edges unwrapped ----
+    check(("image" in a) == periodic, "particles/all/image %s in a %s box" % ("present" if "image" in a else "missing",
+                                                                              p["box"]))
+    if periodic:
+        img_step, img_time, img = check_time_dependent(a["image"], "particles/all/image", (n, 2))
+        check(is_integer(a["image/value"]), "particles/all/image/value: not Integer")
+        for item in ("step", "time"):
+            check(a["image/" + item].id == a["position/" + item].id, "image/%s is not a hard link to position/%s" % (item, item))
+        own = f["snapshots/image"][...].reshape(len(times), 2, n)
+        check(np.array_equal(img[:, :, 0], own[:, 0]) and np.array_equal(img[:, :, 1], own[:, 1]),
+              "image/value differs from snapshots/image")
+        check(np.any(img != 0), "no disk ever wrapped: the image counts are not tested")
+        unwrapped = pos + L * img
+        vmax = np.max(np.hypot(vel[:, :, 0], vel[:, :, 1]))
+        if vmax * np.max(np.diff(times)) < L / 8:  # close frames: no disk moves L / 4 between two
+            jump = np.max(np.abs(np.diff(unwrapped, axis=0)))
+            check(jump < L / 4, "the unwrapped positions jump by %g between frames (L = %g)" % (jump, L))
     ts = {k: f["timeseries/" + k][...] for k in ("time", "energy", "collisions", "heatings")}
     check(fixed_string(f["particles/all/position/value"], "unit") == "l", "position/value: unit")
     check(fixed_string(f["particles/all/velocity/value"], "unit") == "l t-1", "velocity/value: unit")
