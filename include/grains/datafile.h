@@ -78,6 +78,9 @@
 /* free-flight observer: histogram of the time between successive collisions of a disk
  * (both partners), with the totals behind the per-disk collision frequency */
 #define GRAINS_DF_FREE_FLIGHT_HISTOGRAM "free_flight/histogram"
+/* the mean-squared displacement (msd.h): lags and the mean MSD over the segments */
+#define GRAINS_DF_MSD_LAG "msd/lag"
+#define GRAINS_DF_MSD_VALUE "msd/value"
 #define GRAINS_DF_ATTR_MEAN_FREE_TIME_SCALE "time_scale"  /* the bins' unit: Enskog mean free time */
 #define GRAINS_DF_ATTR_DISK_COLLISIONS "disk_collisions"  /* collisions counted per disk (2 per collision) */
 #define GRAINS_DF_ATTR_DISKS "disks"

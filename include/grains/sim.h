@@ -131,10 +131,6 @@ typedef struct grains_particle_local {
     double last_collision;/* for the TC model */
     int32_t cell;
     int32_t local_kind;
-    /* periodic box: how often the stored position was wrapped, +1 for each -L at an x (y)
-     * cell crossing through the box's edge (stored x + L image_x is continuous);
-     * grains_sim_image gives the lab counts */
-    int32_t image_x, image_y;
 } grains_particle_local;
 
 /* A cell of the cell list. Its first GRAINS_CELL_SLOTS disks sit in `slot`, so that a
@@ -166,6 +162,12 @@ typedef struct grains_sim {
 
     grains_particle *p;        /* 64-byte aligned */
     grains_particle_local *loc;
+    /* periodic box: how often disk i's stored position was wrapped, image[2 i] (x) and
+     * image[2 i + 1] (y), +1 for each -L at a cell crossing through the box's edge
+     * (stored x + L image is continuous); grains_sim_image gives the lab counts. An array
+     * of its own, written at those crossings only (in grains_particle_local it made the
+     * cache footprint of large runs larger: 0.9 of the speed at N = 1e5, measured) */
+    int32_t *image;
     grains_calendar calendar;
 
     double time;

@@ -344,8 +344,10 @@ static const grains_ckpt_field particle_fields[] = {
 static const grains_ckpt_field local_fields[] = {
     GRAINS_CKPT_FIELD(grains_particle_local, local_time), GRAINS_CKPT_FIELD(grains_particle_local, last_collision),
     GRAINS_CKPT_FIELD(grains_particle_local, cell), GRAINS_CKPT_FIELD(grains_particle_local, local_kind),
-    GRAINS_CKPT_FIELD(grains_particle_local, image_x), GRAINS_CKPT_FIELD(grains_particle_local, image_y),
 };
+
+/* the image counts: two int32 per disk (sim->image) */
+static const grains_ckpt_field image_field[] = {{"image", GRAINS_CKPT_I32, 0, 2}};
 
 static const grains_ckpt_field cell_fields[] = {
     GRAINS_CKPT_ARRAY(grains_cell, slot), GRAINS_CKPT_FIELD(grains_cell, count), GRAINS_CKPT_FIELD(grains_cell, overflow),
@@ -357,7 +359,7 @@ static const grains_ckpt_field key_field[] = {{"key", GRAINS_CKPT_F64, 0, 1}};
 #define NFIELDS(a) (sizeof a / sizeof *a)
 
 /* the members of the engine's group */
-static const char *const engine_parts[] = {"sim", "particles", "particles_local", "cells", "calendar"};
+static const char *const engine_parts[] = {"sim", "particles", "particles_local", "cells", "calendar", "images"};
 
 int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
 {
@@ -375,6 +377,8 @@ int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
     rc |= grains_ckpt_save_fields(file, path, particle_fields, NFIELDS(particle_fields), sim->p, sizeof *sim->p, n);
     join(path, sizeof path, group, "particles_local");
     rc |= grains_ckpt_save_fields(file, path, local_fields, NFIELDS(local_fields), sim->loc, sizeof *sim->loc, n);
+    join(path, sizeof path, group, "images");
+    rc |= grains_ckpt_save_fields(file, path, image_field, 1, sim->image, 2 * sizeof *sim->image, n);
     join(path, sizeof path, group, "cells");
     rc |= grains_ckpt_save_fields(file, path, cell_fields, NFIELDS(cell_fields), sim->cells, sizeof *sim->cells,
                                   ncells);
@@ -409,12 +413,13 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     size_t n = (size_t)sim->n, ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
     sim->p = grains_particles_alloc(sim->n);
     sim->loc = malloc(n * sizeof *sim->loc);
+    sim->image = malloc(2 * n * sizeof *sim->image);
     sim->cells = malloc(ncells * sizeof *sim->cells);
     sim->dirty = malloc(n * sizeof *sim->dirty);
     sim->is_dirty = calloc(n, 1);
     /* the rest stays zero: no plug-ins, an empty dirty list, no neighbour lists yet (built
      * again when first needed: an index only, the trajectory does not depend on it) */
-    if (!sim->p || !sim->loc || !sim->cells || !sim->dirty || !sim->is_dirty ||
+    if (!sim->p || !sim->loc || !sim->image || !sim->cells || !sim->dirty || !sim->is_dirty ||
         grains_calendar_init(&sim->calendar, sim->n) != 0) {
         grains_sim_free(sim);
         snprintf(err, errlen, "out of memory for the engine state of %zu disks", n);
@@ -429,6 +434,9 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
     rc = rc ? rc
             : grains_ckpt_load_fields(file, path, local_fields, NFIELDS(local_fields), sim->loc, sizeof *sim->loc, n,
                                       err, errlen);
+    join(path, sizeof path, group, "images");
+    rc = rc ? rc
+            : grains_ckpt_load_fields(file, path, image_field, 1, sim->image, 2 * sizeof *sim->image, n, err, errlen);
     join(path, sizeof path, group, "cells");
     rc = rc ? rc
             : grains_ckpt_load_fields(file, path, cell_fields, NFIELDS(cell_fields), sim->cells, sizeof *sim->cells,

@@ -92,19 +92,19 @@ static void process_cell_crossing(grains_sim *sim, int32_t i)
     int dx0 = -1, dx1 = 1, dy0 = -1, dy1 = 1;
     switch (sim->loc[i].local_kind) {
     case GRAINS_LOCAL_XPLUS:
-        if (++cx == m) { cx = 0; p->x -= sim->size; sim->loc[i].image_x++; }
+        if (++cx == m) { cx = 0; p->x -= sim->size; sim->image[2 * i]++; }
         dx0 = dx1 = 1;
         break;
     case GRAINS_LOCAL_XMINUS:
-        if (--cx < 0) { cx = m - 1; p->x += sim->size; sim->loc[i].image_x--; }
+        if (--cx < 0) { cx = m - 1; p->x += sim->size; sim->image[2 * i]--; }
         dx0 = dx1 = -1;
         break;
     case GRAINS_LOCAL_YPLUS:
-        if (++cy == m) { cy = 0; p->y -= sim->size; sim->loc[i].image_y++; }
+        if (++cy == m) { cy = 0; p->y -= sim->size; sim->image[2 * i + 1]++; }
         dy0 = dy1 = 1;
         break;
     default: /* GRAINS_LOCAL_YMINUS */
-        if (--cy < 0) { cy = m - 1; p->y += sim->size; sim->loc[i].image_y--; }
+        if (--cy < 0) { cy = m - 1; p->y += sim->size; sim->image[2 * i + 1]--; }
         dy0 = dy1 = -1;
         break;
     }

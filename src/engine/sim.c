@@ -236,9 +236,10 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
 
     sim->p = grains_particles_alloc(sim->n);
     sim->loc = calloc((size_t)sim->n, sizeof *sim->loc);
+    sim->image = calloc(2 * (size_t)sim->n, sizeof *sim->image);
     sim->dirty = malloc((size_t)sim->n * sizeof *sim->dirty);
     sim->is_dirty = calloc((size_t)sim->n, 1);
-    if (!sim->p || !sim->loc || !sim->dirty || !sim->is_dirty || grains_calendar_init(&sim->calendar, sim->n) != 0) {
+    if (!sim->p || !sim->loc || !sim->image || !sim->dirty || !sim->is_dirty || grains_calendar_init(&sim->calendar, sim->n) != 0) {
         snprintf(err, errlen, "out of memory for %d disks", sim->n);
         grains_sim_free(sim);
         return -1;
@@ -297,6 +298,7 @@ void grains_sim_free(grains_sim *sim)
 {
     free(sim->p);
     free(sim->loc);
+    free(sim->image);
     free(sim->dirty);
     free(sim->is_dirty);
     free(sim->cells);
@@ -305,6 +307,7 @@ void grains_sim_free(grains_sim *sim)
     grains_disc_cells_free(sim);
     sim->p = NULL;
     sim->loc = NULL;
+    sim->image = NULL;
     sim->dirty = NULL;
     sim->is_dirty = NULL;
     sim->cells = NULL;

@@ -79,8 +79,8 @@ grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i)
 /* lab image = the stored position's + the frame's + the wrap of their sum above */
 void grains_sim_image(const grains_sim *sim, int32_t i, int32_t image[2])
 {
-    image[0] = sim->loc[i].image_x;
-    image[1] = sim->loc[i].image_y;
+    image[0] = sim->image[2 * i];
+    image[1] = sim->image[2 * i + 1];
     if (!sim->frame_moved) return;
     grains_vec2 x = position_at(&sim->p[i], sim->time), d = frame_displacement(sim);
     int32_t kx, ky;

@@ -17,6 +17,7 @@
 
 #include "grains/drivers.h"
 #include "grains/gsd.h"
+#include "grains/msd.h"
 #include "grains/h5md.h"
 #include "grains/observer_kind.h"
 #include "grains/observers.h"
@@ -324,6 +325,7 @@ const grains_observer_kind *const grains_run_observer_kinds[] = {
     &grains_snapshot_observer_kind,
     &grains_free_flight_observer_kind,
     &grains_collision_loss_observer_kind,
+    &grains_msd_observer_kind,
     NULL,
 };
 #define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
@@ -929,6 +931,24 @@ static void add_a2_theory(cJSON *s, const grains_run_params *p)
     else cJSON_AddNullToObject(s, "a2_theory_kind");
 }
 
+/* Self-diffusion (msd.h) where the gas is in a steady state in the periodic box (a
+ * drive, not free cooling, whose D follows T(t)); null elsewhere (the circle box's wall
+ * confines the disks). Enskog's value (theory.h, heated: zeta = 0) at the measured
+ * temperature beside it for the homogeneous white-noise drives; null for the local ones. */
+static void add_self_diffusion(cJSON *s, const grains_run_params *p, const grains_msd_obs *msd, double density,
+                               double diameter, double T)
+{
+    double err = NAN, d = NAN, de = NAN;
+    if (msd && msd->active && p->drive != GRAINS_DRIVE_NONE) d = grains_msd_obs_d(msd, &err);
+    if ((p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_POISSON) && p->wall == GRAINS_WALL_ELASTIC &&
+        p->box == GRAINS_BOX_PERIODIC)
+        de = grains_enskog_self_diffusion(density, diameter, p->phi, T, p->eta, GRAINS_THEORY_HEATED);
+    cJSON_AddNumberToObject(s, "self_diffusion", d);
+    cJSON_AddNumberToObject(s, "self_diffusion_err", err);
+    cJSON_AddNumberToObject(s, "self_diffusion_segments", msd ? (double)msd->segments : 0.0);
+    cJSON_AddNumberToObject(s, "self_diffusion_enskog", de);
+}
+
 static int write_outputs(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
@@ -966,6 +986,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "kurtosis_x", grains_histogram_kurtosis(&vel->hist));
     add_velocity_errors(s, vel);
     add_a2_theory(s, p);
+    add_self_diffusion(s, p, run_observer(obs, &grains_msd_observer_kind), g.density, sim->diameter, T);
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;

@@ -50,6 +50,7 @@ typedef struct member {
  * the neighbour lists. Everything else must round-trip. */
 static const member sim_not_stored[] = {
     MEMBER(grains_sim, cells),      MEMBER(grains_sim, p),         MEMBER(grains_sim, loc),
+    MEMBER(grains_sim, image),
     MEMBER(grains_sim, calendar),   MEMBER(grains_sim, driver),    MEMBER(grains_sim, wall_rule),
     MEMBER(grains_sim, observers),  MEMBER(grains_sim, n_observers), MEMBER(grains_sim, dirty),
     MEMBER(grains_sim, is_dirty),   MEMBER(grains_sim, n_dirty),   MEMBER(grains_sim, progress),
@@ -99,6 +100,7 @@ static void sim_state_round_trips(void **state)
     size_t ncells = (size_t)sim.cells_per_side * (size_t)sim.cells_per_side;
     assert_memory_equal(sim.p, loaded.p, (size_t)sim.n * sizeof *sim.p);
     assert_memory_equal(sim.loc, loaded.loc, (size_t)sim.n * sizeof *sim.loc);
+    assert_memory_equal(sim.image, loaded.image, 2 * (size_t)sim.n * sizeof *sim.image);
     assert_memory_equal(sim.cells, loaded.cells, ncells * sizeof *sim.cells);
     assert_memory_equal(sim.calendar.key, loaded.calendar.key, (size_t)sim.n * sizeof(double));
     grains_sim_free(&loaded);
