@@ -37,6 +37,7 @@
 #define GRAINS_DF_VELOCITY_HISTOGRAM "velocity/histogram"
 /* c_x = v_x / sqrt(T(t)), each sample scaled by its own temperature (observers.h) */
 #define GRAINS_DF_VELOCITY_SCALED "velocity/scaled_histogram"
+#define GRAINS_DF_VELOCITY_SPEED "velocity/speed_histogram" /* c = |v| / sqrt(2 T(t)) */
 /* attribute of velocity/histogram: the variance of its kurtosis from blocking (blocking.h)
  * over the variance its counts would give as independent values; the factor by which
  * the histogram's counting errors are too small (NaN: the run had too few samples) */

@@ -32,8 +32,11 @@ typedef struct grains_velocity_obs {
      * [2] a2 = <|c|^4> / 2 - 1 (the Sonine coefficient of the sample, 2D),
      * [3] <c_x^4> (the scaled kurtosis). */
     grains_histogram scaled;
+    /* With a view: the scaled speed c = |v - v_cm| / sqrt(2 T(t)) of every disk at every
+     * sample, bins of 0.01 over [0, 10) (a Maxwellian: P(c) = 2 c exp(-c^2)) */
+    grains_histogram speed;
     grains_blocking moments;
-    double *c;                /* [2n] workspace: the scaled components of a sample */
+    double *c;                /* [3n] workspace: the scaled components of a sample, then the speeds */
 } grains_velocity_obs;
 /* the series of grains_velocity_obs.moments */
 enum { GRAINS_VM_V2 = 0, GRAINS_VM_V4 = 1, GRAINS_VM_A2 = 2, GRAINS_VM_C4 = 3 };

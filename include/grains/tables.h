@@ -94,6 +94,12 @@ enum { GRAINS_N6R_COL_N6R = 1, GRAINS_N6R_COL_COUNT, GRAINS_N6R_COL_P, GRAINS_N6
  * comment line with the totals, then the column names, then one row per bin. */
 #define GRAINS_TABLE_FREE_FLIGHT "free_flight.tsv"
 #define GRAINS_TABLE_FREE_FLIGHT_COLUMNS "# t_lo\tt_hi\tt_mid\tcount\tpdf\tpdf_err"
+/* The scaled speed c = |v| / sqrt(2 T(t)) (data.h5 velocity/speed_histogram): density P(c)
+ * with its counting error (times the square root of the statistical inefficiency), beside
+ * the Maxwellian 2 c exp(-c^2) and the first Sonine form 2 c exp(-c^2) (1 + a2 S2(c^2)),
+ * S2(x) = x^2/2 - 2 x + 1 (2D), with the a2 of the same values (the table's comment). */
+#define GRAINS_TABLE_SPEED "speed.tsv"
+#define GRAINS_TABLE_SPEED_COLUMNS "# c_lo\tc_hi\tc_mid\tcount\tP(c)\tP_err\tmaxwell\tsonine"
 #define GRAINS_TABLE_COLLISION_LOSS "collision_loss.tsv"
 #define GRAINS_TABLE_COLLISION_LOSS_COLUMNS "# dE_lo\tdE_hi\tdE_mid\tcount\tpdf\tpdf_err"
 enum { GRAINS_DENSITY_COL_LO = 1, GRAINS_DENSITY_COL_HI, GRAINS_DENSITY_COL_MID, GRAINS_DENSITY_COL_COUNT,

@@ -638,6 +638,14 @@ static int collision_tables_read(hid_t file, const char *path, collision_tables 
 static int collision_tables_write(const collision_tables *t, const char *dir, cJSON *files, char *err,
                                   size_t errlen);
 static void collision_tables_free(collision_tables *t);
+typedef struct speed_table {
+    grains_histogram hist;
+    int present;
+    double inefficiency, disks;
+} speed_table;
+static int speed_table_read(hid_t file, const char *path, speed_table *t, char *err, size_t errlen);
+static int speed_table_write(const speed_table *t, const char *dir, cJSON *root, cJSON *files, char *err,
+                             size_t errlen);
 
 /* ---- the call ------------------------------------------------------------- */
 
@@ -757,6 +765,8 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     memset(&clusters, 0, sizeof clusters);
     collision_tables collision;
     memset(&collision, 0, sizeof collision);
+    speed_table speed;
+    memset(&speed, 0, sizeof speed);
     cJSON *root = cJSON_CreateObject();
     cJSON *missing = cJSON_CreateArray();
 
@@ -860,6 +870,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         }
     }
     if (collision_tables_read(file, path, &collision, err, errlen) != 0) goto out;
+    if (speed_table_read(file, path, &speed, err, errlen) != 0) goto out;
     if (!whole.present && !prof.present && !have_n6r) {
         int any_ring = 0;
         for (int i = 0; i < GRAINS_RINGS; ++i) any_ring |= rings[i].present;
@@ -983,6 +994,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     }
     if (have_n6r || clusters.have_hist || clusters.frames) cluster_json(root, &clusters, &prof, &s, source, o.cluster_threshold);
     if (collision_tables_write(&collision, dir, files, err, errlen) != 0) goto write_failed;
+    if (speed_table_write(&speed, dir, root, files, err, errlen) != 0) goto write_failed;
     cJSON_AddItemToObject(root, "files", files);
     files = NULL;
     if (write_json(root, dir, err, errlen) != 0) goto write_failed;
@@ -1020,6 +1032,7 @@ out:
     grains_histogram_free(&clusters.hist);
     free(clusters.frames);
     collision_tables_free(&collision);
+    grains_histogram_free(&speed.hist);
     return status;
 }
 
@@ -1115,3 +1128,58 @@ static void collision_tables_free(collision_tables *t)
     grains_histogram_free(&t->loss);
 }
 /* ==== end of collision statistics ==================================================== */
+
+/* ==== the speed distribution ========================================================= */
+
+static int speed_table_read(hid_t file, const char *path, speed_table *t, char *err, size_t errlen)
+{
+    int r = read_optional_histogram(file, GRAINS_DF_VELOCITY_SPEED, &t->hist);
+    if (r == 0 && read_inefficiency(file, GRAINS_DF_VELOCITY_SPEED, &t->inefficiency, path, err, errlen) != 0) return -1;
+    if (r == 0 && grains_h5_get_attr_double(file, ".", "n", &t->disks) != 0) r = -1;
+    if (r < 0) {
+        snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_VELOCITY_SPEED);
+        return -1;
+    }
+    t->present = r == 0 && t->hist.n > 0;
+    return 0;
+}
+
+/* a2 = <c^4>/2 - 1 of the values entered (their exact moments, not the bins), with the
+ * factor (N + 1) / N of a sample normalised by its own temperature (velocity.c) */
+static int speed_table_write(const speed_table *t, const char *dir, cJSON *root, cJSON *files, char *err,
+                             size_t errlen)
+{
+    if (!t->present) return 0;
+    const grains_histogram *h = &t->hist;
+    double all = (double)h->n, w = grains_histogram_bin_width(h), N = t->disks;
+    double a2 = (N > 0 ? (N + 1.0) / N : 1.0) * (h->sum4 / all) / 2.0 - 1.0;
+    double g = isfinite(t->inefficiency) && t->inefficiency > 1.0 ? t->inefficiency : 1.0;
+    cJSON *so = cJSON_AddObjectToObject(root, "speed");
+    add_number(so, "a2", a2);
+    cJSON_AddNumberToObject(so, "values", all);
+    cJSON_AddNumberToObject(so, "beyond", (double)h->overflow);
+    char header[1024];
+    snprintf(header, sizeof header,
+             "# scaled speed c = |v| / sqrt(2 T(t)): %llu values, %llu beyond the last bin; a2 = %.6g (Sonine "
+             "column); errors times sqrt(statistical inefficiency %.6g)\n" GRAINS_TABLE_SPEED_COLUMNS,
+             (unsigned long long)h->n, (unsigned long long)h->overflow, a2, g);
+    table tb;
+    FILE *f = table_open(&tb, dir, GRAINS_TABLE_SPEED, header);
+    if (f)
+        for (int64_t k = 0; k < h->nbins; ++k) {
+            double lo = h->lo + (double)k * w, c = lo + 0.5 * w, n = (double)h->counts[k], x = c * c;
+            double maxwell = 2.0 * c * exp(-x);
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, lo, 10);
+            grains_row_g(&row, lo + w, 10);
+            grains_row_g(&row, c, 10);
+            grains_row_u64(&row, (unsigned long long)h->counts[k]);
+            grains_row_g(&row, n / (all * w), 10);
+            grains_row_g(&row, sqrt(n * g) / (all * w), 6);
+            grains_row_g(&row, maxwell, 10);
+            grains_row_g(&row, maxwell * (1.0 + a2 * (0.5 * x * x - 2.0 * x + 1.0)), 10);
+            grains_row_write(&row, f);
+        }
+    return table_close(&tb, files, err, errlen);
+}

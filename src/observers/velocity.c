@@ -20,8 +20,13 @@ int grains_velocity_obs_init(grains_velocity_obs *o, double sigma, double range_
     o->c = NULL;
     grains_blocking_init(&o->moments, 4);
     if (grains_histogram_init(&o->scaled, -range_sigma, range_sigma, nbins) != 0) return -1;
+    if (grains_histogram_init(&o->speed, 0.0, 10.0, 1000) != 0) {
+        grains_histogram_free(&o->scaled);
+        return -1;
+    }
     if (grains_histogram_init(&o->hist, -range_sigma * sigma, range_sigma * sigma, nbins) != 0) {
         grains_histogram_free(&o->scaled);
+        grains_histogram_free(&o->speed);
         return -1;
     }
     return 0;
@@ -31,6 +36,7 @@ void grains_velocity_obs_free(grains_velocity_obs *o)
 {
     grains_histogram_free(&o->hist);
     grains_histogram_free(&o->scaled);
+    grains_histogram_free(&o->speed);
     free(o->c);
     o->c = NULL;
 }
@@ -52,6 +58,11 @@ static void scaled_sample(grains_velocity_obs *o, const double *v, int32_t n)
     double inv = 1.0 / sqrt(m2);
     for (int32_t k = 0; k < 2 * n; ++k) o->c[k] = v[k] * inv;
     grains_histogram_add_array(&o->scaled, o->c, 2 * (size_t)n);
+    /* the speeds c = |v| / sqrt(2 m2) */
+    double *c = o->c + 2 * (size_t)n, inv2 = 0.5 / m2;
+    for (int32_t i = 0; i < n; ++i)
+        c[i] = sqrt((v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1]) * inv2);
+    grains_histogram_add_array(&o->speed, c, (size_t)n);
     /* <|v|^4> / <|v|^2>^2 = 2 (1 + a2) in 2D, <|v|^2> = 2 m2. A sample normalised by its
      * own temperature has E[q] = 2 N / (N + 1) for a Maxwellian (|v|^2 exponential, so
      * |v_i|^2 / sum |v|^2 is Dirichlet(1, ..., 1): E[(x_1 / S)^2] = 2 / (N (N + 1))): the
@@ -126,7 +137,7 @@ static void *velocity_create(const grains_observer_setup *s)
     }
     if (o && s->view) {
         o->view = s->view;
-        o->c = malloc(2 * (size_t)(s->sim->n > 0 ? s->sim->n : 1) * sizeof *o->c);
+        o->c = malloc(3 * (size_t)(s->sim->n > 0 ? s->sim->n : 1) * sizeof *o->c);
         if (!o->c) {
             grains_velocity_obs_free(o);
             free(o);
@@ -151,6 +162,8 @@ static int velocity_save(const void *self, hid_t file, const char *group)
     int rc = grains_histogram_save(file, path, &o->hist);
     snprintf(path, sizeof path, "%s/scaled", group);
     rc |= grains_histogram_save(file, path, &o->scaled);
+    snprintf(path, sizeof path, "%s/speed", group);
+    rc |= grains_histogram_save(file, path, &o->speed);
     snprintf(path, sizeof path, "%s/moments", group);
     rc |= grains_blocking_save(&o->moments, file, path);
     return rc ? -1 : 0;
@@ -164,6 +177,8 @@ static int velocity_load(void *self, hid_t file, const char *group)
     int rc = grains_histogram_load(file, path, &o->hist);
     snprintf(path, sizeof path, "%s/scaled", group);
     rc |= grains_histogram_load(file, path, &o->scaled);
+    snprintf(path, sizeof path, "%s/speed", group);
+    rc |= grains_histogram_load(file, path, &o->speed);
     snprintf(path, sizeof path, "%s/moments", group);
     rc |= grains_blocking_load(&o->moments, file, path);
     return rc ? -1 : 0;
@@ -175,9 +190,10 @@ static int velocity_write(const void *self, const grains_sim *sim, hid_t file)
     const grains_velocity_obs *o = self;
     int rc = grains_h5_write_histogram(file, GRAINS_DF_VELOCITY_HISTOGRAM, &o->hist);
     rc |= grains_h5_write_histogram(file, GRAINS_DF_VELOCITY_SCALED, &o->scaled);
+    rc |= grains_h5_write_histogram(file, GRAINS_DF_VELOCITY_SPEED, &o->speed);
     double g = grains_velocity_obs_inefficiency(o);
-    const char *const paths[] = {GRAINS_DF_VELOCITY_HISTOGRAM, GRAINS_DF_VELOCITY_SCALED};
-    for (int k = 0; k < 2 && !rc; ++k) rc |= grains_velocity_set_inefficiency_attr(file, paths[k], g);
+    const char *const paths[] = {GRAINS_DF_VELOCITY_HISTOGRAM, GRAINS_DF_VELOCITY_SCALED, GRAINS_DF_VELOCITY_SPEED};
+    for (int k = 0; k < 3 && !rc; ++k) rc |= grains_velocity_set_inefficiency_attr(file, paths[k], g);
     return rc ? -1 : 0;
 }
 
