@@ -162,6 +162,12 @@ typedef struct grains_sim {
 
     grains_particle *p;        /* 64-byte aligned */
     grains_particle_local *loc;
+    /* periodic box: how often disk i's stored position was wrapped, image[2 i] (x) and
+     * image[2 i + 1] (y), +1 for each -L at a cell crossing through the box's edge
+     * (stored x + L image is continuous); grains_sim_image gives the lab counts. An array
+     * of its own, written at those crossings only (in grains_particle_local it made the
+     * cache footprint of large runs larger: 0.9 of the speed at N = 1e5, measured) */
+    int32_t *image;
     grains_calendar calendar;
 
     double time;
@@ -217,6 +223,7 @@ typedef struct grains_sim {
      * to grains_sim_set_velocity. Both 0 until the first such removal. */
     grains_vec2 frame_u;
     grains_vec2 frame_x;  /* in [0, L) */
+    int32_t frame_image_x, frame_image_y; /* the wraps of frame_x: frame_x + L frame_image is continuous */
     double frame_t;
     int frame_moved;      /* 1 once frame_u or frame_x has been non-zero */
     struct grains_disc_cells *disc_cells; /* made when first needed (NULL until then) */
@@ -270,6 +277,9 @@ void grains_sim_repredict_all(grains_sim *sim);
 /* (lab frame: with a moving co-moving frame, its displacement added and the result
  * wrapped into [0, L)) */
 grains_vec2 grains_sim_position(const grains_sim *sim, int32_t i);
+/* Image counts of disk i at sim->time (lab frame): grains_sim_position + L image is
+ * continuous in time, the unwrapped position (periodic box; circle box: 0). */
+void grains_sim_image(const grains_sim *sim, int32_t i, int32_t image[2]);
 /* Velocity of disk i in the lab frame (the stored one plus the frame's). */
 static inline grains_vec2 grains_sim_velocity(const grains_sim *sim, int32_t i)
 {
