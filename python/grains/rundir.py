@@ -354,11 +354,22 @@ def _dataset(f, name, run):
     return obj
 
 
+# deflate's largest ratio of data to its stream (RFC 1951: 258 bytes in a 1-bit symbol)
+_DEFLATE_MAX_RATIO = 1032
+
+
 def _stored(ds, name):
     """DS itself, once its declared size is borne out by the bytes the file stores (grains
-    writes every dataset in full): a dataset declared huge with nothing behind it is refused
-    before anything is allocated for it."""
-    if ds.size and ds.id.get_storage_size() < ds.size * ds.dtype.itemsize:
+    writes every dataset in full; those of at least 1 kB byte-shuffled and deflated, which
+    may hold up to 1032 times their stored bytes): a dataset declared huge with nothing
+    behind it, or stored under another filter, is refused before anything is allocated for
+    it (the rule of grains analyze, docs/analysis.md)."""
+    if not ds.size:
+        return ds
+    if ds.fletcher32 or ds.scaleoffset is not None or ds.compression not in (None, "gzip"):
+        raise ValueError("'%s' is stored under a filter other than shuffle and deflate" % name)
+    ratio = _DEFLATE_MAX_RATIO if ds.compression == "gzip" else 1
+    if ds.id.get_storage_size() * ratio < ds.size * ds.dtype.itemsize:
         raise ValueError("'%s' declares %d values (shape %s) but the file holds fewer" % (name, ds.size, ds.shape))
     return ds
 

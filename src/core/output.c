@@ -424,6 +424,35 @@ static hid_t open_parent(hid_t file, const char *path, char *leaf, size_t leafle
 
 static int read_array(hid_t file, const char *path, hid_t type, size_t elsize, void **x, size_t *n);
 
+/* Data files (not checkpoints, whose every byte is checked by their CRC and read back
+ * by HDF5 only once it matches) store every dataset of at least COMPRESS_MIN_BYTES
+ * compressed: byte shuffle then deflate (zlib, level COMPRESS_LEVEL), in chunks of at
+ * most COMPRESS_CHUNK_BYTES (whole rows). A velocity histogram of 8000 bins, most of
+ * them empty, goes from 64 kB to 1-3 kB; deflate is deterministic, so the same run
+ * still gives the same bytes. Every HDF5 reader (h5py, h5dump, HDF5's C library)
+ * decompresses on reading. Without the deflate filter in the HDF5 library the
+ * dataset is written uncompressed. */
+#define COMPRESS_MIN_BYTES 1024
+#define COMPRESS_LEVEL 4
+#define COMPRESS_CHUNK_BYTES ((hsize_t)1 << 20)
+
+static void set_compressed(hid_t dcpl, hid_t type, int rank, const hsize_t *dims)
+{
+    size_t elsize = H5Tget_size(type);
+    hsize_t row = (rank > 1 ? dims[1] : 1) * (hsize_t)elsize;
+    if (!elsize || !row || dims[0] * row < COMPRESS_MIN_BYTES || H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) return;
+    hsize_t rows = COMPRESS_CHUNK_BYTES / row;
+    if (rows < 1) rows = 1;
+    if (rows > dims[0]) rows = dims[0];
+    hsize_t chunk[2] = {rows, rank > 1 ? dims[1] : 1};
+    if (H5Pset_chunk(dcpl, rank, chunk) < 0 || H5Pset_shuffle(dcpl) < 0 || H5Pset_deflate(dcpl, COMPRESS_LEVEL) < 0)
+    {
+        /* filters that cannot be set: none at all */
+        H5Premove_filter(dcpl, H5Z_FILTER_ALL);
+        H5Pset_layout(dcpl, H5D_CONTIGUOUS);
+    }
+}
+
 /* A dataset of rank 1 or 2 (dims[1] ignored for rank 1). */
 static int write_dataset(hid_t file, const char *path, hid_t type, const void *x, int rank, const hsize_t *dims)
 {
@@ -433,6 +462,7 @@ static int write_dataset(hid_t file, const char *path, hid_t type, const void *x
     hid_t space = H5Screate_simple(rank, dims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_obj_track_times(dcpl, 0); /* no timestamps: same run, same bytes */
+    if (!links_compact(file)) set_compressed(dcpl, type, rank, dims);
     hid_t ds = H5Dcreate2(g, leaf, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     H5Pclose(dcpl);
     hsize_t count = dims[0] * (rank > 1 ? dims[1] : 1);
@@ -742,12 +772,49 @@ int grains_h5_get_attr_double(hid_t loc, const char *obj, const char *name, doub
     return rc;
 }
 
+/* The largest ratio of data to its deflate stream: deflate codes at most 258 bytes in
+ * a symbol of at least 1 bit, 1032:1 (RFC 1951); the zlib header and checksum add bytes. */
+#define DEFLATE_MAX_RATIO 1032.0
+
+/* How far a dataset's stored bytes may be outgrown by its data: 1 for a dataset stored
+ * as it is (contiguous or chunked, no filter), DEFLATE_MAX_RATIO when its filters are
+ * byte shuffle and deflate (what set_compressed writes) with chunks no larger than the
+ * dataset; 0 (refused) for any other filter or a chunk larger than the data. */
+static double stored_ratio(hid_t ds, hid_t space)
+{
+    hid_t dcpl = H5Dget_create_plist(ds);
+    if (dcpl < 0) return 0;
+    double ratio = 1;
+    int nf = H5Pget_nfilters(dcpl);
+    if (nf < 0) ratio = 0;
+    for (int k = 0; k < nf && ratio > 0; ++k) {
+        unsigned flags = 0, conf = 0;
+        size_t nvalues = 0;
+        char name[64];
+        H5Z_filter_t id = H5Pget_filter2(dcpl, (unsigned)k, &flags, &nvalues, NULL, sizeof name, name, &conf);
+        if (id == H5Z_FILTER_DEFLATE) ratio = DEFLATE_MAX_RATIO;
+        else if (id != H5Z_FILTER_SHUFFLE) ratio = 0;
+    }
+    if (ratio > 0 && H5Pget_layout(dcpl) == H5D_CHUNKED) {
+        /* a chunk is decompressed whole: none larger than the dataset's extent */
+        hsize_t chunk[H5S_MAX_RANK], dims[H5S_MAX_RANK];
+        int rank = H5Pget_chunk(dcpl, H5S_MAX_RANK, chunk), srank = H5Sget_simple_extent_dims(space, dims, NULL);
+        if (rank < 1 || rank != srank) ratio = 0;
+        for (int k = 0; k < rank && ratio > 0; ++k)
+            if (chunk[k] < 1 || chunk[k] > dims[k]) ratio = 0;
+    }
+    H5Pclose(dcpl);
+    return ratio;
+}
+
 /* A dataset's declaration checked against its data before anything is allocated: a
  * simple dataspace; the type of the class asked for (integers unsigned, for counts;
  * doubles may come from a float or an integer dataset); its elements stored in full
- * (grains writes contiguous, uncompressed datasets: a declared extent beyond the bytes
- * stored, such as a huge dataset of unwritten chunks, is refused) and within the file's
- * size. So the allocation is bounded by the file the reader was given. */
+ * (a declared extent beyond the bytes stored, such as a huge dataset of unwritten
+ * chunks, is refused; a compressed dataset, shuffle and deflate only, may hold up to
+ * deflate's largest ratio, 1032, times its stored bytes) and, uncompressed, within the
+ * file's size. So the allocation is bounded by the file the reader was given (at most
+ * 1032 times its size). */
 static int declaration_ok(hid_t ds, hid_t space, hid_t type, hssize_t count)
 {
     if (H5Sget_simple_extent_type(space) == H5S_NULL) return count == 0;
@@ -764,8 +831,8 @@ static int declaration_ok(hid_t ds, hid_t space, hid_t type, hssize_t count)
     hid_t file = H5Iget_file_id(ds);
     if (file < 0 || H5Fget_filesize(file, &file_size) < 0) ok = 0;
     if (file >= 0) H5Fclose(file);
-    double declared = (double)count * (double)fsize;
-    return ok && (double)stored >= declared && declared <= (double)file_size;
+    double declared = (double)count * (double)fsize, ratio = ok ? stored_ratio(ds, space) : 0;
+    return ok && ratio > 0 && (double)stored * ratio >= declared && declared <= (double)file_size * ratio;
 }
 
 static int read_array(hid_t file, const char *path, hid_t type, size_t elsize, void **x, size_t *n)

@@ -299,7 +299,7 @@ static void set_double_attr(hid_t loc, const char *obj, const char *name, double
 
 /* dataset path replaced by one of type/length given (contents: value), with the old
  * one's histogram attributes (lo, hi, nbins, ...) copied */
-static void replace_dataset(hid_t f, const char *path, hid_t type, size_t len, double value)
+static void replace_dataset_with(hid_t f, const char *path, hid_t type, size_t len, double value, hid_t dcpl)
 {
     static const char *attrs[] = {"lo", "hi", "nbins", "underflow", "overflow", "n", "sum1", "sum2", "sum4"};
     double keep[9];
@@ -315,7 +315,7 @@ static void replace_dataset(hid_t f, const char *path, hid_t type, size_t len, d
     assert_true(H5Ldelete(f, path, H5P_DEFAULT) >= 0);
     hsize_t dims[1] = {len};
     hid_t space = H5Screate_simple(1, dims, NULL);
-    hid_t ds = H5Dcreate2(f, path, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t ds = H5Dcreate2(f, path, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     assert_true(ds >= 0);
     double *x = malloc(len * sizeof *x);
     for (size_t i = 0; i < len; ++i) x[i] = value;
@@ -325,6 +325,11 @@ static void replace_dataset(hid_t f, const char *path, hid_t type, size_t len, d
     H5Sclose(space);
     for (int k = 0; k < 9; ++k)
         if (have[k]) set_double_attr(f, path, attrs[k], keep[k]);
+}
+
+static void replace_dataset(hid_t f, const char *path, hid_t type, size_t len, double value)
+{
+    replace_dataset_with(f, path, type, len, value, H5P_DEFAULT);
 }
 
 /* 0 if analyze refuses dir (exit 2, naming name, no analysis.json); else 1, said on stderr */
@@ -347,9 +352,9 @@ static void declarations_are_checked_against_the_data(void **state)
     snprintf(good, sizeof good, "%s/good", base);
     snprintf(dir, sizeof dir, "%s/bad", base);
     small_run(good, NULL);
-    enum { BINS, NAN_COUNTS, MISSING, NAN_N, NAN_PHI, COUNT, CASES };
+    enum { BINS, NAN_COUNTS, MISSING, NAN_N, NAN_PHI, COUNT, FILTER, CASES };
     const char *named[CASES] = {"velocity/histogram", "velocity/rings/2", "velocity/histogram", "'n'", "'phi'",
-                                "neighbours/n6r"};
+                                "neighbours/n6r", "velocity/rings/1"};
     int accepted = 0;
     for (int c = 0; c < CASES; ++c) {
         ts_rmtree(dir);
@@ -367,6 +372,26 @@ static void declarations_are_checked_against_the_data(void **state)
             double n;
             assert_int_equal(grains_h5_get_attr_double(f, "neighbours/n6r", "n", &n), 0);
             set_double_attr(f, "neighbours/n6r", "n", n + 1);
+            break;
+        }
+        case FILTER: { /* the same counts under a filter other than shuffle and deflate (its ratio unknown) */
+            hid_t old = H5Dopen2(f, "velocity/rings/1", H5P_DEFAULT);
+            assert_true(old >= 0);
+            hid_t space = H5Dget_space(old);
+            hssize_t len = H5Sget_simple_extent_npoints(space);
+            uint64_t *counts = malloc((size_t)len * sizeof *counts);
+            assert_true(H5Dread(old, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, counts) >= 0);
+            H5Dclose(old);
+            H5Sclose(space);
+            hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+            hsize_t chunk[1] = {(hsize_t)len};
+            assert_true(H5Pset_chunk(dcpl, 1, chunk) >= 0 && H5Pset_fletcher32(dcpl) >= 0);
+            replace_dataset_with(f, "velocity/rings/1", H5T_NATIVE_UINT64, (size_t)len, 0.0, dcpl);
+            hid_t ds = H5Dopen2(f, "velocity/rings/1", H5P_DEFAULT);
+            assert_true(H5Dwrite(ds, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, counts) >= 0);
+            H5Dclose(ds);
+            H5Pclose(dcpl);
+            free(counts);
             break;
         }
         }

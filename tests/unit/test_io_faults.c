@@ -180,7 +180,7 @@ static void sweep_fails_cleanly(void **state)
     ts_rmtree(base);
 }
 
-/* The real thing: a 200 KiB tmpfs (issue 15's reproducer), where data.h5 (~400 KiB)
+/* The real thing: a 48 KiB tmpfs (issue 15's reproducer had 200 KiB), where data.h5 (~75 KiB compressed)
  * cannot fit. Needs root and mount(2); skipped with a message otherwise. */
 static void real_full_disk(void **state)
 {
@@ -194,7 +194,7 @@ static void real_full_disk(void **state)
     snprintf(mnt, sizeof mnt, "%s/full", base);
     snprintf(cmd, sizeof cmd, "mkdir '%s'", mnt);
     assert_int_equal(system(cmd), 0);
-    if (mount("tmpfs", mnt, "tmpfs", 0, "size=200k") != 0) {
+    if (mount("tmpfs", mnt, "tmpfs", 0, "size=48k") != 0) {
         ts_rmtree(base);
         print_message("skipped: mount of a tmpfs refused (a container without CAP_SYS_ADMIN?)\n");
         skip();
