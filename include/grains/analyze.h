@@ -23,7 +23,38 @@ typedef struct grains_analyze_options {
     uint64_t min_count;         /* bins with fewer counts are left out of the transform */
     double cluster_threshold;   /* N_6r at or above which a particle counts as in a cluster */
     double p_threshold;         /* F-test p-value below which two regimes beat one */
+    unsigned skip_tables;       /* GRAINS_ANALYZE_TABLE_* bits of tables not to write (0: all) */
 } grains_analyze_options;
+
+/* The tables of an analysis (grains/tables.h), as bits: a bit set in skip_tables leaves
+ * that table out, for the whole system and every ring (SCALED: every scaled_* table).
+ * analysis.json is the same whichever tables are written; its "files" lists them and
+ * options.tables names them. `grains reproduce` writes only the tables its figures read
+ * (docs/reproduce.md); `grains analyze DIR` writes all of them again. */
+enum {
+    GRAINS_ANALYZE_TABLE_PDF = 1u << 0,
+    GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE = 1u << 1,
+    GRAINS_ANALYZE_TABLE_TRANSFORM_FOLDED = 1u << 2,
+    GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT = 1u << 3,
+    GRAINS_ANALYZE_TABLE_FIT = 1u << 4,
+    GRAINS_ANALYZE_TABLE_PROFILES = 1u << 5,
+    GRAINS_ANALYZE_TABLE_N6R = 1u << 6,
+    GRAINS_ANALYZE_TABLE_FREE_FLIGHT = 1u << 7,
+    GRAINS_ANALYZE_TABLE_COLLISION_LOSS = 1u << 8,
+    GRAINS_ANALYZE_TABLE_SCALED = 1u << 9,
+    GRAINS_ANALYZE_TABLES_ALL = (1u << 10) - 1
+};
+/* "pdf,fit,...", "all" or "none" (the tables to write, names as in
+ * grains_analyze_table_name) to the bits of the others in *skip. Returns 0, or -1 with
+ * a message naming the unknown name. */
+int grains_analyze_tables_parse(const char *list, unsigned *skip, char *err, size_t errlen);
+/* The name of table bit `bit` (one of the GRAINS_ANALYZE_TABLE_*): "pdf",
+ * "transform_positive", "transform_folded", "local_exponent", "fit", "profiles", "n6r",
+ * "free_flight", "collision_loss", "scaled"; NULL for another value. */
+const char *grains_analyze_table_name(unsigned bit);
+/* The tables written under skip as a list for grains_analyze_tables_parse ("all",
+ * "none" or names joined by commas) into buf. */
+void grains_analyze_tables_format(unsigned skip, char *buf, size_t len);
 
 /* cluster_threshold is refused outside (0, this]: hexagonal packing puts about 43 other
  * centres within 6r, so any larger value already means "never"; this only bounds typos. */

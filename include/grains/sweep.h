@@ -57,6 +57,10 @@ size_t grains_sweep_spec_points(const grains_sweep_spec *spec);
 long grains_sweep_spec_replicas(const grains_sweep_spec *spec);
 /* 1 if each finished run is analysed (`grains analyze`) before it counts as done. */
 int grains_sweep_spec_analyze(const grains_sweep_spec *spec);
+/* The tables its analyses leave out (grains_analyze_options.skip_tables, grains/analyze.h;
+ * 0, every table, unless set: `grains reproduce` keeps only those its figures read). */
+unsigned grains_sweep_spec_analyze_skip_tables(const grains_sweep_spec *spec);
+void grains_sweep_spec_set_analyze_skip_tables(grains_sweep_spec *spec, unsigned skip);
 /* Runs in spec order (point-major, replica-minor): count and the k-th. */
 size_t grains_sweep_spec_size(const grains_sweep_spec *spec);
 const grains_sweep_job *grains_sweep_spec_job(const grains_sweep_spec *spec, size_t k);

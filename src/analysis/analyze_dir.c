@@ -218,6 +218,15 @@ static int table_close(table *t, cJSON *files, char *err, size_t errlen)
     return 0;
 }
 
+/* A table left out (grains_analyze_options.skip_tables): an older analysis's copy of it
+ * is removed, so that every table in dir is of this analysis ("files" lists them). */
+static void drop_table(const char *dir, const char *name)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    unlink(path);
+}
+
 static void add_number(cJSON *obj, const char *name, double v)
 {
     if (isfinite(v)) cJSON_AddNumberToObject(obj, name, v);
@@ -247,14 +256,18 @@ static int write_transform_table(const grains_transformed *t, const char *dir, c
 }
 
 static int write_velocity_tables(const velocity_analysis *va, const char *dir, const char *prefix,
-                                 cJSON *files, char *err, size_t errlen)
+                                 unsigned skip, cJSON *files, char *err, size_t errlen)
 {
     char name[256];
     table tb;
     const grains_vdist *d = &va->dist;
+    FILE *f;
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_PDF, prefix);
-    FILE *f = table_open(&tb, dir, name,
-                         GRAINS_TABLE_PDF_HEADER);
+    if (skip & GRAINS_ANALYZE_TABLE_PDF) {
+        drop_table(dir, name);
+        goto transforms;
+    }
+    f = table_open(&tb, dir, name, GRAINS_TABLE_PDF_HEADER);
     if (f)
         for (size_t k = 0; k < d->nbins; ++k) {
             grains_row row;
@@ -270,15 +283,21 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
         }
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
+transforms:
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_TRANSFORM_POSITIVE, prefix);
-    if (write_transform_table(&va->positive, dir, name, files, err, errlen) != 0) return -1;
+    if (skip & GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE) drop_table(dir, name);
+    else if (write_transform_table(&va->positive, dir, name, files, err, errlen) != 0) return -1;
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_TRANSFORM_FOLDED, prefix);
-    if (write_transform_table(&va->folded, dir, name, files, err, errlen) != 0) return -1;
+    if (skip & GRAINS_ANALYZE_TABLE_TRANSFORM_FOLDED) drop_table(dir, name);
+    else if (write_transform_table(&va->folded, dir, name, files, err, errlen) != 0) return -1;
 
     const grains_local_exponent_curve *le = &va->local;
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_LOCAL_EXPONENT, prefix);
-    f = table_open(&tb, dir, name,
-                   GRAINS_TABLE_LOCAL_EXPONENT_HEADER);
+    if (skip & GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT) {
+        drop_table(dir, name);
+        goto fit;
+    }
+    f = table_open(&tb, dir, name, GRAINS_TABLE_LOCAL_EXPONENT_HEADER);
     if (f)
         for (size_t k = 0; k < le->n; ++k) {
             grains_row row;
@@ -296,7 +315,12 @@ static int write_velocity_tables(const velocity_analysis *va, const char *dir, c
         }
     if (table_close(&tb, files, err, errlen) != 0) return -1;
 
+fit:
     snprintf(name, sizeof name, "%s" GRAINS_TABLE_FIT, prefix);
+    if (skip & GRAINS_ANALYZE_TABLE_FIT) {
+        drop_table(dir, name);
+        return 0;
+    }
     f = table_open(&tb, dir, name, GRAINS_TABLE_FIT_HEADER);
     if (f && va->one.ok) {
         const size_t npts = 200;
@@ -635,8 +659,8 @@ typedef struct collision_tables {
     double time_scale, disk_collisions, disks, duration, energy_scale;
 } collision_tables;
 static int collision_tables_read(hid_t file, const char *path, collision_tables *t, char *err, size_t errlen);
-static int collision_tables_write(const collision_tables *t, const char *dir, cJSON *files, char *err,
-                                  size_t errlen);
+static int collision_tables_write(const collision_tables *t, const char *dir, unsigned skip, cJSON *files,
+                                  char *err, size_t errlen);
 static void collision_tables_free(collision_tables *t);
 
 /* ---- the call ------------------------------------------------------------- */
@@ -646,6 +670,54 @@ grains_analyze_options grains_analyze_defaults(void)
     return (grains_analyze_options){.fit_min = 0.0, .fit_max = INFINITY, .min_count = 10,
                                     .cluster_threshold = GRAINS_N6R_CLUSTER_THRESHOLD,
                                     .p_threshold = GRAINS_REGIME_P_THRESHOLD};
+}
+
+static const char *const table_names[] = {"pdf", "transform_positive", "transform_folded", "local_exponent", "fit",
+                                          "profiles", "n6r", "free_flight", "collision_loss", "scaled"};
+#define NTABLE_NAMES (sizeof table_names / sizeof table_names[0])
+
+const char *grains_analyze_table_name(unsigned bit)
+{
+    for (size_t k = 0; k < NTABLE_NAMES; ++k)
+        if (bit == 1u << k) return table_names[k];
+    return NULL;
+}
+
+int grains_analyze_tables_parse(const char *list, unsigned *skip, char *err, size_t errlen)
+{
+    if (!strcmp(list, "all")) return *skip = 0, 0;
+    if (!strcmp(list, "none")) return *skip = GRAINS_ANALYZE_TABLES_ALL, 0;
+    unsigned keep = 0;
+    for (const char *p = list;;) {
+        size_t len = strcspn(p, ",");
+        size_t k = 0;
+        while (k < NTABLE_NAMES && !(strlen(table_names[k]) == len && !strncmp(p, table_names[k], len))) ++k;
+        if (k == NTABLE_NAMES) {
+            snprintf(err, errlen, "tables: '%.*s' is not a table (all, none, or of: pdf, transform_positive, "
+                     "transform_folded, local_exponent, fit, profiles, n6r, free_flight, collision_loss, scaled)",
+                     (int)(len > 64 ? 64 : len), p);
+            return -1;
+        }
+        keep |= 1u << k;
+        if (!p[len]) break;
+        p += len + 1;
+    }
+    *skip = GRAINS_ANALYZE_TABLES_ALL & ~keep;
+    return 0;
+}
+
+void grains_analyze_tables_format(unsigned skip, char *buf, size_t len)
+{
+    skip &= GRAINS_ANALYZE_TABLES_ALL;
+    if (len) buf[0] = '\0';
+    if (!skip) { snprintf(buf, len, "all"); return; }
+    if (skip == GRAINS_ANALYZE_TABLES_ALL) { snprintf(buf, len, "none"); return; }
+    size_t used = 0;
+    for (size_t k = 0; k < NTABLE_NAMES; ++k) {
+        if (skip & (1u << k)) continue;
+        int n = snprintf(buf + used, len > used ? len - used : 0, "%s%s", used ? "," : "", table_names[k]);
+        if (n > 0) used += (size_t)n;
+    }
 }
 
 static void fill_summary(grains_analyze_summary *sm, const velocity_analysis *whole, const cJSON *root)
@@ -893,6 +965,9 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     cJSON_AddNumberToObject(opts, "local_max_rel_err", leo.max_rel_err);
     cJSON_AddNumberToObject(opts, "local_target_alpha_err", leo.target_alpha_err);
     cJSON_AddNumberToObject(opts, "local_max_half_window", leo.max_half_window);
+    char tables[256];
+    grains_analyze_tables_format(o.skip_tables, tables, sizeof tables);
+    cJSON_AddStringToObject(opts, "tables", tables);
     cJSON_AddItemToObject(root, "missing", missing);
     missing = NULL;
     cJSON *files = cJSON_CreateArray();
@@ -909,7 +984,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         analyse_velocity(&whole, &o);
         if (whole.usable) {
             velocity_json(root, &whole);
-            if (write_velocity_tables(&whole, dir, "", files, err, errlen) != 0) goto write_failed;
+            if (write_velocity_tables(&whole, dir, "", o.skip_tables, files, err, errlen) != 0) goto write_failed;
         } else {
             cJSON_AddStringToObject(root, "verdict", "empty velocity histogram");
         }
@@ -929,7 +1004,8 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         if (scaled.usable) {
             cJSON *so = cJSON_AddObjectToObject(root, "scaled");
             velocity_json(so, &scaled);
-            if (write_velocity_tables(&scaled, dir, GRAINS_TABLE_SCALED_PREFIX, files, err, errlen) != 0)
+            unsigned skip = o.skip_tables & GRAINS_ANALYZE_TABLE_SCALED ? GRAINS_ANALYZE_TABLES_ALL : o.skip_tables;
+            if (write_velocity_tables(&scaled, dir, GRAINS_TABLE_SCALED_PREFIX, skip, files, err, errlen) != 0)
                 goto write_failed;
         }
     }
@@ -950,13 +1026,14 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         velocity_json(ro, &rings[i]);
         char prefix[32];
         snprintf(prefix, sizeof prefix, GRAINS_TABLE_RING_PREFIX, i);
-        if (write_velocity_tables(&rings[i], dir, prefix, files, err, errlen) != 0) goto write_failed;
+        if (write_velocity_tables(&rings[i], dir, prefix, o.skip_tables, files, err, errlen) != 0) goto write_failed;
     }
     if (prof.present) {
         cJSON *po = cJSON_AddObjectToObject(root, "profiles");
         cJSON_AddNumberToObject(po, "nbins", (double)(prof.nedges - 1));
         ring_density_variation(&prof, source, ring_array, root);
-        if (write_profiles_table(&prof, dir, files, err, errlen) != 0) goto write_failed;
+        if (o.skip_tables & GRAINS_ANALYZE_TABLE_PROFILES) drop_table(dir, GRAINS_TABLE_PROFILES);
+        else if (write_profiles_table(&prof, dir, files, err, errlen) != 0) goto write_failed;
     }
     grains_n6r_stats s;
     memset(&s, 0, sizeof s);
@@ -979,10 +1056,11 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         } else {
             cJSON_AddStringToObject(no, "verdict", "too few samples");
         }
-        if (write_n6r_table(&n6r_hist, dir, files, err, errlen) != 0) goto write_failed;
+        if (o.skip_tables & GRAINS_ANALYZE_TABLE_N6R) drop_table(dir, GRAINS_TABLE_N6R);
+        else if (write_n6r_table(&n6r_hist, dir, files, err, errlen) != 0) goto write_failed;
     }
     if (have_n6r || clusters.have_hist || clusters.frames) cluster_json(root, &clusters, &prof, &s, source, o.cluster_threshold);
-    if (collision_tables_write(&collision, dir, files, err, errlen) != 0) goto write_failed;
+    if (collision_tables_write(&collision, dir, o.skip_tables, files, err, errlen) != 0) goto write_failed;
     cJSON_AddItemToObject(root, "files", files);
     files = NULL;
     if (write_json(root, dir, err, errlen) != 0) goto write_failed;
@@ -1075,11 +1153,12 @@ static void write_density_rows(FILE *f, const grains_histogram *h)
     }
 }
 
-static int collision_tables_write(const collision_tables *t, const char *dir, cJSON *files, char *err,
-                                  size_t errlen)
+static int collision_tables_write(const collision_tables *t, const char *dir, unsigned skip, cJSON *files,
+                                  char *err, size_t errlen)
 {
     char header[1024];
-    if (t->have_free_flight) {
+    if (t->have_free_flight && (skip & GRAINS_ANALYZE_TABLE_FREE_FLIGHT)) drop_table(dir, GRAINS_TABLE_FREE_FLIGHT);
+    else if (t->have_free_flight) {
         const grains_histogram *h = &t->free_flight;
         /* per-disk collision frequency omega = disk_collisions / (disks x duration) */
         double omega = t->disks > 0 && t->duration > 0 ? t->disk_collisions / (t->disks * t->duration) : NAN;
@@ -1094,7 +1173,8 @@ static int collision_tables_write(const collision_tables *t, const char *dir, cJ
         if (f) write_density_rows(f, h);
         if (table_close(&tb, files, err, errlen) != 0) return -1;
     }
-    if (t->have_loss) {
+    if (t->have_loss && (skip & GRAINS_ANALYZE_TABLE_COLLISION_LOSS)) drop_table(dir, GRAINS_TABLE_COLLISION_LOSS);
+    else if (t->have_loss) {
         const grains_histogram *h = &t->loss;
         snprintf(header, sizeof header,
                  "# kinetic energy lost per collision: %llu collisions, mean %.10g, total %.10g, %llu beyond the "

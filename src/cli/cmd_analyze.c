@@ -14,11 +14,14 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: grains analyze DIR [--fit-min X] [--fit-max X] [--min-count N]\n"
-            "                          [--cluster-threshold N] [--quiet]\n"
+            "                          [--cluster-threshold N] [--tables LIST] [--quiet]\n"
             "Reads DIR/data.h5; writes DIR/analysis.json and tables DIR/*.tsv.\n"
             "  --fit-min X, --fit-max X  fit range in v_x/sigma_x (default: the whole measured range)\n"
             "  --min-count N             least count of a bin used in the transform (default 10)\n"
             "  --cluster-threshold N     N_6r at or above which a particle counts as in a cluster (default 16)\n"
+            "  --tables LIST             the tables to write: all (default), none, or names joined by commas of\n"
+            "                            pdf, transform_positive, transform_folded, local_exponent, fit, profiles,\n"
+            "                            n6r, free_flight, collision_loss, scaled (the scaled_* tables)\n"
             "  --quiet                   print nothing on success\n");
 }
 
@@ -48,6 +51,14 @@ static int parse_args(int argc, char **argv, const char **dir, grains_analyze_op
             return 1;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             *quiet = 1;
+        } else if (!strcmp(a, "--tables")) {
+            const char *value = grains_cli_value("analyze", argc, argv, &i);
+            char err[256];
+            if (!value) return 2;
+            if (grains_analyze_tables_parse(value, &o->skip_tables, err, sizeof err) != 0) {
+                fprintf(stderr, "grains analyze: --%s\n", err);
+                return 2;
+            }
         } else if (!strcmp(a, "--fit-min") || !strcmp(a, "--fit-max") || !strcmp(a, "--min-count") ||
                    !strcmp(a, "--cluster-threshold")) {
             const char *value = grains_cli_value("analyze", argc, argv, &i);

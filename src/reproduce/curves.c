@@ -12,6 +12,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <hdf5.h>
+
+#include "grains/analysis.h"
+#include "grains/datafile.h"
+#include "grains/histogram.h"
 #include "reproduce_internal.h"
 
 void rp_series_free(rp_series *s)
@@ -73,6 +78,44 @@ int rp_read_series(const char *path, int xcol, int ycol, int countcol, rp_series
     }
     fclose(in);
     if (rc) rp_series_free(s);
+    return rc;
+}
+
+int rp_read_pdf_series(const char *run_dir, int ring, rp_series *s)
+{
+    memset(s, 0, sizeof *s);
+    char path[RP_PATH + 64], name[64];
+    snprintf(path, sizeof path, "%s/data.h5", run_dir);
+    if (ring >= 0) snprintf(name, sizeof name, GRAINS_DF_VELOCITY_RING_FMT, ring);
+    else snprintf(name, sizeof name, "%s", GRAINS_DF_VELOCITY_HISTOGRAM);
+    grains_h5_quiet();
+    if (H5Fis_hdf5(path) <= 0) return -1;
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) return -1;
+    grains_histogram h;
+    memset(&h, 0, sizeof h);
+    grains_vdist d;
+    memset(&d, 0, sizeof d);
+    int rc = H5Lexists(file, name, H5P_DEFAULT) > 0 && grains_h5_read_histogram(file, name, &h) == 0 &&
+                     grains_vdist_from_histogram(&h, &d) == 0
+                 ? 0
+                 : -1;
+    H5Fclose(file);
+    if (!rc) {
+        s->x = malloc((d.nbins ? d.nbins : 1) * sizeof *s->x);
+        s->y = malloc((d.nbins ? d.nbins : 1) * sizeof *s->y);
+        s->count = malloc((d.nbins ? d.nbins : 1) * sizeof *s->count);
+        if (!s->x || !s->y || !s->count) rc = -1;
+        for (size_t k = 0; !rc && k < d.nbins; ++k) {
+            s->x[k] = d.u[k];
+            s->y[k] = d.p[k];
+            s->count[k] = (double)d.count[k];
+        }
+        if (!rc) s->n = d.nbins;
+        else rp_series_free(s);
+    }
+    grains_vdist_free(&d);
+    grains_histogram_free(&h);
     return rc;
 }
 

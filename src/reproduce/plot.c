@@ -122,7 +122,8 @@ typedef struct curve_source {
 static curve_source source_of(const char *kind)
 {
     curve_source s = {0};
-    if (!strcmp(kind, "pdf")) /* every bin, zeros included (an unbiased mean); the floor of single counts cut after */
+    if (!strcmp(kind, "pdf")) /* every bin, zeros included (an unbiased mean); the floor of single counts cut after;
+                               * read from data.h5 (rp_read_pdf_series), the columns those of pdf.tsv */
         s = (curve_source){GRAINS_TABLE_PDF, GRAINS_PDF_COL_U, GRAINS_PDF_COL_P, GRAINS_PDF_COL_COUNT, 1.5, 0, 3, 0,
                            "u=v_x/sigma_x", "P", "P(v_x/sigma_x), maximum 1"};
     else if (!strcmp(kind, "transform")) /* usable bins only: a grid point needs every replica's */
@@ -167,7 +168,12 @@ static int mean_curve_table(const rp_context *ctx, const int *reps, int nrep, co
         const rp_run *r = &ctx->runs[reps[nread]];
         if (ring >= 0) snprintf(from, sizeof from, "%s/" GRAINS_TABLE_RING_PREFIX "%s", r->dir, ring, table);
         else snprintf(from, sizeof from, "%s/%s", r->dir, table);
-        if (rp_read_series(from, src->xcol, src->ycol, src->countcol, &series[nread])) break;
+        if (!strcmp(table, GRAINS_TABLE_PDF) && access(from, F_OK) != 0) {
+            /* the distribution from data.h5, as pdf.tsv would give it: the workspace keeps
+             * no pdf tables (RP_ANALYZE_SKIP_TABLES); a run analysed in full has its table */
+            if (rp_read_pdf_series(r->dir, ring, &series[nread])) break;
+        } else if (rp_read_series(from, src->xcol, src->ycol, src->countcol, &series[nread]))
+            break;
         if (src->min_count_each > 0) drop_below(&series[nread], src->min_count_each);
     }
     rp_mean_series m = {0};
@@ -204,6 +210,10 @@ static int mean_curve_table(const rp_context *ctx, const int *reps, int nrep, co
     for (int k = 0; k < nread; ++k) rp_series_free(&series[k]);
     return rc;
 }
+
+/* The most marks a curve of points gets in a figure: a denser table is drawn every s-th
+ * row (gnuplot's `every`), the smallest s that keeps at most this many. */
+#define RP_MAX_MARKS 150
 
 /* gnuplot's style of curve `index` of the panel: error bars from the replicas when
  * there are two or more, plain points or lines for one. Earlier curves are drawn
@@ -304,7 +314,16 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                 else if (nrep < total) snprintf(title, sizeof title, "%s (%d of %d replicas)", label, nrep, total);
                 else snprintf(title, sizeof title, "%s", label);
                 curve_style(style, sizeof style, p->styles[k], curve, nrep, joined);
-                plot_add(pl, "%s'data/%s' %s title \"%s\"", pl->curves ? ", \\\n     " : "plot ", name, style, title);
+                char every[64] = "";
+                if (rows > RP_MAX_MARKS && !joined && strcmp(p->styles[k], "lines")) {
+                    /* every s-th row marked, each curve from its own offset: a dense curve (a bin
+                     * every 0.01 sigma) is otherwise a solid band that hides the curves under
+                     * it; the table keeps every row */
+                    int step = (rows + RP_MAX_MARKS - 1) / RP_MAX_MARKS;
+                    snprintf(every, sizeof every, "every %d::%d ", step, (curve * (step / 3 + 1)) % step);
+                }
+                plot_add(pl, "%s'data/%s' %s%s title \"%s\"", pl->curves ? ", \\\n     " : "plot ", name, every, style,
+                         title);
                 ++pl->curves;
                 if (fits) {
                     /* the mean of the replicas' fitted lines over the range every fit covers */
@@ -382,6 +401,11 @@ static void snapshot_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, c
     else
         add_problem(fig, "%.300s; ", why);
     if (!(scale > 0.0)) scale = 1.0;
+    /* the box itself with a margin of 5% (a velocity line may leave it), equal in x and y:
+     * autoscaled, the ranges followed the velocity lines and the circle sat off centre */
+    double lo = snaps.circle ? -1.05 * snaps.size : -0.05 * snaps.size, hi = 1.05 * snaps.size;
+    plot_add(pl, "set xrange [%g:%g]\nset yrange [%g:%g]\nset xtics %g\nset ytics %g\n", lo, hi, lo, hi,
+             snaps.size / 2, snaps.size / 2);
     if (snaps.circle)
         plot_add(pl, "set size ratio -1\nset object 1 circle at 0,0 size %g fs empty border lc rgb 'gray40' lw 1.5\n",
                  snaps.size);
@@ -549,8 +573,10 @@ static void phase_panel(rp_context *ctx, rp_figure *fig, const rp_panel *p, cons
         add_problem(fig, "%s", "cannot write the phase tables; ");
         return;
     }
+    /* ColorBrewer's YlGnBu: lightness falls monotonically from 0 to 1, so that the scale
+     * reads the same in grey (a blue-white-red scale makes 0 and 1 the same grey) */
     plot_add(pl, "set cbrange [0:1]\nset cblabel 'fraction of disks with N_{6r} ≥ 16'\n"
-                 "set palette defined (0 '#2166ac', 0.5 '#f7f7f7', 1 '#b2182b')\n");
+                 "set palette defined (0 '#ffffd9', 0.25 '#c7e9b4', 0.5 '#41b6c4', 0.75 '#225ea8', 1 '#081d58')\n");
     const char *sep = "plot ";
     const char *style[3] = {"pt 7", "pt 9", "pt 5"};
     const char *outline[3] = {"pt 6", "pt 8", "pt 4"}; /* the same marks, open: a black edge */

@@ -383,6 +383,7 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
         if (rc) return -1;
     }
     snprintf(g->command, sizeof g->command, "%s", grains_sweep_spec_command(g->spec));
+    grains_sweep_spec_set_analyze_skip_tables(g->spec, RP_ANALYZE_SKIP_TABLES);
     size_t njobs = grains_sweep_spec_size(g->spec);
     for (size_t k = 0; k < njobs; ++k) {
         const grains_sweep_job *job = grains_sweep_spec_job(g->spec, k);

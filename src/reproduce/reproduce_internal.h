@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <cjson/cJSON.h>
 
+#include "grains/analyze.h"
 #include "grains/output.h"
 #include "grains/reproduce.h"
 
@@ -175,6 +176,18 @@ typedef struct rp_series {
 /* Columns xcol, ycol, countcol (1-based, gnuplot's numbering; countcol 0: none) of a
  * table (lines starting with '#' skipped; rows in increasing x). 0, or -1 unreadable. */
 int rp_read_series(const char *path, int xcol, int ycol, int countcol, rp_series *s);
+/* The distribution of a run's velocity histogram (ring < 0: the whole system's, else
+ * ring k's), read from run_dir/data.h5 and computed as `grains analyze` computes its
+ * pdf.tsv (grains_vdist_from_histogram): x = u = v_x/sigma_x, y = P (maximum 1),
+ * count, every bin. 0, or -1 when the file or the histogram is missing or unusable. */
+int rp_read_pdf_series(const char *run_dir, int ring, rp_series *s);
+/* The analysis tables `grains reproduce` does not read (grains_analyze_options
+ * .skip_tables): its figures read transform_folded, fit, profiles and n6r tables and
+ * take the distributions straight from data.h5 (rp_read_pdf_series), so the workspace
+ * keeps no table that no figure uses (`grains analyze DIR` writes them all). */
+#define RP_ANALYZE_SKIP_TABLES                                                                                  \
+    (GRAINS_ANALYZE_TABLE_PDF | GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE | GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT | \
+     GRAINS_ANALYZE_TABLE_FREE_FLIGHT | GRAINS_ANALYZE_TABLE_COLLISION_LOSS | GRAINS_ANALYZE_TABLE_SCALED)
 void rp_series_free(rp_series *s);
 /* The mean over nrep replicas on the grid of reps[0]'s x: y the mean, sd the sample
  * standard deviation (divisor n - 1), sem = sd/sqrt(n) (both NAN for one replica),

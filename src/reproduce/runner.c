@@ -174,6 +174,8 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
     pid_t *pid = calloc((size_t)n + 1, sizeof *pid);
     int *pipe_of = calloc((size_t)n + 1, sizeof *pipe_of);
     int next = 0, running = 0;
+    grains_analyze_options ao = grains_analyze_defaults();
+    ao.skip_tables = RP_ANALYZE_SKIP_TABLES;
     while (next < n || running > 0) {
         while (next < n && running < jobs) {
             int k = next++, fds[2] = {-1, -1};
@@ -183,7 +185,7 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
             if (child == 0) {
                 close(fds[0]);
                 char msg[1024] = "";
-                int status = grains_analyze_dir(runs[k]->dir, NULL, NULL, msg, sizeof msg);
+                int status = grains_analyze_dir(runs[k]->dir, &ao, NULL, msg, sizeof msg);
                 ssize_t unused = write(fds[1], msg, strlen(msg) + 1); /* < PIPE_BUF: never blocks */
                 (void)unused;
                 _exit(status < 0 || status > 125 ? 1 : status);
@@ -191,7 +193,7 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
             if (child < 0) { /* no pipe or no fork: here, in this process */
                 if (fds[0] >= 0) close(fds[0]);
                 if (fds[1] >= 0) close(fds[1]);
-                rc[k] = grains_analyze_dir(runs[k]->dir, NULL, NULL, why[k], sizeof why[k]);
+                rc[k] = grains_analyze_dir(runs[k]->dir, &ao, NULL, why[k], sizeof why[k]);
                 continue;
             }
             close(fds[1]);

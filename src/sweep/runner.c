@@ -226,7 +226,9 @@ static int run_in_process(const grains_sweep_spec *spec, const grains_sweep_job 
     }
     if (rc == 0 && grains_sweep_spec_analyze(spec)) {
         command = "analyze";
-        rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
+        grains_analyze_options ao = grains_analyze_defaults();
+        ao.skip_tables = grains_sweep_spec_analyze_skip_tables(spec);
+        rc = grains_analyze_dir(dir, &ao, NULL, err, sizeof err);
     }
     if (rc == 0) return 0;
     if (logfd >= 0) dprintf(logfd, "grains %s: %s\n", command, err);
@@ -342,7 +344,9 @@ static int run_external(const grains_sweep_spec *spec, const grains_sweep_job *j
         rc = -1;
     }
     if (rc == 0 && grains_sweep_spec_analyze(spec)) {
-        char *analyze[] = {"grains", "analyze", (char *)tmp, "--quiet", NULL};
+        char tables[256];
+        grains_analyze_tables_format(grains_sweep_spec_analyze_skip_tables(spec), tables, sizeof tables);
+        char *analyze[] = {"grains", "analyze", (char *)tmp, "--quiet", "--tables", tables, NULL};
         rc = spawn_and_wait(exe, analyze, logfd, why, whylen);
     }
     free(argv);

@@ -52,6 +52,7 @@ struct grains_sweep_spec {
     long replicas;
     uint64_t seed;
     int analyze;
+    unsigned analyze_skip_tables; /* grains_analyze_options.skip_tables of its analyses */
     size_t npoints, njobs;
     grains_sweep_job *jobs;
 };
@@ -939,6 +940,11 @@ const char *grains_sweep_spec_command(const grains_sweep_spec *spec) { return sp
 size_t grains_sweep_spec_points(const grains_sweep_spec *spec) { return spec->npoints; }
 long grains_sweep_spec_replicas(const grains_sweep_spec *spec) { return spec->replicas; }
 int grains_sweep_spec_analyze(const grains_sweep_spec *spec) { return spec->analyze; }
+unsigned grains_sweep_spec_analyze_skip_tables(const grains_sweep_spec *spec) { return spec->analyze_skip_tables; }
+void grains_sweep_spec_set_analyze_skip_tables(grains_sweep_spec *spec, unsigned skip)
+{
+    spec->analyze_skip_tables = skip;
+}
 size_t grains_sweep_spec_size(const grains_sweep_spec *spec) { return spec->njobs; }
 const grains_sweep_job *grains_sweep_spec_job(const grains_sweep_spec *spec, size_t k)
 {

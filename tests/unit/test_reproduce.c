@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include "grains/analyze.h"
+#include "../../src/reproduce/reproduce_internal.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -180,8 +181,27 @@ static void end_to_end_and_values_from_runs(void **state)
         assert_non_null(strstr(script, titles[k]));
     }
     assert_null(strstr(script, "= ?"));
-    /* error bars from the replicas (column 3 of the figure table) */
-    assert_non_null(strstr(script, "'data/b_main_0.tsv' using 1:2:3 with yerrorbars"));
+    /* error bars from the replicas (column 3 of the figure table), a dense curve marked
+     * at every s-th row: the smallest s that leaves at most 150 marks */
+    const char *b0 = strstr(script, "'data/b_main_0.tsv' ");
+    assert_non_null(b0);
+    b0 += strlen("'data/b_main_0.tsv' ");
+    if (!strncmp(b0, "every ", 6)) b0 = strchr(b0 + 6, ' ') + 1; /* "every S::F " */
+    assert_true(!strncmp(b0, "using 1:2:3 with yerrorbars", 27));
+    const char *pdf_mark = strstr(script, "'data/a_main_0.tsv' every ");
+    assert_non_null(pdf_mark); /* the pdf panel's curve: a bin every 0.01 sigma */
+    int step = 0, offset = -1;
+    assert_int_equal(sscanf(pdf_mark, "'data/a_main_0.tsv' every %d::%d ", &step, &offset), 2);
+    snprintf(path, sizeof path, "%s/figures/diff_f/data/a_main_0.tsv", out);
+    char *pdf_table = ts_read_file(path, NULL);
+    assert_non_null(pdf_table);
+    int table_rows = 0;
+    for (const char *q = pdf_table; q && *q; q = strchr(q, '\n') ? strchr(q, '\n') + 1 : NULL)
+        table_rows += *q != '#' && *q != '\n';
+    free(pdf_table);
+    if (!(table_rows > 150 && step >= 2 && (table_rows + step - 1) / step <= 150 &&
+          (table_rows + step - 2) / (step - 1) > 150 && offset >= 0 && offset < step))
+        fail_msg("a_main_0.tsv: %d rows marked every %d::%d", table_rows, step, offset);
     free(script);
     /* the figure plots one curve per point, the mean over its replicas: 7 curves, not 14 */
     snprintf(path, sizeof path, "%s/figures/diff_f/data/b_main_1.tsv", out);
@@ -306,8 +326,11 @@ static void end_to_end_and_values_from_runs(void **state)
     for (int k = 0; k < 14; ++k) {
         snprintf(path, sizeof path, "%.4000s/analysis.json", runs[k]);
         if (!strcmp(runs[k], run1)) {
-            /* edited above: analyse it afresh for its reference bytes */
-            assert_int_equal(grains_analyze_dir(runs[k], NULL, NULL, err, sizeof err), 0);
+            /* edited above: analyse it afresh for its reference bytes, with the tables the
+             * reproduction keeps (its analysis.json names them) */
+            grains_analyze_options ao = grains_analyze_defaults();
+            ao.skip_tables = RP_ANALYZE_SKIP_TABLES;
+            assert_int_equal(grains_analyze_dir(runs[k], &ao, NULL, err, sizeof err), 0);
         }
         original[k] = ts_read_file(path, NULL);
         assert_non_null(original[k]);

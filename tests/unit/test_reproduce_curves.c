@@ -16,6 +16,9 @@
 #include <unistd.h>
 
 #include "../../src/reproduce/reproduce_internal.h"
+#include "grains/analyze.h"
+#include "grains/histogram.h"
+#include "grains/output.h"
 
 /* |a - b| <= eps in double precision (cmocka's float assertion rounds to float); NAN fails */
 #define assert_double_equal(a, b, eps) assert_near_at((a), (b), (eps), __FILE__, __LINE__)
@@ -415,6 +418,60 @@ static void phase_point_is_the_majority_of_replicas(void **state)
     free_runs(runs, NREP);
 }
 
+/* The pdf panels read a run's distribution from its data.h5 when the workspace keeps
+ * no pdf.tsv: the same bins, u and P as the table `grains analyze` writes (printed with
+ * 10 digits), for the whole system and a ring. */
+static void pdf_from_data_file_is_the_pdf_table(void **state)
+{
+    (void)state;
+    const char *root = ts_tmpdir("curves_pdf_h5");
+    char dir[4096], path[4200];
+    snprintf(dir, sizeof dir, "%s/run", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    snprintf(path, sizeof path, "%s/data.h5", dir);
+    grains_histogram whole, ring;
+    assert_int_equal(grains_histogram_init(&whole, -5.0, 5.0, 2000), 0);
+    assert_int_equal(grains_histogram_init(&ring, -5.0, 5.0, 2000), 0);
+    uint64_t x = 12345;
+    for (int k = 0; k < 200000; ++k) {
+        /* a sum of uniforms: bell-shaped, a few empty tail bins */
+        double v = 0;
+        for (int j = 0; j < 4; ++j) {
+            x = x * 6364136223846793005ull + 1442695040888963407ull;
+            v += (double)(x >> 11) / 9007199254740992.0 - 0.5;
+        }
+        grains_histogram_add(&whole, 0.7 * v);
+        if (k % 3 == 0) grains_histogram_add(&ring, 0.5 * v);
+    }
+    hid_t f = grains_h5_create(path);
+    assert_true(f >= 0);
+    int rc = grains_h5_write_histogram(f, "velocity/histogram", &whole);
+    rc |= grains_h5_write_histogram(f, "velocity/rings/2", &ring);
+    char err[512] = "";
+    assert_int_equal(grains_h5_commit(f, rc == 0, path, err, sizeof err), 0);
+    assert_int_equal(grains_analyze_dir(dir, NULL, NULL, err, sizeof err), 0);
+    for (int r = -1; r <= 2; r += 3) {
+        rp_series table, fromh5;
+        if (r < 0) snprintf(path, sizeof path, "%s/pdf.tsv", dir);
+        else snprintf(path, sizeof path, "%s/ring%d_pdf.tsv", dir, r);
+        assert_int_equal(rp_read_series(path, 2, 4, 3, &table), 0);
+        assert_int_equal(rp_read_pdf_series(dir, r, &fromh5), 0);
+        assert_int_equal(table.n, fromh5.n);
+        assert_int_equal(table.n, 2000);
+        for (size_t k = 0; k < table.n; ++k) {
+            assert_double_equal(fromh5.x[k], table.x[k], 1e-9 * fmax(1, fabs(table.x[k])));
+            assert_double_equal(fromh5.y[k], table.y[k], 1e-9 * fmax(1e-3, fabs(table.y[k])));
+            assert_double_equal(fromh5.count[k], table.count[k], 0);
+        }
+        rp_series_free(&table);
+        rp_series_free(&fromh5);
+    }
+    rp_series none;
+    assert_int_equal(rp_read_pdf_series(dir, 4, &none), -1); /* no such ring in the file */
+    grains_histogram_free(&whole);
+    grains_histogram_free(&ring);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -423,6 +480,7 @@ int main(void)
         cmocka_unit_test(exact_bins_need_every_replica),
         cmocka_unit_test(phase_point_is_the_majority_of_replicas),
         cmocka_unit_test(planted_links_in_the_figure_folder_are_not_followed),
+        cmocka_unit_test(pdf_from_data_file_is_the_pdf_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
