@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Set up, build and reproduce the paper at reduced statistics: every figure and the
 # table of the paper's numbers beside ours, in out/reproduce/report/index.html
-# (measured 2026-12-15: 899 s for its 198 runs on 2 cores shared with a CI run;
-# finished runs are reused when repeated).
+# (198 runs, about 70 s of CPU, so about 40 s on 2 idle cores; docs/reproduce.md gives
+# the measured times; the workspace out/reproduce/workspace holds about 75 MB; finished
+# runs are reused when repeated).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

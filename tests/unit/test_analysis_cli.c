@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <hdf5.h>
 
@@ -190,6 +191,56 @@ static void test_end_to_end(void **state)
     ts_rmtree(dir);
 }
 
+/* --tables: only the tables named are written (for the whole system and every ring), an
+ * earlier analysis's copy of the others is removed, analysis.json is the same but for
+ * options.tables and files; an unknown name is bad input (exit 2, nothing written). */
+static void test_table_selection(void **state)
+{
+    (void)state;
+    const char *dir = ts_tmpdir("analysis-tables");
+    double n6r_mean = 0.0;
+    write_data(dir, 1, &n6r_mean);
+    char err[GRAINS_ERR_LEN], path[1200], args[1400];
+    assert_int_equal(grains_analyze_dir(dir, NULL, NULL, err, sizeof err), 0);
+    char *all = ts_read_file((snprintf(path, sizeof path, "%s/analysis.json", dir), path), NULL);
+    assert_non_null(all);
+    snprintf(args, sizeof args, "analyze '%s' --quiet --tables fit,n6r", dir);
+    assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
+    cJSON *j = ts_read_json(dir, "analysis.json");
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "options"), "tables")->valuestring, "fit,n6r");
+    const cJSON *files = cJSON_GetObjectItem(j, "files"), *f;
+    int nfiles = 0;
+    cJSON_ArrayForEach(f, files) {
+        const char *name = f->valuestring, *base = strncmp(name, "ring", 4) ? name : name + 6;
+        assert_true(!strcmp(base, "fit.tsv") || !strcmp(base, "n6r.tsv"));
+        ++nfiles;
+    }
+    assert_int_equal(nfiles, 1 + 4 + 1); /* fit.tsv, ring{0,1,2,4}_fit.tsv, n6r.tsv */
+    const char *gone[] = {"pdf.tsv", "ring2_pdf.tsv", "transform_folded.tsv", "local_exponent.tsv", "profiles.tsv"};
+    for (size_t k = 0; k < sizeof gone / sizeof *gone; ++k) {
+        snprintf(path, sizeof path, "%s/%s", dir, gone[k]);
+        if (ts_exists(path)) fail_msg("%s is left from the earlier analysis", gone[k]);
+    }
+    snprintf(path, sizeof path, "%s/ring2_fit.tsv", dir);
+    assert_true(ts_exists(path));
+    /* the numbers are those of the full analysis */
+    cJSON *full = cJSON_Parse(all);
+    assert_non_null(full);
+    assert_float_equal(ts_json_number(j, "alpha"), ts_json_number(full, "alpha"), 0);
+    assert_float_equal(ts_json_number(j, "n6r.mean"), ts_json_number(full, "n6r.mean"), 0);
+    cJSON_Delete(full);
+    cJSON_Delete(j);
+    free(all);
+    snprintf(args, sizeof args, "analyze '%s' --quiet --tables fit,pdfs", dir);
+    snprintf(path, sizeof path, "%s/analysis.json", dir);
+    unlink(path);
+    int rc = ts_run_cli(args, err, sizeof err);
+    if (rc != 2 || !strstr(err, "'pdfs' is not a table")) fail_msg("--tables fit,pdfs: exit %d: %s", rc, err);
+    assert_false(ts_exists(path));
+    ts_rmtree(dir);
+}
+
 /* On a real run: every sample counts every disk once in the radial profile, so the
  * profile's counts add up to n x samples exactly (a per-sample mean in their place,
  * as before, made the density errors sqrt(samples) too large); and the density
@@ -358,6 +409,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_end_to_end),
+        cmocka_unit_test(test_table_selection),
         cmocka_unit_test(test_profile_counts_of_a_run),
         cmocka_unit_test(test_missing_optional_datasets),
         cmocka_unit_test(test_bad_input),
