@@ -18,6 +18,7 @@ PKGS=(
   python3-numpy python3-h5py  # tests: data.h5 and its H5MD items read back (tests/formats/)
   python3-gsd                 # tests: trajectory.gsd read back with gsd.hoomd
   python3-ase                 # tests: snapshots.xyz read back with ase.io
+  python3-mdanalysis          # tests: trajectory.gsd and snapshots.xyz read back with MDAnalysis
   python3-matplotlib python3-pytest  # the Python package python/grains and its tests (python/README.md)
   python3-venv python3-setuptools python3-wheel  # pip install of python/ into a venv, offline (tests/install)
 )

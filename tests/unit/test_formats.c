@@ -1,7 +1,8 @@
 /* The files other tools open, read back with those tools (Debian's python3-gsd,
  * python3-h5py, python3-ase; scripts/install-deps.sh installs them) and compared
  * with data.h5 and summary.json: trajectory.gsd with gsd.hoomd, data.h5's H5MD 1.1
- * items with h5py, snapshots.xyz with ase.io, a sweep's signac layout with json.
+ * items with h5py, snapshots.xyz with ase.io, trajectory.gsd and snapshots.xyz with
+ * MDAnalysis, a sweep's signac layout with json.
  * The checks are tests/formats/check_*.py; a test is skipped, with a message, only
  * when its Python module is not installed. */
 #include "test_support.h"
@@ -106,6 +107,15 @@ static void h5md_items_present(void **state)
     python_check("check_h5md.py", r->close);
 }
 
+/* MDAnalysis (Debian's python3-mdanalysis) reads trajectory.gsd and snapshots.xyz */
+static void gsd_and_xyz_read_by_mdanalysis(void **state)
+{
+    runs *r = *state;
+    need_modules("MDAnalysis, h5py, numpy");
+    python_check("check_mdanalysis.py", r->periodic);
+    python_check("check_mdanalysis.py", r->circle);
+}
+
 static void xyz_read_by_ase(void **state)
 {
     runs *r = *state;
@@ -131,8 +141,9 @@ static void checkers_catch_mismatches(void **state)
     snprintf(cmd, sizeof cmd, "rm -rf '%s' && cp -r '%s' '%s' && cp '%s/trajectory.gsd' '%s/snapshots.xyz' '%s/'",
              mixed, r->circle, mixed, r->periodic, r->periodic, mixed);
     assert_int_equal(system(cmd), 0);
-    const char *scripts[] = {"check_gsd.py", "check_xyz_ase.py"};
-    for (int k = 0; k < 2; ++k) {
+    const char *scripts[] = {"check_gsd.py", "check_xyz_ase.py", "check_mdanalysis.py"};
+    int nscripts = system(PYTHON " -c 'import MDAnalysis' >/dev/null 2>&1") == 0 ? 3 : 2;
+    for (int k = 0; k < nscripts; ++k) {
         snprintf(cmd, sizeof cmd, PYTHON " '%s/tests/formats/%s' '%s' >/dev/null 2>&1", GRAINS_SOURCE_DIR,
                  scripts[k], mixed);
         if (system(cmd) == 0) fail_msg("%s accepted another run's file", scripts[k]);
@@ -149,6 +160,7 @@ int main(void)
         cmocka_unit_test(gsd_frames_match_data_h5),
         cmocka_unit_test(h5md_items_present),
         cmocka_unit_test(xyz_read_by_ase),
+        cmocka_unit_test(gsd_and_xyz_read_by_mdanalysis),
         cmocka_unit_test(sweep_in_signac_layout),
         cmocka_unit_test(checkers_catch_mismatches),
     };
