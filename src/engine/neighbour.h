@@ -1,25 +1,19 @@
 /* Neighbour lists for heating steps (private to the engine; neighbour.c).
  *
- * A driver that changes every velocity every dt (changes_all: uniform heating, and
- * central-disc's full-rebuild form) makes every prediction stale at every step, and only
- * pairs that can meet before the next step matter. The lists hold every pair closer than d + skin
- * (Verlet's skin; as in the neighbour-list EDMD of De Michele, Comput. Phys. Commun.
- * 2011, or Isobe, Int. J. Mod. Phys. C 1999), built from the cells and kept while the
- * two disks farthest from where they were at the build have moved less than the skin
- * together: then every pair not listed stays farther apart than d. A heating step tests the listed pairs for the interval
- * [t, t + dt] only and predicts exact cell crossings only for the disks that can leave
- * their cell in it; the calendar is updated only where a key changes (a few disks per
- * step instead of a rebuild of N keys). The lists are only an index: every prediction
+ * A driver that changes every velocity every dt (changes_all with new_velocities:
+ * uniform heating) makes every prediction stale at every step, and only pairs that can
+ * meet before the next step matter. The lists hold every pair closer than d + skin
+ * (Verlet's skin; as in the EDMD of De Michele, Comput. Phys. Commun. 2011, or Isobe,
+ * Int. J. Mod. Phys. C 1999), kept while the two disks farthest from their build
+ * positions have moved less than the skin together. A step (grains_nbr_step_fused) sets
+ * the velocities in a first pass with the energy sums, the two largest speeds and
+ * drifts and the crossing tests (exact crossings only for disks that can leave their
+ * cell before the next step); a second tests the listed pairs for [t, t + dt]; a third
+ * updates the calendar keys that changed. The lists are only an index: every prediction
  * is computed by the same expressions from the same state as the cell scans compute it,
- * and whether or when a list was built
- * never changes a trajectory (so a checkpoint need not hold them).
- *
- * Uniform heating takes the fused form of the step (grains_nbr_step_fused, driver op
- * new_velocities): one pass over the disks sets the velocities
- * (v = w - mean), the energy sums, the two largest speeds and drifts and the crossing
- * tests; a second tests the listed pairs from the build's pair array; a third updates
- * the calendar keys. The same bits as the unfused form (the driver's apply, then
- * grains_nbr_step: drivers without new_velocities). */
+ * so whether or when a list was built never changes a trajectory (a checkpoint need not
+ * hold them). A changes_all driver without new_velocities (central-disc's reference
+ * form, in the tests) has every prediction rebuilt from the cells instead. */
 #ifndef GRAINS_ENGINE_NEIGHBOUR_H
 #define GRAINS_ENGINE_NEIGHBOUR_H
 
@@ -32,8 +26,6 @@ typedef struct grains_neighbours {
     int32_t n;
     double skin;          /* listed: pairs closer than diameter + skin at the build */
     double *bx, *by;      /* every disk's position at the build */
-    int32_t *start;       /* n + 1 offsets: disk i's neighbours are list[start[i] .. start[i + 1] - 1] */
-    int32_t *list;        /* 2 * cap */
     int32_t *pi, *pj;     /* the pairs found at the build, each once (cap) */
     size_t cap;
     /* the build's disks in cell order (a counting sort by cell, index order within a
@@ -58,15 +50,14 @@ typedef struct grains_neighbours {
      * and per slot bin_id and the position bin_x, bin_y; bin_of and slot_of each disk's),
      * so the disks listed with disk i are found in the 3x3 bins around its build
      * position; relist holds the disks to re-list at a step and marked flags them.
-     * bins_valid = 0: not binned (a bin was full): full builds only. csr_stale: start
-     * and list do not hold the pairs (re-listing keeps pi, pj only): grains_nbr_step
-     * builds again, grains_nbr_predict_pairs asks the bins. */
+     * grains_nbr_predict_pairs asks the bins too. bins_valid = 0: not binned (a bin
+     * was full, or mb = 0): full builds only, and a collision turns the lists off. */
     int32_t mb;
     double bin_inv;       /* mb / L */
     int32_t *bin_count, *bin_id, *bin_of, *slot_of, *relist;
     double *bin_x, *bin_y;
     unsigned char *marked;
-    int bins_valid, csr_stale;
+    int bins_valid;
     uint64_t relisted;    /* statistics: disks re-listed one by one (tests, bench) */
     uint64_t builds;      /* statistics (tests, bench) */
     uint64_t fused_steps; /* steps taken through grains_nbr_step_fused's lists (tests) */
@@ -75,20 +66,15 @@ typedef struct grains_neighbours {
 /* 1 if heating steps of this simulation use the lists (the periodic box). */
 int grains_nbr_wanted(const grains_sim *sim);
 
-/* At a heating step, after the driver changed the velocities, with every disk's clock
- * at sim->time and sim->horizon the next step: every prediction for [time, horizon]
- * through the lists. Returns 1 (sim->nbr_active = 1) or 0 when this step must take the
- * cell path (grains_sim_repredict_all): a disk fast enough to cross its skin
- * within one step, cells too small for a skin, or out of memory. Which path a step
- * takes depends only on the physical state, never on the lists' history. */
-int grains_nbr_step(grains_sim *sim);
-
-/* grains_nbr_step, with the velocities set in its first pass (process_driver_event's
- * fused heating step, driver op new_velocities): every disk's clock brought to
- * sim->time, v_i = w_i - mean, count++ and the energy sums in index order, the same
- * bits as grains_sim_set_velocity for each disk in turn followed by grains_nbr_step;
- * the calendar keys are updated in the pass of the pair tests. The velocities are set
- * even when it returns 0 (the caller then rebuilds every prediction). */
+/* A heating step (driver op new_velocities), with every disk's clock brought to
+ * sim->time in its first pass and sim->horizon the next step: v_i = w_i - mean, count++
+ * and the energy sums in index order, the same bits as grains_sim_set_velocity for each
+ * disk in turn; then every prediction for [time, horizon] through the lists. Returns 1
+ * (sim->nbr_active = 1), or 0 when this step must take the cell path
+ * (grains_sim_repredict_all): a disk fast enough to cross its skin within one step,
+ * cells too small for a skin, or out of memory; which path a step takes depends only on
+ * the physical state, never on the lists' history. The velocities are set even when it
+ * returns 0. */
 int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean);
 
 /* After the collision of i and j in a step taken through the lists (before their new
@@ -171,8 +157,5 @@ int32_t grains_nbr_fused_pass_avx2(grains_sim *sim, fused_step *f, int32_t n, in
 /* The fused step's pair pass, four pairs at a time; returns the pairs done. */
 size_t grains_nbr_pair_pass_avx2(grains_particle *P, const int32_t *pi, const int32_t *pj, size_t np, double s,
                                  double Lsize, double now_s, double horizon_s);
-/* The fused step's calendar keys, four disks at a time; returns the disks done. */
-int32_t grains_nbr_keys_pass_avx2(grains_calendar *cal, const grains_particle *P, const grains_particle_local *loc,
-                                  int32_t n);
 
 #endif
