@@ -27,6 +27,20 @@ of the remaining differences"), from the runs of a `grains reproduce --out DIR`:
                                              q of every replica at a wall point
   scripts/fidelity_checks.py paperq          the exponents implied by the paper's own q
                                              (1.3, 0.13, 0.013 at N phi = 0.1, 8, 40)
+  scripts/fidelity_checks.py nearcluster DIR ring 0.4-0.6 at N = 350 on the way to the
+                                             cluster: q, the q-law exponent between
+                                             neighbouring points, cluster.class, alpha_1,
+                                             kurtosis, and the kurtosis that the ring's own
+                                             temperature profile would give a mixture of
+                                             Gaussians (3 <T^2>/<T>^2), at eta = 0.7 against
+                                             phi (boundary2) and at phi = 0.05 against eta
+                                             (every figure's runs there, by measure)
+
+Each check reads only the runs of the figure its cause is about (density: profile_phi,
+alpha1 and the point form of tail: boundary2, tail: boundaryexample, local: diffN,
+cluster and qlaw: collapse) when DIR/figures/<figure>/runs/*.results.tsv lists them, so a
+workspace shared by every figure (a whole `grains reproduce`, whose figures share points
+at other measures) gives the same numbers as one made by `--figure <figure>` alone.
 
 Reads DIR/workspace/*/statepoint.json, analysis.json, summary.json, data.h5,
 ring*_local_exponent.tsv, ring*_pdf.tsv and ring*_transform_folded.tsv; needs h5py and numpy (Debian's python3: /usr/bin/python3)."""
@@ -34,9 +48,28 @@ import glob, json, sys
 import numpy as np
 
 
-def runs(top, **sel):
+def figure_ids(top, figure):
+    """The run ids of FIGURE's groups (DIR/figures/FIGURE/runs/*.results.tsv), or None when
+    DIR has no such tables: a workspace shared by several figures holds runs of the same
+    point with other measures (profile_phi's eta = 0.9 at 500, boundary2's at 2000), and a
+    cause quotes the runs of its own figure."""
+    tables = glob.glob('%s/figures/%s/runs/*.results.tsv' % (top, figure))
+    if not tables:
+        return None
+    ids = set()
+    for t in tables:
+        for l in open(t):
+            if not l.startswith('id\t'):
+                ids.add(l.split('\t', 1)[0])
+    return ids
+
+
+def runs(top, figure=None, **sel):
     out = []
+    ids = figure_ids(top, figure) if figure else None
     for d in sorted(glob.glob(top + '/workspace/*/')):
+        if ids is not None and d.rstrip('/').split('/')[-1] not in ids:
+            continue
         try:
             sp = json.load(open(d + 'statepoint.json'))
             a = json.load(open(d + 'analysis.json'))
@@ -70,7 +103,7 @@ def ring_variation(edges, obs, reach, ring, cut):
 def density(top):
     import h5py
     print('run\tmeasure\tanalysis.json ring_density_variation_max\twithout 0/2/4/8 disk radii at the wall (largest over rings)')
-    for d, sp, a, s in runs(top, drive='wall', n=350, phi=0.02, eta=0.9, box='circle'):
+    for d, sp, a, s in runs(top, 'profile_phi', drive='wall', n=350, phi=0.02, eta=0.9, box='circle'):
         f = h5py.File(d + 'data.h5', 'r')
         edges, obs = f['profiles/r_edges'][:], f['profiles/observations'][:]
         r_disk = (sp['phi'] / sp['n']) ** 0.5 * sp['size']
@@ -95,7 +128,7 @@ def alpha1(top):
               ('phi=0.03', dict(phi=0.03, eta=0.7), 1.9), ('phi=0.05', dict(phi=0.05, eta=0.7), 1.7)]
     print('point (N=350, ring 0.4-0.6)\tpaper alpha_1\treplicas\tlocal 0.25-1\tfit alpha_1\tv_c\tlocal 2-3\tlocal 3-5\tfit alpha_2')
     for name, sel, paper in points:
-        rs = [r for r in runs(top, drive='wall', n=350, box='circle', **sel)]
+        rs = [r for r in runs(top, 'boundary2', drive='wall', n=350, box='circle', **sel)]
         if not rs:
             continue
         v = np.array([(local_mean(d + 'ring2_local_exponent.tsv', 0.25, 1.0), a['rings'][2]['alpha_1'], a['rings'][2]['v_c'],
@@ -106,7 +139,7 @@ def alpha1(top):
 
 def qlaw(top):
     pts = {}
-    for d, sp, a, s in runs(top, drive='wall', eta=0.8, box='circle'):
+    for d, sp, a, s in runs(top, 'collapse', drive='wall', eta=0.8, box='circle'):
         pts.setdefault((sp['n'], sp['phi']), []).append(s['q'])
     rows = sorted((n * p, np.mean(q)) for (n, p), q in pts.items())
     x, y = np.log([r[0] for r in rows]), np.log([r[1] for r in rows])
@@ -166,10 +199,10 @@ def slope(u, y, e, lo, hi):
     return -p[1], np.sqrt(cov[1, 1] * max(1.0, chi))
 
 
-def tail(top, n=350, phi=0.05, eta=0.8, rings=(2, 3, 4)):
+def tail(top, n=350, phi=0.05, eta=0.8, rings=(2, 3, 4), figure='boundaryexample'):
     windows = [(0.5, 1.2), (1.2, 2), (2, 3), (3, 4.5), (4.5, 99)]
     print('run\tring\t' + '\t'.join('slope u=%g-%g' % w for w in windows) + '\tu_max\tanalysis alpha_3, second_crossover')
-    for d, sp, a, s in runs(top, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
+    for d, sp, a, s in runs(top, figure, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
         for k in rings:
             u, y, e = merged_transform(d, k)
             cells = ['%.2f +- %.2f' % slope(u, y, e, lo, hi) for lo, hi in windows]
@@ -177,22 +210,59 @@ def tail(top, n=350, phi=0.05, eta=0.8, rings=(2, 3, 4)):
             print('%s\t%d\t%s\t%.1f\t%.2f, %s' % (d.split('/')[-2][:8], k, '\t'.join(cells), u.max(),
                                                    r.get('alpha_3', float('nan')), r.get('second_crossover')))
 
-def local(top, n, phi, eta):
+def local(top, n, phi, eta, figure='diffN'):
     windows = [(0.25, 1), (1, 2), (2, 3), (3, 4), (4, 99)]
     print('run\t' + '\t'.join('local u=%g-%g' % w for w in windows) + '\tu_max\talpha\talpha_1\talpha_2\tv_c\tq')
-    for d, sp, a, s in runs(top, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
+    for d, sp, a, s in runs(top, figure, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
         u = np.array([float(l.split('\t')[0]) for l in open(d + 'local_exponent.tsv') if not l.startswith('#')])
         print('%s\t%s\t%.1f\t%.2f\t%.2f\t%.2f\t%.2f\t%.4g' % (
             d.split('/')[-2][:8], '\t'.join('%.2f' % local_mean(d + 'local_exponent.tsv', lo, hi) for lo, hi in windows),
             u.max(), a['alpha'], a['alpha_1'], a['alpha_2'], a['v_c'], s['q']))
 
 
-def cluster(top, n, phi, eta):
+def cluster(top, n, phi, eta, figure='collapse'):
     print('run\tclass\tclustered\tlargest_fraction\tq')
-    for d, sp, a, s in runs(top, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
+    for d, sp, a, s in runs(top, figure, drive='wall', n=n, phi=phi, eta=eta, box='circle'):
         c = a.get('cluster', {})
         print('%s\t%s\t%s\t%.3f\t%.4g' % (d.split('/')[-2][:8], c.get('class'), c.get('clustered'),
                                            c.get('largest_fraction', float('nan')), s['q']))
+
+
+def ring_mixing(d, ring=2):
+    """<T^2>/<T>^2 over ring (0.2 R wide) from profiles.tsv, weights density x annulus area:
+    a mixture of Gaussians of the ring's local temperatures has kurtosis 3 times this."""
+    p = np.array([[float(x) for x in l.split('\t')] for l in open(d + 'profiles.tsv') if not l.startswith('#')])
+    m = (p[:, 2] > 0.2 * ring) & (p[:, 2] <= 0.2 * (ring + 1))
+    w, T = p[m, 3] * (p[m, 1] ** 2 - p[m, 0] ** 2), p[m, 5]
+    return (w * T * T).sum() * w.sum() / (w * T).sum() ** 2
+
+
+def nearcluster(top):
+    def cells(rs):
+        r2 = [a['rings'][2] for d, sp, a, s in rs]
+        return '%d\t%.4f\t%s\t%.2f\t%.2f\t%.2f\t%.3f' % (
+            len(rs), np.mean([s['q'] for d, sp, a, s in rs]),
+            '/'.join(sorted(set(a['cluster']['class'] for d, sp, a, s in rs))),
+            np.mean([r['alpha_1'] for r in r2]),
+            np.mean([local_mean(d + 'ring2_local_exponent.tsv', 0.25, 1.0) for d, sp, a, s in rs]),
+            np.mean([r['kurtosis_x'] for r in r2]), 3 * np.mean([ring_mixing(d) for d, sp, a, s in rs]))
+    head = 'replicas\tq\tcluster.class\tfit alpha_1\tlocal 0.25-1\tkurtosis_x\tmixture kurtosis'
+    print('boundary2, eta = 0.7 (paper alpha_1: 1.8, 1.8, 1.9, 1.7)\nphi\t' + head + '\tq-law exponent from the point before')
+    prev = None
+    for phi in (0.01, 0.02, 0.03, 0.05):
+        rs = runs(top, 'boundary2', drive='wall', n=350, box='circle', eta=0.7, phi=phi)
+        if not rs:
+            continue
+        q = np.mean([s['q'] for d, sp, a, s in rs])
+        b = '%.2f' % (np.log(q / prev[1]) / np.log(phi / prev[0])) if prev else ''
+        print('%g\t%s\t%s' % (phi, cells(rs), b))
+        prev = (phi, q)
+    print('phi = 0.05, the runs of every figure there\neta, measure\t' + head)
+    pts = {}
+    for r in runs(top, drive='wall', n=350, box='circle', phi=0.05):
+        pts.setdefault((r[1]['eta'], r[1]['measure']), []).append(r)
+    for key in sorted(pts, reverse=True):
+        print('%g, %g\t%s' % (key[0], key[1], cells(pts[key])))
 
 
 def paperq():
@@ -209,11 +279,14 @@ if __name__ == '__main__':
         {'local': local, 'cluster': cluster}[sys.argv[1]](sys.argv[2], int(sys.argv[3]), float(sys.argv[4]),
                                                           float(sys.argv[5]))
         sys.exit(0)
+    if sys.argv[1:2] == ['nearcluster'] and len(sys.argv) == 3:
+        nearcluster(sys.argv[2])
+        sys.exit(0)
     if sys.argv[1:] == ['paperq']:
         paperq()
         sys.exit(0)
     if sys.argv[1:2] == ['tail'] and len(sys.argv) == 7:
-        tail(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), (int(sys.argv[6]),))
+        tail(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), (int(sys.argv[6]),), 'boundary2')
         sys.exit(0)
     if len(sys.argv) != 3 or sys.argv[1] not in ('density', 'alpha1', 'qlaw', 'tail'):
         sys.exit(__doc__)
