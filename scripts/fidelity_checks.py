@@ -6,9 +6,12 @@ of the remaining differences"), from the runs of a `grains reproduce --out DIR`:
                                              phi = 0.02, eta = 0.9 with the wall's contact
                                              layer left out (0, 2, 4, 8 disk radii)
   scripts/fidelity_checks.py alpha1 DIR      the mean local exponent over u = 0.25-1 (the
-                                             low-velocity slope) and 2-3, 3-5 (the tail) of
-                                             ring 0.4-0.6 at the boundary2 points, beside the
-                                             two-segment fit's alpha_1, alpha_2
+                                             low-velocity slope; replica mean +- s.e., and
+                                             whether it is within the paper's reading, the
+                                             report's check local_exponent:0.25-1) and 2-3,
+                                             3-5 (the tail) of ring 0.4-0.6 at the boundary2
+                                             points and of rings 0-2 of boundaryexample,
+                                             beside the two-segment fit's alpha_1, alpha_2
   scripts/fidelity_checks.py qlaw DIR        the q-law exponent over the points with
                                              N phi <= 1, 2, 5, 10, 20, 40, all (eta = 0.8)
   scripts/fidelity_checks.py tail DIR        straight-line slopes of -ln(-ln P) of rings
@@ -125,16 +128,27 @@ def alpha1(top):
     points = [('eta=0.8', dict(phi=0.02, eta=0.8), 1.8), ('eta=0.7', dict(phi=0.02, eta=0.7), 1.8),
               ('eta=0.6', dict(phi=0.02, eta=0.6), 1.8), ('eta=0.5', dict(phi=0.02, eta=0.5), 1.8),
               ('eta=0.4', dict(phi=0.02, eta=0.4), 1.6), ('phi=0.01', dict(phi=0.01, eta=0.7), 1.8),
+              ('phi=0.02', dict(phi=0.02, eta=0.7), 1.8),
               ('phi=0.03', dict(phi=0.03, eta=0.7), 1.9), ('phi=0.05', dict(phi=0.05, eta=0.7), 1.7)]
-    print('point (N=350, ring 0.4-0.6)\tpaper alpha_1\treplicas\tlocal 0.25-1\tfit alpha_1\tv_c\tlocal 2-3\tlocal 3-5\tfit alpha_2')
-    for name, sel, paper in points:
-        rs = [r for r in runs(top, 'boundary2', drive='wall', n=350, box='circle', **sel)]
+    print('point (N=350; the report\'s check: local 0.25-1 within 2 sqrt(se^2 + 0.1^2) of the paper)\tpaper alpha_1\t'
+          'replicas\tlocal 0.25-1 +- se\twithin the reading\tfit alpha_1\tv_c\tlocal 2-3\tlocal 3-5\tfit alpha_2')
+    todo = [('boundary2 ' + name, 'boundary2', 2, sel, paper) for name, sel, paper in points]
+    todo += [('boundaryexample ring %d' % k, 'boundaryexample', k, dict(phi=0.05, eta=0.8), paper)
+             for k, paper in ((0, 1.7), (1, 1.7), (2, 1.8))]
+    for name, figure, k, sel, paper in todo:
+        rs = [r for r in runs(top, figure, drive='wall', n=350, box='circle', **sel)]
         if not rs:
             continue
-        v = np.array([(local_mean(d + 'ring2_local_exponent.tsv', 0.25, 1.0), a['rings'][2]['alpha_1'], a['rings'][2]['v_c'],
-                       local_mean(d + 'ring2_local_exponent.tsv', 2, 3), local_mean(d + 'ring2_local_exponent.tsv', 3, 5),
-                       a['rings'][2]['alpha_2']) for d, sp, a, s in rs], dtype=float)
-        print('%s\t%.1f\t%d\t%s' % (name, paper, len(v), '\t'.join('%.2f' % x for x in v.mean(0))))
+        f = 'ring%d_local_exponent.tsv' % k
+        v = np.array([(local_mean(d + f, 0.25, 1.0), a['rings'][k]['alpha_1'], a['rings'][k]['v_c'],
+                       local_mean(d + f, 2, 3), local_mean(d + f, 3, 5), a['rings'][k]['alpha_2'])
+                      for d, sp, a, s in rs], dtype=float)
+        m = v.mean(0)
+        se = v[:, 0].std(ddof=1) / np.sqrt(len(v)) if len(v) > 1 else 0.0
+        tol = 2 * np.hypot(se, 0.1)
+        print('%s\t%.1f\t%d\t%.3f +- %.3f\t%s (%+.2f, 2 sigma = %.2f)\t%s' % (
+            name, paper, len(v), m[0], se, 'yes' if abs(m[0] - paper) <= tol else 'no', m[0] - paper, tol,
+            '\t'.join('%.2f' % x for x in m[1:])))
 
 
 def qlaw(top):

@@ -410,6 +410,14 @@ const char *rp_verdict_class_name(rp_verdict_class c)
     return names[c];
 }
 
+/* Column 13, a check of the cause on the row's runs: "local_exponent:LO-HI", 0 <= LO < HI. */
+static int check_is_known(const char *check)
+{
+    double lo, hi;
+    char rest;
+    return sscanf(check, "local_exponent:%lf-%lf%c", &lo, &hi, &rest) == 2 && lo >= 0.0 && lo < hi;
+}
+
 int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
 {
     char path[RP_PATH + 32];
@@ -442,6 +450,10 @@ int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
                     snprintf(err, errlen, "%s:%d: fewer than 7 tab-separated fields (id, figure, statement, paper, "
                              "uncertainty, kind, source)", path, lineno);
                     rc = -1;
+                } else if (st->check[0] && !check_is_known(st->check)) {
+                    snprintf(err, errlen, "%s:%d: unknown check '%s' (column 13: local_exponent:LO-HI)", path, lineno,
+                             st->check);
+                    rc = -1;
                 } else if (++rows > RP_MAX_STATEMENTS) {
                     snprintf(err, errlen, "%s: more than %d statements", path, RP_MAX_STATEMENTS);
                     rc = -1;
@@ -464,9 +476,9 @@ int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
 int rp_parse_statement(char *line, rp_statement *st)
 {
     memset(st, 0, sizeof *st);
-    char *fields[12] = {0};
+    char *fields[13] = {0};
     int nf = 0;
-    for (char *p = line; nf < 12;) {
+    for (char *p = line; nf < 13;) {
         fields[nf++] = p;
         char *tab = strchr(p, '\t');
         if (!tab) break;
@@ -487,6 +499,7 @@ int rp_parse_statement(char *line, rp_statement *st)
     if (nf > 9) snprintf(st->reason, sizeof st->reason, "%s", fields[9]);
     if (nf > 10) snprintf(st->evidence, sizeof st->evidence, "%s", fields[10]);
     if (nf > 11) snprintf(st->command, sizeof st->command, "%s", fields[11]);
+    if (nf > 12) snprintf(st->check, sizeof st->check, "%s", fields[12]);
     return 0;
 }
 
@@ -927,6 +940,78 @@ static int clustered_check(rp_context *ctx, const rp_statement *x, char *out, si
     return 2 * yes > done;
 }
 
+/* The mean of the local exponent (column 7 of <object>local_exponent.tsv) over lo <= u <= hi
+ * in one run, NaN when the window holds no finite value. */
+static double window_local_exponent(const char *dir, const char *object, double lo, double hi)
+{
+    char path[RP_PATH + 96];
+    snprintf(path, sizeof path, "%s/%slocal_exponent.tsv", dir, object);
+    char *text = rp_read_text(path);
+    if (!text) return NAN;
+    double sum = 0.0;
+    int n = 0;
+    for (char *save = NULL, *l = strtok_r(text, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
+        if (l[0] == '#') continue;
+        double v[7];
+        char *p = l;
+        int k = 0;
+        for (; k < 7; ++k) {
+            char *end;
+            v[k] = strtod(p, &end);
+            if (end == p) break;
+            p = end;
+        }
+        if (k == 7 && v[0] >= lo && v[0] <= hi && isfinite(v[6])) {
+            sum += v[6];
+            ++n;
+        }
+    }
+    free(text);
+    return n ? sum / n : NAN;
+}
+
+/* Check "local_exponent:LO-HI" (column 13): the cause holds only where the row's own runs'
+ * mean local exponent over LO <= u <= HI (of the ring its source names, else the whole
+ * box), mean over replicas +- its s.e., agrees with the paper's value under the table's
+ * rule (2 sqrt(se^2 + paper_unc^2)). It is a diagnostic of the estimator's bias, the same
+ * window for every row that carries it, never our value. out says what it found. */
+static int local_exponent_check(rp_context *ctx, const rp_statement *x, char *out, size_t len)
+{
+    rp_figure *fig = find_figure(ctx, x->figure);
+    source_ref ref;
+    rp_group *g;
+    double lo, hi;
+    snprintf(out, len, "no runs to check");
+    if (sscanf(x->check, "local_exponent:%lf-%lf", &lo, &hi) != 2 || !(lo < hi)) {
+        snprintf(out, len, "unknown check '%s'", x->check);
+        return 0;
+    }
+    if (!fig || parse_source(x->source, &ref) || !(g = rp_find_group(fig, ref.group))) return 0;
+    char object[32] = "";
+    int ring;
+    if (sscanf(ref.path, "rings.%d.", &ring) == 1) snprintf(object, sizeof object, "ring%d_", ring);
+    int runs[RP_MAX_GROUP_RUNS];
+    int n = rp_select(ctx, g, ref.selector, runs, RP_MAX_GROUP_RUNS), m = 0;
+    double sum = 0.0, sum2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const rp_run *r = &ctx->runs[runs[i]];
+        if (r->state != RP_DONE) continue;
+        double v = window_local_exponent(r->dir, object, lo, hi);
+        if (!isfinite(v)) continue;
+        sum += v;
+        sum2 += v * v;
+        ++m;
+    }
+    if (!m) return 0;
+    double mean = sum / m, se = m > 1 ? sqrt(fmax(0.0, (sum2 - m * mean * mean) / (m - 1)) / m) : 0.0;
+    double paper = strtod(x->paper, NULL), tol = 2.0 * sqrt(se * se + x->paper_unc * x->paper_unc);
+    int holds = fabs(mean - paper) <= tol;
+    snprintf(out, len, "diagnostic (not our value): the mean local exponent over u = %g-%g is %.3g ± %.2g over %d "
+             "replicas against the paper's %s, %s the reading (2 σ = %.2g)", lo, hi, mean, se, m, x->paper,
+             holds ? "within" : "outside", tol);
+    return holds;
+}
+
 int rp_write_report(rp_context *ctx, char *err, size_t errlen)
 {
     char dir[RP_PATH], path[RP_PATH + 64], tmp[RP_PATH + 64];
@@ -1014,6 +1099,11 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
             char found[320];
             int holds = clustered_check(ctx, x, found, sizeof found);
             if (!holds) snprintf(why, sizeof why, "cause 'clustered', but %s", found);
+            else snprintf(detail + strlen(detail), sizeof detail - strlen(detail), "; %s", found);
+        } else if (x->cls == RP_EXPLAINED && x->check[0]) {
+            char found[320];
+            int holds = local_exponent_check(ctx, x, found, sizeof found);
+            if (!holds) snprintf(why, sizeof why, "cause '%s', but %s", x->cause, found);
             else snprintf(detail + strlen(detail), sizeof detail - strlen(detail), "; %s", found);
         }
         if (why[0]) {

@@ -212,13 +212,14 @@ int rp_cause_is_known(const char *cause);
 /* One row of presets/paper_values.tsv: id, figure, statement, paper value, its
  * uncertainty, kind, source, note, then (optional, appended columns) cause class,
  * reason (for an unexplained one: what was tried), evidence (a link or anchor) and the
- * command that reproduces the evidence. marginal: the verdict lies within one sigma of
+ * command that reproduces the evidence, and a check of the cause on the row's own runs
+ * ("local_exponent:LO-HI", report.c). marginal: the verdict lies within one sigma of
  * its threshold (2 sigma). */
 #define RP_MAX_STATEMENTS 256
 typedef struct rp_statement {
     char id[64], figure[64], statement[512], paper[64], kind[16], source[256], note[512];
     double paper_unc;
-    char cause[32], reason[1024], evidence[256], command[1024];
+    char cause[32], reason[1024], evidence[256], command[1024], check[64];
     rp_verdict_class cls;
     int marginal;
     char ours[256], method[256], verdict[1400];

@@ -592,12 +592,78 @@ static void referencing_groups_share_the_main_pool(void **state)
     ts_rmtree(tmp);
 }
 
+/* A run's local_exponent.tsv with the local exponent `alpha` at u = 0.3, 0.5, 0.9 and 9 at
+ * u = 2 (outside the window 0.25-1 of the check below). */
+static void write_local_exponent(const char *run, double alpha)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%.4000s/local_exponent.tsv", run);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "# u\tx=ln(u)\tcount\tbins_merged\ty\ty_err\talpha=-dy/dx\talpha_err\thalf_window\n");
+    const double u[] = {0.3, 0.5, 0.9, 2.0};
+    for (int k = 0; k < 4; ++k)
+        fprintf(f, "%g\t%g\t100\t1\t1\t0.1\t%g\t0.1\t6\n", u[k], log(u[k]), k < 3 ? alpha : 9.0);
+    fclose(f);
+}
+
+/* A cause with a check (column 13, local_exponent:LO-HI) holds only where the row's own
+ * runs pass it: the replicas' mean local exponent over the window, 1.5 and 1.7 (mean 1.6,
+ * s.e. 0.1), is within 2 sqrt(0.1^2 + 0.1^2) = 0.28 of a paper value of 1.8, not of 2.0;
+ * ours (alpha 1.2 and 1.3) differs from both. An unknown check is refused. */
+static void a_cause_check_decides_on_the_rows_runs(void **state)
+{
+    (void)state;
+    const char *tmp = ts_tmpdir("reproduce-check");
+    char presets[1024], out[1024], path[1200], err[4096];
+    snprintf(presets, sizeof presets, "%s/presets", tmp);
+    snprintf(out, sizeof out, "%s/out", tmp);
+    copy_presets(presets);
+    snprintf(path, sizeof path, "%s/paper_values.tsv", presets);
+    append(path, "chk_holds\tdiff_f\tcheck\t1.8\t0.1\tvalue\tmain{H=100}@analysis:alpha\t\tdefect\tthe estimator\t\t"
+                 "cmd\tlocal_exponent:0.25-1\n"
+                 "chk_fails\tdiff_f\tcheck\t2.0\t0.1\tvalue\tmain{H=100}@analysis:alpha\t\tdefect\tthe estimator\t\t"
+                 "cmd\tlocal_exponent:0.25-1\n");
+    snprintf(command, sizeof command, "reproduce --presets %s --quick --scale 0.1 --jobs 2 --quiet --out %s", presets,
+             out);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    char run0[4096], run1[4096];
+    assert_int_equal(find_run(out, 100, 0, run0, sizeof run0), 0);
+    assert_int_equal(find_run(out, 100, 1, run1, sizeof run1), 0);
+    edit_analysis(run0, 1.2, 0.01, 0.0);
+    edit_analysis(run1, 1.3, 0.01, 0.0);
+    write_local_exponent(run0, 1.5);
+    write_local_exponent(run1, 1.7);
+    assert_int_equal(ts_run_cli(command, err, sizeof err), 0);
+    const char *row = report_row(out, "chk_holds");
+    assert_non_null(row);
+    if (!strstr(row, "within the reading")) fprintf(stderr, "row '%s'\n", row);
+    assert_non_null(strstr(row, "differs, explained (defect): the estimator"));
+    assert_non_null(strstr(row, "mean local exponent over u = 0.25-1 is 1.6 ± 0.1 over 2 replicas against the "
+                                "paper's 1.8, within the reading (2 σ = 0.28)"));
+    row = report_row(out, "chk_fails");
+    assert_non_null(row);
+    if (!strstr(row, "outside the reading")) fprintf(stderr, "row '%s'\n", row);
+    assert_non_null(strstr(row, "differs, unexplained: cause 'defect', but diagnostic (not our value): the mean local "
+                                "exponent over u = 0.25-1 is 1.6 ± 0.1 over 2 replicas against the paper's 2.0, "
+                                "outside the reading"));
+    assert_non_null(strstr(row, "\tdiffers, unexplained\tdefect\t"));
+    check_counts(out);
+    ts_rmtree(out);
+    copy_presets(presets);
+    append(path, "chk_bad\tdiff_f\tcheck\t1.8\t0.1\tvalue\tmain{H=100}@analysis:alpha\t\tdefect\tr\t\tcmd\t"
+                 "local_exponent:1-0.5\n");
+    refused_before_running(presets, out, "paper_values.tsv:", "unknown check 'local_exponent:1-0.5'");
+    ts_rmtree(tmp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(end_to_end_and_values_from_runs),
         cmocka_unit_test(bad_input_exits_2_and_writes_nothing),
         cmocka_unit_test(bad_presets_are_refused_before_running),
+        cmocka_unit_test(a_cause_check_decides_on_the_rows_runs),
         cmocka_unit_test(list_names_every_figure),
         cmocka_unit_test(referencing_groups_share_the_main_pool),
     };
