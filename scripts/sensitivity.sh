@@ -8,6 +8,9 @@
 # report never explains a row by another reading.
 #   scripts/sensitivity.sh [quick|full] [BUILD_DIR] [WORK_DIR] [READING ...]
 # Defaults: quick, build, a temporary folder (removed), every reading. JOBS=2 by default.
+# A WORK_DIR kept from an earlier call reuses its finished runs (only the reports are made
+# again), and WORK_DIR/out-<reading> may be a link to a finished `grains reproduce --out`
+# of the presets themselves (its report is rewritten for the wall figures only).
 set -eu
 which=${1:-quick}
 build=${2:-build}
@@ -27,7 +30,9 @@ for d in presets/*/; do
 done
 out=docs/data/sensitivity_$which.tsv
 tmp=$out.tmp
-printf '# scripts/sensitivity.sh %s: reading, id, ours, class (figures:%s)\n' "$which" "$figures" > "$tmp"
+rev=$("$grains" --version 2>/dev/null | head -n 1)
+printf '# scripts/sensitivity.sh %s, readings %s, %s: reading, id, ours, class (figures:%s)\n' \
+    "$which" "$(echo $readings)" "$rev" "$figures" > "$tmp"
 for k in $readings; do
     p=$work/presets-$k
     rm -rf "$p"

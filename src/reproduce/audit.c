@@ -142,8 +142,9 @@ static void field(const char *line, int col, char *out, size_t len)
     snprintf(out, len, "%.*s", (int)n, line);
 }
 
-/* docs/data/sensitivity_<which>.tsv (scripts/sensitivity.sh): rows reading, id, ours,
- * class; shown as statements x readings, the presets' reading first. */
+/* docs/data/sensitivity_<which>.tsv (scripts/sensitivity.sh quick|full): rows reading, id,
+ * ours, class; shown as statements x readings, the presets' reading first; its first
+ * comment line (which readings were run, from which build) is shown above it. */
 static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which, const char *reading)
 {
     char path[RP_PATH + 96];
@@ -176,7 +177,15 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
     }
     fprintf(f, "<h3>%s run</h3>\n<p><small>from <code>", which);
     html(f, path);
-    fprintf(f, "</code></small></p>\n<table><tr><th>statement</th>");
+    fprintf(f, "</code>");
+    if (text[0] == '#') {
+        fprintf(f, ": ");
+        size_t n = strcspn(text + 1, "\n");
+        char head[512];
+        snprintf(head, sizeof head, "%.*s", (int)(n < sizeof head ? n : sizeof head - 1), text + 1);
+        html(f, head);
+    }
+    fprintf(f, "</small></p>\n<table><tr><th>statement</th>");
     int count[MAXR] = {0};
     for (int k = 0; k < nr; ++k) {
         fprintf(f, "<th>");
@@ -224,4 +233,5 @@ void rp_sensitivity_section(const rp_context *ctx, FILE *f)
                "the reading and are not repeated. The vector readings have no steady state (their tangential kicks "
                "random-walk the angular momentum): their values depend on the run length.</p>\n");
     sensitivity_table(ctx, f, "quick", reading);
+    sensitivity_table(ctx, f, "full", reading);
 }
