@@ -31,7 +31,12 @@ equilibrate = 100
 replicas = 4
 quick.replicas = 2
 measure = 7500
-quick.measure = 2000
+# quick: the full run's replicas 0 and 1. The alpha_1 rows' estimator depends on the run
+# length (the fitted range grows with it): at 2000 collisions per particle the two-regime
+# alpha_1 of ring 0.4-0.6 is 0.02-0.07 lower than at 7500 (eta = 0.6: 1.57 against 1.64),
+# so a quick run of 2000 judged them on shorter runs than the full run's. profile_phi
+# shares these points (phi = 0.02) and keeps the same measure so the runs are shared.
+quick.measure = 7500
 n = 350
 phi = 0.02
 eta = 0.9, 0.8, 0.7, 0.6, 0.5, 0.4
