@@ -1,56 +1,38 @@
 /* Neighbour lists for heating steps: see neighbour.h.
  *
- * Why no collision is missed. A pair not in the list was farther apart than d + skin
- * at the build. A disk moves on straight segments between its velocity changes, and the
- * distance from its build position is convex along a segment, so it is largest at the
- * segment's ends: the step start, a collision, the horizon. Those ends are measured (the
- * step start and the horizon in grains_nbr_step, the new segment's end at each
- * collision in grains_nbr_collided) and the two largest kept, drift1 + drift2 < skin, so
- * until the horizon every pair not listed stays farther apart than d + skin - drift1 -
- * drift2 > d. Listed pairs are tested at
- * the step for [t, horizon] and again whenever one of the two changes velocity (its
- * prediction against all its neighbours), which is the scan invariant of scan_cells
- * (predict.c) with the list in place of the 3x3 cells, so the calendar always holds a key no
- * later than the next collision. Cell crossings are still events (the cell list stays
- * exact for its other readers and for the cell path), but they scan nothing.
- * Turning the lists off within a step (grains_nbr_collided) is safe: until then every
- * pair that can meet before the horizon was tested, and from then on the cell
- * path scans the 3x3 cells at every velocity change and the new row at every crossing.
- *
- * The same bits as the cell scans: a pair is tested with scan_pair_time_early from
- * the same state, the periodic image chosen as the minimum image of the difference
- * (for a pair in neighbouring cells the image shift the cell wrap gives, +-L or 0).
- * Which step takes which path depends only on the speeds (the two largest |v| dt against
- * the skin), so
- * the trajectory never depends on when the lists were built. At a collision the two
- * largest speeds are a bound, not a scan: the two largest at the step and every velocity
- * a collision gave since (the other disks' speeds are unchanged between), tested in
- * test_neighbour_lists.c never to fall below the true two.
- *
- * Re-listing (the fused step). Each disk i keeps its own build
- * position b_i (bx, by), set when it was last listed, and the lists hold exactly the
- * pairs with |b_i - b_j| < d + skin (minimum image), whatever the times the two were
- * listed at: a full build lists every disk at once (b_i its position then); re-listing
- * disk i moves b_i, drops every pair of i and lists i against every other disk's b_j
- * (from bins of the build positions: the 3x3 bins of width >= d + skin around b_i hold
- * every b_j within d + skin of it). b_i may be any point: let e_i(t) = |r_i(t) - b_i|.
- * A pair not listed has |b_i - b_j| >= d + skin (it was tested with the two b's it has
- * now: at the last full build, or when the later of the two was re-listed), so
+ * Why no collision is missed. Each disk i has a build position b_i (bx, by: where it
+ * was when last listed) and the lists hold exactly the pairs with |b_i - b_j| < d + skin
+ * (minimum image): a full build lists every disk at once; re-listing disk i moves b_i,
+ * drops i's pairs and lists i against every b_j in the 3x3 bins (width >= d + skin)
+ * around b_i. With e_i(t) = |r_i(t) - b_i|, a pair not listed has
  *   |r_i(t) - r_j(t)| >= |b_i - b_j| - e_i(t) - e_j(t) >= d + skin - e_i(t) - e_j(t),
- * and it stays farther apart than d while e_i + e_j < skin, which holds for every pair
- * if the two largest e's to the horizon sum below the skin: the full builds' test,
- * drift1 + drift2 < skin, each e bounded as there (convex along a segment: the
- * largest at its ends, measured). At a step the first pass puts on the list every disk
- * whose e (now or at the horizon) reached skin / 2 (NBR_RELIST); relist gives each a
- * new b_i, NBR_AHEAD skin / 2 ahead of it along its velocity (so that it moves about
- * 1.9 skin / 2 before it is re-listed again instead of skin / 2; wrapped into the
- * box), measures its e now and at the horizon from there and keeps the two largest
- * with the others' (all below skin / 2): if they reach the skin, a full build. The
- * collisions' test is unchanged (a full build when it fails). The lists hold a
- * superset of the pairs that can meet, as before, so every prediction is the same
- * (only the order of the pair tests differs: exact ties of two contact times); a
- * disk is re-listed at about |v| / (1.9 (v1 + v2) / 2) of the full builds' rate
- * (uniform_phi: 19 disks a step instead of 125). */
+ * so it stays farther apart than d while the two largest e's sum below the skin
+ * (drift1 + drift2 < skin). e_i is convex along a straight segment, so it is largest at
+ * the segment's ends (the step start, a collision, the horizon), and those ends are
+ * measured: at the step in grains_nbr_step_fused, at each collision for the new
+ * segments in grains_nbr_collided. Listed pairs are tested at the step for [t, horizon]
+ * and again whenever one of the two changes velocity: the scan invariant of scan_cells
+ * (predict.c) with the list for the 3x3 cells, so the calendar always holds a key no
+ * later than the next collision. Crossings stay events (the cell list stays exact) but
+ * scan nothing. Turning the lists off within a step is safe: until then every pair that
+ * can meet before the horizon was tested, and from then on the cell path scans the 3x3
+ * cells at every velocity change and the new row at every crossing.
+ *
+ * The same bits as the cell scans: a pair is tested with scan_pair_time_early from the
+ * same state, the image the minimum image of the difference (for a pair in neighbouring
+ * cells the shift the cell wrap gives). Which path a step takes depends only on the
+ * speeds (the two largest |v| dt against the skin), never on when the lists were
+ * built. At a collision the two largest speeds are a bound (the two at the step and
+ * every velocity a collision gave since), checked by test_neighbour_lists.c.
+ *
+ * Re-listing: the first pass of a step puts on the list every disk whose e (now or at
+ * the horizon) reached skin / 2 (NBR_RELIST); relist gives each a new b_i NBR_AHEAD
+ * skin / 2 ahead along its velocity (so it moves about 1.9 skin / 2 before the next
+ * re-listing), measures its e from there and keeps the two largest with the others'
+ * (all below skin / 2); if they reach the skin, a full build. The lists hold a superset
+ * of the pairs that can meet, so every prediction is the same (only exact ties of two
+ * contact times could see the order of the tests); uniform_phi re-lists 19 disks a step
+ * instead of building 125. */
 #include "neighbour.h"
 
 #include <float.h>
@@ -84,8 +66,6 @@ void grains_nbr_free(grains_sim *sim)
     if (!nb) return;
     free(nb->bx);
     free(nb->by);
-    free(nb->start);
-    free(nb->list);
     free(nb->pi);
     free(nb->pj);
     free(nb->sorted);
@@ -110,8 +90,8 @@ size_t grains_nbr_bytes(const grains_sim *sim)
     const grains_neighbours *nb = sim->nbr;
     if (!nb) return 0;
     const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + ((size_t)nb->n * 2 + 1) * sizeof(int32_t) +
-           nb->cap * 4 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t) +
+    return sizeof *nb + (size_t)nb->n * 4 * sizeof(double) + (size_t)nb->n * sizeof(int32_t) +
+           nb->cap * 2 * sizeof(int32_t) + (2 * cells + 1) * sizeof(int32_t) +
            (size_t)nb->mb * (size_t)nb->mb * (sizeof(int32_t) + NBR_BIN_SLOTS * (sizeof(int32_t) + 2 * sizeof(double))) +
            (size_t)nb->n * (4 * sizeof(int32_t) + 1);
 }
@@ -129,8 +109,6 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->cap = (size_t)sim->n + 16;
     nb->bx = malloc((size_t)sim->n * sizeof *nb->bx);
     nb->by = malloc((size_t)sim->n * sizeof *nb->by);
-    nb->start = malloc(((size_t)sim->n + 1) * sizeof *nb->start);
-    nb->list = malloc(2 * nb->cap * sizeof *nb->list);
     nb->pi = malloc(nb->cap * sizeof *nb->pi);
     nb->pj = malloc(nb->cap * sizeof *nb->pj);
     const size_t cells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
@@ -155,7 +133,7 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     nb->slot_of = malloc((size_t)sim->n * sizeof *nb->slot_of);
     nb->relist = malloc(((size_t)sim->n + 4) * sizeof *nb->relist); /* (+4: fused_pass_avx2 stores four at once) */
     nb->marked = calloc((size_t)sim->n, 1);
-    if (!nb->bx || !nb->by || !nb->start || !nb->list || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
+    if (!nb->bx || !nb->by || !nb->pi || !nb->pj || !nb->sorted || !nb->cell_start ||
         !nb->cursor || !nb->sx || !nb->sy || !nb->bin_count || !nb->bin_id || !nb->bin_x || !nb->bin_y ||
         !nb->bin_of || !nb->slot_of || !nb->relist || !nb->marked) {
         grains_nbr_free(sim);
@@ -164,7 +142,7 @@ static grains_neighbours *nbr_get(grains_sim *sim)
     return nb;
 }
 
-/* room for `need` pairs (the pair and list arrays grown together) */
+/* room for `need` pairs */
 int grains_nbr_reserve_pairs(grains_neighbours *nb, size_t need)
 {
     if (need <= nb->cap) return 0;
@@ -173,9 +151,7 @@ int grains_nbr_reserve_pairs(grains_neighbours *nb, size_t need)
     if (pi) nb->pi = pi;
     int32_t *pj = realloc(nb->pj, cap * sizeof *pj);
     if (pj) nb->pj = pj;
-    int32_t *list = realloc(nb->list, 2 * cap * sizeof *list);
-    if (list) nb->list = list;
-    if (!pi || !pj || !list) return -1;
+    if (!pi || !pj) return -1;
     nb->cap = cap;
     return 0;
 }
@@ -299,21 +275,7 @@ static int build(grains_sim *sim, grains_neighbours *nb)
             }
         }
     }
-    /* both directions, grouped by disk (a counting sort) */
-    int32_t *start = nb->start;
-    memset(start, 0, ((size_t)n + 1) * sizeof *start);
-    for (size_t q = 0; q < np; ++q) { start[nb->pi[q] + 1]++; start[nb->pj[q] + 1]++; }
-    for (int32_t i = 0; i < n; ++i) start[i + 1] += start[i];
-    for (size_t q = np; q-- > 0;) {
-        int32_t i = nb->pi[q], j = nb->pj[q];
-        nb->list[--start[i + 1]] = j;
-        nb->list[--start[j + 1]] = i;
-    }
-    /* start[i + 1] now points at disk i's first entry: shift back to offsets */
-    for (int32_t i = 0; i < n; ++i) start[i] = start[i + 1];
-    start[n] = (int32_t)(2 * np);
     nb->np = np;
-    nb->csr_stale = 0;
     nb->bins_valid = 0;
     if (nb->mb) grains_nbr_bins_rebuild(sim, nb);
     reach_to_horizon(sim, nb, &nb->drift1, &nb->drift2);
@@ -394,98 +356,14 @@ static inline double drift_sq(const grains_sim *sim, const grains_neighbours *nb
 
 
 
-int grains_nbr_step(grains_sim *sim)
-{
-    sim->nbr_active = 0;
-    if (!grains_nbr_wanted(sim) || !(sim->horizon < INFINITY)) return 0;
-    grains_neighbours *nb = nbr_get(sim);
-    if (!nb || !(nb->skin >= NBR_SKIN_MIN * sim->diameter)) return 0;
-    grains_particle *P = sim->p;
-    const int32_t n = sim->n;
-    const double now = sim->time, horizon = sim->horizon, dt = horizon - now;
-    const double skin = grains_nbr_usable_skin(nb);
-    if (nb->csr_stale) nb->valid = 0; /* re-listed by the fused form: start, list out of date */
-    /* one pass: the two largest speeds, the two largest drifts (from the build position
-     * now and at the horizon, no wrap between the two) */
-    double v1 = 0.0, v2 = 0.0, a1 = 0.0, a2 = 0.0;
-    const double L = sim->size;
-    const double *bx = nb->bx, *by = nb->by;
-    for (int32_t i = 0; i < n; ++i) {
-        const double vx = P[i].vx, vy = P[i].vy, dtp = now - P[i].t;
-        keep_two_largest(vx * vx + vy * vy, &v1, &v2);
-        double ex = grains_minimum_image(P[i].x + vx * dtp - bx[i], L);
-        double ey = grains_minimum_image(P[i].y + vy * dtp - by[i], L);
-        double s0 = ex * ex + ey * ey;
-        ex += vx * dt;
-        ey += vy * dt;
-        double s1 = ex * ex + ey * ey;
-        keep_two_largest(s0 > s1 ? s0 : s1, &a1, &a2);
-    }
-    speeds_at_step(nb, v1, v2);
-    /* the path taken depends on the speeds only: can a list built now last to the horizon? */
-    if (!((sqrt(v1) + sqrt(v2)) * dt < skin)) return 0;
-    if (nb->valid) {
-        nb->drift1 = sqrt(a1);
-        nb->drift2 = sqrt(a2);
-        if (!(nb->drift1 + nb->drift2 < skin)) nb->valid = 0;
-    }
-    if (!nb->valid && build(sim, nb) != 0) return 0;
-
-    /* pair predictions: each listed pair once, both disks keep it (times are symmetric
-     * to the bit), as scan_half_sparse */
-    for (int32_t i = 0; i < n; ++i) {
-        P[i].pair_time = INFINITY;
-        P[i].partner = -1;
-    }
-    const int32_t *start = nb->start, *list = nb->list;
-    for (int32_t i = 0; i < n; ++i) {
-        if (start[i] == start[i + 1]) continue;
-        pair_scan ps = scan_of(sim, i);
-        for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-            int32_t j = list[k];
-            if (j < i) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
-            if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
-        }
-    }
-    /* cell crossings: only a disk whose straight path to the horizon leaves its cell's
-     * interior (less a margin for round-off) can cross one before the horizon; the others'
-     * next crossing is beyond it (as predict_local would find) */
-    const int32_t m = sim->cells_per_side;
-    const double w = sim->cell_width, margin = 1e-9 * w;
-    const double dt_far = dt * (1.0 + 1e-9) + 4.0 * DBL_EPSILON * fabs(horizon);
-    grains_calendar *cal = &sim->calendar;
-    for (int32_t i = 0; i < n; ++i) {
-        grains_particle *p = &P[i];
-        grains_particle_local *l = &sim->loc[i];
-        int32_t c = l->cell, cy = c / m, cx = c - cy * m;
-        double lo_x = sim->cell_origin + cx * w, lo_y = sim->cell_origin + cy * w;
-        double dtp = now - p->t;
-        double x0 = p->x + p->vx * dtp, y0 = p->y + p->vy * dtp;
-        double x1 = x0 + p->vx * dt_far, y1 = y0 + p->vy * dt_far;
-        double xa = x0 < x1 ? x0 : x1, xb = x0 < x1 ? x1 : x0;
-        double ya = y0 < y1 ? y0 : y1, yb = y0 < y1 ? y1 : y0;
-        int inside = (xa > lo_x + margin) & (xb < lo_x + w - margin) & (ya > lo_y + margin) & (yb < lo_y + w - margin);
-        if (inside) {
-            l->local_time = INFINITY;
-            l->local_kind = GRAINS_LOCAL_NONE;
-        } else grains_engine_predict_local(sim, i, cx, cy);
-        double key = p->pair_time < l->local_time ? p->pair_time : l->local_time;
-        if (key != cal->key[i]) grains_calendar_update(cal, i, key);
-    }
-    sim->nbr_active = 1;
-    return 1;
-}
-
 /* The fused step's first pass over disk i: its clock brought to now (as
  * process_driver_event's advance), its velocity set (as grains_sim_set_velocity: that
  * call's own advance is by 0, no change), its energy terms added in index order, its
  * speed and (with_drift) its drift from the build position now and at the horizon
  * kept; its pair prediction reset and its next cell crossing predicted up to the
- * horizon (grains_nbr_step's crossing test: predict_local only where the straight path
- * to the horizon leaves the cell's interior less a margin, a conservative test: any
- * other disk's crossing is beyond the horizon, where predict_local finds none). Inlined
+ * horizon (predict_local only where the straight path to the horizon leaves the
+ * cell's interior less a margin, a conservative test: any other disk's crossing is
+ * beyond the horizon, where predict_local finds none). Inlined
  * into three loops (with and without the drift: the build positions are not read before
  * the first build; with_drift = 2, re-listing: a disk whose drift reached f->relist2 is
  * put on f->relist and no drift kept for it: relist measures it from its new build
@@ -597,7 +475,7 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
     }
     if (!nb->valid && build(sim, nb) != 0) return 0;
     /* pass 2: the listed pairs, each once, in the order of the build; both disks keep
-     * the result (as grains_nbr_step; only exact ties could tell the orders apart) */
+     * the result (only exact ties could tell the orders of the pair tests apart) */
     const size_t np = nb->np;
     const int32_t *pi = nb->pi, *pj = nb->pj;
     const double s = sim->diameter, horizon = sim->horizon;
@@ -608,10 +486,10 @@ int grains_nbr_step_fused(grains_sim *sim, const double *w, grains_vec2 mean)
         if (t < P[i].pair_time) { P[i].pair_time = t; P[i].partner = j; P[i].partner_count = P[j].count; }
         if (t < P[j].pair_time) { P[j].pair_time = t; P[j].partner = i; P[j].partner_count = P[i].count; }
     }
-    /* the keys, in index order as grains_nbr_step updates them */
+    /* the keys, in index order */
     grains_calendar *cal = &sim->calendar;
     const grains_particle_local *loc = sim->loc;
-    for (int32_t i = grains_cpu_avx2() ? grains_nbr_keys_pass_avx2(cal, P, loc, n) : 0; i < n; ++i) {
+    for (int32_t i = 0; i < n; ++i) {
         double local = loc[i].local_time;
         double key = P[i].pair_time < local ? P[i].pair_time : local;
         if (key != cal->key[i]) grains_calendar_update(cal, i, key);
@@ -652,31 +530,24 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
 {
     grains_neighbours *nb = nbr_get(sim);
     /* not built in this process (a resumed checkpoint): build now; it lasts to the
-     * horizon (the speeds were checked at the step and at every collision since) */
-    if (!nb || (!nb->valid && build(sim, nb) != 0)) {
+     * horizon (the speeds were checked at the step and at every collision since). i's
+     * listed pairs are the disks of the 3x3 bins around its build position that pass
+     * the listing test; without bins (a bin full, or too many bins), the cell path for
+     * the rest of the step */
+    if (!nb || (!nb->valid && build(sim, nb) != 0) || !nb->bins_valid) {
         sim->nbr_active = 0;
         return 0;
     }
     pair_scan ps = scan_of(sim, i);
-    if (nb->csr_stale) {
-        /* re-listed (only pi, pj kept): i's listed pairs are the disks of the 3x3 bins
-         * around its build position that pass the listing test */
-        const double reach = sim->diameter + nb->skin;
-        int32_t found[9 * NBR_BIN_SLOTS];
-        const int32_t nf = grains_nbr_bins_query(sim, nb, i, reach * reach, found);
-        for (int32_t f = 0; f < nf; ++f) {
-            const int32_t j = found[f];
-            if (j == exclude) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-        }
-    } else
-        for (int32_t k = nb->start[i]; k < nb->start[i + 1]; ++k) {
-            int32_t j = nb->list[k];
-            if (j == exclude) continue;
-            double t = pair_time(sim, &ps, j);
-            if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-        }
+    const double reach = sim->diameter + nb->skin;
+    int32_t found[9 * NBR_BIN_SLOTS];
+    const int32_t nf = grains_nbr_bins_query(sim, nb, i, reach * reach, found);
+    for (int32_t f = 0; f < nf; ++f) {
+        const int32_t j = found[f];
+        if (j == exclude) continue;
+        double t = pair_time(sim, &ps, j);
+        if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
+    }
     grains_particle *a = &sim->p[i];
     if (ps.best_j >= 0) {
         a->pair_time = ps.best;
@@ -685,5 +556,3 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
     }
     return 1;
 }
-
-
