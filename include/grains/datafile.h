@@ -37,6 +37,7 @@
 #define GRAINS_DF_VELOCITY_HISTOGRAM "velocity/histogram"
 /* c_x = v_x / sqrt(T(t)), each sample scaled by its own temperature (observers.h) */
 #define GRAINS_DF_VELOCITY_SCALED "velocity/scaled_histogram"
+#define GRAINS_DF_VELOCITY_SPEED "velocity/speed_histogram" /* c = |v| / sqrt(2 T(t)) */
 /* attribute of velocity/histogram: the variance of its kurtosis from blocking (blocking.h)
  * over the variance its counts would give as independent values; the factor by which
  * the histogram's counting errors are too small (NaN: the run had too few samples) */
@@ -67,6 +68,7 @@
 /* snapshot observer: every frame, and the final state alone (attributes on snapshot/x) */
 #define GRAINS_DF_SNAPSHOTS_TIME "snapshots/time"
 #define GRAINS_DF_SNAPSHOTS_STATE "snapshots/state"
+#define GRAINS_DF_SNAPSHOTS_IMAGE "snapshots/image" /* [frames][2n] int32: image_x, image_y blocks */
 #define GRAINS_DF_SNAPSHOT_X "snapshot/x"
 #define GRAINS_DF_SNAPSHOT_Y "snapshot/y"
 #define GRAINS_DF_SNAPSHOT_VX "snapshot/vx"
@@ -77,6 +79,9 @@
 /* free-flight observer: histogram of the time between successive collisions of a disk
  * (both partners), with the totals behind the per-disk collision frequency */
 #define GRAINS_DF_FREE_FLIGHT_HISTOGRAM "free_flight/histogram"
+/* the mean-squared displacement (msd.h): lags and the mean MSD over the segments */
+#define GRAINS_DF_MSD_LAG "msd/lag"
+#define GRAINS_DF_MSD_VALUE "msd/value"
 #define GRAINS_DF_ATTR_MEAN_FREE_TIME_SCALE "time_scale"  /* the bins' unit: Enskog mean free time */
 #define GRAINS_DF_ATTR_DISK_COLLISIONS "disk_collisions"  /* collisions counted per disk (2 per collision) */
 #define GRAINS_DF_ATTR_DISKS "disks"
