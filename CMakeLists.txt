@@ -170,6 +170,20 @@ add_test(NAME test_bench_events COMMAND ${CMAKE_SOURCE_DIR}/tests/check_bench_ev
 set_tests_properties(test_bench_events PROPERTIES LABELS unit TIMEOUT 600)
 
 # ---- fuzz targets (fuzz/, GRAINS_FUZZ=ON; scripts/fuzz.sh runs them) ---------
+# Outside the fuzz build, the targets whose seeds follow a file layout (checkpoints,
+# data.h5) are replayed on their committed seeds by the unit suite, each seed required
+# to pass its reader (fuzz/replay_main.c): a layout change that leaves the seeds stale
+# fails here instead of silently stopping every mutation at the first check.
+if(NOT GRAINS_FUZZ)
+  foreach(name checkpoint analyze)
+    add_executable(fuzz_replay_${name} fuzz/fuzz_${name}.c fuzz/replay_main.c)
+    grains_library_for(${CMAKE_SOURCE_DIR}/fuzz/fuzz_${name}.c lib)
+    target_link_libraries(fuzz_replay_${name} PRIVATE ${lib})
+    add_test(NAME test_fuzz_seeds_${name} COMMAND fuzz_replay_${name} ${CMAKE_SOURCE_DIR}/fuzz/corpus/${name})
+    set_tests_properties(test_fuzz_seeds_${name} PROPERTIES LABELS unit TIMEOUT 300
+      ENVIRONMENT "${GRAINS_TEST_ENV};GRAINS_FUZZ_SEEDS=1")
+  endforeach()
+endif()
 # One per reader of user input; docs/fuzzing.md lists what each one feeds.
 if(GRAINS_FUZZ)
   set(GRAINS_FUZZ_TARGETS config spec preset checkpoint analyze aggregate values)

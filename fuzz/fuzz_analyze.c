@@ -7,7 +7,7 @@
  *    GRAINS_FUZZ_ANY_HDF5=1 in the environment runs every input, to look for those.
  *  - anything else: a recipe for a well-formed file whose contents are the input's
  *    bytes (histogram sizes, attributes, counts, profile arrays), since HDF5's checksums
- *    keep raw mutation away from the attributes. */
+ *    keep raw mutation away from the attributes (fuzz/make_seeds.c writes two). */
 #include "fuzz_common.h"
 
 #include <math.h>
@@ -31,24 +31,33 @@ static void take(recipe *r, void *out, size_t bytes)
     r->at += n;
 }
 
-/* A histogram dataset with every attribute grains_h5_read_histogram reads, each a
- * double from the input (NaN, infinities, negatives and all). */
+/* A histogram dataset with every attribute grains_h5_read_histogram reads. Each
+ * attribute is preceded by a flag byte: odd, its value is the next 8 bytes of the input
+ * (NaN, infinities, negatives, a size or count that disagrees with the data); even, the
+ * value a run would write for these counts (lo = -6, hi = 6, nbins and n from the data,
+ * no underflow or overflow, moments of a unit Gaussian), so that a mutation can reach
+ * the analysis behind the reader's checks. */
 static void write_histogram(hid_t f, const char *path, recipe *r)
 {
     size_t nbins = take_byte(r);
-    uint64_t *counts = calloc(nbins ? nbins : 1, sizeof *counts);
+    uint64_t *counts = calloc(nbins ? nbins : 1, sizeof *counts), total = 0;
     if (!counts) abort();
-    for (size_t k = 0; k < nbins; ++k) take(r, &counts[k], take_byte(r) & 1 ? 8 : 2);
+    for (size_t k = 0; k < nbins; ++k) {
+        take(r, &counts[k], take_byte(r) & 1 ? 8 : 2);
+        total += counts[k];
+    }
     grains_h5_write_u64s(f, path, counts, nbins);
     free(counts);
     hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
     if (ds < 0) return;
-    static const char *const attrs[] = {GRAINS_DF_HIST_LO, GRAINS_DF_HIST_HI, GRAINS_DF_HIST_UNDERFLOW,
-                                        GRAINS_DF_HIST_OVERFLOW, GRAINS_DF_HIST_N, GRAINS_DF_HIST_SUM1,
-                                        GRAINS_DF_HIST_SUM2, GRAINS_DF_HIST_SUM4};
+    static const char *const attrs[] = {GRAINS_DF_HIST_LO, GRAINS_DF_HIST_HI, GRAINS_DF_HIST_NBINS,
+                                        GRAINS_DF_HIST_UNDERFLOW, GRAINS_DF_HIST_OVERFLOW, GRAINS_DF_HIST_N,
+                                        GRAINS_DF_HIST_SUM1, GRAINS_DF_HIST_SUM2, GRAINS_DF_HIST_SUM4};
+    const double t = (double)total;
+    const double as_written[] = {-6.0, 6.0, (double)nbins, 0.0, 0.0, t, 0.0, t, 3.0 * t};
     for (size_t a = 0; a < sizeof attrs / sizeof *attrs; ++a) {
-        double v;
-        take(r, &v, sizeof v);
+        double v = as_written[a];
+        if (take_byte(r) & 1) take(r, &v, sizeof v);
         grains_h5_set_attr_double(ds, attrs[a], v);
     }
     H5Dclose(ds);
@@ -85,10 +94,12 @@ static void write_recipe(const char *path, const uint8_t *data, size_t size)
     }
     if (present & 128) write_histogram(f, GRAINS_DF_NEIGHBOURS_N6R, &r);
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
-    double v;
-    take(&r, &v, sizeof v);
+    /* as the histograms' attributes: a flag byte, then (odd) the value from the input */
+    double v = 10.0;
+    if (take_byte(&r) & 1) take(&r, &v, sizeof v);
     grains_h5_set_attr_double(root, "size", v); /* read back into analysis.json's "source" */
-    take(&r, &v, sizeof v);
+    v = 20.0;
+    if (take_byte(&r) & 1) take(&r, &v, sizeof v);
     grains_h5_set_attr_double(root, "n", v);
     H5Gclose(root);
     char err[512];
@@ -104,12 +115,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_write_file(dir, "data.h5", data, size);
         static int any = -1;
         if (any < 0) any = getenv("GRAINS_FUZZ_ANY_HDF5") && !strcmp(getenv("GRAINS_FUZZ_ANY_HDF5"), "1");
-        if (!any && !grains_h5_has_checksums(path)) return 0;
+        if (!any && !grains_h5_has_checksums(path)) {
+            fuzz_seed_refused("grains_h5_has_checksums", 2, "an old-format HDF5 file");
+            return 0;
+        }
     } else {
         write_recipe(path, data, size);
     }
     char err[GRAINS_ERR_LEN];
     int rc = grains_analyze_dir(dir, NULL, NULL, err, sizeof err);
     if (rc < 0 || rc > 2) abort();
+    if (rc) fuzz_seed_refused("grains_analyze_dir", rc, err);
     return 0;
 }

@@ -116,5 +116,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int rc = grains_run_resume(dir, &opt, err, sizeof err);
     if (rc < 0 || rc > 3) abort(); /* documented statuses only */
     if (getenv("GRAINS_FUZZ_VERBOSE")) fprintf(stderr, "resume: exit %d: %s\n", rc, rc ? err : "");
+    if (rc != 3) fuzz_seed_refused("grains_run_resume", rc, rc ? err : "(no stop)");
     return 0;
 }

@@ -27,7 +27,7 @@ static inline void fuzz_remove_tree(const char *path, int remove_root)
         while ((e = readdir(d))) {
             if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
             char child[4096];
-            snprintf(child, sizeof child, "%s/%s", path, e->d_name);
+            if (snprintf(child, sizeof child, "%s/%s", path, e->d_name) >= (int)sizeof child) abort();
             struct stat st;
             if (lstat(child, &st) == 0 && S_ISDIR(st.st_mode)) fuzz_remove_tree(child, 1);
             else unlink(child);
@@ -56,6 +56,7 @@ static inline const char *fuzz_scratch(void)
         }
         atexit(fuzz_remove_dir_at_exit);
         H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* HDF5's error stack is noise here */
+        H5set_free_list_limits(-1, -1, -1, -1, -1, -1);
     }
     fuzz_remove_tree(fuzz_dir_path, 0);
     return fuzz_dir_path;
@@ -65,12 +66,24 @@ static inline const char *fuzz_scratch(void)
 static inline void fuzz_write_file(const char *dir, const char *name, const uint8_t *data, size_t size)
 {
     char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path) abort();
     FILE *f = fopen(path, "wb");
     if (!f || (size && fwrite(data, 1, size, f) != size) || fclose(f) != 0) {
         perror(path);
         abort();
     }
+}
+
+/* With GRAINS_FUZZ_SEEDS=1 (replay_main.c, the unit suite) every input is a committed
+ * seed that the reader must accept: a refusal is reported and aborts. */
+static inline void fuzz_seed_refused(const char *what, int rc, const char *err)
+{
+    const char *v = getenv("GRAINS_FUZZ_SEEDS");
+    if (!v || strcmp(v, "1")) return;
+    fprintf(stderr, "fuzz: a seed was refused by %s (exit %d): %s\n"
+            "(stale after a change of the file layout? regenerate the seeds: docs/fuzzing.md)\n",
+            what, rc, err);
+    abort();
 }
 
 typedef struct fuzz_part {
@@ -83,12 +96,21 @@ static inline size_t fuzz_split(const uint8_t *data, size_t size, fuzz_part *par
 {
     const size_t seplen = strlen(FUZZ_SEPARATOR);
     size_t n = 0, start = 0;
-    for (size_t i = 0; n + 1 < max && i + seplen <= size; ++i)
+    /* memchr to each newline, then one memcmp: a memcmp at every byte is one libFuzzer
+     * comparison hook per byte (a checkpoint input is 46 kB) */
+    size_t i = 0;
+    const uint8_t *nl;
+    while (n + 1 < max && i + seplen <= size && (nl = memchr(data + i, '\n', size - i))) {
+        i = (size_t)(nl - data);
+        if (i + seplen > size) break;
         if (!memcmp(data + i, FUZZ_SEPARATOR, seplen)) {
             parts[n++] = (fuzz_part){data + start, i - start};
             start = i + seplen;
-            i = start - 1;
+            i = start;
+        } else {
+            ++i;
         }
+    }
     parts[n++] = (fuzz_part){data + start, size - start};
     return n;
 }

@@ -1,7 +1,10 @@
 /* Writes small data.h5 seed files for fuzz_analyze (a real run's data.h5 is about
  * 400 kB, mostly 2000-bin histograms; these have the same layout with few bins).
- * Usage: make_seeds DIR (writes DIR/small.h5, DIR/n6r_only.h5, DIR/profiles_only.h5). */
+ * Usage: make_seeds DIR (writes DIR/small.h5, DIR/n6r_only.h5, DIR/profiles_only.h5: all of them,
+ * velocity and n6r, velocity and profiles; and two recipes of fuzz_analyze.c: recipe-velocity,
+ * recipe-all). */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -33,6 +36,13 @@ static void write_file(const char *dir, const char *name, int velocity, int prof
     grains_run_params p;
     grains_run_params_defaults(&p);
     p.n = 20;
+    /* resolved as a run writes them ("auto" is NaN until resolved; grains analyze
+     * refuses a non-finite root attribute) */
+    char perr[512];
+    if (grains_run_params_resolve(&p, perr, sizeof perr) != 0) {
+        fprintf(stderr, "make_seeds: %s\n", perr);
+        exit(1);
+    }
     hid_t root = H5Gopen2(f, "/", H5P_DEFAULT);
     rc |= grains_h5_write_params(root, "run", grains_run_param_table, &p, (uint64_t)p.seed);
     H5Gclose(root);
@@ -70,6 +80,42 @@ static void write_file(const char *dir, const char *name, int velocity, int prof
     if (grains_h5_commit(f, rc == 0, path, err, sizeof err) != 0) exit(1);
 }
 
+/* A recipe for fuzz_analyze (its format: fuzz_analyze.c): the parts in present (bit 0
+ * the velocity histogram, 1-5 the rings, 6 the profiles, 7 n6r), each histogram a
+ * Gaussian of nbins 2-byte counts, every attribute as a run writes it (flag byte 0). */
+static void write_recipe(const char *dir, const char *name, unsigned present, int nbins)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "wb");
+    if (!f) exit(1);
+    fputc((int)present, f);
+    for (int part = 0; part < 8; ++part) {
+        if (!(present & (1u << part))) continue;
+        if (part == 6) { /* four arrays of 5 doubles */
+            for (int a = 0; a < 4; ++a) {
+                fputc(a == 0 ? 6 : 5, f);
+                for (int k = 0; k < (a == 0 ? 6 : 5); ++k) {
+                    double v = a == 0 ? 0.2 * k : 10.0 + k;
+                    fwrite(&v, sizeof v, 1, f);
+                }
+            }
+            continue;
+        }
+        fputc(nbins, f);
+        for (int k = 0; k < nbins; ++k) {
+            double x = -6.0 + 12.0 * (k + 0.5) / nbins;
+            uint16_t c = (uint16_t)lround(400.0 * exp(-0.5 * x * x));
+            fputc(0, f);
+            fwrite(&c, sizeof c, 1, f);
+        }
+        for (int a = 0; a < 9; ++a) fputc(0, f);
+    }
+    fputc(0, f); /* size */
+    fputc(0, f); /* n */
+    if (fclose(f) != 0) exit(1);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -77,7 +123,11 @@ int main(int argc, char **argv)
         return 2;
     }
     write_file(argv[1], "small.h5", 1, 1, 1);
-    write_file(argv[1], "n6r_only.h5", 0, 0, 1);
-    write_file(argv[1], "profiles_only.h5", 0, 1, 0);
+    /* the velocity histogram is required of a grains run's data.h5 (analyze_dir.c
+     * refuses a file without it): "only" is besides it */
+    write_file(argv[1], "n6r_only.h5", 1, 0, 1);
+    write_file(argv[1], "profiles_only.h5", 1, 1, 0);
+    write_recipe(argv[1], "recipe-velocity", 1u, 40);
+    write_recipe(argv[1], "recipe-all", 255u, 24);
     return 0;
 }

@@ -515,7 +515,7 @@ static hid_t create_file(const char *final_path, int compact)
      * parser of the unchecked format crashes on some damage) */
     if (fcpl >= 0 && fapl >= 0 && H5Pset_obj_track_times(fcpl, 0) >= 0 &&
         H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST) >= 0 &&
-        H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) >= 0)
+        H5Pset_fapl_core(fapl, (size_t)1 << 16, 0) >= 0)
         f = H5Fcreate(final_path, H5F_ACC_TRUNC, fcpl, fapl);
     if (fcpl >= 0) H5Pclose(fcpl);
     if (fapl >= 0) H5Pclose(fapl);
