@@ -1,8 +1,15 @@
 /* Fuzz target: sweep SPEC files (grains_sweep_spec_parse_file), then every run
- * the spec expands to (the statepoint, id and the --set list each run is given). */
+ * the spec expands to (the statepoint, id and the --set list each run is given).
+ * An input without NUL bytes is parsed from memory with a bound of FUZZ_MAX_RUNS runs
+ * (grains_sweep_spec_parse_string_max, as grains reproduce bounds its groups): the
+ * command line's bound of 10^6 runs is a few seconds of expansion in a release build
+ * but more than the 30 s timeout under the sanitizers, and one range can reach it
+ * (docs/fuzzing.md). Inputs with a NUL go through the file reader, which refuses them. */
 #include "fuzz_common.h"
 
 #include "grains/sweep.h"
+
+#define FUZZ_MAX_RUNS 4096
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -11,7 +18,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char path[4200], err[512];
     snprintf(path, sizeof path, "%s/sweep.spec", dir);
     grains_sweep_spec *spec = NULL;
-    if (grains_sweep_spec_parse_file(path, &spec, err, sizeof err) != 0) {
+    int rc;
+    if (memchr(data, 0, size)) {
+        rc = grains_sweep_spec_parse_file(path, &spec, err, sizeof err);
+    } else {
+        char *text = fuzz_strndup(data, size);
+        rc = grains_sweep_spec_parse_string_max(text, path, FUZZ_MAX_RUNS, &spec, err, sizeof err);
+        free(text);
+    }
+    if (rc != 0) {
         if (spec) abort(); /* a failed parse hands nothing back */
         return 0;
     }

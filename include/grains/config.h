@@ -38,6 +38,12 @@ typedef struct grains_param_spec {
  * and not required of a finished run's summary.json (runs made before it existed stay). */
 int grains_param_output_only(const char *name);
 
+/* 1 if s is a number written in decimal: [+-] digits [. digits] [e|E [+-] digits], at
+ * least one digit before the exponent, nothing else. Every number grains reads from a
+ * user (parameters, SPEC ranges, numeric options) must be; strtod alone would also take
+ * "0x10", "0x1p-3", "inf", "nan" and leading spaces. */
+int grains_is_decimal_number(const char *s);
+
 /* Parse one value into the field of params described by spec.
  * Returns 0, or -1 with a message in err. */
 int grains_param_parse(const grains_param_spec *spec, void *params, const char *value,

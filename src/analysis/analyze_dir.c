@@ -3,6 +3,7 @@
  * and tab-separated tables DIR/NAME.tsv (docs/analysis.md describes every file
  * and field). `grains analyze` is argument parsing around this one call. */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <unistd.h>
 #include <stdio.h>
@@ -24,6 +25,7 @@
 #include "grains/rundir.h"
 #include "grains/safe_file.h"
 #include "grains/tables.h"
+#include "grains/util.h"
 
 /* Everything derived from one velocity histogram. */
 typedef struct velocity_analysis {
@@ -685,6 +687,23 @@ static void fill_summary(grains_analyze_summary *sm, const velocity_analysis *wh
     }
 }
 
+/* HDF5 could not read path: why, and the exit status. HDF5 does not say whether the
+ * file or the machine is at fault, so the file is opened again: a shortage (no file
+ * descriptor left, no memory) is a failure while running (1, with its cause), a
+ * file that opens but that HDF5 cannot read is bad input (2). */
+static int unopenable(const char *path, const char *what, char *err, size_t errlen)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        int e = errno;
+        snprintf(err, errlen, "cannot open '%.3800s': %s", path, strerror(e));
+        return grains_errno_is_resource(e) ? 1 : 2;
+    }
+    close(fd);
+    snprintf(err, errlen, "'%.3800s' %s", path, what);
+    return 2;
+}
+
 int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grains_analyze_summary *summary,
                        char *err, size_t errlen)
 {
@@ -726,10 +745,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         return 2;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* our own one-line messages instead of HDF5's stack */
-    if (H5Fis_hdf5(path) <= 0) {
-        snprintf(err, errlen, "'%.3800s' is not a readable HDF5 file", path);
-        return 2;
-    }
+    if (H5Fis_hdf5(path) <= 0) return unopenable(path, "is not a readable HDF5 file", err, errlen);
     /* one writer per run folder (grains/rundir.h): not while a run, resume or another
      * analysis writes in it */
     grains_run_lock lock;
@@ -737,9 +753,9 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     if (locked != 0) return locked;
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0) {
+        int rc = unopenable(path, "cannot be opened by HDF5", err, errlen); /* with the lock's fd still open */
         grains_rundir_unlock(&lock);
-        snprintf(err, errlen, "cannot open '%.3800s'", path);
-        return 2;
+        return rc;
     }
 
     int status = 2;

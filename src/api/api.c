@@ -12,6 +12,7 @@
 #include "grains/output.h"
 #include "grains/run.h"
 #include "grains/sweep.h"
+#include "grains/util.h"
 
 #define GRAINS_API_KNOWN_FLAGS (GRAINS_API_FORCE | GRAINS_API_PROGRESS)
 
@@ -39,6 +40,19 @@ static void api_err_init(api_err *e, char *err, size_t errlen)
     e->buf[0] = '\0';
 }
 
+/* The message as the CLI prints it: its control characters escaped (grains/util.h),
+ * so that a path or value holding a newline gives one line. Returns rc. */
+static int api_done(int rc, char *err, size_t errlen)
+{
+    if (!err || !errlen || !*err) return rc;
+    char *copy = strdup(err);
+    if (copy) {
+        grains_escape_controls(err, errlen, copy);
+        free(copy);
+    }
+    return rc;
+}
+
 /* PARAMS into p: items separated by newlines or ';' (each ';' becomes a line end, so
  * the reader of parameter files counts items as lines). */
 static int load_params(grains_run_params *p, const char *params, char *err, size_t errlen)
@@ -56,7 +70,7 @@ static int load_params(grains_run_params *p, const char *params, char *err, size
     return rc;
 }
 
-int grains_api_run_flags(const char *params, const char *dir, unsigned flags, char *err, size_t errlen)
+static int api_run_flags_impl(const char *params, const char *dir, unsigned flags, char *err, size_t errlen)
 {
     api_err e;
     api_err_init(&e, err, errlen);
@@ -86,7 +100,7 @@ int grains_api_run(const char *params, const char *dir, char *err, size_t errlen
     return grains_api_run_flags(params, dir, 0u, err, errlen);
 }
 
-int grains_api_resume(const char *dir, char *err, size_t errlen)
+static int api_resume_impl(const char *dir, char *err, size_t errlen)
 {
     api_err e;
     api_err_init(&e, err, errlen);
@@ -103,8 +117,8 @@ int grains_api_resume(const char *dir, char *err, size_t errlen)
     return grains_run_resume(dir, &opt, e.buf, e.len);
 }
 
-int grains_api_sweep(const char *spec, const char *name, const char *dir, int jobs, unsigned flags, char *err,
-                     size_t errlen)
+static int api_sweep_impl(const char *spec, const char *name, const char *dir, int jobs, unsigned flags, char *err,
+                          size_t errlen)
 {
     api_err e;
     api_err_init(&e, err, errlen);
@@ -129,4 +143,20 @@ int grains_api_sweep(const char *spec, const char *name, const char *dir, int jo
     int rc = grains_sweep_run(s, dir, &opt, e.buf, e.len);
     grains_sweep_spec_free(s);
     return rc;
+}
+
+int grains_api_run_flags(const char *params, const char *dir, unsigned flags, char *err, size_t errlen)
+{
+    return api_done(api_run_flags_impl(params, dir, flags, err, errlen), err, errlen);
+}
+
+int grains_api_resume(const char *dir, char *err, size_t errlen)
+{
+    return api_done(api_resume_impl(dir, err, errlen), err, errlen);
+}
+
+int grains_api_sweep(const char *spec, const char *name, const char *dir, int jobs, unsigned flags, char *err,
+                     size_t errlen)
+{
+    return api_done(api_sweep_impl(spec, name, dir, jobs, flags, err, errlen), err, errlen);
 }

@@ -7,7 +7,9 @@
 #include <string.h>
 
 #include "cli.h"
+#include "grains/config.h"
 #include "grains/analyze.h"
+#include "grains/util.h"
 #include "grains/output.h"
 
 static void usage(FILE *f)
@@ -27,8 +29,8 @@ static int parse_double(const char *opt, const char *text, double *out)
     char *end;
     errno = 0;
     double v = strtod(text, &end);
-    if (errno || end == text || *end != '\0' || !isfinite(v)) {
-        fprintf(stderr, "grains analyze: %s: '%s' is not a number\n", opt, text);
+    if (errno || end == text || *end != '\0' || !isfinite(v) || !grains_is_decimal_number(text)) {
+        grains_print_line(stderr, "grains analyze: %s: '%s' is not a number", opt, text);
         return -1;
     }
     *out = v;
@@ -57,34 +59,34 @@ static int parse_args(int argc, char **argv, const char **dir, grains_analyze_op
             else if (!strcmp(a, "--fit-max")) o->fit_max = v;
             else if (!strcmp(a, "--min-count")) {
                 if (v < 1.0 || v != floor(v) || v > 1e15) {
-                    fprintf(stderr, "grains analyze: --min-count must be a positive integer\n");
+                    grains_print_line(stderr, "grains analyze: --min-count must be a positive integer");
                     return 2;
                 }
                 o->min_count = (uint64_t)v;
             } else {
                 if (!(v > 0.0 && v <= GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD)) {
-                    fprintf(stderr, "grains analyze: --cluster-threshold must be a number in (0, %g]\n",
+                    grains_print_line(stderr, "grains analyze: --cluster-threshold must be a number in (0, %g]",
                             (double)GRAINS_ANALYZE_MAX_CLUSTER_THRESHOLD);
                     return 2;
                 }
                 o->cluster_threshold = v;
             }
         } else if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "grains analyze: unknown option '%s'\n", a);
+            grains_print_line(stderr, "grains analyze: unknown option '%s'", a);
             return 2;
         } else if (*dir) {
-            fprintf(stderr, "grains analyze: one DIR expected, got '%s' and '%s'\n", *dir, a);
+            grains_print_line(stderr, "grains analyze: one DIR expected, got '%s' and '%s'", *dir, a);
             return 2;
         } else {
             *dir = a;
         }
     }
     if (!*dir) {
-        fprintf(stderr, "grains analyze: missing DIR (usage: grains analyze DIR [options])\n");
+        grains_print_line(stderr, "grains analyze: missing DIR (usage: grains analyze DIR [options])");
         return 2;
     }
     if (o->fit_min < 0.0 || !(o->fit_max > o->fit_min)) {
-        fprintf(stderr, "grains analyze: need 0 <= --fit-min < --fit-max\n");
+        grains_print_line(stderr, "grains analyze: need 0 <= --fit-min < --fit-max");
         return 2;
     }
     return 0;
@@ -103,13 +105,13 @@ int grains_cmd_analyze(int argc, char **argv)
     grains_analyze_summary s;
     int rc = grains_analyze_dir(dir, &o, &s, err, sizeof err);
     if (rc != 0) {
-        fprintf(stderr, "grains analyze: %s\n", err);
+        grains_print_line(stderr, "grains analyze: %s", err);
         return rc == 2 ? 2 : 1;
     }
     if (s.energy_ratio > GRAINS_ANALYZE_MIXING_RATIO)
-        fprintf(stderr, "grains analyze: warning: the energy changed by a factor %.3g in the measurement: the velocity "
+        grains_print_line(stderr, "grains analyze: warning: the energy changed by a factor %.3g in the measurement: the velocity "
                 "histogram mixes temperatures (a cooling gas); analysis.json's \"scaled\" is the distribution of "
-                "v / sqrt(T(t))\n", s.energy_ratio);
+                "v / sqrt(T(t))", s.energy_ratio);
     if (quiet) return 0;
     printf("grains analyze: %s/analysis.json\n", dir);
     if (s.have_fit)

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "grains/config.h"
 #include "grains/model.h"
+#include "grains/util.h"
 #include "grains/output.h"
 
 #define BAD_INPUT 2
@@ -36,8 +38,8 @@ static int parse_count(const char *opt, const char *text, long max, long *out)
     char *end = NULL;
     errno = 0;
     long v = strtol(text, &end, 10);
-    if (errno || end == text || *end != '\0' || v < 1 || v > max) {
-        fprintf(stderr, "grains model: %s: '%s' is not an integer in [1, %ld]\n", opt, text, max);
+    if (errno || end == text || *end != '\0' || v < 1 || v > max || !grains_is_decimal_number(text)) {
+        grains_print_line(stderr, "grains model: %s: '%s' is not an integer in [1, %ld]", opt, text, max);
         return -1;
     }
     *out = v;
@@ -49,7 +51,7 @@ int grains_cmd_model(int argc, char **argv)
     grains_model_params p;
     char err[GRAINS_ERR_LEN];
     if (grains_params_apply_defaults(grains_model_param_table, &p, err, sizeof err) != 0) {
-        fprintf(stderr, "grains model: %s\n", err);
+        grains_print_line(stderr, "grains model: %s", err);
         return FAILURE;
     }
     const char *file = NULL, *out = NULL;
@@ -84,46 +86,46 @@ int grains_cmd_model(int argc, char **argv)
             } else if (namelen == 6 && !strncmp(arg, "--jobs", 6)) {
                 if (parse_count("--jobs", value, 4096, &jobs) != 0) goto done;
             } else {
-                fprintf(stderr, "grains model: unknown option '%s'\n", arg);
+                grains_print_line(stderr, "grains model: unknown option '%s'", arg);
                 goto done;
             }
         } else if (arg[0] == '-' && arg[1] != '\0') {
-            fprintf(stderr, "grains model: unknown option '%s' (see grains model --help)\n", arg);
+            grains_print_line(stderr, "grains model: unknown option '%s' (see grains model --help)", arg);
             goto done;
         } else if (!file) {
             file = arg;
         } else {
-            fprintf(stderr, "grains model: more than one parameter file ('%s', '%s')\n", file, arg);
+            grains_print_line(stderr, "grains model: more than one parameter file ('%s', '%s')", file, arg);
             goto done;
         }
     }
     if (file && grains_params_load_file(grains_model_param_table, &p, file, err, sizeof err) != 0) {
-        fprintf(stderr, "grains model: %s\n", err);
+        grains_print_line(stderr, "grains model: %s", err);
         goto done;
     }
     for (size_t k = 0; k < nsets; ++k) {
         if (grains_params_set(grains_model_param_table, &p, sets[k], err, sizeof err) != 0) {
-            fprintf(stderr, "grains model: %s\n", err);
+            grains_print_line(stderr, "grains model: %s", err);
             goto done;
         }
     }
     if (grains_model_resolve(&p, err, sizeof err) != 0) {
-        fprintf(stderr, "grains model: %s\n", err);
+        grains_print_line(stderr, "grains model: %s", err);
         goto done;
     }
     if (!out) {
-        fprintf(stderr, "grains model: --out DIR is required\n");
+        grains_print_line(stderr, "grains model: --out DIR is required");
         goto done;
     }
     if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
-        fprintf(stderr, "grains model: --out %s\n", err);
+        grains_print_line(stderr, "grains model: --out %s", err);
         goto done;
     }
     grains_model_exec_options exec = {.replicas = replicas, .jobs = jobs, .force = force,
                                       .progress = !quiet && isatty(STDERR_FILENO)};
     rc = grains_model_execute(&p, out, &exec, err, sizeof err);
     if (rc != 0) {
-        fprintf(stderr, "grains model: %s\n", err);
+        grains_print_line(stderr, "grains model: %s", err);
         rc = rc == BAD_INPUT ? BAD_INPUT : FAILURE;
     }
 done:

@@ -4,7 +4,9 @@
 #include <string.h>
 
 #include "cli.h"
+#include "grains/config.h"
 #include "grains/movie.h"
+#include "grains/util.h"
 
 static void usage(FILE *f)
 {
@@ -31,7 +33,7 @@ static int parse_int(const char *s, long lo, long hi, int *out)
 {
     char *end;
     long v = strtol(s, &end, 10);
-    if (end == s || *end || v < lo || v > hi) return -1;
+    if (end == s || *end || v < lo || v > hi || !grains_is_decimal_number(s)) return -1;
     *out = (int)v;
     return 0;
 }
@@ -57,7 +59,7 @@ int grains_cmd_movie(int argc, char **argv)
             opt.out = v;
         } else if (!strcmp(a, "--fps")) {
             if (parse_int(v, 1, GRAINS_MOVIE_MAX_FPS, &opt.fps)) {
-                fprintf(stderr, "grains movie: --fps wants a whole number from 1 to %d, got '%s'\n",
+                grains_print_line(stderr, "grains movie: --fps wants a whole number from 1 to %d, got '%s'",
                         GRAINS_MOVIE_MAX_FPS, v);
                 return 2;
             }
@@ -76,23 +78,23 @@ int grains_cmd_movie(int argc, char **argv)
             }
             if (!ok || opt.width < GRAINS_RENDER_MIN_SIDE || opt.height < GRAINS_RENDER_MIN_SIDE || opt.width % 2 ||
                 opt.height % 2) {
-                fprintf(stderr, "grains movie: --size wants N or WxH, even, from %d to %d pixels, got '%s'\n",
+                grains_print_line(stderr, "grains movie: --size wants N or WxH, even, from %d to %d pixels, got '%s'",
                         GRAINS_RENDER_MIN_SIDE, GRAINS_MOVIE_MAX_SIDE, v);
                 return 2;
             }
         } else if (a[0] == '-' || opt.run_dir) {
-            fprintf(stderr, "grains movie: unknown option or second DIR '%s' (grains movie --help)\n", a);
+            grains_print_line(stderr, "grains movie: unknown option or second DIR '%s' (grains movie --help)", a);
             return 2;
         } else {
             opt.run_dir = a;
         }
     }
     if (!opt.run_dir) {
-        fprintf(stderr, "grains movie: missing DIR (usage: grains movie DIR [options])\n");
+        grains_print_line(stderr, "grains movie: missing DIR (usage: grains movie DIR [options])");
         return 2;
     }
     char err[8192];
     int rc = grains_movie_make(&opt, err, sizeof err);
-    if (rc) fprintf(stderr, "grains movie: %s\n", err);
+    if (rc) grains_print_line(stderr, "grains movie: %s", err);
     return rc;
 }

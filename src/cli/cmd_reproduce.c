@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "grains/config.h"
 #include "grains/output.h"
+#include "grains/util.h"
 #include "grains/reproduce.h"
 
 static void usage(FILE *f)
@@ -77,7 +79,7 @@ int grains_cmd_reproduce(int argc, char **argv)
             return 2;
         } else if (!strcmp(a, "--figure")) {
             if (opt.nfigures >= GRAINS_REPRODUCE_MAX_FIGURES) {
-                fprintf(stderr, "grains reproduce: too many --figure options\n");
+                grains_print_line(stderr, "grains reproduce: too many --figure options");
                 return 2;
             }
             opt.figures[opt.nfigures++] = v;
@@ -88,8 +90,8 @@ int grains_cmd_reproduce(int argc, char **argv)
         } else if (!strcmp(a, "--jobs")) {
             char *end;
             long j = strtol(v, &end, 10);
-            if (end == v || *end || j < 1 || j > 256) {
-                fprintf(stderr, "grains reproduce: --jobs wants an integer in [1, 256], got '%s'\n", v);
+            if (end == v || *end || j < 1 || j > 256 || !grains_is_decimal_number(v)) {
+                grains_print_line(stderr, "grains reproduce: --jobs wants an integer in [1, 256], got '%s'", v);
                 return 2;
             }
             opt.jobs = (int)j;
@@ -97,13 +99,13 @@ int grains_cmd_reproduce(int argc, char **argv)
             /* hidden: multiplies every measure (the tests run at tiny statistics) */
             char *end;
             double s = strtod(v, &end);
-            if (end == v || *end || !(s > 0) || s > 1e3) {
-                fprintf(stderr, "grains reproduce: --scale wants a number in (0, 1000], got '%s'\n", v);
+            if (end == v || *end || !(s > 0) || s > 1e3 || !grains_is_decimal_number(v)) {
+                grains_print_line(stderr, "grains reproduce: --scale wants a number in (0, 1000], got '%s'", v);
                 return 2;
             }
             opt.scale = s;
         } else {
-            fprintf(stderr, "grains reproduce: unknown option or argument '%s' (grains reproduce --help)\n", a);
+            grains_print_line(stderr, "grains reproduce: unknown option or argument '%s' (grains reproduce --help)", a);
             return 2;
         }
     }
@@ -114,21 +116,21 @@ int grains_cmd_reproduce(int argc, char **argv)
         char names[GRAINS_REPRODUCE_MAX_FIGURES][64];
         int n = grains_reproduce_list(presets, names, GRAINS_REPRODUCE_MAX_FIGURES, err, sizeof err);
         if (n < 0) {
-            fprintf(stderr, "grains reproduce: %s\n", err);
+            grains_print_line(stderr, "grains reproduce: %s", err);
             return 2;
         }
         for (int k = 0; k < n; ++k) printf("%s\n", names[k]);
         return 0;
     }
     if (!opt.out_dir) {
-        fprintf(stderr, "grains reproduce: --out DIR is required\n");
+        grains_print_line(stderr, "grains reproduce: --out DIR is required");
         return 2;
     }
     if (grains_output_check_dir(opt.out_dir, 0, err, sizeof err) != 0) {
-        fprintf(stderr, "grains reproduce: --out %s\n", err);
+        grains_print_line(stderr, "grains reproduce: --out %s", err);
         return 2;
     }
     int rc = grains_reproduce_execute(&opt, err, sizeof err);
-    if (rc) fprintf(stderr, "grains reproduce: %s\n", err);
+    if (rc) grains_print_line(stderr, "grains reproduce: %s", err);
     return rc;
 }

@@ -4,7 +4,9 @@
 #include <string.h>
 
 #include "cli.h"
+#include "grains/config.h"
 #include "grains/drivers.h"
+#include "grains/util.h"
 #include "grains/output.h"
 #include "grains/run.h"
 
@@ -27,8 +29,8 @@ static int parse_option_number(const char *name, const char *value, grains_run_o
 {
     char *end;
     double x = strtod(value, &end);
-    if (*value == '\0' || *end != '\0' || !(x >= 0.0) || x > 1e18) {
-        fprintf(stderr, "grains: %s: '%s' is not a non-negative number\n", name, value);
+    if (*value == '\0' || *end != '\0' || !(x >= 0.0) || x > 1e18 || !grains_is_decimal_number(value)) {
+        grains_print_line(stderr, "grains: %s: '%s' is not a non-negative number", name, value);
         return -1;
     }
     if (!strcmp(name, "--checkpoint-every")) opt->checkpoint_every = x;
@@ -53,17 +55,17 @@ int grains_cmd_run(int argc, char **argv)
         if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) { run_usage(stdout); return 0; }
         if (!strcmp(argv[k], "--quiet") || !strcmp(argv[k], "--force")) continue;
         if (argv[k][0] == '-') {
-            fprintf(stderr, "grains run: unknown option '%s'\n", argv[k]);
+            grains_print_line(stderr, "grains run: unknown option '%s'", argv[k]);
             return 2;
         }
         if (file) {
-            fprintf(stderr, "grains run: more than one parameter file ('%s', '%s')\n", file, argv[k]);
+            grains_print_line(stderr, "grains run: more than one parameter file ('%s', '%s')", file, argv[k]);
             return 2;
         }
         file = argv[k];
     }
     if (file && grains_params_load_file(grains_run_param_table, &p, file, err, sizeof err) != 0) {
-        fprintf(stderr, "grains run: %s\n", err);
+        grains_print_line(stderr, "grains run: %s", err);
         return 2;
     }
     for (int k = 1; k < argc; ++k) {
@@ -78,25 +80,25 @@ int grains_cmd_run(int argc, char **argv)
                 if (parse_option_number(name, value, &opt) != 0) return 2;
             }
             else if (grains_params_set(grains_run_param_table, &p, value, err, sizeof err) != 0) {
-                fprintf(stderr, "grains run: %s\n", err);
+                grains_print_line(stderr, "grains run: %s", err);
                 return 2;
             }
         }
     }
     if (!out) {
-        fprintf(stderr, "grains run: --out DIR is required\n");
+        grains_print_line(stderr, "grains run: --out DIR is required");
         return 2;
     }
     if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
-        fprintf(stderr, "grains run: --out %s\n", err);
+        grains_print_line(stderr, "grains run: --out %s", err);
         return 2;
     }
     if (grains_run_params_resolve(&p, err, sizeof err) != 0) {
-        fprintf(stderr, "grains run: %s\n", err);
+        grains_print_line(stderr, "grains run: %s", err);
         return 2;
     }
     int rc = grains_run_execute(&p, out, &opt, err, sizeof err);
-    if (rc != 0) fprintf(stderr, "grains run: %s\n", err);
+    if (rc != 0) grains_print_line(stderr, "grains run: %s", err);
     return rc;
 }
 
@@ -120,21 +122,21 @@ int grains_cmd_resume(int argc, char **argv)
             continue;
         }
         if (argv[k][0] == '-' || dir) {
-            fprintf(stderr, "grains resume: unexpected argument '%s'\n", argv[k]);
+            grains_print_line(stderr, "grains resume: unexpected argument '%s'", argv[k]);
             return 2;
         }
         dir = argv[k];
     }
     if (!dir) {
-        fprintf(stderr, "grains resume: the run directory is required\n");
+        grains_print_line(stderr, "grains resume: the run directory is required");
         return 2;
     }
     char err[GRAINS_ERR_LEN];
     if (grains_output_check_dir(dir, 1, err, sizeof err) != 0) {
-        fprintf(stderr, "grains resume: %s\n", err);
+        grains_print_line(stderr, "grains resume: %s", err);
         return 2;
     }
     int rc = grains_run_resume(dir, &opt, err, sizeof err);
-    if (rc != 0) fprintf(stderr, "grains resume: %s\n", err);
+    if (rc != 0) grains_print_line(stderr, "grains resume: %s", err);
     return rc;
 }

@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "grains/config.h"
+#include "grains/util.h"
 #include "grains/output.h"
 #include "grains/sweep.h"
 
@@ -64,31 +65,31 @@ int grains_cmd_sweep(int argc, char **argv)
                 char *end = NULL;
                 errno = 0;
                 long jobs = strtol(value, &end, 10);
-                if (errno || end == argv[k] || *end != '\0' || jobs < 1 || jobs > 4096) {
-                    fprintf(stderr, "grains sweep: --jobs: '%s' is not an integer in [1, 4096]\n", argv[k]);
+                if (errno || end == value || *end != '\0' || jobs < 1 || jobs > 4096 || !grains_is_decimal_number(value)) {
+                    grains_print_line(stderr, "grains sweep: --jobs: '%s' is not an integer in [1, 4096]", argv[k]);
                     return 2;
                 }
                 opt.jobs = (int)jobs;
             }
         } else if (argv[k][0] == '-') {
-            fprintf(stderr, "grains sweep: unknown option '%s'\n", argv[k]);
+            grains_print_line(stderr, "grains sweep: unknown option '%s'", argv[k]);
             return 2;
         } else if (spec_path) {
-            fprintf(stderr, "grains sweep: more than one SPEC ('%s', '%s')\n", spec_path, argv[k]);
+            grains_print_line(stderr, "grains sweep: more than one SPEC ('%s', '%s')", spec_path, argv[k]);
             return 2;
         } else {
             spec_path = argv[k];
         }
     }
     if (!spec_path) {
-        fprintf(stderr, "grains sweep: a SPEC file is required\n");
+        grains_print_line(stderr, "grains sweep: a SPEC file is required");
         usage(stderr);
         return 2;
     }
     char err[GRAINS_ERR_LEN];
     grains_sweep_spec *spec = NULL;
     if (grains_sweep_spec_parse_file(spec_path, &spec, err, sizeof err) != 0) {
-        fprintf(stderr, "grains sweep: %s\n", err);
+        grains_print_line(stderr, "grains sweep: %s", err);
         return 2;
     }
     if (list) {
@@ -97,17 +98,17 @@ int grains_cmd_sweep(int argc, char **argv)
         return 0;
     }
     if (!out) {
-        fprintf(stderr, "grains sweep: --out DIR is required\n");
+        grains_print_line(stderr, "grains sweep: --out DIR is required");
         grains_sweep_spec_free(spec);
         return 2;
     }
     if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
-        fprintf(stderr, "grains sweep: --out %s\n", err);
+        grains_print_line(stderr, "grains sweep: --out %s", err);
         grains_sweep_spec_free(spec);
         return 2;
     }
     int rc = grains_sweep_run(spec, out, &opt, err, sizeof err);
-    if (rc != 0 && *err) fprintf(stderr, "grains sweep: %s\n", err);
+    if (rc != 0 && *err) grains_print_line(stderr, "grains sweep: %s", err);
     grains_sweep_spec_free(spec);
     return rc;
 }

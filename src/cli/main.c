@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "grains/output.h"
+#include "grains/util.h"
 
 typedef struct command {
     const char *name;
@@ -56,7 +57,7 @@ int main(int argc, char **argv)
             return 0;
         }
         if (argc > 2) {
-            fprintf(stderr, "grains version: unexpected argument '%s' (it takes none)\n", argv[2]);
+            grains_print_line(stderr, "grains version: unexpected argument '%s' (it takes none)", argv[2]);
             return 2;
         }
         printf("grains %s (%s)\n", grains_version(), grains_git_revision());
@@ -65,7 +66,7 @@ int main(int argc, char **argv)
     grains_h5_quiet(); /* every failure is reported in one line of ours */
     for (const command *c = commands; c->name; ++c)
         if (!strcmp(argv[1], c->name)) return c->main(argc - 1, argv + 1);
-    fprintf(stderr, "grains: unknown command '%s'\n", argv[1]);
+    grains_print_line(stderr, "grains: unknown command '%s'", argv[1]);
     usage(stderr);
     return 2;
 }

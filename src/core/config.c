@@ -18,6 +18,23 @@ const grains_param_spec *grains_param_find(const grains_param_spec *table, const
 
 static int is_auto(const char *v) { return strcmp(v, "auto") == 0; }
 
+int grains_is_decimal_number(const char *s)
+{
+    int digits = 0;
+    if (*s == '+' || *s == '-') ++s;
+    for (; isdigit((unsigned char)*s); ++s) ++digits;
+    if (*s == '.')
+        for (++s; isdigit((unsigned char)*s); ++s) ++digits;
+    if (!digits) return 0;
+    if (*s == 'e' || *s == 'E') {
+        ++s;
+        if (*s == '+' || *s == '-') ++s;
+        if (!isdigit((unsigned char)*s)) return 0;
+        while (isdigit((unsigned char)*s)) ++s;
+    }
+    return *s == '\0';
+}
+
 int grains_param_parse(const grains_param_spec *spec, void *params, const char *value,
                        char *err, size_t errlen)
 {
@@ -30,6 +47,11 @@ int grains_param_parse(const grains_param_spec *spec, void *params, const char *
     switch (spec->type) {
     case GRAINS_PARAM_INT: {
         if (spec->allow_auto && is_auto(value)) { *(int64_t *)p = -1; return 0; }
+        if (!grains_is_decimal_number(value)) {
+            snprintf(err, errlen, "parameter '%s': '%s' is not a decimal integer (such as 16 or 1e6)", spec->name,
+                     value);
+            return -1;
+        }
         errno = 0;
         long long x = strtoll(value, &end, 10);
         if (errno || *end != '\0') {
@@ -59,6 +81,11 @@ int grains_param_parse(const grains_param_spec *spec, void *params, const char *
         int range = errno == ERANGE;
         if (*end != '\0' || !isfinite(x) || (range && fabs(x) > 1.0)) {
             snprintf(err, errlen, "parameter '%s': '%s' is not a finite number", spec->name, value);
+            return -1;
+        }
+        if (!grains_is_decimal_number(value)) {
+            snprintf(err, errlen, "parameter '%s': '%s' is not a decimal number (such as 0.25 or 1e-3)", spec->name,
+                     value);
             return -1;
         }
         /* strtod's ERANGE below DBL_MIN: a subnormal (finite, with fewer digits than a

@@ -237,25 +237,31 @@ int grains_kv_read_bytes(const char *path, char **bytes, size_t *len, char *err,
     *bytes = NULL;
     *len = 0;
     /* O_NONBLOCK: opening a FIFO without a writer must not wait; fstat then refuses it */
-    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC), e = 0;
     if (fd < 0) {
-        snprintf(err, errlen, "cannot open '%s': %s", path, strerror(errno));
+        e = errno;
+        snprintf(err, errlen, "cannot open '%s': %s", path, strerror(e));
+        errno = e;
         return -1;
     }
     struct stat st;
     if (fstat(fd, &st) != 0) {
-        snprintf(err, errlen, "cannot stat '%s': %s", path, strerror(errno));
+        e = errno;
+        snprintf(err, errlen, "cannot stat '%s': %s", path, strerror(e));
         close(fd);
+        errno = e;
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
         snprintf(err, errlen, "'%s' is %s, not a regular file", path, file_kind(st.st_mode));
         close(fd);
+        errno = 0;
         return -1;
     }
     if ((uintmax_t)st.st_size > GRAINS_KV_MAX_BYTES) {
         snprintf(err, errlen, "'%s' is larger than %zu bytes", path, GRAINS_KV_MAX_BYTES);
         close(fd);
+        errno = 0;
         return -1;
     }
     /* read until the end even if the file grew since fstat, but never past the bound */
@@ -264,6 +270,7 @@ int grains_kv_read_bytes(const char *path, char **bytes, size_t *len, char *err,
     if (!buf) {
         snprintf(err, errlen, "'%s': out of memory", path);
         close(fd);
+        errno = ENOMEM;
         return -1;
     }
     for (;;) {
@@ -276,6 +283,7 @@ int grains_kv_read_bytes(const char *path, char **bytes, size_t *len, char *err,
             char *bigger = realloc(buf, c + 1);
             if (!bigger) {
                 snprintf(err, errlen, "'%s': out of memory", path);
+                e = ENOMEM;
                 goto fail;
             }
             buf = bigger;
@@ -284,7 +292,8 @@ int grains_kv_read_bytes(const char *path, char **bytes, size_t *len, char *err,
         ssize_t got = read(fd, buf + used, cap - used);
         if (got < 0 && errno == EINTR) continue;
         if (got < 0) {
-            snprintf(err, errlen, "cannot read '%s': %s", path, strerror(errno));
+            e = errno;
+            snprintf(err, errlen, "cannot read '%s': %s", path, strerror(e));
             goto fail;
         }
         if (got == 0) break;
@@ -302,6 +311,7 @@ int grains_kv_read_bytes(const char *path, char **bytes, size_t *len, char *err,
 fail:
     free(buf);
     close(fd);
+    errno = e; /* 0: the file itself is at fault */
     return -1;
 }
 

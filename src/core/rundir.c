@@ -137,7 +137,9 @@ char *grains_rundir_identity(const char *dir, char *err, size_t errlen)
     char *bytes;
     size_t len;
     if (grains_kv_read_bytes(path, &bytes, &len, why, sizeof why) != 0) {
+        int e = errno; /* kept for the caller: a resource failure is not a damaged folder */
         snprintf(err, errlen, "no run identity in '%s' (%s)", dir, why);
+        errno = e;
         return NULL;
     }
     cJSON *j = cJSON_ParseWithLength(bytes, len);
@@ -146,6 +148,7 @@ char *grains_rundir_identity(const char *dir, char *err, size_t errlen)
     char *identity = cJSON_IsString(id) ? strdup(id->valuestring) : NULL;
     cJSON_Delete(j);
     if (!identity) snprintf(err, errlen, "'%s' is damaged (no identity field)", path);
+    errno = 0;
     return identity;
 }
 
@@ -177,11 +180,16 @@ int grains_rundir_lock(const char *dir, grains_run_lock *lock, char *err, size_t
     for (int attempt = 0; attempt < 100; ++attempt) {
         int fd = open(lock->path, O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
         struct stat mine, named;
-        if (fd < 0 || fstat(fd, &mine) != 0 || !S_ISREG(mine.st_mode)) {
-            int e = fd < 0 ? errno : EINVAL;
+        /* a file with other hard links is not one grains made: writing the pid into it
+         * would write into whatever file it is linked to */
+        if (fd < 0 || fstat(fd, &mine) != 0 || !S_ISREG(mine.st_mode) || mine.st_nlink != 1) {
+            int e = fd < 0 ? errno : !S_ISREG(mine.st_mode) ? EINVAL : EMLINK;
             if (fd >= 0) close(fd);
             snprintf(err, errlen, "cannot lock '%s': %s", grains_path_shown(lock->path, shown, sizeof shown),
-                     e == ELOOP ? "it is a symbolic link" : e == EINVAL ? "not a regular file" : strerror(e));
+                     e == ELOOP    ? "it is a symbolic link"
+                     : e == EINVAL ? "not a regular file"
+                     : e == EMLINK ? "it has other hard links (not a lock file grains made)"
+                                   : strerror(e));
             return 1;
         }
         if (flock(fd, LOCK_EX | LOCK_NB) != 0) {

@@ -144,13 +144,13 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
     if (!rc) rp_make_figures(&ctx);
     for (int i = 0; i < ctx.nfigures && !rc; ++i) {
         if (!opt->quiet)
-            fprintf(stderr, "reproduce: figure %s %s%s%s\n", ctx.figures[i].name,
+            grains_print_line(stderr, "reproduce: figure %s %s%s%s", ctx.figures[i].name,
                     ctx.figures[i].made ? "made" : "NOT made", ctx.figures[i].problem[0] ? ": " : "",
                     ctx.figures[i].problem);
     }
     ctx.wall_seconds = grains_now_seconds() - start;
     if (!rc) rc = rp_write_report(&ctx, err, errlen);
-    if (!rc && !opt->quiet) fprintf(stderr, "reproduce: report %s/report/index.html (%.0f s)\n", opt->out_dir, ctx.wall_seconds);
+    if (!rc && !opt->quiet) grains_print_line(stderr, "reproduce: report %s/report/index.html (%.0f s)", opt->out_dir, ctx.wall_seconds);
     for (int i = 0; i < ctx.nruns; ++i) {
         cJSON_Delete(ctx.runs[i].summary);
         cJSON_Delete(ctx.runs[i].analysis);

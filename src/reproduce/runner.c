@@ -49,7 +49,7 @@ FILE *rp_out_open(grains_out *o, const char *path)
 {
     char err[GRAINS_ERR_LEN];
     if (grains_out_open_path(o, path, err, sizeof err) == 0) return o->f;
-    fprintf(stderr, "grains reproduce: %s\n", err);
+    grains_print_line(stderr, "grains reproduce: %s", err);
     return NULL;
 }
 
@@ -57,7 +57,7 @@ int rp_out_close(grains_out *o)
 {
     char err[GRAINS_ERR_LEN];
     if (grains_out_commit(o, err, sizeof err) == 0) return 0;
-    fprintf(stderr, "grains reproduce: %s\n", err);
+    grains_print_line(stderr, "grains reproduce: %s", err);
     return -1;
 }
 
@@ -158,7 +158,7 @@ static void keep_group_tables(const rp_context *ctx, const rp_figure *fig, const
         snprintf(from, sizeof from, "%s/%s", ctx->opt->out_dir, tables[k]);
         snprintf(to, sizeof to, "%s/%s.%s", dir, g->name, tables[k]);
         if (rename(from, to) != 0 && errno != ENOENT && !ctx->opt->quiet)
-            fprintf(stderr, "reproduce: cannot move %s to %s: %s\n", from, to, strerror(errno));
+            grains_print_line(stderr, "reproduce: cannot move %s to %s: %s", from, to, strerror(errno));
     }
 }
 
@@ -305,7 +305,7 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
             int done = 0;
             for (int j = 0; j < g->nruns; ++j) done += finished(&ctx->runs[g->runs[j]]);
             if (!ctx->opt->quiet)
-                fprintf(stderr, "reproduce: %s/%s: %d runs (%d finished before)\n", ctx->figures[i].name, g->name,
+                grains_print_line(stderr, "reproduce: %s/%s: %d runs (%d finished before)", ctx->figures[i].name, g->name,
                         g->nruns, done);
             /* the group's jobs, each run once (figures share runs: the same id in two groups) */
             size_t njobs = grains_sweep_spec_size(g->spec);
@@ -335,7 +335,7 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
     char why[1024];
     /* a failed run does not stop the others; its figure says so */
     if (grains_sweep_run_tasks(order, (size_t)ntasks, ctx->opt->out_dir, &sopt, why, sizeof why) && !ctx->opt->quiet)
-        fprintf(stderr, "reproduce: %s\n", why);
+        grains_print_line(stderr, "reproduce: %s", why);
     free(order);
     double seconds = grains_now_seconds() - t0;
     int nstale = 0;
@@ -358,7 +358,7 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
             }
         }
         if (failed && !ctx->opt->quiet)
-            fprintf(stderr, "reproduce: %s/%s: %d of %d runs failed (rerun to retry them)\n", figure_of[u]->name,
+            grains_print_line(stderr, "reproduce: %s/%s: %d of %d runs failed (rerun to retry them)", figure_of[u]->name,
                     g->name, failed, g->nruns);
     }
     /* finished runs of an older analysis version: analysed again, --jobs at once */
@@ -380,11 +380,11 @@ int rp_execute_runs(rp_context *ctx, char *err, size_t errlen)
         /* the group's sweep tables, from the runs as analysed now */
         char agg_err[1024];
         if (grains_sweep_aggregate(g->spec, ctx->opt->out_dir, agg_err, sizeof agg_err) != 0 && !ctx->opt->quiet)
-            fprintf(stderr, "reproduce: %s/%s: %s\n", figure_of[u]->name, g->name, agg_err);
+            grains_print_line(stderr, "reproduce: %s/%s: %s", figure_of[u]->name, g->name, agg_err);
         keep_group_tables(ctx, figure_of[u], g);
         if (reanalysed && !ctx->opt->quiet)
-            fprintf(stderr, "reproduce: %s/%s: %d finished runs analysed again (their analysis.json was of an "
-                    "older analysis version)\n", figure_of[u]->name, g->name, reanalysed);
+            grains_print_line(stderr, "reproduce: %s/%s: %d finished runs analysed again (their analysis.json was of an "
+                    "older analysis version)", figure_of[u]->name, g->name, reanalysed);
     }
 out:
     free(groups); free(figure_of); free(already); free(tasks); free(stale); free(stale_rc); free(stale_why);

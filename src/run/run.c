@@ -1,6 +1,7 @@
 /* A whole run of the engine: parameters, equilibration, measurement, outputs. */
 #include "grains/run.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -76,7 +77,7 @@ void grains_run_params_defaults(grains_run_params *p)
     char err[GRAINS_ERR_LEN];
     memset(p, 0, sizeof *p);
     if (grains_params_apply_defaults(grains_run_param_table, p, err, sizeof err) != 0) {
-        fprintf(stderr, "grains: bad default: %s\n", err);
+        grains_print_line(stderr, "grains: bad default: %s", err);
         abort();
     }
 }
@@ -767,7 +768,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     char *identity = grains_rundir_identity(c->dir, err, errlen);
-    if (!identity) return 2;
+    if (!identity) return grains_errno_is_resource(errno) ? 1 : 2;
     for (int k = 0; k < 2; ++k) {
         char path[4200], why[256];
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
@@ -789,7 +790,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     for (int k = 0; k < 2; ++k)
-        if (*refused[k]) fprintf(stderr, "grains resume: %s; using '%s'\n", refused[k], best_path);
+        if (*refused[k]) grains_print_line(stderr, "grains resume: %s; using '%s'", refused[k], best_path);
     hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     int rc = 0;
     if (grains_ckpt_load_params(f, GRAINS_CK_RUN_PARAMS, grains_run_param_table, &c->p, err, errlen) != 0 ||
@@ -1200,9 +1201,13 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
         return 2;
     }
     grains_sim_config cfg = sim_config_of(p);
+    errno = 0;
     if (grains_sim_init(&c->sim, &cfg, err, errlen) != 0) {
+        /* a refused configuration is bad input; no memory for it (malloc's ENOMEM,
+         * ulimit -v) is a failure of the machine */
+        int e = errno;
         free(c);
-        return 2;
+        return e == ENOMEM ? 1 : 2;
     }
     c->have_sim = 1;
     if (grains_drive_init(&c->drive, (grains_drive_kind)p->drive, p->h, p->dt, p->heat_radius,

@@ -7,6 +7,7 @@
  * "source", and of its settings, "options"). Rows are in spec order, so the tables
  * do not depend on which worker finished first. */
 #include "grains/sweep.h"
+#include "grains/util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -265,13 +266,13 @@ int grains_sweep_aggregate(const grains_sweep_spec *spec, const char *dir, char 
         if (!summary) {
             /* not finished, or (damaged since the sweep checked it) said, never silent */
             if (access(path, F_OK) == 0)
-                fprintf(stderr, "grains sweep: run %s: summary.json is damaged; left out of the tables\n", job->id);
+                grains_print_line(stderr, "grains sweep: run %s: summary.json is damaged; left out of the tables", job->id);
             continue;
         }
         snprintf(path, sizeof path, "%s/workspace/%s/analysis.json", dir, job->id);
         cJSON *analysis = read_json(path);
         if (!analysis && access(path, F_OK) == 0)
-            fprintf(stderr, "grains sweep: run %s: analysis.json is damaged; its columns are nan\n", job->id);
+            grains_print_line(stderr, "grains sweep: run %s: analysis.json is damaged; its columns are nan", job->id);
         rows[k].present = 1;
         rows[k].statepoint = cJSON_Parse(job->statepoint);
         int ok = rows[k].statepoint != NULL && flatten(summary, "", &rows[k]) == 0 &&

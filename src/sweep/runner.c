@@ -175,7 +175,7 @@ static int run_finished(const sweep_paths *p, const grains_sweep_spec *spec, con
     if (same) {
         char why[GRAINS_ERR_LEN];
         if (grains_sweep_run_intact(spec, job, folder, why, sizeof why)) return 1;
-        fprintf(stderr, "grains sweep: run %s (point %zu, replica %ld) is damaged: %s; running it again\n", job->id,
+        grains_print_line(stderr, "grains sweep: run %s (point %zu, replica %ld) is damaged: %s; running it again", job->id,
                 job->point + 1, job->replica, why);
         if (remove_tree(folder) != 0) {
             snprintf(err, errlen, "cannot remove the damaged run '%s': %s", folder, strerror(errno));
@@ -378,7 +378,7 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
     snprintf(log, sizeof log, "%s/sweep.log", tmp);
     remove_tree(tmp);
     if (mkdir(tmp, 0777) != 0) {
-        fprintf(stderr, "grains sweep: run %s: cannot create '%s': %s\n", job->id, tmp, strerror(errno));
+        grains_print_line(stderr, "grains sweep: run %s: cannot create '%s': %s", job->id, tmp, strerror(errno));
         return 1;
     }
     /* the folder was just made: a file there now was planted (O_EXCL, O_NOFOLLOW) */
@@ -397,7 +397,7 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
     if (rc != 0) {
         char tail[GRAINS_ERR_LEN];
         last_line(log, tail, sizeof tail);
-        fprintf(stderr, "grains sweep: run %s (point %zu, replica %ld) failed: %s%s%s; its output is in %s\n",
+        grains_print_line(stderr, "grains sweep: run %s (point %zu, replica %ld) failed: %s%s%s; its output is in %s",
                 job->id, job->point + 1, job->replica, why, *tail ? ": " : "", tail, tmp);
         return 1;
     }
@@ -408,7 +408,7 @@ static int run_job(const sweep_paths *p, const grains_sweep_spec *spec, const gr
             remove_tree(tmp); /* finished meanwhile by another attempt: keep one */
             return 0;
         }
-        fprintf(stderr, "grains sweep: run %s: cannot rename '%s' to '%s': %s\n", job->id, tmp, final_dir,
+        grains_print_line(stderr, "grains sweep: run %s: cannot rename '%s' to '%s': %s", job->id, tmp, final_dir,
                 strerror(errno));
         return 1;
     }
@@ -510,7 +510,7 @@ static int prepare(sweep_state *s, const grains_sweep_task *tasks, size_t ntasks
     s->pr.todo = s->npending;
     s->pr.t0 = grains_now_seconds();
     if (s->pr.enabled && s->pr.already)
-        fprintf(stderr, "grains sweep: %zu of %zu runs already finished in '%s'\n", s->pr.already, n, dir);
+        grains_print_line(stderr, "grains sweep: %zu of %zu runs already finished in '%s'", s->pr.already, n, dir);
     return 0;
 }
 
@@ -591,7 +591,7 @@ static int sweep_local(const grains_sweep_task *tasks, size_t ntasks, const grai
             const grains_sweep_job *job = task_job(&tasks[slot_job[w]]);
             int ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
             if (WIFSIGNALED(status))
-                fprintf(stderr, "grains sweep: run %s (point %zu, replica %ld): worker killed by signal %d\n",
+                grains_print_line(stderr, "grains sweep: run %s (point %zu, replica %ld): worker killed by signal %d",
                         job->id, job->point + 1, job->replica, WTERMSIG(status));
             progress_report(&s.pr, job, !ok);
             pid[w] = 0;

@@ -256,7 +256,7 @@ static int parse_full_double(const char *text, double *x)
     char *end = NULL;
     errno = 0;
     *x = strtod(text, &end);
-    return end != text && *end == '\0' && errno != ERANGE && isfinite(*x) ? 0 : -1;
+    return end != text && *end == '\0' && errno != ERANGE && isfinite(*x) && grains_is_decimal_number(text) ? 0 : -1;
 }
 
 static int parse_full_int(const char *text, long long *x)
@@ -264,7 +264,7 @@ static int parse_full_int(const char *text, long long *x)
     char *end = NULL;
     errno = 0;
     *x = strtoll(text, &end, 10);
-    return end != text && *end == '\0' && errno == 0 ? 0 : -1;
+    return end != text && *end == '\0' && errno == 0 && grains_is_decimal_number(text) ? 0 : -1;
 }
 
 /* start:stop:step, inclusive, appended to out as text. Integers stay exact.
@@ -272,14 +272,16 @@ static int parse_full_int(const char *text, long long *x)
  * and step (0.1:0.3:0.1 is 0.1, 0.2, 0.3, not 0.30000000000000004); stop is
  * included when it lies within 1e-9 steps of a grid point. */
 static int expand_range_parts(char *buf, const char *item, strings *out, const char *where, const char *name,
-                              char *err, size_t errlen);
+                              size_t max, char *err, size_t errlen);
 
-static int expand_range(const char *item, strings *out, const char *where, const char *name, char *err,
-                        size_t errlen)
+/* a range of at most max values (the sweep's bound on runs: refused before its values
+ * are made, since each costs a shortest round-trip formatting) */
+static int expand_range(const char *item, strings *out, const char *where, const char *name, size_t max,
+                        char *err, size_t errlen)
 {
     char *buf = dup_string(item);
     if (!buf) goto oom;
-    int rc = expand_range_parts(buf, item, out, where, name, err, errlen);
+    int rc = expand_range_parts(buf, item, out, where, name, max, err, errlen);
     free(buf);
     return rc;
 oom:
@@ -289,7 +291,7 @@ oom:
 
 /* expand_range on buf, a writable copy of item */
 static int expand_range_parts(char *buf, const char *item, strings *out, const char *where, const char *name,
-                              char *err, size_t errlen)
+                              size_t max, char *err, size_t errlen)
 {
     char *part[3];
     char *p = buf;
@@ -321,9 +323,9 @@ static int expand_range_parts(char *buf, const char *item, strings *out, const c
             return -1;
         }
         long long count = too_wide ? LLONG_MAX : diff / istep;
-        if (count >= MAX_RUNS) {
-            snprintf(err, errlen, "%s: parameter '%s': range '%s' has more than %d values", where, name, item,
-                     MAX_RUNS);
+        if (count < 0 || (unsigned long long)count >= max) {
+            snprintf(err, errlen, "%s: parameter '%s': range '%s' has more than %zu values (the sweep would have more than %zu runs)",
+                     where, name, item, max, max);
             return -1;
         }
         ++count; /* stop included; every start + k step lies between start and stop */
@@ -345,8 +347,9 @@ static int expand_range_parts(char *buf, const char *item, strings *out, const c
         snprintf(err, errlen, "%s: parameter '%s': range '%s' is empty or its step is 0", where, name, item);
         return -1;
     }
-    if (span + 1.0 > MAX_RUNS) {
-        snprintf(err, errlen, "%s: parameter '%s': range '%s' has more than %d values", where, name, item, MAX_RUNS);
+    if (span + 1.0 > (double)max) {
+        snprintf(err, errlen, "%s: parameter '%s': range '%s' has more than %zu values (the sweep would have more than %zu runs)",
+                     where, name, item, max, max);
         return -1;
     }
     long count = (long)floor(span + 1e-9) + 1;
@@ -375,8 +378,8 @@ oom:
 }
 
 /* A value: items separated by commas, each a single value or a range. */
-static int expand_value(const char *value, strings *out, const char *where, const char *name, char *err,
-                        size_t errlen)
+static int expand_value(const char *value, strings *out, const char *where, const char *name, size_t max,
+                        char *err, size_t errlen)
 {
     char *buf = dup_string(value);
     if (!buf) {
@@ -392,7 +395,7 @@ static int expand_value(const char *value, strings *out, const char *where, cons
         ++items;
         if (*item == '\0') break;
         if (strchr(item, ':')) {
-            if (expand_range(item, out, where, name, err, errlen) != 0) { free(buf); return -1; }
+            if (expand_range(item, out, where, name, max, err, errlen) != 0) { free(buf); return -1; }
         } else if (strings_push(out, item) != 0) {
             free(buf);
             snprintf(err, errlen, "out of memory");
@@ -517,7 +520,7 @@ static int add_main_entry(parsed_text *t, const char *name, const char *value, c
         if (strings_push(&e->values, value) != 0) goto oom;
         return 0;
     }
-    return expand_value(value, &e->values, where, name, err, errlen);
+    return expand_value(value, &e->values, where, name, t->max_runs, err, errlen);
 oom:
     snprintf(err, errlen, "out of memory");
     return -1;
@@ -631,7 +634,8 @@ static int sweep_settings(parsed_text *t, grains_sweep_spec *s, char *err, size_
         char *end = NULL;
         errno = 0;
         unsigned long long v = strtoull(e->values.item[0], &end, 10);
-        if (errno || *end != '\0' || e->values.item[0][0] == '-' || end == e->values.item[0]) {
+        if (errno || *end != '\0' || e->values.item[0][0] == '-' || end == e->values.item[0] ||
+            !grains_is_decimal_number(e->values.item[0])) {
             snprintf(err, errlen, "%s: seed: '%s' is not a non-negative 64-bit integer", e->where, e->values.item[0]);
             return -1;
         }

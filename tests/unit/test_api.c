@@ -154,6 +154,28 @@ static void bad_input_is_refused_with_the_message(void **state)
     ts_rmtree(base);
 }
 
+/* a path with a newline in a message: escaped as the CLI prints it (grains/util.h),
+ * one line for Python's exception too (issue 28) */
+static void control_characters_in_messages_are_escaped(void **state)
+{
+    api *a = *state;
+    const char *base = ts_tmpdir("apictl");
+    char dir[1100], err[1024];
+    /* a regular file where a folder must be: --out cannot be made */
+    snprintf(dir, sizeof dir, "%s/no\nsuch", base);
+    FILE *f = fopen(dir, "w");
+    assert_non_null(f);
+    fclose(f);
+    snprintf(dir, sizeof dir, "%s/no\nsuch/out", base);
+    assert_int_equal(a->run("n = 50", dir, err, sizeof err), 2);
+    if (strchr(err, '\n') || !strstr(err, "no\\nsuch")) fail_msg("run: %s", err);
+    assert_int_equal(a->resume(dir, err, sizeof err), 2);
+    if (strchr(err, '\n') || !strstr(err, "no\\nsuch")) fail_msg("resume: %s", err);
+    assert_int_equal(a->run("drive = \033[2J", dir, err, sizeof err), 2);
+    if (strchr(err, '\033')) fail_msg("run: %s", err);
+    ts_rmtree(base);
+}
+
 static void a_run_directory_needs_force(void **state)
 {
     api *a = *state;
@@ -204,6 +226,7 @@ int main(void)
         cmocka_unit_test(exports_only_the_api),
         cmocka_unit_test(run_is_the_cli_run_to_the_byte),
         cmocka_unit_test(bad_input_is_refused_with_the_message),
+        cmocka_unit_test(control_characters_in_messages_are_escaped),
         cmocka_unit_test(a_run_directory_needs_force),
         cmocka_unit_test(signal_handlers_are_put_back),
     };
