@@ -87,6 +87,16 @@
 #define GRAINS_DF_ATTR_ENERGY_SCALE "energy_scale"        /* the bins' unit: (1 - eta^2) T at the start */
 #define GRAINS_DF_ATTR_TEMPERATURE_START "temperature_start"
 
+/* rotation observer (rough disks only): c_w = w sqrt(I / T_rot(t)) pooled over samples,
+ * and per sample T_tr = <|v - v_cm|^2>/2 and T_rot = I <w^2> (observers.h); the
+ * histogram's attributes give inertia = I / (m r^2) and beta */
+#define GRAINS_DF_ROTATION_SCALED "rotation/scaled_histogram"
+#define GRAINS_DF_ROTATION_TIME "rotation/time"
+#define GRAINS_DF_ROTATION_T_TR "rotation/translational_temperature"
+#define GRAINS_DF_ROTATION_T_ROT "rotation/rotational_temperature"
+#define GRAINS_DF_ATTR_INERTIA "inertia"
+#define GRAINS_DF_ATTR_BETA "beta"
+
 /* ---- checkpoints ------------------------------------------------------------ */
 
 /* root attributes */

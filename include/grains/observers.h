@@ -205,4 +205,26 @@ void grains_collision_loss_obs_free(grains_collision_loss_obs *o);
 grains_observer grains_collision_loss_observer(grains_collision_loss_obs *o);
 extern const grains_observer_kind grains_collision_loss_observer_kind; /* data.h5: collision_loss/ */
 
+/* Rough disks (sim->w): per velocity sample T_tr = <|v - v_cm|^2>/2, T_rot = I <w^2> (I =
+ * inertia r^2) and T_rot / T_tr (blocking: means and honest errors), their time series
+ * (at most 2^16 points, every other one dropped and the stride doubled when full), and
+ * the histogram of c_w = w sqrt(I / T_rot(t)) over [-8, 8) in 1600 bins, each sample
+ * scaled by its own T_rot. Inactive (records and writes nothing) for smooth disks. */
+enum { GRAINS_ROT_TR = 0, GRAINS_ROT_ROT = 1, GRAINS_ROT_RATIO = 2, GRAINS_ROT_DIM = 3 };
+typedef struct grains_rotation_obs {
+    int active;
+    double inertia;            /* I = inertia r^2 */
+    grains_sample_view *view;  /* shared view (NULL: T_tr computed here) */
+    grains_blocking ratios;    /* GRAINS_ROT_* per sample */
+    grains_histogram scaled;
+    size_t len, cap;
+    uint64_t stride, seen;
+    double *time, *t_tr, *t_rot;
+} grains_rotation_obs;
+
+int grains_rotation_obs_init(grains_rotation_obs *o, const grains_sim *sim, grains_sample_view *view);
+void grains_rotation_obs_free(grains_rotation_obs *o);
+grains_observer grains_rotation_observer(grains_rotation_obs *o);
+extern const grains_observer_kind grains_rotation_observer_kind; /* data.h5: rotation/ */
+
 #endif

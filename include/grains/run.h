@@ -32,6 +32,12 @@ typedef struct grains_run_params {
     double sample_free_times;  /* collisions clock: mean free times between samples */
     double spatial_free_times; /* mean free times between N_6r / cluster samples (0: every sample); NaN = auto */
     int outputs;          /* index into grains_outputs_names: which snapshot files beside data.h5 */
+    /* rough disks and viscoelastic restitution (issue 26; docs/theory.md): the defaults
+     * (beta = -1, restitution_law = constant) are the paper's smooth disks, to the bit */
+    double beta;          /* tangential restitution, -1 (smooth) ... 1 (perfectly rough) */
+    double inertia;       /* I / (m r^2) */
+    int restitution_law;  /* index into grains_restitution_law_names: constant, viscoelastic */
+    double viscoelastic_delta;
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];
@@ -39,6 +45,7 @@ extern const char *const grains_box_names[];
 extern const char *const grains_drive_names[];
 extern const char *const grains_wall_kick_names[];
 extern const char *const grains_init_angular_momentum_names[];
+extern const char *const grains_restitution_law_names[]; /* constant, viscoelastic */
 /* The values of `outputs`: data.h5 always (the analysis reads it), and the trajectory
  * files chosen: trajectory.gsd, snapshots.xyz and snapshot.xyz. */
 extern const char *const grains_outputs_names[];

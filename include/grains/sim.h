@@ -45,6 +45,17 @@ typedef struct grains_sim_config {
     double cell_occupancy;   /* target mean number of disks per cell (0: default) */
     int zero_angular_momentum; /* circle box: remove the rigid rotation of the initial
                                   velocities (angular momentum about the centre 0) */
+    /* Rough disks (collision.h, collision_rule_rough): rough = 0 is the smooth disk of the
+     * paper (no spins, today's code path); 1 gives every disk a spin, tangential
+     * restitution beta (-1 < beta <= 1) and inertia I / (m r^2). Initial spins: uniform,
+     * scaled so that T_rot = I <w^2> = init_temperature (stream "init-spins"). */
+    int rough;
+    double beta, inertia;
+    /* Viscoelastic restitution (collision.h, viscoelastic_restitution): 0 = eta for every
+     * collision; 1 = e(g) with delta viscoelastic_delta, g the normal impact speed in units
+     * of sqrt(init_temperature) (eta unused) */
+    int viscoelastic;
+    double viscoelastic_delta;
 } grains_sim_config;
 
 struct grains_sim;
@@ -236,6 +247,20 @@ typedef struct grains_sim {
      * own pass then starts after them); 0 at every driver event's start. */
     int32_t n_dirty_bound_raised;
     uint64_t kick_reach_scans; /* statistics (tests, bench): scans through the cells in reach */
+
+    /* Rough disks (grains_sim_config.rough): w[i] the spin of disk i (z component of its
+     * angular velocity, lab frame = engine frame), NULL for smooth disks; beta, inertia as
+     * in the config (smooth: -1 and 0.5). Walls and drivers leave spins alone (kicks are
+     * translational; the walls are smooth). kinetic_energy stays translational; the running
+     * sum of I w^2 / 2 (I = inertia r^2, unit masses) is rotational_energy, and energy_lost
+     * counts both parts of a collision's loss. */
+    double *w;
+    double beta, inertia, rotational_energy;
+    /* Viscoelastic restitution: viscoelastic = 1 makes a collision's e =
+     * viscoelastic_restitution(visco_delta, |g_n| visco_scale), visco_scale =
+     * 1/sqrt(init_temperature) (tc still makes a collision elastic) */
+    int viscoelastic;
+    double visco_delta, visco_scale;
 } grains_sim;
 
 /* Build the initial state: disks placed uniformly at random without overlap (a melted
@@ -341,6 +366,8 @@ void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
 /* Exact sums over all disks (lab frame). */
 double grains_sim_kinetic_energy_exact(const grains_sim *sim);
+/* sum I w^2 / 2 over the disks (0 for smooth disks). */
+double grains_sim_rotational_energy_exact(const grains_sim *sim);
 grains_vec2 grains_sim_momentum(const grains_sim *sim);
 
 /* Minimum-image separation r_i - r_j at sim->time. */

@@ -1,5 +1,6 @@
 #include "grains/checkpoint.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -355,8 +356,84 @@ static const grains_ckpt_field key_field[] = {{"key", GRAINS_CKPT_F64, 0, 1}};
 
 #define NFIELDS(a) (sizeof a / sizeof *a)
 
-/* the members of the engine's group */
-static const char *const engine_parts[] = {"sim", "particles", "particles_local", "cells", "calendar"};
+/* the members of the engine's group; "material" and "spins" (the last two) only when the
+ * disks leave the paper's material (rough or viscoelastic; spins: rough), so that files of
+ * smooth runs stay as before and older builds read them */
+static const char *const engine_parts[] = {"sim", "particles", "particles_local", "cells", "calendar", "material", "spins"};
+#define ENGINE_PARTS_SMOOTH (NFIELDS(engine_parts) - 2)
+
+/* rough disks and viscoelastic restitution (sim.h): the scalars, and the spins (one double
+ * per disk, as the calendar's keys) */
+#define MATERIAL_FIELD(m) GRAINS_CKPT_FIELD(grains_sim, m)
+static const grains_ckpt_field material_fields[] = {
+    MATERIAL_FIELD(beta), MATERIAL_FIELD(inertia), MATERIAL_FIELD(rotational_energy), MATERIAL_FIELD(viscoelastic),
+    MATERIAL_FIELD(visco_delta), MATERIAL_FIELD(visco_scale),
+};
+#undef MATERIAL_FIELD
+static const grains_ckpt_field spin_field[] = {{"spin", GRAINS_CKPT_F64, 0, 1}};
+
+static int save_material(hid_t file, const char *group, const grains_sim *sim)
+{
+    if (!sim->w && !sim->viscoelastic) return 0;
+    char path[512];
+    join(path, sizeof path, group, "material");
+    int rc = grains_ckpt_save_fields(file, path, material_fields, NFIELDS(material_fields), sim, 0, 1);
+    join(path, sizeof path, group, "spins");
+    if (sim->w) rc |= grains_ckpt_save_fields(file, path, spin_field, 1, sim->w, sizeof(double), (size_t)sim->n);
+    return rc ? -1 : 0;
+}
+
+/* The engine group's parts: the smooth ones, and "material" / "spins" when present. */
+static int check_engine_parts(hid_t file, const char *group, int *material, int *spins, char *err, size_t errlen)
+{
+    char path[512];
+    join(path, sizeof path, group, "material");
+    *material = H5Lexists(file, path, H5P_DEFAULT) > 0;
+    join(path, sizeof path, group, "spins");
+    *spins = H5Lexists(file, path, H5P_DEFAULT) > 0;
+    const char *parts[NFIELDS(engine_parts)];
+    size_t count = ENGINE_PARTS_SMOOTH;
+    memcpy(parts, engine_parts, count * sizeof *parts);
+    if (*material) parts[count++] = "material";
+    if (*spins) parts[count++] = "spins";
+    return grains_ckpt_check_members(file, group, parts, count, err, errlen);
+}
+
+/* The material of a file: its group, or the paper's (smooth, constant eta) without one. */
+static int load_material(hid_t file, const char *group, grains_sim *sim, int material, int spins, char *err,
+                         size_t errlen)
+{
+    sim->beta = -1.0;
+    sim->inertia = 0.5;
+    char path[512];
+    join(path, sizeof path, group, "material");
+    if (material &&
+        grains_ckpt_load_fields(file, path, material_fields, NFIELDS(material_fields), sim, 0, 1, err, errlen) != 0)
+        return -1;
+    int rough = sim->beta > -1.0;
+    if (!(sim->beta >= -1.0 && sim->beta <= 1.0) || !(sim->inertia > 0.0 && sim->inertia <= 1.0) || rough != spins ||
+        (sim->viscoelastic != 0 && sim->viscoelastic != 1) || !(sim->visco_delta >= 0.0) ||
+        !isfinite(sim->visco_delta) || !(sim->visco_scale >= 0.0) || !isfinite(sim->visco_scale) ||
+        !isfinite(sim->rotational_energy) || (material && !rough && !sim->viscoelastic)) {
+        snprintf(err, errlen, "checkpoint: '%.300s' holds an impossible material (beta, inertia, delta, spins)", path);
+        return -1;
+    }
+    if (!rough) return 0;
+    sim->w = malloc((size_t)sim->n * sizeof *sim->w);
+    if (!sim->w) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    join(path, sizeof path, group, "spins");
+    if (grains_ckpt_load_fields(file, path, spin_field, 1, sim->w, sizeof(double), (size_t)sim->n, err, errlen) != 0)
+        return -1;
+    for (int32_t i = 0; i < sim->n; ++i)
+        if (!isfinite(sim->w[i])) {
+            snprintf(err, errlen, "checkpoint: '%.300s' holds a spin that is not finite", path);
+            return -1;
+        }
+    return 0;
+}
 
 int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
 {
@@ -381,6 +458,7 @@ int grains_sim_save(hid_t file, const char *group, const grains_sim *sim)
      * from the keys gives the same event sequence whatever its internal state was. */
     join(path, sizeof path, group, "calendar");
     rc |= grains_ckpt_save_fields(file, path, key_field, 1, sim->calendar.key, sizeof(double), n);
+    rc |= save_material(file, group, sim);
     if (rc) return -1;
     hid_t g = H5Gopen2(file, group, H5P_DEFAULT);
     if (g < 0) return -1;
@@ -393,7 +471,8 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
 {
     char path[512];
     memset(sim, 0, sizeof *sim);
-    if (grains_ckpt_check_members(file, group, engine_parts, NFIELDS(engine_parts), err, errlen) != 0) return -1;
+    int material, spins;
+    if (check_engine_parts(file, group, &material, &spins, err, errlen) != 0) return -1;
     join(path, sizeof path, group, "sim");
     sim_record *rec = calloc(1, sizeof *rec);
     if (!rec) {
@@ -434,6 +513,7 @@ int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, s
                                       ncells, err, errlen);
     join(path, sizeof path, group, "calendar");
     rc = rc ? rc : grains_ckpt_load_fields(file, path, key_field, 1, sim->calendar.key, sizeof(double), n, err, errlen);
+    rc = rc ? rc : load_material(file, group, sim, material, spins, err, errlen);
     if (rc || grains_sim_check_state(sim, err, errlen) != 0) {
         grains_sim_free(sim);
         return -1;

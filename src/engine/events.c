@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "engine_internal.h"
+#include "grains/collision.h"
 #include "grains/kinematics.h"
 #include "disc_cells.h"
 #include "neighbour.h"
@@ -38,8 +39,28 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
         sim->tc_elastic++;
     }
     grains_vec2 va = vec2(a->vx, a->vy), vb = vec2(b->vx, b->vy);
-    double impulse;
-    double lost = collision_rule(&va, &vb, n, eta, &impulse);
+    double impulse, lost;
+    if (sim->viscoelastic && eta != 1.0) {
+        /* e(g) of the normal impact speed in units of sqrt(T0) (the TC model's elastic
+         * collisions stay elastic) */
+        double gn = fabs((va.x - vb.x) * n.x + (va.y - vb.y) * n.y);
+        eta = viscoelastic_restitution(sim->visco_delta, gn * sim->visco_scale);
+    }
+    if (!sim->w) {
+        lost = collision_rule(&va, &vb, n, eta, &impulse);
+        sim->kinetic_energy -= lost;
+    } else {
+        /* rough disks: unit masses, equal radii and inertias; the translational energy
+         * sum changes by its own part of the loss, the rotational by the rest */
+        double old_v2 = va.x * va.x + va.y * va.y + vb.x * vb.x + vb.y * vb.y;
+        double old_w2 = sim->w[i] * sim->w[i] + sim->w[j] * sim->w[j];
+        grains_collider ca = {&va, &sim->w[i], 1.0, sim->radius, sim->inertia};
+        grains_collider cb = {&vb, &sim->w[j], 1.0, sim->radius, sim->inertia};
+        lost = collision_rule_rough(&ca, &cb, n, eta, sim->beta, &impulse);
+        sim->kinetic_energy += 0.5 * (va.x * va.x + va.y * va.y + vb.x * vb.x + vb.y * vb.y - old_v2);
+        sim->rotational_energy += 0.5 * sim->inertia * sim->radius * sim->radius *
+                                  (sim->w[i] * sim->w[i] + sim->w[j] * sim->w[j] - old_w2);
+    }
     a->vx = va.x; a->vy = va.y;
     b->vx = vb.x; b->vy = vb.y;
     raise_speed_bound(sim, va.x, va.y);
@@ -47,7 +68,6 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     a->count++;
     b->count++;
     la->last_collision = lb->last_collision = sim->time;
-    sim->kinetic_energy -= lost;
     sim->energy_lost += lost;
     sim->virial += dist * impulse;
     sim->collisions++;

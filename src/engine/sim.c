@@ -122,6 +122,35 @@ double grains_sim_kinetic_energy_exact(const grains_sim *sim)
     return e;
 }
 
+double grains_sim_rotational_energy_exact(const grains_sim *sim)
+{
+    if (!sim->w) return 0.0;
+    double e = 0.0, I = sim->inertia * sim->radius * sim->radius;
+    for (int32_t i = 0; i < sim->n; ++i) e += 0.5 * I * sim->w[i] * sim->w[i];
+    return e;
+}
+
+/* Initial spins of rough disks: uniform, zero mean, I <w^2> = T0 (equipartition with the
+ * translational T0), from their own stream (the positions and velocities keep their bits). */
+static void init_spins(grains_sim *sim, const grains_sim_config *cfg)
+{
+    grains_rng rng;
+    grains_rng_init(&rng, cfg->seed, "init-spins");
+    double mean = 0.0, w2 = 0.0;
+    for (int32_t i = 0; i < sim->n; ++i) {
+        sim->w[i] = grains_rng_centered(&rng);
+        mean += sim->w[i] / sim->n;
+    }
+    for (int32_t i = 0; i < sim->n; ++i) {
+        sim->w[i] -= mean;
+        w2 += sim->w[i] * sim->w[i];
+    }
+    double I = sim->inertia * sim->radius * sim->radius;
+    double scale = w2 > 0.0 ? sqrt(cfg->init_temperature * sim->n / (I * w2)) : 0.0;
+    for (int32_t i = 0; i < sim->n; ++i) sim->w[i] *= scale;
+    sim->rotational_energy = grains_sim_rotational_energy_exact(sim);
+}
+
 grains_vec2 grains_sim_momentum(const grains_sim *sim)
 {
     grains_vec2 m = vec2(0.0, 0.0);
@@ -224,6 +253,15 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     else sim->radius = cfg->size * sqrt(cfg->phi / cfg->n);
     sim->diameter = 2.0 * sim->radius;
     sim->wall_radius = cfg->size - sim->radius;
+    sim->beta = cfg->rough ? cfg->beta : -1.0;
+    sim->inertia = cfg->rough ? cfg->inertia : 0.5;
+    if (cfg->rough && !(cfg->beta > -1.0 && cfg->beta <= 1.0 && cfg->inertia > 0.0 && cfg->inertia <= 1.0)) {
+        snprintf(err, errlen, "parameter 'beta': rough disks need -1 < beta <= 1 and 0 < inertia <= 1");
+        return -1;
+    }
+    sim->viscoelastic = cfg->viscoelastic != 0;
+    sim->visco_delta = cfg->viscoelastic ? cfg->viscoelastic_delta : 0.0;
+    sim->visco_scale = cfg->viscoelastic ? 1.0 / sqrt(cfg->init_temperature) : 0.0;
     sim->horizon = INFINITY;
     sim->sample_dt = cfg->sample_dt;
     sim->next_sample_time = cfg->sample_dt > 0.0 ? cfg->sample_dt : INFINITY;
@@ -238,7 +276,9 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->loc = calloc((size_t)sim->n, sizeof *sim->loc);
     sim->dirty = malloc((size_t)sim->n * sizeof *sim->dirty);
     sim->is_dirty = calloc((size_t)sim->n, 1);
-    if (!sim->p || !sim->loc || !sim->dirty || !sim->is_dirty || grains_calendar_init(&sim->calendar, sim->n) != 0) {
+    if (cfg->rough) sim->w = calloc((size_t)sim->n, sizeof *sim->w);
+    if (!sim->p || !sim->loc || !sim->dirty || !sim->is_dirty || grains_calendar_init(&sim->calendar, sim->n) != 0 ||
+        (cfg->rough && !sim->w)) {
         snprintf(err, errlen, "out of memory for %d disks", sim->n);
         grains_sim_free(sim);
         return -1;
@@ -289,6 +329,7 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
         sim->p[i].vy *= scale;
     }
     sim->kinetic_energy = grains_sim_kinetic_energy_exact(sim);
+    if (sim->w) init_spins(sim, cfg);
     grains_sim_repredict_all(sim);
     return 0;
 }
@@ -300,6 +341,7 @@ void grains_sim_free(grains_sim *sim)
     free(sim->dirty);
     free(sim->is_dirty);
     free(sim->cells);
+    free(sim->w);
     grains_calendar_free(&sim->calendar);
     grains_nbr_free(sim);
     grains_disc_cells_free(sim);
@@ -308,5 +350,6 @@ void grains_sim_free(grains_sim *sim)
     sim->dirty = NULL;
     sim->is_dirty = NULL;
     sim->cells = NULL;
+    sim->w = NULL;
 }
 

@@ -33,6 +33,7 @@ const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
                                               "vector-before", "normal-reheat", NULL};
 const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
+const char *const grains_restitution_law_names[] = {"constant", "viscoelastic", NULL};
 /* '+' joins the names (a ',' would make a sweep SPEC's value a list); the ',' forms,
  * first spelled, stay accepted */
 const char *const grains_outputs_names[] = {"h5,gsd,xyz", "h5", "h5,gsd", "h5,xyz", "h5+gsd+xyz", "h5+gsd", "h5+xyz", NULL};
@@ -67,6 +68,10 @@ const grains_param_spec grains_run_param_table[] = {
     {"sample_free_times", GRAINS_PARAM_DOUBLE, P(sample_free_times), "1", 1e-3, 1e6, NULL, "mean free times", "sample_clock = collisions: Enskog mean free times 1/omega(T) between velocity samples, T the current temperature", 0},
     {"spatial_free_times", GRAINS_PARAM_DOUBLE, P(spatial_free_times), "auto", 0, 1e9, NULL, "mean free times", "mean free times at the current temperature between samples of N_6r and the largest cluster (taken at the first velocity sample at or after each tick); 0: at every velocity sample, the largest cluster at every 4th (auto: 4 with sample_clock = collisions, else 0)", 1},
     {"outputs", GRAINS_PARAM_CHOICE, P(outputs), "h5+gsd+xyz", 0, 0, grains_outputs_names, "", "the files of the snapshots: data.h5 always (the analysis reads it), trajectory.gsd (gsd) and snapshots.xyz, snapshot.xyz (xyz) when named, joined by + (or ,, but not in a sweep SPEC, where a comma makes a list); h5 alone stores no snapshot twice. Output only: not part of a sweep run's statepoint", 0},
+    {"beta", GRAINS_PARAM_DOUBLE, P(beta), "-1", -1, 1, NULL, "", "rough disks: tangential restitution of the contact velocity, g_t' = -beta g_t (-1: smooth, the paper's disks, no spins; 1: perfectly rough). Spins start with I <w^2> = init_temperature; kicks are translational and the walls smooth (spins untouched: docs/theory.md)", 0},
+    {"inertia", GRAINS_PARAM_DOUBLE, P(inertia), "0.5", 1e-6, 1, NULL, "", "rough disks: moment of inertia I / (m r^2) (0.5: a uniform disk); used when beta > -1", 0},
+    {"restitution_law", GRAINS_PARAM_CHOICE, P(restitution_law), "constant", 0, 0, grains_restitution_law_names, "", "constant: every collision's normal restitution is eta; viscoelastic: e(g) = 1 - delta g^(1/5) + (3/5) delta^2 g^(2/5) of the normal impact speed g in units of sqrt(init_temperature), held at 7/12 beyond delta g^(1/5) = 5/6 (eta unused; docs/theory.md)", 0},
+    {"viscoelastic_delta", GRAINS_PARAM_DOUBLE, P(viscoelastic_delta), "0.05", 0, 10, NULL, "", "restitution_law = viscoelastic: delta of e(g)", 0},
     {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
 };
 #undef P
@@ -324,6 +329,7 @@ const grains_observer_kind *const grains_run_observer_kinds[] = {
     &grains_snapshot_observer_kind,
     &grains_free_flight_observer_kind,
     &grains_collision_loss_observer_kind,
+    &grains_rotation_observer_kind,
     NULL,
 };
 #define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
@@ -412,7 +418,9 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
         /* the collisions clock starts the engine's at the measurement (sampling.h) */
         .sample_dt = p->sample_clock == GRAINS_SAMPLE_CLOCK_COLLISIONS ? 0.0 : p->sample_dt,
         .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
-        .zero_angular_momentum = p->init_angular_momentum == 1};
+        .zero_angular_momentum = p->init_angular_momentum == 1,
+        .rough = p->beta > -1.0, .beta = p->beta, .inertia = p->inertia,
+        .viscoelastic = p->restitution_law == 1, .viscoelastic_delta = p->viscoelastic_delta};
     return c;
 }
 
@@ -929,6 +937,42 @@ static void add_a2_theory(cJSON *s, const grains_run_params *p)
     else cJSON_AddNullToObject(s, "a2_theory_kind");
 }
 
+/* Rough disks (docs/theory.md, "Rough disks"): the measured T_rot = I <w^2> and T_rot /
+ * T_tr (means over the samples, blocking errors), the spin distribution's kurtosis, and
+ * the Maxwellian (molecular-chaos) ratio where it applies: constant restitution, elastic
+ * walls, free cooling or the homogeneous white-noise drives (uniform, poisson: the kicks
+ * are translational). It is not the Boltzmann equation's value, which a DSMC of the same
+ * collisions gives (grains model kernel = hard-disk; about 5% lower at beta <= 0). */
+static void add_rotation(cJSON *s, const grains_run_params *p, const grains_rotation_obs *rot)
+{
+    if (!rot || !rot->active) return;
+    const grains_blocking *b = &rot->ratios;
+    double wR[GRAINS_ROT_DIM] = {0, 1, 0}, wQ[GRAINS_ROT_DIM] = {0, 0, 1};
+    cJSON_AddNumberToObject(s, "rotational_temperature", grains_blocking_mean(b, GRAINS_ROT_ROT));
+    cJSON_AddNumberToObject(s, "rotational_temperature_err", grains_blocking_error(b, wR, NULL));
+    cJSON_AddNumberToObject(s, "rotational_ratio", grains_blocking_mean(b, GRAINS_ROT_RATIO));
+    cJSON_AddNumberToObject(s, "rotational_ratio_err", grains_blocking_error(b, wQ, NULL));
+    cJSON_AddNumberToObject(s, "spin_kurtosis_scaled", grains_histogram_kurtosis(&rot->scaled));
+    int walls = p->wall == GRAINS_WALL_ELASTIC, constant = p->restitution_law == 0;
+    int cooling = p->drive == GRAINS_DRIVE_NONE && walls && constant;
+    int heated = (p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_POISSON) && walls && constant;
+    double theory = cooling || heated
+                        ? grains_rough_ratio_theory(p->eta, p->beta, p->inertia,
+                                                    cooling ? GRAINS_THEORY_COOLING : GRAINS_THEORY_HEATED)
+                        : NAN;
+    cJSON_AddNumberToObject(s, "rotational_ratio_theory", theory);
+    if (cooling || heated)
+        cJSON_AddStringToObject(s, "rotational_ratio_theory_kind",
+                                cooling ? "maxwellian-cooling" : "maxwellian-white-noise");
+    else
+        cJSON_AddNullToObject(s, "rotational_ratio_theory_kind");
+    cJSON_AddStringToObject(s, "rotational_ratio_note",
+                            "rotational_ratio: measured (this simulation); rotational_ratio_theory: Maxwellian "
+                            "(molecular chaos, Gaussian velocities and spins, Luding et al. 1998), not exact; the "
+                            "Boltzmann equation's value is a DSMC's (grains model kernel=hard-disk with the same "
+                            "eta, beta, inertia), about 5% below the Maxwellian at beta <= 0 (docs/theory.md)");
+}
+
 static int write_outputs(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
@@ -966,6 +1010,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "kurtosis_x", grains_histogram_kurtosis(&vel->hist));
     add_velocity_errors(s, vel);
     add_a2_theory(s, p);
+    add_rotation(s, p, run_observer(obs, &grains_rotation_observer_kind));
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
@@ -994,6 +1039,8 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "energy_lost", sim->energy_lost - b->elost0);
     cJSON_AddNumberToObject(s, "energy_start", b->energy_start);
     cJSON_AddNumberToObject(s, "energy_end", grains_sim_kinetic_energy_exact(sim));
+    /* (energy_start, energy_end: translational; energy_lost: translational and rotational) */
+    if (sim->w) cJSON_AddNumberToObject(s, "spin_energy_end", grains_sim_rotational_energy_exact(sim));
     cJSON_AddNumberToObject(s, "overlaps", (double)(sim->overlaps + grains_sim_count_overlaps_fast(sim)));
     cJSON_AddNumberToObject(s, "stale_events", (double)(sim->stale_events - b->stale0));
     cJSON_AddNumberToObject(s, "tc_elastic_collisions", (double)(sim->tc_elastic - b->tc0));

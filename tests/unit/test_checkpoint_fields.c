@@ -60,6 +60,7 @@ static const member sim_not_stored[] = {
     MEMBER(grains_sim, speed2_bound), MEMBER(grains_sim, speed_bound_known),
     MEMBER(grains_sim, kick_reach_scans), /* statistics */
     MEMBER(grains_sim, n_dirty_bound_raised), /* within a driver event only */
+    MEMBER(grains_sim, w), /* the spins of rough disks: an array, compared separately */
 };
 
 static int not_stored(size_t byte)
@@ -69,12 +70,14 @@ static int not_stored(size_t byte)
     return 0;
 }
 
-static void sim_state_round_trips(void **state)
+/* circle box, TC model, a heated wall and two-point kicks: every counter moves; rough:
+ * the same with spins, beta, inertia and viscoelastic restitution (the material group) */
+static void sim_round_trip(int rough)
 {
-    (void)state;
-    /* circle box, TC model, a heated wall and two-point kicks: every counter moves */
     grains_sim_config cfg = {.n = 80, .phi = 0.2, .eta = 0.7, .box = GRAINS_BOX_CIRCLE, .size = 1.0, .tc = 1e-3,
-                             .init_temperature = 1.0, .sample_dt = 0.05, .seed = 11, .cell_occupancy = 1.0};
+                             .init_temperature = 1.0, .sample_dt = 0.05, .seed = 11, .cell_occupancy = 1.0,
+                             .rough = rough, .beta = 0.3, .inertia = 0.4, .viscoelastic = rough,
+                             .viscoelastic_delta = 0.2};
     char err[GRAINS_ERR_LEN];
     grains_sim sim;
     assert_int_equal(grains_sim_init(&sim, &cfg, err, sizeof err), 0);
@@ -101,9 +104,23 @@ static void sim_state_round_trips(void **state)
     assert_memory_equal(sim.loc, loaded.loc, (size_t)sim.n * sizeof *sim.loc);
     assert_memory_equal(sim.cells, loaded.cells, ncells * sizeof *sim.cells);
     assert_memory_equal(sim.calendar.key, loaded.calendar.key, (size_t)sim.n * sizeof(double));
+    assert_true((sim.w == NULL) == !rough && (loaded.w == NULL) == !rough);
+    if (rough) assert_memory_equal(sim.w, loaded.w, (size_t)sim.n * sizeof *sim.w);
     grains_sim_free(&loaded);
     grains_sim_free(&sim);
     grains_drive_free(&drive);
+}
+
+static void sim_state_round_trips(void **state)
+{
+    (void)state;
+    sim_round_trip(0);
+}
+
+static void rough_sim_state_round_trips(void **state)
+{
+    (void)state;
+    sim_round_trip(1);
 }
 
 /* The switches issue 25 retired that older builds stored (neighbour_lists,
@@ -353,6 +370,7 @@ int main(void)
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sim_state_round_trips),
+        cmocka_unit_test(rough_sim_state_round_trips),
         cmocka_unit_test(retired_fields_kept),
         cmocka_unit_test(drive_and_wall_states_round_trip),
         cmocka_unit_test(run_params_round_trip),

@@ -35,10 +35,13 @@ static grains_run_params test_params(void)
     return p;
 }
 
+/* (rough disks, so that the rotation kind has spins to observe; the other kinds see the
+ * same velocities and collisions as of smooth disks, only other values) */
 static void sim_of(const grains_run_params *p, grains_sim *sim)
 {
     grains_sim_config c = {.n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = GRAINS_BOX_PERIODIC,
-                           .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9};
+                           .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9,
+                           .rough = 1, .beta = 0.0, .inertia = 0.5};
     char err[256];
     assert_int_equal(grains_sim_init(sim, &c, err, sizeof err), 0);
 }
