@@ -71,6 +71,9 @@
 #define GRAINS_DF_SNAPSHOT_Y "snapshot/y"
 #define GRAINS_DF_SNAPSHOT_VX "snapshot/vx"
 #define GRAINS_DF_SNAPSHOT_VY "snapshot/vy"
+/* rough disks: the spins (z component of the angular velocity) of every frame, [frames][n] */
+#define GRAINS_DF_SNAPSHOTS_SPIN "snapshots/spin"
+#define GRAINS_DF_SNAPSHOT_SPIN "snapshot/spin"
 #define GRAINS_DF_ATTR_TIME "time"
 #define GRAINS_DF_ATTR_RADIUS "radius"
 

@@ -40,6 +40,7 @@
 #define GRAINS_H5MD_UNIT_MASS "m"
 #define GRAINS_H5MD_UNIT_VELOCITY "l t-1"
 #define GRAINS_H5MD_UNIT_ENERGY "m l+2 t-2"
+#define GRAINS_H5MD_UNIT_ANGULAR_VELOCITY "t-1" /* rough disks: particles/all/angular_velocity */
 #ifndef GRAINS_H5MD_H
 #define GRAINS_H5MD_H
 

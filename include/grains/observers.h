@@ -162,6 +162,7 @@ typedef struct grains_snapshot_obs {
     uint64_t *counters;     /* [(max_frames + 1) * 2]: sim->collisions, sim->heatings at each frame
                              * (the step and the log of the GSD and H5MD trajectories) */
     uint64_t skipped;       /* occasions not kept (thinned: more than max_frames of them) */
+    double *spin;           /* rough disks (sim->w): [(max_frames + 1) * n] spins per frame; else NULL */
 } grains_snapshot_obs;
 
 int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, double every, size_t max_frames);

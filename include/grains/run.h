@@ -38,6 +38,7 @@ typedef struct grains_run_params {
     double inertia;       /* I / (m r^2) */
     int restitution_law;  /* index into grains_restitution_law_names: constant, viscoelastic */
     double viscoelastic_delta;
+    double init_rotational_temperature; /* rough disks: initial I <w^2> (NaN = auto: init_temperature) */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];

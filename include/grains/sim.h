@@ -48,9 +48,10 @@ typedef struct grains_sim_config {
     /* Rough disks (collision.h, collision_rule_rough): rough = 0 is the smooth disk of the
      * paper (no spins, today's code path); 1 gives every disk a spin, tangential
      * restitution beta (-1 < beta <= 1) and inertia I / (m r^2). Initial spins: uniform,
-     * scaled so that T_rot = I <w^2> = init_temperature (stream "init-spins"). */
+     * zero mean, scaled so that T_rot = I <w^2> = init_rotational_temperature (stream
+     * "init-spins"; 0: at rest). */
     int rough;
-    double beta, inertia;
+    double beta, inertia, init_rotational_temperature;
     /* Viscoelastic restitution (collision.h, viscoelastic_restitution): 0 = eta for every
      * collision; 1 = e(g) with delta viscoelastic_delta, g the normal impact speed in units
      * of sqrt(init_temperature) (eta unused) */

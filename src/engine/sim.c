@@ -130,8 +130,8 @@ double grains_sim_rotational_energy_exact(const grains_sim *sim)
     return e;
 }
 
-/* Initial spins of rough disks: uniform, zero mean, I <w^2> = T0 (equipartition with the
- * translational T0), from their own stream (the positions and velocities keep their bits). */
+/* Initial spins of rough disks: uniform, zero mean, I <w^2> = init_rotational_temperature,
+ * from their own stream (the positions and velocities keep their bits). */
 static void init_spins(grains_sim *sim, const grains_sim_config *cfg)
 {
     grains_rng rng;
@@ -146,7 +146,7 @@ static void init_spins(grains_sim *sim, const grains_sim_config *cfg)
         w2 += sim->w[i] * sim->w[i];
     }
     double I = sim->inertia * sim->radius * sim->radius;
-    double scale = w2 > 0.0 ? sqrt(cfg->init_temperature * sim->n / (I * w2)) : 0.0;
+    double scale = w2 > 0.0 ? sqrt(cfg->init_rotational_temperature * sim->n / (I * w2)) : 0.0;
     for (int32_t i = 0; i < sim->n; ++i) sim->w[i] *= scale;
     sim->rotational_energy = grains_sim_rotational_energy_exact(sim);
 }
@@ -255,8 +255,10 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->wall_radius = cfg->size - sim->radius;
     sim->beta = cfg->rough ? cfg->beta : -1.0;
     sim->inertia = cfg->rough ? cfg->inertia : 0.5;
-    if (cfg->rough && !(cfg->beta > -1.0 && cfg->beta <= 1.0 && cfg->inertia > 0.0 && cfg->inertia <= 1.0)) {
-        snprintf(err, errlen, "parameter 'beta': rough disks need -1 < beta <= 1 and 0 < inertia <= 1");
+    if (cfg->rough && !(cfg->beta > -1.0 && cfg->beta <= 1.0 && cfg->inertia > 0.0 && cfg->inertia <= 1.0 &&
+                        cfg->init_rotational_temperature >= 0.0 && isfinite(cfg->init_rotational_temperature))) {
+        snprintf(err, errlen, "parameter 'beta': rough disks need -1 < beta <= 1, 0 < inertia <= 1 and a finite "
+                 "init_rotational_temperature >= 0");
         return -1;
     }
     sim->viscoelastic = cfg->viscoelastic != 0;

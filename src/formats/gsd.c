@@ -208,11 +208,17 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     size_t n = (size_t)o->n;
     float *xyz = malloc(3 * n * sizeof *xyz), *vel = malloc(3 * n * sizeof *vel);
     float *diameter = malloc(n * sizeof *diameter);
+    /* rough disks: HOOMD's angmom, the quaternion 2 q (0, L_body) with the orientation q
+     * = (1, 0, 0, 0) (grains does not follow the disks' orientations), so (0, 0, 0, 2 I w),
+     * and moment_inertia (0, 0, I) (unit masses, I = inertia r^2) */
+    float *angmom = o->spin ? malloc(4 * n * sizeof *angmom) : NULL, *moment = o->spin ? malloc(3 * n * sizeof *moment) : NULL;
+    double I = sim->inertia * sim->radius * sim->radius;
     grains_gsd_writer w;
     char application[64];
     snprintf(application, sizeof application, "grains %s", grains_version());
-    if (!xyz || !vel || !diameter || grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
-        free(xyz); free(vel); free(diameter);
+    if (!xyz || !vel || !diameter || (o->spin && (!angmom || !moment)) ||
+        grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
+        free(xyz); free(vel); free(diameter); free(angmom); free(moment);
         snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return -1;
     }
@@ -222,6 +228,10 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     uint32_t count = (uint32_t)n;
     const char types[] = "disk"; /* one type: NT = 1 row of M = 5 bytes */
     for (size_t i = 0; i < n; ++i) diameter[i] = (float)(2.0 * sim->radius);
+    for (size_t i = 0; moment && i < n; ++i) {
+        moment[3 * i] = moment[3 * i + 1] = 0.0f;
+        moment[3 * i + 2] = (float)I;
+    }
     uint64_t step = 0;
     for (size_t k = 0; k < o->frames; ++k) {
         const double *x = o->state + k * 4 * n, *y = x + n, *vx = x + 2 * n, *vy = x + 3 * n;
@@ -260,6 +270,15 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         if (k == 0) { /* attributes: later frames take them from frame 0 (the schema's rule) */
             grains_gsd_chunk(&w, "particles/types", GRAINS_GSD_INT8, 1, sizeof types, types);
             grains_gsd_chunk(&w, "particles/diameter", GRAINS_GSD_FLOAT, n, 1, diameter);
+            if (moment) grains_gsd_chunk(&w, "particles/moment_inertia", GRAINS_GSD_FLOAT, n, 3, moment);
+        }
+        if (angmom) {
+            const double *spin = o->spin + k * n;
+            for (size_t i = 0; i < n; ++i) {
+                angmom[4 * i] = angmom[4 * i + 1] = angmom[4 * i + 2] = 0.0f;
+                angmom[4 * i + 3] = (float)(2.0 * I * spin[i]);
+            }
+            grains_gsd_chunk(&w, "particles/angmom", GRAINS_GSD_FLOAT, n, 4, angmom);
         }
         grains_gsd_chunk(&w, "particles/position", GRAINS_GSD_FLOAT, n, 3, xyz);
         grains_gsd_chunk(&w, "particles/velocity", GRAINS_GSD_FLOAT, n, 3, vel);
@@ -270,6 +289,6 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         if (!periodic) grains_gsd_chunk(&w, "log/radius", GRAINS_GSD_DOUBLE, 1, 1, &sim->size);
         grains_gsd_end_frame(&w);
     }
-    free(xyz); free(vel); free(diameter);
+    free(xyz); free(vel); free(diameter); free(angmom); free(moment);
     return grains_gsd_commit(&w, path, err, errlen);
 }

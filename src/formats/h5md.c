@@ -222,6 +222,16 @@ static int write_particles(hid_t file, const grains_sim *sim, const grains_snaps
         rc |= set_unit(file, "particles/all/position/time", GRAINS_H5MD_UNIT_TIME);
         rc |= set_unit(file, "particles/all/position/value", GRAINS_H5MD_UNIT_LENGTH);
         rc |= set_unit(file, "particles/all/velocity/value", GRAINS_H5MD_UNIT_VELOCITY);
+        if (o->spin) {
+            /* rough disks: the spin (z component of the angular velocity) of every disk,
+             * [frames][n], a link to snapshots/spin (not an H5MD name: grains' own element) */
+            hid_t g3 = make_group(file, "particles/all/angular_velocity");
+            if (g3 < 0) rc = -1;
+            else H5Gclose(g3);
+            rc |= link_step_time(file, "particles/all/position", "particles/all/angular_velocity");
+            rc |= link_to(file, GRAINS_DF_SNAPSHOTS_SPIN, "particles/all/angular_velocity/value");
+            rc |= set_unit(file, "particles/all/angular_velocity/value", GRAINS_H5MD_UNIT_ANGULAR_VELOCITY);
+        }
     }
     free(step); free(per_disk); free(ints);
     return rc;

@@ -18,7 +18,8 @@ int grains_snapshot_obs_init(grains_snapshot_obs *o, const grains_sim *sim, doub
     o->time = malloc((max_frames + 1) * sizeof *o->time);
     o->state = malloc((max_frames + 1) * 4 * (size_t)sim->n * sizeof *o->state);
     o->counters = malloc((max_frames + 1) * 2 * sizeof *o->counters);
-    if (!o->time || !o->state || !o->counters) {
+    o->spin = sim->w ? malloc((max_frames + 1) * (size_t)sim->n * sizeof *o->spin) : NULL;
+    if (!o->time || !o->state || !o->counters || (sim->w && !o->spin)) {
         grains_snapshot_obs_free(o);
         return -1;
     }
@@ -30,7 +31,8 @@ void grains_snapshot_obs_free(grains_snapshot_obs *o)
     free(o->time);
     free(o->state);
     free(o->counters);
-    o->time = o->state = NULL;
+    free(o->spin);
+    o->time = o->state = o->spin = NULL;
     o->counters = NULL;
 }
 
@@ -45,6 +47,7 @@ void grains_snapshot_take(grains_snapshot_obs *o, const grains_sim *sim)
         frame[2 * sim->n + i] = v.x;
         frame[3 * sim->n + i] = v.y;
     }
+    if (o->spin) memcpy(o->spin + o->frames * (size_t)o->n, sim->w, (size_t)o->n * sizeof *o->spin);
     o->counters[2 * o->frames] = sim->collisions;
     o->counters[2 * o->frames + 1] = sim->heatings;
     o->time[o->frames++] = sim->time;
@@ -75,6 +78,8 @@ static void snapshot_on_sample(void *self, const grains_sim *sim)
         size_t block = 4 * (size_t)o->n, kept = (o->frames + 1) / 2;
         for (size_t j = 1; j < kept; ++j) {
             memmove(o->state + j * block, o->state + 2 * j * block, block * sizeof *o->state);
+            if (o->spin)
+                memmove(o->spin + j * (size_t)o->n, o->spin + 2 * j * (size_t)o->n, (size_t)o->n * sizeof *o->spin);
             o->time[j] = o->time[2 * j];
             o->counters[2 * j] = o->counters[4 * j];
             o->counters[2 * j + 1] = o->counters[4 * j + 1];
@@ -129,6 +134,7 @@ static int snapshot_save(const void *self, hid_t file, const char *group)
     rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->frames);
     rc |= grains_ckpt_put_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
     rc |= grains_ckpt_put_u64s(file, group, "counters", o->counters, o->frames * 2);
+    if (o->spin) rc |= grains_ckpt_put_doubles(file, group, "spin", o->spin, o->frames * (size_t)o->n);
     return rc ? -1 : 0;
 }
 
@@ -145,13 +151,15 @@ static int snapshot_load(void *self, hid_t file, const char *group)
     rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->frames);
     rc |= grains_ckpt_get_doubles(file, group, "state", o->state, o->frames * 4 * (size_t)o->n);
     rc |= grains_ckpt_get_u64s(file, group, "counters", o->counters, o->frames * 2);
+    if (o->spin) rc |= grains_ckpt_get_doubles(file, group, "spin", o->spin, o->frames * (size_t)o->n);
     return rc ? -1 : 0;
 }
 
 static void snapshot_finish(void *self, const grains_sim *sim) { grains_snapshot_take(self, sim); }
 
 /* snapshots/time [frames], snapshots/state [frames][4][n] (x, y, vx, vy); the final
- * state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy */
+ * state also as snapshot/x, snapshot/y, snapshot/vx, snapshot/vy; rough disks also
+ * snapshots/spin [frames][n] and snapshot/spin */
 static int snapshot_write(const void *self, const grains_sim *sim, hid_t f)
 {
     const grains_snapshot_obs *o = self;
@@ -164,6 +172,11 @@ static int snapshot_write(const void *self, const grains_sim *sim, hid_t f)
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_Y, last + sim->n, (size_t)sim->n);
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_VX, last + 2 * sim->n, (size_t)sim->n);
     rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_VY, last + 3 * sim->n, (size_t)sim->n);
+    if (o->spin) {
+        rc |= grains_h5_write_doubles_2d(f, GRAINS_DF_SNAPSHOTS_SPIN, o->spin, o->frames, (size_t)o->n);
+        rc |= grains_h5_write_doubles(f, GRAINS_DF_SNAPSHOT_SPIN, o->spin + (o->frames - 1) * (size_t)o->n,
+                                      (size_t)o->n);
+    }
     hid_t ds = H5Dopen2(f, GRAINS_DF_SNAPSHOT_X, H5P_DEFAULT);
     if (ds >= 0) {
         rc |= grains_h5_set_attr_double(ds, GRAINS_DF_ATTR_TIME, o->time[o->frames - 1]);

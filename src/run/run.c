@@ -71,6 +71,7 @@ const grains_param_spec grains_run_param_table[] = {
     {"beta", GRAINS_PARAM_DOUBLE, P(beta), "-1", -1, 1, NULL, "", "rough disks: tangential restitution of the contact velocity, g_t' = -beta g_t (-1: smooth, the paper's disks, no spins; 1: perfectly rough). Spins start with I <w^2> = init_temperature; kicks are translational and the walls smooth (spins untouched: docs/theory.md)", 0},
     {"inertia", GRAINS_PARAM_DOUBLE, P(inertia), "0.5", 1e-6, 1, NULL, "", "rough disks: moment of inertia I / (m r^2) (0.5: a uniform disk); used when beta > -1", 0},
     {"restitution_law", GRAINS_PARAM_CHOICE, P(restitution_law), "constant", 0, 0, grains_restitution_law_names, "", "constant: every collision's normal restitution is eta; viscoelastic: e(g) = 1 - delta g^(1/5) + (3/5) delta^2 g^(2/5) of the normal impact speed g in units of sqrt(init_temperature), held at 7/12 beyond delta g^(1/5) = 5/6 (eta unused; docs/theory.md)", 0},
+    {"init_rotational_temperature", GRAINS_PARAM_DOUBLE, P(init_rotational_temperature), "auto", 0, 1e300, NULL, "velocity^2", "rough disks: the initial T_rot = I <w^2> of the spins (uniform, zero mean; 0: at rest; auto: init_temperature, equipartition)", 1},
     {"viscoelastic_delta", GRAINS_PARAM_DOUBLE, P(viscoelastic_delta), "0.05", 0, 10, NULL, "", "restitution_law = viscoelastic: delta of e(g)", 0},
     {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
 };
@@ -242,6 +243,7 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
         p->sample_dt = (p->sample_clock == GRAINS_SAMPLE_CLOCK_COLLISIONS ? p->sample_free_times : 1.0) /
                        grains_enskog_collision_rate(g.density, s, p->phi, p->init_temperature);
     if (isnan(p->heat_radius)) p->heat_radius = 0.25 * p->size;
+    if (isnan(p->init_rotational_temperature)) p->init_rotational_temperature = p->init_temperature;
     if (isnan(p->cell_occupancy)) p->cell_occupancy = auto_cell_occupancy(p, drive->cell_occupancy);
     if (drive->check) {
         grains_drive_check dc = {.box = (grains_box_kind)p->box, .size = p->size, .h = p->h, .dt = p->dt,
@@ -420,6 +422,7 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
         .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
         .zero_angular_momentum = p->init_angular_momentum == 1,
         .rough = p->beta > -1.0, .beta = p->beta, .inertia = p->inertia,
+        .init_rotational_temperature = p->init_rotational_temperature,
         .viscoelastic = p->restitution_law == 1, .viscoelastic_delta = p->viscoelastic_delta};
     return c;
 }

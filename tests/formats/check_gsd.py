@@ -25,6 +25,9 @@ with h5py.File(d + "/data.h5", "r") as h5:
     ts_time = h5["timeseries/time"][...]
     ts_coll = h5["timeseries/collisions"][...]
     ts_heat = h5["timeseries/heatings"][...]
+    # rough disks: the spins of every frame
+    rough = p["beta"] > -1
+    spins = h5["snapshots/spin"][...] if rough else None
 
 
 def check(cond, what):
@@ -66,6 +69,16 @@ for k, frame in enumerate(traj):
         check(np.max(np.abs(diff)) <= 2 * eps * L, "frame %d: positions differ by %g" % (k, np.max(np.abs(diff))))
     check(np.array_equal(vel[:, 0], vx.astype(np.float32)) and np.array_equal(vel[:, 1], vy.astype(np.float32)),
           "frame %d: velocities differ" % k)
+    if rough:
+        # HOOMD's angmom 2 q (0, L_body) with q = (1, 0, 0, 0): (0, 0, 0, 2 I w), I = inertia r^2
+        I = p["inertia"] * summary["radius"] ** 2
+        mi, am = traj[0].particles.moment_inertia, frame.particles.angmom
+        check(mi.shape == (n, 3) and np.all(mi[:, :2] == 0) and np.all(mi[:, 2] == np.float32(I)), "frame %d: moment_inertia" % k)
+        check(am.shape == (n, 4) and np.all(am[:, :3] == 0), "frame %d: angmom shape or x, y, z parts" % k)
+        check(np.array_equal(am[:, 3], (2 * I * spins[k]).astype(np.float32)), "frame %d: angmom differs from the spins" % k)
+        check(np.any(spins[k] != 0), "frame %d: every spin 0 (the test sees none)" % k)
+    else:
+        check(not np.any(frame.particles.angmom), "frame %d: angmom of smooth disks" % k)
     log = frame.log
     check(float(log["time"][0]) == times[k], "frame %d: log/time %r != %r" % (k, log["time"][0], times[k]))
     # T = sum |v - v_cm|^2 / 2N (mass 1)

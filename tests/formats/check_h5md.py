@@ -135,6 +135,18 @@ with h5py.File(d + "/data.h5", "r") as f:
     ts = {k: f["timeseries/" + k][...] for k in ("time", "energy", "collisions", "heatings")}
     check(fixed_string(f["particles/all/position/value"], "unit") == "l", "position/value: unit")
     check(fixed_string(f["particles/all/velocity/value"], "unit") == "l t-1", "velocity/value: unit")
+    # rough disks: the spins as grains' own time-dependent element, [frames][n], sampled with the positions
+    if p["beta"] > -1:
+        av_step, av_time, av = check_time_dependent(f["particles/all/angular_velocity"],
+                                                    "particles/all/angular_velocity", (n,))
+        for item in ("step", "time"):
+            check(f["particles/all/position/" + item].id == f["particles/all/angular_velocity/" + item].id,
+                  "angular_velocity/%s is not a hard link to position/%s" % (item, item))
+        check(np.array_equal(av, f["snapshots/spin"][...]) and np.any(av != 0),
+              "angular_velocity/value differs from snapshots/spin (or is all 0)")
+        check(fixed_string(f["particles/all/angular_velocity/value"], "unit") == "t-1", "angular_velocity/value: unit")
+    else:
+        check("angular_velocity" not in f["particles/all"], "angular_velocity of smooth disks")
 
     def raised(collisions):
         """The collision counts, raised to strictly increasing steps: max(c_k, step_{k-1} + 1)."""

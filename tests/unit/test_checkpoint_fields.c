@@ -76,7 +76,7 @@ static void sim_round_trip(int rough)
 {
     grains_sim_config cfg = {.n = 80, .phi = 0.2, .eta = 0.7, .box = GRAINS_BOX_CIRCLE, .size = 1.0, .tc = 1e-3,
                              .init_temperature = 1.0, .sample_dt = 0.05, .seed = 11, .cell_occupancy = 1.0,
-                             .rough = rough, .beta = 0.3, .inertia = 0.4, .viscoelastic = rough,
+                             .rough = rough, .beta = 0.3, .inertia = 0.4, .init_rotational_temperature = 0.7, .viscoelastic = rough,
                              .viscoelastic_delta = 0.2};
     char err[GRAINS_ERR_LEN];
     grains_sim sim;

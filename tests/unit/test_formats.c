@@ -24,7 +24,7 @@ static int setup(void **state)
     r.base = ts_tmpdir("formats");
     if (!r.base) return -1;
     snprintf(r.periodic, sizeof r.periodic, "%s/periodic", r.base);
-    snprintf(r.circle, sizeof r.circle, "%s/circle", r.base);
+    snprintf(r.circle, sizeof r.circle, "%s/circle", r.base); /* rough disks: spins in every format */
     snprintf(r.sweep, sizeof r.sweep, "%s/sweep", r.base);
     snprintf(r.close, sizeof r.close, "%s/close", r.base);
     char cmd[2048], err[4096];
@@ -33,7 +33,7 @@ static int setup(void **state)
              "--set snapshot_every=0.5 --out '%s'", r.periodic);
     if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
     snprintf(cmd, sizeof cmd, "run --quiet --set n=40 --set box=circle --set drive=wall --set measure=20 "
-             "--set equilibrate=0 --set snapshot_every=0.5 --out '%s'", r.circle);
+             "--set equilibrate=0 --set snapshot_every=0.5 --set beta=0.3 --out '%s'", r.circle);
     if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
     /* a frame at every heating step: about half a collision in the whole system apart */
     snprintf(cmd, sizeof cmd, "run --quiet --set n=50 --set drive=uniform --set measure=2 --set equilibrate=0 "

@@ -41,7 +41,7 @@ static void sim_of(const grains_run_params *p, grains_sim *sim)
 {
     grains_sim_config c = {.n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = GRAINS_BOX_PERIODIC,
                            .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9,
-                           .rough = 1, .beta = 0.0, .inertia = 0.5};
+                           .rough = 1, .beta = 0.0, .inertia = 0.5, .init_rotational_temperature = 1.0};
     char err[256];
     assert_int_equal(grains_sim_init(sim, &c, err, sizeof err), 0);
 }
