@@ -976,6 +976,60 @@ static void add_rotation(cJSON *s, const grains_run_params *p, const grains_rota
                             "eta, beta, inertia), about 5% below the Maxwellian at beta <= 0 (docs/theory.md)");
 }
 
+/* The slope of ln y against ln t by least squares over the points with t in [t_end/10,
+ * t_end] (the last decade of time, counted from the run's start); NaN with fewer than 8
+ * such points or when the series does not reach back to t_end/10. */
+static double last_decade_exponent(const double *t, const double *y, size_t len, double (*law)(double, const void *),
+                                   const void *ctx)
+{
+    if (len < 8 || !(t[len - 1] > 0.0) || t[0] > t[len - 1] / 10.0) return NAN;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+    for (size_t k = 0; k < len; ++k) {
+        if (t[k] < t[len - 1] / 10.0 || !(t[k] > 0.0)) continue;
+        double v = law ? law(t[k], ctx) : y[k];
+        if (!(v > 0.0)) return NAN;
+        double x = log(t[k]), l = log(v);
+        sx += x; sy += l; sxx += x * x; sxy += x * l; m += 1.0;
+    }
+    if (m < 8.0) return NAN;
+    return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+typedef struct cooling_law {
+    int viscoelastic;
+    double T0, t0; /* Haff: T0 / (1 + t/t0)^2; viscoelastic: T0 (1 + t/t0)^(-5/3) */
+} cooling_law;
+
+static double cooling_law_at(double t, const void *ctx)
+{
+    const cooling_law *c = ctx;
+    return c->viscoelastic ? grains_viscoelastic_temperature(t, c->T0, c->t0) : grains_haff_temperature(t, c->T0, c->t0);
+}
+
+/* Free cooling (no drive, elastic walls): the exponent of T(t) over the last decade of the
+ * measurement (the time series, time from the run's start) beside the same fit of the
+ * theory's law at the same times: Haff's T0/(1 + t/t0)^2 (rough disks: with the Maxwellian
+ * cooling rate of the steady T_rot/T_tr) or the viscoelastic T0 (1 + t/tau0)^(-5/3)
+ * (theory.h; omega0 the Enskog rate at init_temperature). Asymptotically -2 and -5/3. */
+static void add_cooling_law(cJSON *s, const grains_run_params *p, const grains_timeseries_obs *ts, const grains_sim *sim)
+{
+    if (p->drive != GRAINS_DRIVE_NONE || p->wall != GRAINS_WALL_ELASTIC || !ts) return;
+    int visco = p->restitution_law == 1;
+    if (!visco && p->eta == 1.0 && p->beta == -1.0) return;
+    geometry g = geometry_of(p);
+    double T0 = p->init_temperature;
+    double omega0 = grains_enskog_collision_rate(g.density, sim->diameter, p->phi, T0);
+    cooling_law law = {visco, T0, NAN};
+    if (visco && p->beta == -1.0) law.t0 = grains_viscoelastic_tau0(p->viscoelastic_delta, omega0, T0);
+    else if (!visco && p->beta == -1.0) law.t0 = grains_haff_t0(p->eta, omega0);
+    else if (!visco) law.t0 = 2.0 / (grains_rough_cooling_rate_theory(p->eta, p->beta, p->inertia) * omega0);
+    cJSON_AddStringToObject(s, "cooling_law_theory", visco ? "viscoelastic: T0 (1 + t/tau0)^(-5/3)" : "haff: T0 (1 + t/t0)^(-2)");
+    cJSON_AddNumberToObject(s, "cooling_time_theory", law.t0);
+    cJSON_AddNumberToObject(s, "cooling_exponent", last_decade_exponent(ts->time, ts->energy, ts->len, NULL, NULL));
+    cJSON_AddNumberToObject(s, "cooling_exponent_theory",
+                            isnan(law.t0) ? NAN : last_decade_exponent(ts->time, ts->energy, ts->len, cooling_law_at, &law));
+}
+
 static int write_outputs(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
@@ -1014,6 +1068,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     add_velocity_errors(s, vel);
     add_a2_theory(s, p);
     add_rotation(s, p, run_observer(obs, &grains_rotation_observer_kind));
+    add_cooling_law(s, p, run_observer(obs, &grains_timeseries_observer_kind), sim);
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
