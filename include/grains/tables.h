@@ -88,6 +88,9 @@ enum {
 /* The distribution of N_6r (disks within 6 radii). */
 #define GRAINS_TABLE_N6R "n6r.tsv"
 #define GRAINS_TABLE_N6R_HEADER "# N_6r\tcount\tP\tP_err"
+/* rough disks: the scaled spin c_w = w sqrt(I / T_rot(t)), its density and the unit Gaussian */
+#define GRAINS_TABLE_ROTATION "rotation_distribution.tsv"
+#define GRAINS_TABLE_ROTATION_HEADER "# c_w\tcount\tP\tP_err\tgaussian"
 enum { GRAINS_N6R_COL_N6R = 1, GRAINS_N6R_COL_COUNT, GRAINS_N6R_COL_P, GRAINS_N6R_COL_P_ERR };
 
 /* Histograms of the collision observers (free_flight, collision_loss in data.h5): a

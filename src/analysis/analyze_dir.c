@@ -613,6 +613,38 @@ static int write_n6r_table(const grains_histogram *h, const char *dir, cJSON *fi
     return table_close(&tb, files, err, errlen);
 }
 
+/* Rough disks: the distribution of the scaled spin c_w = w sqrt(I / T_rot(t)) (every
+ * sample scaled by its own T_rot; rotation observer, observers.h) as a density beside
+ * the unit Gaussian, and its moments in analysis.json ("rotation"). */
+static int write_rotation(const grains_histogram *h, cJSON *root, const char *dir, cJSON *files, char *err,
+                          size_t errlen)
+{
+    cJSON *ro = cJSON_AddObjectToObject(root, "rotation");
+    double var = grains_histogram_mean_square(h);
+    cJSON_AddNumberToObject(ro, "n_values", (double)h->n);
+    add_number(ro, "variance", var);
+    add_number(ro, "kurtosis", grains_histogram_kurtosis(h));
+    cJSON_AddNumberToObject(ro, "kurtosis_gaussian", 3.0);
+    cJSON_AddNumberToObject(ro, "underflow", (double)h->underflow);
+    cJSON_AddNumberToObject(ro, "overflow", (double)h->overflow);
+    table tb;
+    FILE *f = table_open(&tb, dir, GRAINS_TABLE_ROTATION, GRAINS_TABLE_ROTATION_HEADER);
+    double width = grains_histogram_bin_width(h), t = h->n ? (double)h->n * width : 1.0;
+    if (f)
+        for (int64_t k = 0; k < h->nbins; ++k) {
+            double c = (double)h->counts[k], x = grains_histogram_bin_centre(h, k);
+            grains_row row;
+            grains_row_start(&row);
+            grains_row_g(&row, x, 10);
+            grains_row_u64(&row, (unsigned long long)h->counts[k]);
+            grains_row_g(&row, c / t, 10);
+            grains_row_g(&row, sqrt(c) / t, 6);
+            grains_row_g(&row, exp(-0.5 * x * x) / sqrt(2.0 * GRAINS_PI), 10);
+            grains_row_write(&row, f);
+        }
+    return table_close(&tb, files, err, errlen);
+}
+
 static int write_json(const cJSON *root, const char *dir, char *err, size_t errlen)
 {
     grains_out out;
@@ -750,9 +782,10 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     memset(rings, 0, sizeof rings);
     profiles_data prof;
     memset(&prof, 0, sizeof prof);
-    grains_histogram n6r_hist;
+    grains_histogram n6r_hist, spin_hist;
     memset(&n6r_hist, 0, sizeof n6r_hist);
-    int have_n6r = 0;
+    memset(&spin_hist, 0, sizeof spin_hist);
+    int have_n6r = 0, have_spin = 0;
     cluster_input clusters;
     memset(&clusters, 0, sizeof clusters);
     collision_tables collision;
@@ -845,6 +878,12 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     }
     have_n6r = (r == 0);
     if (!have_n6r) cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_NEIGHBOURS_N6R));
+    r = read_optional_histogram(file, GRAINS_DF_ROTATION_SCALED, &spin_hist); /* rough disks only */
+    if (r < 0) {
+        snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_ROTATION_SCALED);
+        goto out;
+    }
+    have_spin = (r == 0);
     r = read_optional_histogram(file, GRAINS_DF_LARGEST_CLUSTER, &clusters.hist);
     if (r < 0 || (r == 0 && grains_h5_get_attr_double(file, GRAINS_DF_LARGEST_CLUSTER, GRAINS_DF_ATTR_LINK_RADII,
                                                       &clusters.link_radii) != 0)) {
@@ -983,6 +1022,7 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     }
     if (have_n6r || clusters.have_hist || clusters.frames) cluster_json(root, &clusters, &prof, &s, source, o.cluster_threshold);
     if (collision_tables_write(&collision, dir, files, err, errlen) != 0) goto write_failed;
+    if (have_spin && write_rotation(&spin_hist, root, dir, files, err, errlen) != 0) goto write_failed;
     cJSON_AddItemToObject(root, "files", files);
     files = NULL;
     if (write_json(root, dir, err, errlen) != 0) goto write_failed;
@@ -1017,6 +1057,7 @@ out:
     free(prof.v2);
     free(prof.observations);
     grains_histogram_free(&n6r_hist);
+    grains_histogram_free(&spin_hist);
     grains_histogram_free(&clusters.hist);
     free(clusters.frames);
     collision_tables_free(&collision);

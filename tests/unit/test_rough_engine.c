@@ -7,7 +7,11 @@
  *     and the fixed point R = 1), within 4 blocking errors;
  *   - beta = -1 is the smooth engine: no spins, and the trajectory of a config with rough = 0;
  *   - viscoelastic restitution with tiny delta is nearly elastic, with delta = 0 exactly
- *     elastic (e(g) = 1). */
+ *     elastic (e(g) = 1);
+ *   - a run (ts_run_engine) of elastic, perfectly rough disks: summary.json's
+ *     rotational_ratio 1 and the Maxwellian theory 1; grains analyze's rotation
+ *     distribution a unit Gaussian (variance 1 by construction, kurtosis 3); a smooth
+ *     run has neither. */
 #include "test_support.h"
 
 #include <math.h>
@@ -130,6 +134,42 @@ static void viscoelastic_limits(void **state)
     grains_sim_free(&sim);
 }
 
+static void rough_run_and_analysis(void **state)
+{
+    (void)state;
+    const char *dir;
+    const char *sets[] = {"n=400", "phi=0.1", "eta=1", "beta=1", "equilibrate=20", "measure=200", "outputs=h5", NULL};
+    cJSON *s = ts_run_engine(sets, "rough", &dir);
+    double ratio = ts_json_number(s, "rotational_ratio"), err = ts_json_number(s, "rotational_ratio_err");
+    printf("rough run: T_rot/T_tr %.4f +- %.4f (theory %g)\n", ratio, err, ts_json_number(s, "rotational_ratio_theory"));
+    assert_true(fabs(ratio - 1.0) < 4.0 * err + 1e-3 && err < 0.03);
+    assert_true(ts_json_number(s, "rotational_ratio_theory") == 1.0);
+    assert_true(ts_json_number(s, "rotational_temperature") > 0.5);
+    cJSON_Delete(s);
+    char args[1200], msg[512];
+    snprintf(args, sizeof args, "analyze '%s'", dir);
+    assert_int_equal(ts_run_cli(args, msg, sizeof msg), 0);
+    cJSON *a = ts_read_json(dir, "analysis.json");
+    assert_non_null(a);
+    double var = ts_json_number(a, "rotation.variance"), kurt = ts_json_number(a, "rotation.kurtosis");
+    printf("analysis: spin variance %.6f, kurtosis %.4f\n", var, kurt);
+    assert_true(fabs(var - 1.0) < 1e-9 && fabs(kurt - 3.0) < 0.15);
+    cJSON_Delete(a);
+    ts_rmtree(dir);
+    /* smooth disks: no spins anywhere */
+    const char *smooth[] = {"n=200", "phi=0.1", "eta=0.9", "measure=20", "outputs=h5", NULL};
+    s = ts_run_engine(smooth, "smooth", &dir);
+    assert_null(cJSON_GetObjectItemCaseSensitive(s, "rotational_ratio"));
+    cJSON_Delete(s);
+    snprintf(args, sizeof args, "analyze '%s'", dir);
+    assert_int_equal(ts_run_cli(args, msg, sizeof msg), 0);
+    a = ts_read_json(dir, "analysis.json");
+    assert_non_null(a);
+    assert_null(cJSON_GetObjectItemCaseSensitive(a, "rotation"));
+    cJSON_Delete(a);
+    ts_rmtree(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -137,6 +177,7 @@ int main(void)
         cmocka_unit_test(elastic_perfectly_rough_equipartition),
         cmocka_unit_test(smooth_is_the_paper_engine),
         cmocka_unit_test(viscoelastic_limits),
+        cmocka_unit_test(rough_run_and_analysis),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
