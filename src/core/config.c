@@ -178,6 +178,25 @@ void grains_param_format(const grains_param_spec *spec, const void *params, char
 
 int grains_param_output_only(const char *name) { return !strcmp(name, "outputs"); }
 
+int grains_param_statepoint_omitted(const grains_param_spec *spec, const void *params)
+{
+    /* the parameters of issue 26 (rough disks, viscoelastic restitution), added after
+     * sweeps of the paper's model had ids and seeds */
+    static const char *const added[] = {"beta", "inertia", "init_rotational_temperature", "restitution_law",
+                                        "viscoelastic_delta", NULL};
+    int listed = 0;
+    for (int k = 0; added[k] && !listed; ++k) listed = !strcmp(spec->name, added[k]);
+    if (!listed) return 0;
+    /* its default, parsed as user input into a scratch field at the same offset */
+    unsigned char scratch[1024];
+    if (spec->offset + sizeof(double) > sizeof scratch) return 0;
+    char err[GRAINS_ERR_LEN], now[64], def[64];
+    if (grains_param_parse(spec, scratch, spec->default_text, err, sizeof err) != 0) return 0;
+    grains_param_format(spec, params, now, sizeof now);
+    grains_param_format(spec, scratch, def, sizeof def);
+    return strcmp(now, def) == 0;
+}
+
 void grains_params_print_help(const grains_param_spec *table, FILE *stream)
 {
     for (; table->name; ++table) {

@@ -208,6 +208,9 @@ static size_t statepoint_fields(const sweep_command *cmd, const void *params, lo
     for (const grains_param_spec *s = cmd->table; s->name && n < cap; ++s) {
         if (!with_seed && !strcmp(s->name, "seed")) continue;
         if (grains_param_output_only(s->name)) continue; /* the same results whichever files are written */
+        /* issue 26's run parameters at their defaults (the model's statepoints have held
+         * its own since they came) */
+        if (!strcmp(cmd->name, "run") && grains_param_statepoint_omitted(s, params)) continue;
         const char *field = (const char *)params + s->offset;
         snprintf(fields[n].key, sizeof fields[n].key, "%s", s->name);
         switch (s->type) {

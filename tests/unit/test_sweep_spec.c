@@ -357,10 +357,34 @@ static void a_smaller_run_limit_refuses_before_building(void **state)
     assert_non_null(strstr(err, "more than 1024 runs"));
 }
 
+/* The run parameters of issue 26 (beta, inertia, init_rotational_temperature,
+ * restitution_law, viscoelastic_delta) at their defaults are not in a run's statepoint: a
+ * point of the paper's model keeps the id and seed it had before they existed (the id
+ * below is base dd1e399's for this spec: grains sweep --list); given, they are in it. */
+static void added_parameters_keep_old_ids(void **state)
+{
+    (void)state;
+    grains_sweep_spec *spec = parse_ok("n = 100\neta = 0.8\nmeasure = 5\n");
+    const grains_sweep_job *j = grains_sweep_spec_job(spec, 0);
+    assert_string_equal(j->id, "e2485fff7af3bf6dfae8894638e3300f");
+    cJSON *sp = cJSON_Parse(j->statepoint);
+    assert_null(cJSON_GetObjectItemCaseSensitive(sp, "beta"));
+    assert_null(cJSON_GetObjectItemCaseSensitive(sp, "restitution_law"));
+    cJSON_Delete(sp);
+    grains_sweep_spec_free(spec);
+    spec = parse_ok("n = 100\neta = 0.8\nmeasure = 5\nbeta = 0\nrestitution_law = viscoelastic\n");
+    j = grains_sweep_spec_job(spec, 0);
+    assert_string_not_equal(j->id, "e2485fff7af3bf6dfae8894638e3300f");
+    assert_true(statepoint_number(j, "beta") == 0.0);
+    assert_true(statepoint_number(j, "init_rotational_temperature") == 1.0); /* resolved for rough disks */
+    grains_sweep_spec_free(spec);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lists_and_ranges_make_a_product_last_fastest),
+        cmocka_unit_test(added_parameters_keep_old_ids),
         cmocka_unit_test(range_forms),
         cmocka_unit_test(points_are_crossed_with_lists_and_override_the_base),
         cmocka_unit_test(md5_matches_rfc1321_and_md5sum),
