@@ -39,11 +39,12 @@ typedef struct grains_param_spec {
 int grains_param_output_only(const char *name);
 
 /* 1 if the parameter is one added to `grains run` after sweeps existed (issue 26: beta,
- * inertia, init_rotational_temperature, restitution_law, viscoelastic_delta) and params
- * holds its default: left out of a sweep run's statepoint (the run command's only), so
- * that the runs of the paper's model keep their ids and derived seeds (and so their
- * bits); set to anything else, it is in it. */
-int grains_param_statepoint_omitted(const grains_param_spec *spec, const void *params);
+ * inertia, restitution_law, viscoelastic_delta) and params holds its default, or it is
+ * init_rotational_temperature and beta is at its default (smooth disks, which have no
+ * spins): left out of a sweep run's statepoint (the run command's only; table: its
+ * parameter table), so that the runs of the paper's model keep their ids and derived
+ * seeds (and so their bits); otherwise it is in it. */
+int grains_param_statepoint_omitted(const grains_param_spec *table, const grains_param_spec *spec, const void *params);
 
 /* Parse one value into the field of params described by spec.
  * Returns 0, or -1 with a message in err. */

@@ -178,16 +178,10 @@ void grains_param_format(const grains_param_spec *spec, const void *params, char
 
 int grains_param_output_only(const char *name) { return !strcmp(name, "outputs"); }
 
-int grains_param_statepoint_omitted(const grains_param_spec *spec, const void *params)
+/* 1 if params holds spec's default (parsed as user input into a scratch field at the
+ * same offset) */
+static int at_default(const grains_param_spec *spec, const void *params)
 {
-    /* the parameters of issue 26 (rough disks, viscoelastic restitution), added after
-     * sweeps of the paper's model had ids and seeds */
-    static const char *const added[] = {"beta", "inertia", "init_rotational_temperature", "restitution_law",
-                                        "viscoelastic_delta", NULL};
-    int listed = 0;
-    for (int k = 0; added[k] && !listed; ++k) listed = !strcmp(spec->name, added[k]);
-    if (!listed) return 0;
-    /* its default, parsed as user input into a scratch field at the same offset */
     unsigned char scratch[1024];
     if (spec->offset + sizeof(double) > sizeof scratch) return 0;
     char err[GRAINS_ERR_LEN], now[64], def[64];
@@ -195,6 +189,21 @@ int grains_param_statepoint_omitted(const grains_param_spec *spec, const void *p
     grains_param_format(spec, params, now, sizeof now);
     grains_param_format(spec, scratch, def, sizeof def);
     return strcmp(now, def) == 0;
+}
+
+int grains_param_statepoint_omitted(const grains_param_spec *table, const grains_param_spec *spec, const void *params)
+{
+    /* the parameters of issue 26 (rough disks, viscoelastic restitution), added after
+     * sweeps of the paper's model had ids and seeds */
+    static const char *const added[] = {"beta", "inertia", "restitution_law", "viscoelastic_delta", NULL};
+    if (!strcmp(spec->name, "init_rotational_temperature")) {
+        /* resolved for every run, used by rough disks only: omitted while beta is -1 */
+        const grains_param_spec *beta = grains_param_find(table, "beta");
+        return beta && at_default(beta, params);
+    }
+    int listed = 0;
+    for (int k = 0; added[k] && !listed; ++k) listed = !strcmp(spec->name, added[k]);
+    return listed && at_default(spec, params);
 }
 
 void grains_params_print_help(const grains_param_spec *table, FILE *stream)

@@ -243,8 +243,7 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
         p->sample_dt = (p->sample_clock == GRAINS_SAMPLE_CLOCK_COLLISIONS ? p->sample_free_times : 1.0) /
                        grains_enskog_collision_rate(g.density, s, p->phi, p->init_temperature);
     if (isnan(p->heat_radius)) p->heat_radius = 0.25 * p->size;
-    /* (rough disks only: smooth runs keep auto, and so their sweep statepoints) */
-    if (isnan(p->init_rotational_temperature) && p->beta > -1.0) p->init_rotational_temperature = p->init_temperature;
+    if (isnan(p->init_rotational_temperature)) p->init_rotational_temperature = p->init_temperature;
     if (isnan(p->cell_occupancy)) p->cell_occupancy = auto_cell_occupancy(p, drive->cell_occupancy);
     if (drive->check) {
         grains_drive_check dc = {.box = (grains_box_kind)p->box, .size = p->size, .h = p->h, .dt = p->dt,

@@ -210,7 +210,7 @@ static size_t statepoint_fields(const sweep_command *cmd, const void *params, lo
         if (grains_param_output_only(s->name)) continue; /* the same results whichever files are written */
         /* issue 26's run parameters at their defaults (the model's statepoints have held
          * its own since they came) */
-        if (!strcmp(cmd->name, "run") && grains_param_statepoint_omitted(s, params)) continue;
+        if (!strcmp(cmd->name, "run") && grains_param_statepoint_omitted(cmd->table, s, params)) continue;
         const char *field = (const char *)params + s->offset;
         snprintf(fields[n].key, sizeof fields[n].key, "%s", s->name);
         switch (s->type) {
