@@ -73,6 +73,9 @@
 #define GRAINS_DF_SNAPSHOT_Y "snapshot/y"
 #define GRAINS_DF_SNAPSHOT_VX "snapshot/vx"
 #define GRAINS_DF_SNAPSHOT_VY "snapshot/vy"
+/* rough disks: the spins (z component of the angular velocity) of every frame, [frames][n] */
+#define GRAINS_DF_SNAPSHOTS_SPIN "snapshots/spin"
+#define GRAINS_DF_SNAPSHOT_SPIN "snapshot/spin"
 #define GRAINS_DF_ATTR_TIME "time"
 #define GRAINS_DF_ATTR_RADIUS "radius"
 
@@ -91,6 +94,16 @@
 #define GRAINS_DF_COLLISION_LOSS_HISTOGRAM "collision_loss/histogram"
 #define GRAINS_DF_ATTR_ENERGY_SCALE "energy_scale"        /* the bins' unit: (1 - eta^2) T at the start */
 #define GRAINS_DF_ATTR_TEMPERATURE_START "temperature_start"
+
+/* rotation observer (rough disks only): c_w = w sqrt(I / T_rot(t)) pooled over samples,
+ * and per sample T_tr = <|v - v_cm|^2>/2 and T_rot = I <w^2> (observers.h); the
+ * histogram's attributes give inertia = I / (m r^2) and beta */
+#define GRAINS_DF_ROTATION_SCALED "rotation/scaled_histogram"
+#define GRAINS_DF_ROTATION_TIME "rotation/time"
+#define GRAINS_DF_ROTATION_T_TR "rotation/translational_temperature"
+#define GRAINS_DF_ROTATION_T_ROT "rotation/rotational_temperature"
+#define GRAINS_DF_ATTR_INERTIA "inertia"
+#define GRAINS_DF_ATTR_BETA "beta"
 
 /* ---- checkpoints ------------------------------------------------------------ */
 
