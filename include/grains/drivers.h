@@ -101,6 +101,13 @@ typedef enum grains_drive_kind {
 /* "none", "uniform", ..., NULL: the `drive` parameter's choices. */
 extern const char *const grains_drive_names[GRAINS_DRIVE_COUNT + 1];
 
+/* How the white-noise drives (uniform, poisson) kick a mixture's species (Barrat &
+ * Trizac, Granular Matter 4, 57 (2002); docs/theory.md, "Mixtures"): equal in velocity,
+ * v += sqrt(h dt) f for every disk (heating power m_i h/12 per disk of mass m_i), or
+ * equal in momentum, m_i v += sqrt(h dt) f (power h/(12 m_i)). One species (m = 1): the
+ * same kicks. */
+typedef enum grains_kicks_kind { GRAINS_KICKS_VELOCITY = 0, GRAINS_KICKS_MOMENTUM = 1 } grains_kicks_kind;
+
 typedef struct grains_drive_state {
     grains_drive_kind kind;
     grains_wall_kick wall_kick; /* the wall drive's reading (ignored by the others) */
@@ -111,6 +118,8 @@ typedef struct grains_drive_state {
     double *kick;        /* 2N scratch for the kicks of one step (allocated once) */
     uint64_t *marked;    /* with kick: one bit per disk (central-disc: the disks in its disc), all 0 between steps */
     int32_t *kicked;     /* with kick: N scratch indices (central-disc: the disks of one step) */
+    grains_kicks_kind kicks; /* a mixture's kicks (default velocity; set from the run's parameters,
+                                not a checkpoint field) */
 } grains_drive_state;
 
 /* What a drive's parameter check sees (resolved values). */
@@ -158,6 +167,8 @@ void grains_drives_print_help(FILE *stream);
 
 int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, double dt,
                       double heat_radius, uint64_t seed, int32_t n);
+/* A mixture's kicks (default after init: GRAINS_KICKS_VELOCITY). */
+void grains_drive_set_kicks(grains_drive_state *d, grains_kicks_kind kicks);
 /* The wall drive's reading (default after init: GRAINS_WALL_KICK_NORMAL). */
 void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick);
 /* One wall contact under d's reading: *v incoming, n the outward unit normal; returns the

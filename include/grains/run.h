@@ -32,6 +32,10 @@ typedef struct grains_run_params {
     double sample_free_times;  /* collisions clock: mean free times between samples */
     double spatial_free_times; /* mean free times between N_6r / cluster samples (0: every sample); NaN = auto */
     int outputs;          /* index into grains_outputs_names: which snapshot files beside data.h5 */
+    int64_t n2;           /* how many of the n disks are of the second species (0: one species) */
+    double mass2, size2;  /* its mass and radius relative to the first species' */
+    int kicks;            /* index into grains_kicks_names (grains_kicks_kind, drivers.h): uniform and
+                             poisson kicks of a mixture equal in velocity or in momentum */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];
@@ -39,6 +43,7 @@ extern const char *const grains_box_names[];
 extern const char *const grains_drive_names[];
 extern const char *const grains_wall_kick_names[];
 extern const char *const grains_init_angular_momentum_names[];
+extern const char *const grains_kicks_names[];
 /* The values of `outputs`: data.h5 always (the analysis reads it), and the trajectory
  * files chosen: trajectory.gsd, snapshots.xyz and snapshot.xyz. */
 extern const char *const grains_outputs_names[];

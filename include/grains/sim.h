@@ -45,6 +45,11 @@ typedef struct grains_sim_config {
     double cell_occupancy;   /* target mean number of disks per cell (0: default) */
     int zero_angular_momentum; /* circle box: remove the rigid rotation of the initial
                                   velocities (angular momentum about the centre 0) */
+    /* A second species (docs/engine.md, "Mixtures"): disks [n - n2, n) have mass mass2 and
+     * radius size2 times the first species' (mass 1); phi is the area fraction of all
+     * disks. n2 = 0 (mass2, size2 unused): one species, today's bits. */
+    int32_t n2;
+    double mass2, size2;
 } grains_sim_config;
 
 struct grains_sim;
@@ -151,7 +156,13 @@ struct grains_neighbours; /* the engine's neighbour lists for heating steps (src
 typedef struct grains_sim {
     /* geometry and material */
     int32_t n;
-    double radius, diameter, eta, tc;
+    double radius, diameter, eta, tc; /* radius, diameter: the largest disk's (cells, lists, guards) */
+    /* Species (grains_sim_species): disks [0, n1) are species 1 (mass 1, radius radius1),
+     * [n1, n) species 2 (mass mass2, radius radius2). One species: n1 = n, radius1 =
+     * radius, mixture = 0, and the engine takes its single-species paths. */
+    int32_t n1;
+    int mixture;          /* n1 < n: masses and per-pair contact distances are used */
+    double radius1, radius2, mass2;
     grains_box_kind box;
     double size;          /* L or R */
     double wall_radius;   /* circle: R - r, the largest distance of a centre from the origin */
@@ -186,7 +197,7 @@ typedef struct grains_sim {
     uint64_t heatings;     /* counted by drivers: one per kicked particle */
     double energy_lost, energy_in;
     double virial;         /* sum over collisions of |r_ij| * impulse (for the pressure) */
-    double kinetic_energy; /* running sum of v^2/2, updated at every velocity change */
+    double kinetic_energy; /* running sum of m v^2/2 (m = 1: one species), updated at every velocity change */
 
     /* collapse guard */
     uint64_t guard_window, guard_events;
@@ -284,7 +295,8 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
  * v_i + amp (kick[2 q], kick[2 q + 1]), v_i its lab velocity now: the same bits as
  * grains_sim_set_velocity for each in turn (the same operations in the same order), in
  * one pass that also raises the speed bound for them (sim->speed2_bound). Returns the
- * sum of the kicks amp kick[.], in that order. */
+ * sum of the kicks amp kick[.], in that order. Energies of one species (m = 1): the
+ * drive using it (central-disc) is not offered for mixtures. */
 grains_vec2 grains_sim_kick_velocities(grains_sim *sim, const int32_t *idx, size_t n, const double *kick, double amp);
 
 /* For drivers, periodic box: remove the centre-of-mass velocity u of all disks, every
@@ -339,14 +351,14 @@ static inline void grains_sim_changes_again_at_next_event(grains_sim *sim, int32
  * event (cell crossing, wall) is re-predicted. */
 void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v);
 
-/* Exact sums over all disks (lab frame). */
+/* Exact sums over all disks (lab frame): sum m v^2 / 2 and sum m v. */
 double grains_sim_kinetic_energy_exact(const grains_sim *sim);
 grains_vec2 grains_sim_momentum(const grains_sim *sim);
 
 /* Minimum-image separation r_i - r_j at sim->time. */
 grains_vec2 grains_sim_separation(const grains_sim *sim, int32_t i, int32_t j);
 
-/* Count pairs closer than the diameter (1 - 1e-9): O(N^2), for tests and checks. */
+/* Count pairs closer than their contact distance (1 - 1e-9): O(N^2), for tests and checks. */
 uint64_t grains_sim_count_overlaps(const grains_sim *sim);
 /* The same through the cell list, O(N): checked at the end of every run. */
 uint64_t grains_sim_count_overlaps_fast(const grains_sim *sim);
@@ -368,6 +380,24 @@ static inline int32_t grains_cell_first(const grains_sim *sim, int32_t c, int32_
 {
     *cur = -1;
     return grains_cell_next(sim, c, -1, cur);
+}
+
+/* Species of disk i (0 or 1), its mass and radius. */
+static inline int grains_sim_species(const grains_sim *sim, int32_t i) { return i >= sim->n1; }
+static inline double grains_sim_mass(const grains_sim *sim, int32_t i) { return i >= sim->n1 ? sim->mass2 : 1.0; }
+static inline double grains_sim_disk_radius(const grains_sim *sim, int32_t i)
+{
+    return i >= sim->n1 ? sim->radius2 : sim->radius1;
+}
+/* The contact distance r_i + r_j of a pair. */
+static inline double grains_sim_contact_distance(const grains_sim *sim, int32_t i, int32_t j)
+{
+    return sim->mixture ? grains_sim_disk_radius(sim, i) + grains_sim_disk_radius(sim, j) : sim->diameter;
+}
+/* Total mass (n in one species). */
+static inline double grains_sim_total_mass(const grains_sim *sim)
+{
+    return sim->mixture ? (double)sim->n1 + (double)(sim->n - sim->n1) * sim->mass2 : (double)sim->n;
 }
 
 /* Box area (L^2 or pi R^2). */

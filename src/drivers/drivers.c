@@ -44,6 +44,7 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
     const grains_drive_desc *desc = grains_drive_table[kind];
     d->kind = kind;
     d->wall_kick = GRAINS_WALL_KICK_NORMAL;
+    d->kicks = GRAINS_KICKS_VELOCITY;
     d->h = h;
     d->dt = dt;
     d->heat_radius = heat_radius;
@@ -65,6 +66,8 @@ int grains_drive_init(grains_drive_state *d, grains_drive_kind kind, double h, d
     if (desc->init) desc->init(d, n);
     return 0;
 }
+
+void grains_drive_set_kicks(grains_drive_state *d, grains_kicks_kind kicks) { d->kicks = kicks; }
 
 void grains_drive_set_wall_kick(grains_drive_state *d, grains_wall_kick kick)
 {

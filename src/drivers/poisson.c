@@ -36,6 +36,7 @@ static void poisson_kick(void *self, grains_sim *sim)
     grains_drive_state *d = self;
     int32_t i = (int32_t)grains_rng_below(&d->rng, (uint64_t)sim->n);
     grains_vec2 k = grains_drive_uniform_kick(d);
+    if (sim->mixture && d->kicks == GRAINS_KICKS_MOMENTUM) k = vec2_scale(k, 1.0 / grains_sim_mass(sim, i));
     grains_vec2 v = grains_sim_velocity(sim, i);
     grains_sim_set_velocity(sim, i, vec2(v.x + k.x, v.y + k.y));
     sim->heatings++;

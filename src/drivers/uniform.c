@@ -19,10 +19,36 @@ static int in_heated_disc(const grains_drive_state *d, const grains_sim *sim, in
 /* uniform and central-disc's reference form: kick (all or the disks in the disc), then
  * remove the centre-of-mass velocity of the whole system. Each disk's velocity is set
  * once (a changes_all driver: every prediction is rebuilt after it). */
+/* A mixture's step (uniform only): kicks equal in velocity or in momentum (d->kicks),
+ * then the centre-of-mass velocity sum m_i w_i / M removed. */
+static void heat_step_mixture(grains_drive_state *d, grains_sim *sim, double amp)
+{
+    const double total = grains_sim_total_mass(sim);
+    grains_vec2 mean = vec2(0.0, 0.0);
+    grains_rng_centered_fill(&d->rng, d->kick, 2 * (size_t)sim->n);
+    for (int32_t i = 0; i < sim->n; ++i) {
+        const double mi = grains_sim_mass(sim, i);
+        const double a = d->kicks == GRAINS_KICKS_MOMENTUM ? amp / mi : amp;
+        grains_vec2 v = grains_sim_velocity(sim, i);
+        d->kick[2 * i] = v.x + a * d->kick[2 * i];
+        d->kick[2 * i + 1] = v.y + a * d->kick[2 * i + 1];
+        mean.x += mi * d->kick[2 * i] / total;
+        mean.y += mi * d->kick[2 * i + 1] / total;
+    }
+    sim->heatings += (uint64_t)sim->n;
+    for (int32_t i = 0; i < sim->n; ++i)
+        grains_sim_set_velocity(sim, i, vec2(d->kick[2 * i] - mean.x, d->kick[2 * i + 1] - mean.y));
+    d->steps++;
+}
+
 void grains_drive_heat_step(void *self, grains_sim *sim)
 {
     grains_drive_state *d = self;
     double amp = sqrt(d->h * d->dt);
+    if (sim->mixture && d->kind == GRAINS_DRIVE_UNIFORM) {
+        heat_step_mixture(d, sim, amp);
+        return;
+    }
     grains_vec2 mean = vec2(0.0, 0.0);
     int all = d->kind == GRAINS_DRIVE_UNIFORM;
     if (all) grains_rng_centered_fill(&d->rng, d->kick, 2 * (size_t)sim->n); /* the same draws, at once */

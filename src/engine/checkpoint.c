@@ -329,6 +329,8 @@ static const grains_ckpt_field sim_fields[] = {
     /* the co-moving frame (sim.h): the stored state is relative to it */
     SIM_FIELD(frame_u.x), SIM_FIELD(frame_u.y), SIM_FIELD(frame_x.x), SIM_FIELD(frame_x.y), SIM_FIELD(frame_t),
     SIM_FIELD(frame_moved), RETIRED_FIELD(comoving_frame),
+    /* the species (sim.h) */
+    SIM_FIELD(n1), SIM_FIELD(mixture), SIM_FIELD(radius1), SIM_FIELD(radius2), SIM_FIELD(mass2),
 };
 #undef SIM_FIELD
 #undef RETIRED_FIELD

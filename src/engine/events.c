@@ -6,16 +6,27 @@
 #include <string.h>
 
 #include "engine_internal.h"
+#include "grains/collision.h"
 #include "grains/kinematics.h"
 #include "disc_cells.h"
 #include "neighbour.h"
 
 /* ---- events -------------------------------------------------------------- */
 
-static void count_velocity_change(grains_sim *sim, grains_particle *p, double old_v2)
+static void count_velocity_change(grains_sim *sim, grains_particle *p, double mass, double old_v2)
 {
     p->count++;
-    sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
+    sim->kinetic_energy += 0.5 * (mass * (p->vx * p->vx + p->vy * p->vy - old_v2)); /* (m = 1: exact) */
+}
+
+/* A mixture's collision: the smooth rule with both masses (collision.h; equal unit
+ * masses give collision_rule's bits). */
+static double collide_masses(const grains_sim *sim, int32_t i, int32_t j, grains_vec2 *va, grains_vec2 *vb,
+                             grains_vec2 n, double eta, double *impulse)
+{
+    grains_collider ci = {.v = va, .w = NULL, .mass = grains_sim_mass(sim, i), .radius = grains_sim_disk_radius(sim, i)};
+    grains_collider cj = {.v = vb, .w = NULL, .mass = grains_sim_mass(sim, j), .radius = grains_sim_disk_radius(sim, j)};
+    return collision_rule_rough(&ci, &cj, n, eta, -1.0, impulse);
 }
 
 static void process_collision(grains_sim *sim, int32_t i, int32_t j)
@@ -25,7 +36,8 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     advance_particle(sim, b);
     grains_vec2 dr = minimum_image(sim, vec2(a->x - b->x, a->y - b->y));
     double dist2 = vec2_norm2(dr);
-    if (dist2 < sim->diameter * sim->diameter * (1.0 - 1e-9)) {
+    const double contact = grains_sim_contact_distance(sim, i, j);
+    if (dist2 < contact * contact * (1.0 - 1e-9)) {
         sim->overlaps++;
         assert(!"overlap at a collision");
     }
@@ -39,7 +51,8 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     }
     grains_vec2 va = vec2(a->vx, a->vy), vb = vec2(b->vx, b->vy);
     double impulse;
-    double lost = collision_rule(&va, &vb, n, eta, &impulse);
+    double lost = sim->mixture ? collide_masses(sim, i, j, &va, &vb, n, eta, &impulse)
+                               : collision_rule(&va, &vb, n, eta, &impulse);
     a->vx = va.x; a->vy = va.y;
     b->vx = vb.x; b->vy = vb.y;
     raise_speed_bound(sim, va.x, va.y);
@@ -72,8 +85,9 @@ static void process_wall(grains_sim *sim, int32_t i)
     p->vx = v.x;
     p->vy = v.y;
     raise_speed_bound(sim, v.x, v.y);
-    count_velocity_change(sim, p, old_v2);
-    double gained = 0.5 * (vec2_norm2(v) - old_v2);
+    const double mass = grains_sim_mass(sim, i);
+    count_velocity_change(sim, p, mass, old_v2);
+    double gained = 0.5 * (mass * (vec2_norm2(v) - old_v2));
     sim->energy_in += gained;
     sim->wall_contacts++;
     for (int k = 0; k < sim->n_observers; ++k)
@@ -163,7 +177,8 @@ static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
-    if (ops->changes_all && ops->new_velocities && grains_nbr_wanted(sim)) {
+    /* (a mixture: no neighbour lists, whose fused pass and pair tests are of one species) */
+    if (ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim)) {
         process_fused_heating_step(sim);
         return;
     }
@@ -181,7 +196,7 @@ static void process_driver_event(grains_sim *sim)
          * measured faster in time than the lists, though 10% more instructions) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        if (!grains_nbr_step(sim)) grains_sim_repredict_all(sim);
+        if (sim->mixture || !grains_nbr_step(sim)) grains_sim_repredict_all(sim);
     } else if (sim->galilean_shift) {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a

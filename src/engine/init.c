@@ -7,13 +7,15 @@
 
 #include "engine_internal.h"
 
-/* 1 if a disk at (x, y) would overlap one already placed (3x3 cells around it). */
-static int overlaps_placed(const grains_sim *sim, double x, double y)
+/* 1 if disk i at (x, y) would overlap one already placed (3x3 cells around it; cells
+ * are at least the largest diameter wide). */
+static int overlaps_placed(const grains_sim *sim, int32_t i, double x, double y)
 {
     int32_t m = sim->cells_per_side;
     int32_t c = grains_sim_cell_of(sim, x, y);
     int32_t cx = c % m, cy = c / m;
     double s2 = sim->diameter * sim->diameter;
+    const double ri = grains_sim_disk_radius(sim, i);
     int periodic = sim->box == GRAINS_BOX_PERIODIC;
     for (int dy = -1; dy <= 1; ++dy) {
         int32_t yy = cy + dy;
@@ -29,6 +31,10 @@ static int overlaps_placed(const grains_sim *sim, double x, double y)
                     if (ddx > h) ddx -= L; else if (ddx < -h) ddx += L;
                     if (ddy > h) ddy -= L; else if (ddy < -h) ddy += L;
                 }
+                if (sim->mixture) { /* the pair's contact distance */
+                    double s = ri + grains_sim_disk_radius(sim, j);
+                    s2 = s * s;
+                }
                 /* a small margin keeps round-off at first contact away */
                 if (ddx * ddx + ddy * ddy < s2 * (1.0 + 1e-9)) return 1;
             }
@@ -37,14 +43,15 @@ static int overlaps_placed(const grains_sim *sim, double x, double y)
     return 0;
 }
 
-static void random_point(grains_sim *sim, double *x, double *y)
+static void random_point(grains_sim *sim, int32_t i, double *x, double *y)
 {
     if (sim->box == GRAINS_BOX_PERIODIC) {
         *x = grains_rng_uniform(&sim->rng_init) * sim->size;
         *y = grains_rng_uniform(&sim->rng_init) * sim->size;
         return;
     }
-    double rw = sim->wall_radius * (1.0 - 1e-12);
+    /* (a mixture's disk: its own largest distance from the centre, R - r_i) */
+    double rw = (sim->mixture ? sim->size - grains_sim_disk_radius(sim, i) : sim->wall_radius) * (1.0 - 1e-12);
     do {
         *x = (2.0 * grains_rng_uniform(&sim->rng_init) - 1.0) * rw;
         *y = (2.0 * grains_rng_uniform(&sim->rng_init) - 1.0) * rw;
@@ -114,7 +121,7 @@ static int place_on_lattice(grains_sim *sim, char *err, size_t errlen)
         free(ys);
         grains_sim_clear_cells(sim);
         for (int32_t i = 0; i < sim->n; ++i) {
-            if (overlaps_placed(sim, sim->p[i].x, sim->p[i].y)) {
+            if (overlaps_placed(sim, i, sim->p[i].x, sim->p[i].y)) {
                 snprintf(err, errlen, "internal error: lattice placement overlaps");
                 return -1;
             }
@@ -129,14 +136,17 @@ static int place_on_lattice(grains_sim *sim, char *err, size_t errlen)
 
 int grains_place_disks(grains_sim *sim, char *err, size_t errlen)
 {
-    /* Random sequential insertion, a bounded number of attempts per disk. */
+    /* Random sequential insertion, a bounded number of attempts per disk; a mixture's
+     * larger species first (the small ones then fill the gaps). */
     const int attempts_per_disk = 2000;
-    for (int32_t i = 0; i < sim->n; ++i) {
+    const int big_first = sim->mixture && sim->radius2 > sim->radius1;
+    for (int32_t q = 0; q < sim->n; ++q) {
+        int32_t i = big_first ? (q + sim->n1) % sim->n : q;
         int placed = 0;
         for (int k = 0; k < attempts_per_disk && !placed; ++k) {
             double x, y;
-            random_point(sim, &x, &y);
-            if (!overlaps_placed(sim, x, y)) {
+            random_point(sim, i, &x, &y);
+            if (!overlaps_placed(sim, i, x, y)) {
                 sim->p[i].x = x;
                 sim->p[i].y = y;
                 grains_sim_cell_insert(sim, i, grains_sim_cell_of(sim, x, y));

@@ -91,7 +91,9 @@ void grains_engine_predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t
         if (best < 0.0) best = 0.0; /* round-off: already on the boundary */
     }
     if (sim->box == GRAINS_BOX_CIRCLE) {
-        double t = circle_wall_contact_time(x, vec2(p->vx, p->vy), sim->wall_radius);
+        /* (a mixture's disk: its own R - r_i) */
+        double rw = sim->mixture ? sim->size - grains_sim_disk_radius(sim, i) : sim->wall_radius;
+        double t = circle_wall_contact_time(x, vec2(p->vx, p->vy), rw);
         if (t <= best) { best = t; kind = GRAINS_LOCAL_WALL; }
     }
     double at = sim->time + best;

@@ -117,7 +117,7 @@ double grains_sim_kinetic_energy_exact(const grains_sim *sim)
     double e = 0.0;
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_vec2 v = grains_sim_velocity(sim, i);
-        e += 0.5 * (v.x * v.x + v.y * v.y);
+        e += 0.5 * (grains_sim_mass(sim, i) * (v.x * v.x + v.y * v.y)); /* (m = 1: exact) */
     }
     return e;
 }
@@ -127,8 +127,9 @@ grains_vec2 grains_sim_momentum(const grains_sim *sim)
     grains_vec2 m = vec2(0.0, 0.0);
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_vec2 v = grains_sim_velocity(sim, i);
-        m.x += v.x;
-        m.y += v.y;
+        double mi = grains_sim_mass(sim, i);
+        m.x += mi * v.x;
+        m.y += mi * v.y;
     }
     return m;
 }
@@ -136,18 +137,18 @@ grains_vec2 grains_sim_momentum(const grains_sim *sim)
 uint64_t grains_sim_count_overlaps(const grains_sim *sim)
 {
     uint64_t count = 0;
-    double lim = sim->diameter * sim->diameter * (1.0 - 1e-9);
     for (int32_t i = 0; i < sim->n; ++i)
-        for (int32_t j = i + 1; j < sim->n; ++j)
-            if (vec2_norm2(grains_sim_separation(sim, i, j)) < lim) ++count;
+        for (int32_t j = i + 1; j < sim->n; ++j) {
+            double s = grains_sim_contact_distance(sim, i, j);
+            if (vec2_norm2(grains_sim_separation(sim, i, j)) < s * s * (1.0 - 1e-9)) ++count;
+        }
     return count;
 }
 
 uint64_t grains_sim_count_overlaps_fast(const grains_sim *sim)
 {
-    /* every overlapping pair is in neighbouring cells (cells are >= one diameter wide) */
+    /* every overlapping pair is in neighbouring cells (cells are >= the largest diameter wide) */
     uint64_t count = 0;
-    double lim = sim->diameter * sim->diameter * (1.0 - 1e-9);
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
@@ -156,8 +157,10 @@ uint64_t grains_sim_count_overlaps_fast(const grains_sim *sim)
                 double sx, sy; /* (the separation below takes the minimum image itself) */
                 int32_t cur, c = wrap_cell(sim, cx + dx, cy + dy, &sx, &sy);
                 if (c < 0) continue;
-                for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                    if (j > i && vec2_norm2(grains_sim_separation(sim, i, j)) < lim) ++count;
+                for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
+                    double s = grains_sim_contact_distance(sim, i, j);
+                    if (j > i && vec2_norm2(grains_sim_separation(sim, i, j)) < s * s * (1.0 - 1e-9)) ++count;
+                }
             }
     }
     return count;
@@ -219,11 +222,31 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     sim->tc = cfg->tc;
     sim->box = cfg->box;
     sim->size = cfg->size;
+    if (cfg->n2 < 0 || cfg->n2 >= cfg->n) {
+        snprintf(err, errlen, "parameter 'n2': %d is not below n = %d", cfg->n2, cfg->n);
+        return -1;
+    }
     /* phi = N pi r^2 / A */
     if (cfg->box == GRAINS_BOX_PERIODIC) sim->radius = sqrt(cfg->phi * cfg->size * cfg->size / (GRAINS_PI * cfg->n));
     else sim->radius = cfg->size * sqrt(cfg->phi / cfg->n);
+    sim->n1 = cfg->n - cfg->n2;
+    sim->radius1 = sim->radius2 = sim->radius;
+    sim->mass2 = 1.0;
+    if (cfg->n2 > 0) {
+        /* phi = pi (n1 r1^2 + n2 (size2 r1)^2) / A: r1 is the one-species radius over
+         * sqrt((n1 + n2 size2^2) / n); the cells and lists take the larger radius */
+        sim->mixture = 1;
+        sim->mass2 = cfg->mass2;
+        sim->radius1 = sim->radius / sqrt(((double)sim->n1 + (double)cfg->n2 * cfg->size2 * cfg->size2) / cfg->n);
+        sim->radius2 = sim->radius1 * cfg->size2;
+        sim->radius = sim->radius1 > sim->radius2 ? sim->radius1 : sim->radius2;
+    }
     sim->diameter = 2.0 * sim->radius;
     sim->wall_radius = cfg->size - sim->radius;
+    if (!(sim->wall_radius > 0.0)) {
+        snprintf(err, errlen, "parameter '%s': disks larger than the box", sim->mixture ? "size2" : "phi");
+        return -1;
+    }
     sim->horizon = INFINITY;
     sim->sample_dt = cfg->sample_dt;
     sim->next_sample_time = cfg->sample_dt > 0.0 ? cfg->sample_dt : INFINITY;
@@ -254,13 +277,27 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
         sim->loc[i].last_collision = -INFINITY;
         p->partner = -1;
     }
-    /* velocities: uniform components, centre-of-mass velocity removed, scaled to <v^2>/2 = T0 */
+    /* velocities: uniform components, centre-of-mass velocity removed, scaled to <v^2>/2 = T0
+     * (mixtures: species 2's scaled by 1/sqrt(mass2), the mass-weighted mean removed and
+     * the sum of m v^2/2 made N T0: both species start at T0 on average; m = 1 gives the
+     * one-species expressions' bits) */
     grains_vec2 mean = vec2(0.0, 0.0);
-    for (int32_t i = 0; i < sim->n; ++i) {
-        sim->p[i].vx = grains_rng_centered(&sim->rng_init);
-        sim->p[i].vy = grains_rng_centered(&sim->rng_init);
-        mean.x += sim->p[i].vx / sim->n;
-        mean.y += sim->p[i].vy / sim->n;
+    if (!sim->mixture)
+        for (int32_t i = 0; i < sim->n; ++i) {
+            sim->p[i].vx = grains_rng_centered(&sim->rng_init);
+            sim->p[i].vy = grains_rng_centered(&sim->rng_init);
+            mean.x += sim->p[i].vx / sim->n;
+            mean.y += sim->p[i].vy / sim->n;
+        }
+    else {
+        const double total = grains_sim_total_mass(sim), s2 = 1.0 / sqrt(sim->mass2);
+        for (int32_t i = 0; i < sim->n; ++i) {
+            const double s = i < sim->n1 ? 1.0 : s2, mi = grains_sim_mass(sim, i);
+            sim->p[i].vx = s * grains_rng_centered(&sim->rng_init);
+            sim->p[i].vy = s * grains_rng_centered(&sim->rng_init);
+            mean.x += mi * sim->p[i].vx / total;
+            mean.y += mi * sim->p[i].vy / total;
+        }
     }
     for (int32_t i = 0; i < sim->n; ++i) {
         sim->p[i].vx -= mean.x;
@@ -268,12 +305,13 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
     }
     if (cfg->zero_angular_momentum && cfg->box == GRAINS_BOX_CIRCLE) {
         /* remove the rigid rotation omega = L / I, L = sum x v_y - y v_x, I = sum |x|^2,
-         * about the centre: v -= omega (-y, x) leaves L = 0 */
+         * about the centre: v -= omega (-y, x) leaves L = 0 (mass-weighted in mixtures) */
         double L = 0.0, inertia = 0.0;
         for (int32_t i = 0; i < sim->n; ++i) {
             const grains_particle *p = &sim->p[i];
-            L += p->x * p->vy - p->y * p->vx;
-            inertia += p->x * p->x + p->y * p->y;
+            double mi = grains_sim_mass(sim, i); /* (1: exact) */
+            L += mi * (p->x * p->vy - p->y * p->vx);
+            inertia += mi * (p->x * p->x + p->y * p->y);
         }
         double omega = inertia > 0.0 ? L / inertia : 0.0;
         for (int32_t i = 0; i < sim->n; ++i) {
@@ -282,7 +320,8 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
         }
     }
     double v2 = 0.0;
-    for (int32_t i = 0; i < sim->n; ++i) v2 += sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy;
+    for (int32_t i = 0; i < sim->n; ++i)
+        v2 += grains_sim_mass(sim, i) * (sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy);
     double scale = sqrt(2.0 * cfg->init_temperature * sim->n / v2);
     for (int32_t i = 0; i < sim->n; ++i) {
         sim->p[i].vx *= scale;

@@ -24,6 +24,11 @@ int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen)
     if (sim->box != GRAINS_BOX_PERIODIC && sim->box != GRAINS_BOX_CIRCLE) return fail(err, errlen, "box kind");
     if (!(sim->radius > 0.0) || !isfinite(sim->radius) || sim->diameter != 2.0 * sim->radius)
         return fail(err, errlen, "disk radius");
+    if (sim->n1 < 1 || sim->n1 > sim->n || sim->mixture != (sim->n1 < sim->n) || !(sim->radius1 > 0.0) ||
+        !(sim->radius2 > 0.0) || sim->radius != (sim->radius1 > sim->radius2 ? sim->radius1 : sim->radius2) ||
+        !(sim->mass2 > 0.0) || !isfinite(sim->mass2) ||
+        (!sim->mixture && (sim->radius1 != sim->radius || sim->radius2 != sim->radius || sim->mass2 != 1.0)))
+        return fail(err, errlen, "species");
     if (!(sim->eta >= 0.0 && sim->eta <= 1.0) || !(sim->tc >= 0.0) || !isfinite(sim->tc))
         return fail(err, errlen, "eta or tc");
     if (!(sim->size > 0.0) || !isfinite(sim->size) || sim->wall_radius != sim->size - sim->radius ||

@@ -93,8 +93,14 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     p->count++;
     /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
     const double v2 = vx * vx + vy * vy; /* (vec2_norm2(v): the same expression) */
-    sim->kinetic_energy += 0.5 * (v2 - old_v2);
-    sim->energy_in += 0.5 * (v2 - old_v2);
+    if (sim->mixture) { /* m v^2 / 2 */
+        const double de = 0.5 * (grains_sim_mass(sim, i) * (v2 - old_v2));
+        sim->kinetic_energy += de;
+        sim->energy_in += de;
+    } else {
+        sim->kinetic_energy += 0.5 * (v2 - old_v2);
+        sim->energy_in += 0.5 * (v2 - old_v2);
+    }
     if (!sim->is_dirty[i]) {
         sim->is_dirty[i] = 1;
         sim->dirty[sim->n_dirty++] = i;
@@ -152,8 +158,9 @@ void grains_sim_shift_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     p->vy = v.y - sim->frame_u.y;
     raise_speed_bound(sim, p->vx, p->vy);
     /* the same sums, in the same order, as grains_sim_set_velocity (same bits); no count++ */
-    sim->kinetic_energy += 0.5 * (v.x * v.x + v.y * v.y - old_v2);
-    sim->energy_in += 0.5 * (vec2_norm2(v) - old_v2);
+    const double mass = grains_sim_mass(sim, i); /* (1: exact) */
+    sim->kinetic_energy += 0.5 * (mass * (v.x * v.x + v.y * v.y - old_v2));
+    sim->energy_in += 0.5 * (mass * (vec2_norm2(v) - old_v2));
     sim->galilean_shift = 1;
 }
 
@@ -175,8 +182,9 @@ void grains_sim_remove_cm_velocity(grains_sim *sim, grains_vec2 u)
     sim->frame_u.x -= u.x;
     sim->frame_u.y -= u.y;
     sim->frame_moved = 1;
-    /* sum_i |v_i - u|^2 - |v_i|^2 = -2 u.sum_i v_i + N |u|^2 = -N |u|^2 (sum_i v_i = N u) */
-    double de = -0.5 * (double)sim->n * (u.x * u.x + u.y * u.y);
+    /* sum_i |v_i - u|^2 - |v_i|^2 = -2 u.sum_i v_i + N |u|^2 = -N |u|^2 (sum_i v_i = N u);
+     * with masses M = sum_i m_i in place of N (sum_i m_i v_i = M u) */
+    double de = -0.5 * grains_sim_total_mass(sim) * (u.x * u.x + u.y * u.y);
     sim->kinetic_energy += de;
     sim->energy_in += de;
 }

@@ -33,6 +33,7 @@ const char *const grains_box_names[] = {"periodic", "circle", NULL};
 const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-reheat", "normal-before",
                                               "vector-before", "normal-reheat", NULL};
 const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
+const char *const grains_kicks_names[] = {"velocity", "momentum", NULL};
 /* '+' joins the names (a ',' would make a sweep SPEC's value a list); the ',' forms,
  * first spelled, stay accepted */
 const char *const grains_outputs_names[] = {"h5,gsd,xyz", "h5", "h5,gsd", "h5,xyz", "h5+gsd+xyz", "h5+gsd", "h5+xyz", NULL};
@@ -67,6 +68,10 @@ const grains_param_spec grains_run_param_table[] = {
     {"sample_free_times", GRAINS_PARAM_DOUBLE, P(sample_free_times), "1", 1e-3, 1e6, NULL, "mean free times", "sample_clock = collisions: Enskog mean free times 1/omega(T) between velocity samples, T the current temperature", 0},
     {"spatial_free_times", GRAINS_PARAM_DOUBLE, P(spatial_free_times), "auto", 0, 1e9, NULL, "mean free times", "mean free times at the current temperature between samples of N_6r and the largest cluster (taken at the first velocity sample at or after each tick); 0: at every velocity sample, the largest cluster at every 4th (auto: 4 with sample_clock = collisions, else 0)", 1},
     {"outputs", GRAINS_PARAM_CHOICE, P(outputs), "h5+gsd+xyz", 0, 0, grains_outputs_names, "", "the files of the snapshots: data.h5 always (the analysis reads it), trajectory.gsd (gsd) and snapshots.xyz, snapshot.xyz (xyz) when named, joined by + (or ,, but not in a sweep SPEC, where a comma makes a list); h5 alone stores no snapshot twice. Output only: not part of a sweep run's statepoint", 0},
+    {"n2", GRAINS_PARAM_INT, P(n2), "0", 0, 1e8, NULL, "", "how many of the n disks are of a second species (0: one species; docs/engine.md, \"Mixtures\"): the last n2 by index", 0},
+    {"mass2", GRAINS_PARAM_DOUBLE, P(mass2), "1", 1e-6, 1e6, NULL, "", "mass of the second species relative to the first (mass 1)", 0},
+    {"size2", GRAINS_PARAM_DOUBLE, P(size2), "1", 1e-3, 1e3, NULL, "", "radius of the second species relative to the first; phi is the area fraction of all disks", 0},
+    {"kicks", GRAINS_PARAM_CHOICE, P(kicks), "velocity", 0, 0, grains_kicks_names, "", "a mixture under drive = uniform or poisson: kicks equal in velocity (v += sqrt(h dt) f for every disk: heating power m_i h/12) or in momentum (m_i v += sqrt(h dt) f: power h/(12 m_i)), the two white-noise heatings of Barrat & Trizac, Granular Matter 4, 57 (2002); one species: the same kicks", 0},
     {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
 };
 #undef P
@@ -195,6 +200,21 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
         snprintf(err, errlen, "parameter 'init_angular_momentum': 'zero' needs box = circle");
+        return -1;
+    }
+    if (p->n2 >= p->n) {
+        snprintf(err, errlen, "parameter 'n2': %lld is not below n = %lld (n2 of the n disks are of the second species)",
+                 (long long)p->n2, (long long)p->n);
+        return -1;
+    }
+    if (p->n2 > 0 && p->drive != GRAINS_DRIVE_NONE && p->drive != GRAINS_DRIVE_UNIFORM && p->drive != GRAINS_DRIVE_POISSON) {
+        snprintf(err, errlen, "parameter 'n2': a mixture runs with drive = none, uniform or poisson, not %s "
+                 "(docs/engine.md, \"Mixtures\")", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->n2 > 0 && p->wall != GRAINS_WALL_ELASTIC) {
+        snprintf(err, errlen, "parameter 'n2': a mixture's wall is elastic, not %s (docs/engine.md, \"Mixtures\")",
+                 grains_wall_names[p->wall]);
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -412,7 +432,8 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
         /* the collisions clock starts the engine's at the measurement (sampling.h) */
         .sample_dt = p->sample_clock == GRAINS_SAMPLE_CLOCK_COLLISIONS ? 0.0 : p->sample_dt,
         .seed = (uint64_t)p->seed, .cell_occupancy = p->cell_occupancy,
-        .zero_angular_momentum = p->init_angular_momentum == 1};
+        .zero_angular_momentum = p->init_angular_momentum == 1,
+        .n2 = (int32_t)p->n2, .mass2 = p->mass2, .size2 = p->size2};
     return c;
 }
 
@@ -808,7 +829,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_sim = 1;
-    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box) {
+    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box || c->sim.n1 != c->p.n - c->p.n2) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
         return 2;
@@ -820,6 +841,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_drive = 1;
+    grains_drive_set_kicks(&c->drive, (grains_kicks_kind)c->p.kicks);
     if (grains_wall_load(&c->wall, (grains_wall_kind)c->p.wall, f, GRAINS_CK_DRIVE_WALL, err, errlen) != 0) {
         H5Fclose(f);
         return 2;
@@ -1214,6 +1236,7 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     }
     c->have_drive = 1;
     grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
+    grains_drive_set_kicks(&c->drive, (grains_kicks_kind)p->kicks);
     grains_sim_set_driver(&c->sim, grains_drive_timed_driver(&c->drive));
     /* the wall rule in its own slot; its stream is "drive" when it is the only drive (so
      * drive = wall is drive = none with wall = heated, bit for bit), else "wall" */
