@@ -42,6 +42,12 @@
  * the histogram's counting errors are too small (NaN: the run had too few samples) */
 #define GRAINS_DF_ATTR_INEFFICIENCY "statistical_inefficiency"
 /* spatial observer: ring k of the concentric rings about the box centre (snprintf format) */
+/* a mixture's species k = 1, 2 (observers.h grains_species_obs; attributes mass, radius,
+ * disks, temperature on the first) */
+#define GRAINS_DF_SPECIES_HISTOGRAM_FMT "species/%d/histogram"
+#define GRAINS_DF_SPECIES_SCALED_FMT "species/%d/scaled_histogram"
+#define GRAINS_DF_ATTR_MASS "mass"
+#define GRAINS_DF_ATTR_TEMPERATURE "temperature"
 #define GRAINS_DF_VELOCITY_RING_FMT "velocity/rings/%d"
 
 /* time series (run: time, energy, collisions, heatings; model: step instead of time) */

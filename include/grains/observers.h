@@ -51,7 +51,29 @@ int grains_velocity_set_inefficiency_attr(hid_t file, const char *path, double g
 grains_observer grains_velocity_observer(grains_velocity_obs *o);
 extern const grains_observer_kind grains_velocity_observer_kind;   /* data.h5: velocity/histogram */
 
-/* Centre-of-mass velocity at the current time. */
+/* The species of a mixture (src/observers/species.c): per species s (0, 1) the velocity
+ * components in the centre-of-mass frame at every sample, raw (hist, bins of 0.01
+ * sigma/sqrt(m_s) over +-40 of them) and scaled by the sample's own <v_x^2>_s (scaled),
+ * and per sample the blocked series [0] <v_x^2>_s, [1] <v_x^4>_s, [2] <c_x^4>_s; ratio:
+ * T_1/T_2 of each sample, T_s = m_s <v_x^2>_s. Inactive (nothing observed, nothing
+ * written to data.h5) for one species. */
+typedef struct grains_species_obs {
+    int active;
+    int64_t n[2];
+    double mass[2];
+    grains_histogram hist[2], scaled[2];
+    grains_blocking moments[2];
+    grains_blocking ratio;
+} grains_species_obs;
+extern const grains_observer_kind grains_species_observer_kind; /* data.h5: species/<k>/histogram */
+void grains_species_obs_free(grains_species_obs *o);
+/* T_s = m_s <v_x^2>_s averaged over samples, T_1/T_2 averaged over samples and the
+ * scaled kurtosis <c_x^4>_s; *err (may be NULL): the blocking error (NaN: too few samples). */
+double grains_species_obs_temperature(const grains_species_obs *o, int s, double *err);
+double grains_species_obs_ratio(const grains_species_obs *o, double *err);
+double grains_species_obs_scaled_kurtosis(const grains_species_obs *o, int s, double *err);
+
+/* Centre-of-mass velocity at the current time (mass-weighted in a mixture). */
 grains_vec2 grains_sim_cm_velocity(const grains_sim *sim);
 
 /* Time series of time, kinetic energy, collisions and heatings at samples, thinned

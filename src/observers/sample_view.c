@@ -1,5 +1,6 @@
 /* The state at a sample, computed once for every observer (sample_view.h). */
 #include "grains/sample_view.h"
+#include "grains/observers.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -63,6 +64,7 @@ const grains_sample_view *grains_sample_view_of(grains_sample_view *v, const gra
         my += vy;
     }
     v->cm = vec2(mx / sim->n, my / sim->n); /* grains_sim_cm_velocity */
+    if (sim->mixture) v->cm = grains_sim_cm_velocity(sim); /* (mass-weighted) */
     double v2 = 0.0;
     for (int32_t k = 0; k < 2 * n; k += 2) {
         vel[k] -= v->cm.x;

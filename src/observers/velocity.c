@@ -10,7 +10,8 @@
 grains_vec2 grains_sim_cm_velocity(const grains_sim *sim)
 {
     grains_vec2 m = grains_sim_momentum(sim);
-    return vec2(m.x / sim->n, m.y / sim->n);
+    const double total = grains_sim_total_mass(sim); /* (n for one species: the same bits) */
+    return vec2(m.x / total, m.y / total);
 }
 
 int grains_velocity_obs_init(grains_velocity_obs *o, double sigma, double range_sigma, double bin_sigma)

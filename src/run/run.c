@@ -344,6 +344,7 @@ const grains_observer_kind *const grains_run_observer_kinds[] = {
     &grains_snapshot_observer_kind,
     &grains_free_flight_observer_kind,
     &grains_collision_loss_observer_kind,
+    &grains_species_observer_kind,
     NULL,
 };
 #define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
@@ -951,6 +952,64 @@ static void add_a2_theory(cJSON *s, const grains_run_params *p)
     else cJSON_AddNullToObject(s, "a2_theory_kind");
 }
 
+/* A mixture's species (n2 > 0): one object per species (its number, mass, size relative
+ * to species 1, radius, temperature T_s = m_s <v^2>_s / 2, kurtosis), the measured T1/T2
+ * (the mean of each sample's ratio) and the Maxwellian theory beside it (theory.h:
+ * Garzo & Dufty's free cooling, Barrat & Trizac's white-noise heating with the run's
+ * kicks; contact values of Jenkins & Mancini at phi) where it applies: free cooling or
+ * uniform/poisson kicks, elastic walls (the periodic box: homogeneous); null elsewhere. */
+static void add_species(cJSON *s, const grains_run_params *p, const grains_sim *sim, const grains_species_obs *sp)
+{
+    if (p->n2 == 0 || !sp) return;
+    double err;
+    double ratio = grains_species_obs_ratio(sp, &err);
+    cJSON_AddNumberToObject(s, "temperature_ratio", ratio);
+    cJSON_AddNumberToObject(s, "temperature_ratio_err", err);
+    double x2 = (double)p->n2 / (double)p->n;
+    grains_mixture mix = {{1.0 - x2, x2}, {1.0, p->mass2}, {1.0, p->size2},
+                          {{p->eta, p->eta}, {p->eta, p->eta}}, {{1.0, 1.0}, {1.0, 1.0}}};
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) mix.chi[i][j] = grains_mixture_contact_value(&mix, p->phi, i, j);
+    const char *kind = NULL;
+    double theory = NAN;
+    int homogeneous = p->wall == GRAINS_WALL_ELASTIC && p->box == GRAINS_BOX_PERIODIC;
+    grains_white_noise_kind kicks = p->kicks == GRAINS_KICKS_MOMENTUM ? GRAINS_KICKS_EQUAL_MOMENTUM
+                                                                      : GRAINS_KICKS_EQUAL_VELOCITY;
+    if (homogeneous && p->drive == GRAINS_DRIVE_NONE) {
+        kind = p->eta < 1.0 ? "cooling" : "elastic";
+        theory = grains_mixture_temperature_ratio(&mix, GRAINS_THEORY_COOLING, kicks);
+    } else if (homogeneous && (p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_POISSON)) {
+        kind = p->kicks == GRAINS_KICKS_MOMENTUM ? "white-noise-momentum" : "white-noise-velocity";
+        theory = grains_mixture_temperature_ratio(&mix, GRAINS_THEORY_HEATED, kicks);
+    }
+    cJSON_AddNumberToObject(s, "temperature_ratio_theory", theory);
+    if (kind) cJSON_AddStringToObject(s, "temperature_ratio_theory_kind", kind);
+    else cJSON_AddNullToObject(s, "temperature_ratio_theory_kind");
+    cJSON_AddStringToObject(s, "temperature_ratio_note",
+                            "measured: the mean over samples of T1/T2, T_s = m_s <v^2>_s / 2 in the centre-of-mass "
+                            "frame; theory: Maxwellian (molecular chaos, each species Gaussian), Enskog contact "
+                            "values (docs/theory.md, Mixtures)");
+    cJSON *arr = cJSON_AddArrayToObject(s, "species");
+    for (int q = 0; q < 2 && arr; ++q) {
+        cJSON *o = cJSON_CreateObject();
+        if (!o) break;
+        cJSON_AddNumberToObject(o, "species", q + 1);
+        cJSON_AddNumberToObject(o, "n", (double)sp->n[q]);
+        cJSON_AddNumberToObject(o, "mass", sp->mass[q]);
+        cJSON_AddNumberToObject(o, "size", q == 0 ? 1.0 : p->size2);
+        cJSON_AddNumberToObject(o, "radius", q == 0 ? sim->radius1 : sim->radius2);
+        double T = grains_species_obs_temperature(sp, q, &err);
+        cJSON_AddNumberToObject(o, "temperature", T);
+        cJSON_AddNumberToObject(o, "temperature_err", err);
+        cJSON_AddNumberToObject(o, "sigma_x", sqrt(grains_histogram_mean_square(&sp->hist[q])));
+        cJSON_AddNumberToObject(o, "kurtosis_x", grains_histogram_kurtosis(&sp->hist[q]));
+        double k = grains_species_obs_scaled_kurtosis(sp, q, &err);
+        cJSON_AddNumberToObject(o, "kurtosis_x_scaled", k);
+        cJSON_AddNumberToObject(o, "kurtosis_x_scaled_err", err);
+        cJSON_AddItemToArray(arr, o);
+    }
+}
+
 static int write_outputs(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
@@ -988,6 +1047,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     cJSON_AddNumberToObject(s, "kurtosis_x", grains_histogram_kurtosis(&vel->hist));
     add_velocity_errors(s, vel);
     add_a2_theory(s, p);
+    add_species(s, p, sim, run_observer(obs, &grains_species_observer_kind));
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
