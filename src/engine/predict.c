@@ -340,6 +340,34 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
     scan_keep(sim, ps);
 }
 
+/* A mixture's scan (sim->mixture): disk i against every disk of the cells [cx+dx0,
+ * cx+dx1] x [cy+dy0, cy+dy1] except i and `exclude`, each pair at its own contact distance
+ * r_i + r_j (the cells are at least the largest diameter wide, so every partner is in
+ * them), one by one through pair_contact_time_branchless; the earliest kept if earlier
+ * than i's prediction. The single-species scans keep one contact distance. */
+static void scan_cells_mixture(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, int32_t cy, int dx0, int dx1,
+                               int dy0, int dy1)
+{
+    pair_scan ps = scan_start(sim, i, exclude, 0);
+    const double ri = grains_sim_disk_radius(sim, i);
+    for (int dy = dy0; dy <= dy1; ++dy)
+        for (int dx = dx0; dx <= dx1; ++dx) {
+            double sx, sy;
+            int32_t cur, c = wrap_cell(sim, cx + dx, cy + dy, &sx, &sy);
+            if (c < 0 || sim->cells[c].count == 0) continue;
+            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
+                if (j == i || j == exclude) continue;
+                const grains_particle *b = &sim->p[j];
+                double dtb = ps.now - b->t;
+                grains_vec2 dr = vec2((ps.ax - (b->x + b->vx * dtb)) + sx, (ps.ay - (b->y + b->vy * dtb)) + sy);
+                grains_vec2 dv = vec2(ps.avx - b->vx, ps.avy - b->vy);
+                double t = ps.now + pair_contact_time_branchless(dr, dv, ri + grains_sim_disk_radius(sim, j));
+                if (t <= ps.horizon) scan_pair_apply(sim, &ps, j, t);
+            }
+        }
+    scan_keep(sim, &ps);
+}
+
 /* Pair predictions of disk i (in cell (cx, cy)) against every disk in the cells
  * [cx+dx0, cx+dx1] x [cy+dy0, cy+dy1] except i and `exclude`. The earliest is kept as
  * i's prediction if earlier than its current one. Nothing is written to the other
@@ -360,6 +388,10 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
 void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, int32_t cy,
                        int dx0, int dx1, int dy0, int dy1)
 {
+    if (sim->mixture) {
+        scan_cells_mixture(sim, i, exclude, cx, cy, dx0, dx1, dy0, dy1);
+        return;
+    }
     pair_scan ps = scan_start(sim, i, exclude, 0);
     const int32_t m = sim->cells_per_side;
     if (cx + dx0 >= 0 && cx + dx1 < m && cy + dy0 >= 0 && cy + dy1 < m) {
@@ -494,7 +526,8 @@ void grains_engine_predict_full(grains_sim *sim, int32_t i, int32_t exclude)
     p->partner = -1;
     if (!(sim->nbr_active && grains_nbr_predict_pairs(sim, i, exclude))) {
         size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-        if (2 * (size_t)sim->n < ncells) scan_block_sparse(sim, i, exclude, cx, cy);
+        if (sim->mixture) scan_cells_mixture(sim, i, exclude, cx, cy, -1, 1, -1, 1);
+        else if (2 * (size_t)sim->n < ncells) scan_block_sparse(sim, i, exclude, cx, cy);
         else grains_engine_scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
     }
     grains_engine_predict_local(sim, i, cx, cy);
@@ -518,7 +551,8 @@ void grains_sim_repredict_all(grains_sim *sim)
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
-        if (sparse) scan_half_sparse(sim, i, cx, cy);
+        if (sim->mixture) scan_cells_mixture(sim, i, -1, cx, cy, -1, 1, -1, 1); /* (every pair from both ends) */
+        else if (sparse) scan_half_sparse(sim, i, cx, cy);
         else scan_half(sim, i, cx, cy);
     }
     /* keys only now: a disk's prediction is final after all scans */

@@ -207,12 +207,13 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     double centre = periodic ? 0.5 * sim->size : 0.0;
     size_t n = (size_t)o->n;
     float *xyz = malloc(3 * n * sizeof *xyz), *vel = malloc(3 * n * sizeof *vel);
-    float *diameter = malloc(n * sizeof *diameter);
+    float *diameter = malloc(n * sizeof *diameter), *mass = malloc(n * sizeof *mass);
+    uint32_t *typeid = malloc(n * sizeof *typeid);
     grains_gsd_writer w;
     char application[64];
     snprintf(application, sizeof application, "grains %s", grains_version());
-    if (!xyz || !vel || !diameter || grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
-        free(xyz); free(vel); free(diameter);
+    if (!xyz || !vel || !diameter || !mass || !typeid || grains_gsd_begin(&w, application, "hoomd", 0x00010004u) != 0) {
+        free(xyz); free(vel); free(diameter); free(mass); free(typeid);
         snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return -1;
     }
@@ -221,7 +222,12 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
     uint8_t dimensions = 2;
     uint32_t count = (uint32_t)n;
     const char types[] = "disk"; /* one type: NT = 1 row of M = 5 bytes */
-    for (size_t i = 0; i < n; ++i) diameter[i] = (float)(2.0 * sim->radius);
+    const char types2[] = "disk1\0disk2"; /* a mixture: NT = 2 rows of M = 6 bytes, typeid 0 and 1 */
+    for (size_t i = 0; i < n; ++i) {
+        diameter[i] = (float)(2.0 * grains_sim_disk_radius(sim, (int32_t)i));
+        mass[i] = (float)grains_sim_mass(sim, (int32_t)i);
+        typeid[i] = (uint32_t)grains_sim_species(sim, (int32_t)i);
+    }
     uint64_t step = 0;
     for (size_t k = 0; k < o->frames; ++k) {
         const double *x = o->state + k * 4 * n, *y = x + n, *vx = x + 2 * n, *vy = x + 3 * n;
@@ -243,12 +249,14 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
             vel[3 * i] = (float)vx[i];
             vel[3 * i + 1] = (float)vy[i];
             vel[3 * i + 2] = 0.0f;
-            svx += vx[i];
-            svy += vy[i];
-            sv2 += vx[i] * vx[i] + vy[i] * vy[i];
+            double m = grains_sim_mass(sim, (int32_t)i); /* (1: the one-species sums' bits) */
+            svx += m * vx[i];
+            svy += m * vy[i];
+            sv2 += m * (vx[i] * vx[i] + vy[i] * vy[i]);
         }
-        /* temperature in the centre-of-mass frame, T = (sum v^2 - N v_cm^2) / 2N (mass 1) */
-        double temperature = n ? (sv2 - (svx * svx + svy * svy) / (double)n) / (2.0 * (double)n) : 0.0;
+        /* temperature in the centre-of-mass frame, T = (sum m v^2 - M v_cm^2) / 2N, M the
+         * total mass (N for one species: mass 1) */
+        double temperature = n ? (sv2 - (svx * svx + svy * svy) / grains_sim_total_mass(sim)) / (2.0 * (double)n) : 0.0;
         /* the collision count, but strictly increasing (GSD readers and HOOMD expect it):
          * one more than the previous frame's when no collision came in between */
         uint64_t collisions = o->counters[2 * k];
@@ -258,7 +266,12 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         grains_gsd_chunk(&w, "configuration/box", GRAINS_GSD_FLOAT, 6, 1, box);
         grains_gsd_chunk(&w, "particles/N", GRAINS_GSD_UINT32, 1, 1, &count);
         if (k == 0) { /* attributes: later frames take them from frame 0 (the schema's rule) */
-            grains_gsd_chunk(&w, "particles/types", GRAINS_GSD_INT8, 1, sizeof types, types);
+            if (!sim->mixture) grains_gsd_chunk(&w, "particles/types", GRAINS_GSD_INT8, 1, sizeof types, types);
+            else {
+                grains_gsd_chunk(&w, "particles/types", GRAINS_GSD_INT8, 2, sizeof types2 / 2, types2);
+                grains_gsd_chunk(&w, "particles/typeid", GRAINS_GSD_UINT32, n, 1, typeid);
+                grains_gsd_chunk(&w, "particles/mass", GRAINS_GSD_FLOAT, n, 1, mass);
+            }
             grains_gsd_chunk(&w, "particles/diameter", GRAINS_GSD_FLOAT, n, 1, diameter);
         }
         grains_gsd_chunk(&w, "particles/position", GRAINS_GSD_FLOAT, n, 3, xyz);
@@ -270,6 +283,6 @@ int grains_gsd_write_trajectory(const char *dir, const char *name, const grains_
         if (!periodic) grains_gsd_chunk(&w, "log/radius", GRAINS_GSD_DOUBLE, 1, 1, &sim->size);
         grains_gsd_end_frame(&w);
     }
-    free(xyz); free(vel); free(diameter);
+    free(xyz); free(vel); free(diameter); free(mass); free(typeid);
     return grains_gsd_commit(&w, path, err, errlen);
 }

@@ -197,17 +197,17 @@ static int write_particles(hid_t file, const grains_sim *sim, const grains_snaps
     int32_t *ints = malloc((n > 0 ? n : 1) * sizeof *ints);
     if (!step || !per_disk || !ints) rc = -1;
     else {
-        /* time-independent elements: species (one, 0), id (the disk's index, as the XYZ
-         * files' id), mass (1), and radius (all disks alike; not an H5MD name, an
-         * element of grains' own beside them) */
-        for (size_t i = 0; i < n; ++i) ints[i] = 0;
+        /* time-independent elements: species (0; a mixture's second species 1), id (the
+         * disk's index, as the XYZ files' id), mass (1; mass2 for the second species), and
+         * radius (each disk's; not an H5MD name, an element of grains' own beside them) */
+        for (size_t i = 0; i < n; ++i) ints[i] = grains_sim_species(sim, (int32_t)i);
         rc |= write_particle_ints(file, "particles/all/species", ints, n);
         for (size_t i = 0; i < n; ++i) ints[i] = (int32_t)i;
         rc |= write_particle_ints(file, "particles/all/id", ints, n);
-        for (size_t i = 0; i < n; ++i) per_disk[i] = 1.0;
+        for (size_t i = 0; i < n; ++i) per_disk[i] = grains_sim_mass(sim, (int32_t)i);
         rc |= grains_h5_write_doubles(file, "particles/all/mass", per_disk, n);
         rc |= set_unit(file, "particles/all/mass", GRAINS_H5MD_UNIT_MASS);
-        for (size_t i = 0; i < n; ++i) per_disk[i] = sim->radius;
+        for (size_t i = 0; i < n; ++i) per_disk[i] = grains_sim_disk_radius(sim, (int32_t)i);
         rc |= grains_h5_write_doubles(file, "particles/all/radius", per_disk, n);
         rc |= set_unit(file, "particles/all/radius", GRAINS_H5MD_UNIT_LENGTH);
         hid_t g1 = make_group(file, "particles/all/position"), g2 = make_group(file, "particles/all/velocity");

@@ -389,7 +389,7 @@ static int write_xyz(const char *dir, const char *name, const grains_sim *sim, c
         for (int32_t i = 0; i < sim->n; ++i) {
             double vx = frame[2 * sim->n + i], vy = frame[3 * sim->n + i];
             fprintf(f, "X %.17g %.17g 0 %.17g %.17g 0 %.17g %.17g 0 %.17g %d\n", frame[i], frame[sim->n + i], vx, vy,
-                    vx, vy, sim->radius, (int)i);
+                    vx, vy, grains_sim_disk_radius(sim, i), (int)i);
         }
     }
     return grains_out_commit(&out, err, errlen);

@@ -18,6 +18,11 @@ periodic = p["box"] == "periodic"
 # the circle in a square of side 4R: no minimum image differs from the pair itself
 L = p["size"] if periodic else 4.0 * p["size"]
 eps = np.finfo(np.float32).eps
+n2 = p.get("n2", 0)
+species = np.array([0] * (n - n2) + [1] * n2)
+mass = np.where(species == 1, p.get("mass2", 1.0), 1.0)
+if n2:
+    radius = np.where(species == 1, summary["species"][1]["radius"], summary["species"][0]["radius"])
 
 with h5py.File(d + "/data.h5", "r") as h5:
     times = h5["snapshots/time"][...]
@@ -49,8 +54,14 @@ for k, frame in enumerate(traj):
     # HOOMD 3 and freud read a 2D box by Lz = 0
     check(np.array_equal(c.box, np.array([L, L, 0, 0, 0, 0], dtype=np.float32)), "frame %d: box %s" % (k, c.box))
     check(frame.particles.N == n, "frame %d: N = %d" % (k, frame.particles.N))
-    check(list(frame.particles.types) == ["disk"], "frame %d: types %s" % (k, frame.particles.types))
-    check(np.all(frame.particles.diameter == np.float32(2 * summary["radius"])), "frame %d: diameter" % k)
+    if n2 == 0:
+        check(list(frame.particles.types) == ["disk"], "frame %d: types %s" % (k, frame.particles.types))
+        check(np.all(frame.particles.diameter == np.float32(2 * summary["radius"])), "frame %d: diameter" % k)
+    else:  # a mixture: the last n2 disks of type disk2, their mass and diameter
+        check(list(frame.particles.types) == ["disk1", "disk2"], "frame %d: types %s" % (k, frame.particles.types))
+        check(np.array_equal(frame.particles.typeid, species), "frame %d: typeid" % k)
+        check(np.array_equal(frame.particles.mass, mass.astype(np.float32)), "frame %d: mass" % k)
+        check(np.array_equal(frame.particles.diameter, (2 * radius).astype(np.float32)), "frame %d: diameter" % k)
     x, y, vx, vy = state[k]
     pos, vel = frame.particles.position, frame.particles.velocity
     check(pos.dtype == np.float32 and pos.shape == (n, 3), "frame %d: position %s %s" % (k, pos.dtype, pos.shape))
@@ -68,8 +79,9 @@ for k, frame in enumerate(traj):
           "frame %d: velocities differ" % k)
     log = frame.log
     check(float(log["time"][0]) == times[k], "frame %d: log/time %r != %r" % (k, log["time"][0], times[k]))
-    # T = sum |v - v_cm|^2 / 2N (mass 1)
-    T = (np.sum((vx - vx.mean()) ** 2) + np.sum((vy - vy.mean()) ** 2)) / (2 * n)
+    # T = sum m |v - v_cm|^2 / 2N, v_cm the mass-weighted mean (mass 1: one species)
+    ux, uy = np.sum(mass * vx) / np.sum(mass), np.sum(mass * vy) / np.sum(mass)
+    T = (np.sum(mass * (vx - ux) ** 2) + np.sum(mass * (vy - uy) ** 2)) / (2 * n)
     check(abs(float(log["temperature"][0]) - T) <= 1e-12 * T, "frame %d: log/temperature %r != %r" % (k, log["temperature"][0], T))
     step, collisions = int(c.step), int(log["collisions"][0])
     # the collision count, made strictly increasing (GSD readers expect it): max(collisions, previous + 1)

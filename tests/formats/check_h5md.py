@@ -96,11 +96,20 @@ with h5py.File(d + "/data.h5", "r") as f:
         check(name in a and isinstance(a[name], h5py.Dataset), "particles/all/%s: no dataset" % name)
         check(a[name].shape == (n,) and a[name].dtype.kind in kind, "particles/all/%s: shape %s dtype %s" %
               (name, a[name].shape, a[name].dtype))
-    check(np.all(a["species"][...] == 0), "particles/all/species: not all 0")
+    # a mixture (n2 > 0): the last n2 disks are species index 1, of mass mass2 and their own radius
+    n2 = p.get("n2", 0)
+    want_species = np.array([0] * (n - n2) + [1] * n2)
+    want_mass = np.where(want_species == 1, p.get("mass2", 1.0), 1.0)
+    if n2:
+        radii = [o["radius"] for o in summary["species"]]
+        want_radius = np.where(want_species == 1, radii[1], radii[0])
+    else:
+        want_radius = np.full(n, summary["radius"])
+    check(np.array_equal(a["species"][...], want_species), "particles/all/species: not the run's species")
     check(np.array_equal(a["id"][...], np.arange(n)), "particles/all/id: not 0 .. n-1")
-    check(np.all(a["mass"][...] == 1.0) and fixed_string(a["mass"], "unit") == "m", "particles/all/mass")
-    check(np.all(a["radius"][...] == summary["radius"]) and fixed_string(a["radius"], "unit") == "l",
-          "particles/all/radius: not summary.json's radius in unit l")
+    check(np.array_equal(a["mass"][...], want_mass) and fixed_string(a["mass"], "unit") == "m", "particles/all/mass")
+    check(np.array_equal(a["radius"][...], want_radius) and fixed_string(a["radius"], "unit") == "l",
+          "particles/all/radius: not summary.json's radii in unit l")
 
     # ---- integer attributes are integers: the root's integer parameters, histogram counts ----
     for name in ("n", "max_snapshots"):

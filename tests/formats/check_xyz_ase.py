@@ -49,7 +49,10 @@ for k, atoms in enumerate(frames + last):
     check(np.any(v != 0) and np.array_equal(v[:, 0], vx) and np.array_equal(v[:, 1], vy) and np.all(v[:, 2] == 0),
           "frame %d: get_velocities() differs from data.h5" % k)
     check(np.array_equal(atoms.arrays["id"], np.arange(n)), "frame %d: id is not 0..n-1" % k)
-    check(np.all(atoms.arrays["radius"] == summary["radius"]), "frame %d: radius" % k)
+    n2 = summary["parameters"].get("n2", 0)
+    want = summary["radius"] if n2 == 0 else np.array([summary["species"][0]["radius"]] * (len(atoms) - n2) +
+                                                      [summary["species"][1]["radius"]] * n2)
+    check(np.all(atoms.arrays["radius"] == want), "frame %d: radius" % k)
     check(atoms.info["Time"] == times[j], "frame %d: Time %r != %r" % (k, atoms.info["Time"], times[j]))
     check(set(atoms.get_chemical_symbols()) == {"X"}, "frame %d: species" % k)
 print("snapshots.xyz: %d frames read by ASE agree with data.h5" % len(frames))

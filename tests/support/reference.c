@@ -17,11 +17,11 @@ double ts_reference_next_event(const grains_sim *sim, int32_t *ei, int32_t *ej)
         for (int32_t j = i + 1; j < sim->n; ++j) {
             grains_vec2 dr = grains_sim_separation(sim, i, j);
             grains_vec2 dv = vec2_sub(vi, grains_sim_velocity(sim, j));
-            double t = pair_contact_time(dr, dv, sim->diameter);
+            double t = pair_contact_time(dr, dv, grains_sim_contact_distance(sim, i, j)); /* r_i + r_j */
             if (t < best) { best = t; *ei = i; *ej = j; }
         }
         if (sim->box == GRAINS_BOX_CIRCLE) {
-            double t = circle_wall_contact_time(grains_sim_position(sim, i), vi, sim->wall_radius);
+            double t = circle_wall_contact_time(grains_sim_position(sim, i), vi, sim->size - grains_sim_disk_radius(sim, i));
             if (t < best) { best = t; *ei = i; *ej = -1; }
         }
     }

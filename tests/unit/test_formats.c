@@ -16,6 +16,7 @@ typedef struct runs {
     const char *base;
     char periodic[700], circle[700], sweep[700];
     char close[700]; /* frames closer than the time between collisions */
+    char mixture[700]; /* two species (n2, mass2, size2) */
 } runs;
 
 static int setup(void **state)
@@ -38,6 +39,10 @@ static int setup(void **state)
     /* a frame at every heating step: about half a collision in the whole system apart */
     snprintf(cmd, sizeof cmd, "run --quiet --set n=50 --set drive=uniform --set measure=2 --set equilibrate=0 "
              "--set sample_clock=steps --set snapshot_every=1e-9 --set max_snapshots=60 --out '%s'", r.close);
+    if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
+    snprintf(r.mixture, sizeof r.mixture, "%s/mixture", r.base);
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=60 --set n2=20 --set mass2=3 --set size2=1.7 --set phi=0.1 "
+             "--set drive=uniform --set measure=20 --set equilibrate=0 --set snapshot_every=0.5 --out '%s'", r.mixture);
     if (ts_run_cli(cmd, err, sizeof err) != 0) return -1;
     char spec[800];
     snprintf(spec, sizeof spec, "%s/spec", r.base);
@@ -95,6 +100,7 @@ static void gsd_frames_match_data_h5(void **state)
     python_check("check_gsd.py", r->circle);
     /* frames with no collision between them: configuration/step still strictly increases */
     python_check_with("check_gsd.py", r->close, "--close-frames");
+    python_check("check_gsd.py", r->mixture);
 }
 
 static void h5md_items_present(void **state)
@@ -104,6 +110,7 @@ static void h5md_items_present(void **state)
     python_check("check_h5md.py", r->periodic);
     python_check("check_h5md.py", r->circle);
     python_check("check_h5md.py", r->close);
+    python_check("check_h5md.py", r->mixture);
 }
 
 static void xyz_read_by_ase(void **state)
@@ -112,6 +119,7 @@ static void xyz_read_by_ase(void **state)
     need_modules("ase.io, h5py, numpy");
     python_check("check_xyz_ase.py", r->periodic);
     python_check("check_xyz_ase.py", r->circle);
+    python_check("check_xyz_ase.py", r->mixture);
 }
 
 static void sweep_in_signac_layout(void **state)

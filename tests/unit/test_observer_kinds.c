@@ -30,6 +30,10 @@ static grains_run_params test_params(void)
     p.sample_dt = 0.01;
     p.snapshot_every = 0.05;
     p.max_snapshots = 50;
+    /* a mixture, so that the species observer observes (one species: it writes nothing) */
+    p.n2 = 50;
+    p.mass2 = 2.0;
+    p.size2 = 1.3;
     char err[GRAINS_ERR_LEN];
     assert_int_equal(grains_run_params_resolve(&p, err, sizeof err), 0);
     return p;
@@ -38,7 +42,8 @@ static grains_run_params test_params(void)
 static void sim_of(const grains_run_params *p, grains_sim *sim)
 {
     grains_sim_config c = {.n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = GRAINS_BOX_PERIODIC,
-                           .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9};
+                           .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9,
+                           .n2 = (int32_t)p->n2, .mass2 = p->mass2, .size2 = p->size2};
     char err[256];
     assert_int_equal(grains_sim_init(sim, &c, err, sizeof err), 0);
 }
