@@ -389,6 +389,9 @@ static inline double grains_sim_disk_radius(const grains_sim *sim, int32_t i)
 {
     return i >= sim->n1 ? sim->radius2 : sim->radius1;
 }
+/* 1 if the species' radii differ: pair predictions then take each pair's contact distance
+ * (a mixture of equal sizes takes the one-species scans and neighbour lists). */
+static inline int grains_sim_sizes_differ(const grains_sim *sim) { return sim->radius1 != sim->radius2; }
 /* The contact distance r_i + r_j of a pair. */
 static inline double grains_sim_contact_distance(const grains_sim *sim, int32_t i, int32_t j)
 {

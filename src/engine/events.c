@@ -192,7 +192,8 @@ static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
-    /* (a mixture: no neighbour lists, whose fused pass and pair tests are of one species) */
+    /* (a mixture: not the fused pass, which sets unit-mass velocities and energies; the
+     * lists' pair tests take one contact distance: used when the sizes are equal) */
     if (ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim)) {
         process_fused_heating_step(sim);
         return;
@@ -211,7 +212,7 @@ static void process_driver_event(grains_sim *sim)
          * measured faster in time than the lists, though 10% more instructions) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        if (sim->mixture || !grains_nbr_step(sim)) grains_sim_repredict_all(sim);
+        if (grains_sim_sizes_differ(sim) || !grains_nbr_step(sim)) grains_sim_repredict_all(sim);
     } else if (sim->galilean_shift) {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a

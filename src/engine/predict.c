@@ -340,7 +340,7 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
     scan_keep(sim, ps);
 }
 
-/* A mixture's scan (sim->mixture): disk i against every disk of the cells [cx+dx0,
+/* A mixture's scan (grains_sim_sizes_differ): disk i against every disk of the cells [cx+dx0,
  * cx+dx1] x [cy+dy0, cy+dy1] except i and `exclude`, each pair at its own contact distance
  * r_i + r_j (the cells are at least the largest diameter wide, so every partner is in
  * them), one by one through pair_contact_time_branchless; the earliest kept if earlier
@@ -388,7 +388,7 @@ static void scan_cells_mixture(grains_sim *sim, int32_t i, int32_t exclude, int3
 void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32_t cx, int32_t cy,
                        int dx0, int dx1, int dy0, int dy1)
 {
-    if (sim->mixture) {
+    if (grains_sim_sizes_differ(sim)) {
         scan_cells_mixture(sim, i, exclude, cx, cy, dx0, dx1, dy0, dy1);
         return;
     }
@@ -526,7 +526,7 @@ void grains_engine_predict_full(grains_sim *sim, int32_t i, int32_t exclude)
     p->partner = -1;
     if (!(sim->nbr_active && grains_nbr_predict_pairs(sim, i, exclude))) {
         size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-        if (sim->mixture) scan_cells_mixture(sim, i, exclude, cx, cy, -1, 1, -1, 1);
+        if (grains_sim_sizes_differ(sim)) scan_cells_mixture(sim, i, exclude, cx, cy, -1, 1, -1, 1);
         else if (2 * (size_t)sim->n < ncells) scan_block_sparse(sim, i, exclude, cx, cy);
         else grains_engine_scan_cells(sim, i, exclude, cx, cy, -1, 1, -1, 1);
     }
@@ -540,7 +540,7 @@ void grains_engine_predict_full(grains_sim *sim, int32_t i, int32_t exclude)
 void grains_sim_repredict_all(grains_sim *sim)
 {
     size_t ncells = (size_t)sim->cells_per_side * (size_t)sim->cells_per_side;
-    int sparse = 2 * (size_t)sim->n < ncells;
+    int sparse = 2 * (size_t)sim->n < ncells, sizes_differ = grains_sim_sizes_differ(sim);
     sim->nbr_active = 0;
     sim->speed_bound_known = 0; /* (velocities may have been set by hand) */
     for (int32_t i = 0; i < sim->n; ++i) {
@@ -551,7 +551,7 @@ void grains_sim_repredict_all(grains_sim *sim)
     for (int32_t i = 0; i < sim->n; ++i) {
         int32_t cx, cy;
         cell_xy(sim, sim->loc[i].cell, &cx, &cy);
-        if (sim->mixture) scan_cells_mixture(sim, i, -1, cx, cy, -1, 1, -1, 1); /* (every pair from both ends) */
+        if (sizes_differ) scan_cells_mixture(sim, i, -1, cx, cy, -1, 1, -1, 1); /* (every pair from both ends) */
         else if (sparse) scan_half_sparse(sim, i, cx, cy);
         else scan_half(sim, i, cx, cy);
     }
