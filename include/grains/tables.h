@@ -18,6 +18,10 @@
 /* "scaled_" + a velocity table's name: the same table for velocity/scaled_histogram
  * (each sample scaled by its own temperature: a cooling gas's distribution) */
 #define GRAINS_TABLE_SCALED_PREFIX "scaled_"
+/* "species%d_" and "species%d_scaled_" + a velocity table's name: a mixture's species
+ * k = 1, 2 (data.h5 species/<k>/histogram and scaled_histogram) */
+#define GRAINS_TABLE_SPECIES_PREFIX "species%d_"
+#define GRAINS_TABLE_SPECIES_SCALED_PREFIX "species%d_scaled_"
 
 /* ---- velocity tables ---- */
 

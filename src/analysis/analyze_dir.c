@@ -744,6 +744,8 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
 
     int status = 2;
     velocity_analysis whole, rings[GRAINS_RINGS], scaled;
+    velocity_analysis species[2][2]; /* a mixture's species k + 1: [k][0] raw, [k][1] scaled */
+    memset(species, 0, sizeof species);
     double energy_ratio = NAN;
     memset(&scaled, 0, sizeof scaled);
     memset(&whole, 0, sizeof whole);
@@ -815,6 +817,20 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         if (rings[i].present && read_inefficiency(file, ring_path, &rings[i].inefficiency, path, err, errlen) != 0)
             goto out;
     }
+    /* a mixture's species (one species: absent, and not missing) */
+    for (int k = 0; k < 2; ++k)
+        for (int q = 0; q < 2; ++q) {
+            char sp_path[64];
+            snprintf(sp_path, sizeof sp_path, q ? GRAINS_DF_SPECIES_SCALED_FMT : GRAINS_DF_SPECIES_HISTOGRAM_FMT, k + 1);
+            r = read_optional_histogram(file, sp_path, &species[k][q].hist);
+            if (r < 0) {
+                snprintf(err, errlen, "%s: %s is unreadable", path, sp_path);
+                goto out;
+            }
+            species[k][q].present = (r == 0);
+            if (species[k][q].present && read_inefficiency(file, sp_path, &species[k][q].inefficiency, path, err, errlen) != 0)
+                goto out;
+        }
     r = read_optional_doubles(file, GRAINS_DF_PROFILES_R_EDGES, &prof.r_edges, &prof.nedges);
     if (r == 0) {
         if (read_optional_doubles(file, GRAINS_DF_PROFILES_DENSITY, &prof.density, &prof.ndensity) < 0 ||
@@ -952,6 +968,31 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
         snprintf(prefix, sizeof prefix, GRAINS_TABLE_RING_PREFIX, i);
         if (write_velocity_tables(&rings[i], dir, prefix, files, err, errlen) != 0) goto write_failed;
     }
+    if (species[0][0].present || species[1][0].present) {
+        /* a mixture: each species' distribution and fits, raw and scaled by its own <v_x^2> */
+        cJSON *sa = cJSON_AddArrayToObject(root, "species");
+        for (int k = 0; k < 2; ++k) {
+            if (!species[k][0].present) continue;
+            cJSON *so = cJSON_CreateObject();
+            cJSON_AddItemToArray(sa, so);
+            cJSON_AddNumberToObject(so, "species", k + 1);
+            for (int q = 0; q < 2; ++q) {
+                velocity_analysis *va = &species[k][q];
+                if (!va->present) continue;
+                cJSON *vo = q ? cJSON_AddObjectToObject(so, "scaled") : so;
+                analyse_velocity(va, &o);
+                if (!va->usable) {
+                    cJSON_AddNumberToObject(vo, "n_values", (double)va->hist.n);
+                    cJSON_AddStringToObject(vo, "verdict", "empty");
+                    continue;
+                }
+                velocity_json(vo, va);
+                char prefix[32];
+                snprintf(prefix, sizeof prefix, q ? GRAINS_TABLE_SPECIES_SCALED_PREFIX : GRAINS_TABLE_SPECIES_PREFIX, k + 1);
+                if (write_velocity_tables(va, dir, prefix, files, err, errlen) != 0) goto write_failed;
+            }
+        }
+    }
     if (prof.present) {
         cJSON *po = cJSON_AddObjectToObject(root, "profiles");
         cJSON_AddNumberToObject(po, "nbins", (double)(prof.nedges - 1));
@@ -1012,6 +1053,8 @@ out:
     free_velocity(&whole);
     free_velocity(&scaled);
     for (int i = 0; i < GRAINS_RINGS; ++i) free_velocity(&rings[i]);
+    for (int k = 0; k < 2; ++k)
+        for (int q = 0; q < 2; ++q) free_velocity(&species[k][q]);
     free(prof.r_edges);
     free(prof.density);
     free(prof.v2);

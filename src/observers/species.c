@@ -176,6 +176,18 @@ static int species_write(const void *self, const grains_sim *sim, hid_t file)
         H5Dclose(ds);
         snprintf(path, sizeof path, GRAINS_DF_SPECIES_SCALED_FMT, s + 1);
         rc |= grains_h5_write_histogram(file, path, &o->scaled[s]);
+        /* the statistical inefficiency of the species' kurtosis, as the whole gas's
+         * (grains_velocity_obs_inefficiency: the same series [0] <v_x^2>, [1] <v_x^4>) */
+        grains_velocity_obs *v = malloc(sizeof *v);
+        if (!v) return -1;
+        v->hist = o->hist[s];
+        v->moments = o->moments[s];
+        double g = grains_velocity_obs_inefficiency(v);
+        free(v);
+        char raw[128];
+        snprintf(raw, sizeof raw, GRAINS_DF_SPECIES_HISTOGRAM_FMT, s + 1);
+        rc |= grains_velocity_set_inefficiency_attr(file, raw, g);
+        rc |= grains_velocity_set_inefficiency_attr(file, path, g);
     }
     return rc ? -1 : 0;
 }

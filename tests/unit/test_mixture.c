@@ -168,6 +168,71 @@ static void kicks_rule(void **state)
     assert_true(fabs(g[0] - 1.0) < 0.03 && fabs(g[1] - 1.0 / 16.0) < 0.03 / 16.0);
 }
 
+/* summary.json and analysis.json of a mixture run: one object per species, the ratio and
+ * its theory; a one-species run has none of them. */
+static const cJSON *species_item(const cJSON *root, int k)
+{
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(root, "species");
+    assert_true(cJSON_IsArray(a) && cJSON_GetArraySize(a) == 2);
+    return cJSON_GetArrayItem(a, k);
+}
+
+static void species_outputs(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("mixture-outputs");
+    char dir[600], one[600], cmd[2048], err[4096];
+    snprintf(dir, sizeof dir, "%s/mix", base);
+    snprintf(one, sizeof one, "%s/one", base);
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=300 --set n2=100 --set mass2=4 --set size2=1.5 --set phi=0.1 "
+             "--set drive=uniform --set equilibrate=5 --set measure=40 --set outputs=h5 --out '%s'", dir);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    snprintf(cmd, sizeof cmd, "analyze '%s' >/dev/null", dir);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    cJSON *s = ts_read_json(dir, "summary.json"), *a = ts_read_json(dir, "analysis.json");
+    assert_non_null(s);
+    assert_non_null(a);
+    const cJSON *s1 = species_item(s, 0), *s2 = species_item(s, 1);
+    assert_true(ts_json_number(s1, "species") == 1 && ts_json_number(s2, "species") == 2);
+    assert_true(ts_json_number(s1, "n") == 200 && ts_json_number(s2, "n") == 100);
+    assert_true(ts_json_number(s1, "mass") == 1 && ts_json_number(s2, "mass") == 4);
+    assert_true(fabs(ts_json_number(s2, "radius") / ts_json_number(s1, "radius") - 1.5) < 1e-12);
+    double t1 = ts_json_number(s1, "temperature"), t2 = ts_json_number(s2, "temperature");
+    double ratio = ts_json_number(s, "temperature_ratio");
+    assert_true(t1 > 0 && t2 > 0 && fabs(ratio / (t1 / t2) - 1.0) < 0.05); /* mean of ratios ~ ratio of means */
+    assert_true(ts_json_number(s, "temperature_ratio_theory") > 0.5 && ts_json_number(s, "temperature_ratio_theory") < 1);
+    const cJSON *kind = cJSON_GetObjectItemCaseSensitive(s, "temperature_ratio_theory_kind");
+    assert_true(cJSON_IsString(kind) && !strcmp(kind->valuestring, "white-noise-velocity"));
+    for (int k = 0; k < 2; ++k) {
+        const cJSON *o = species_item(a, k);
+        assert_true(isfinite(ts_json_number(o, "alpha")) && isfinite(ts_json_number(o, "scaled.kurtosis_x")));
+        assert_true(ts_json_number(o, "statistical_inefficiency") >= 1.0);
+    }
+    cJSON_Delete(s);
+    cJSON_Delete(a);
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set measure=5 --set outputs=h5 --out '%s'", one);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    snprintf(cmd, sizeof cmd, "analyze '%s' >/dev/null", one);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 0);
+    s = ts_read_json(one, "summary.json");
+    a = ts_read_json(one, "analysis.json");
+    assert_null(cJSON_GetObjectItemCaseSensitive(s, "species"));
+    assert_null(cJSON_GetObjectItemCaseSensitive(s, "temperature_ratio"));
+    assert_null(cJSON_GetObjectItemCaseSensitive(a, "species"));
+    cJSON_Delete(s);
+    cJSON_Delete(a);
+    /* bad input: one line naming the parameter, exit 2, nothing written */
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set n2=100 --out '%s/bad'", base);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 2);
+    assert_non_null(strstr(err, "'n2'"));
+    snprintf(cmd, sizeof cmd, "run --quiet --set n=100 --set n2=10 --set box=circle --set drive=wall --out '%s/bad'", base);
+    assert_int_equal(ts_run_cli(cmd, err, sizeof err), 2);
+    assert_non_null(strstr(err, "'n2'"));
+    snprintf(cmd, sizeof cmd, "%s/bad", base);
+    assert_false(ts_exists(cmd));
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -175,6 +240,7 @@ int main(void)
         cmocka_unit_test(reference_big_periodic), cmocka_unit_test(reference_small_periodic),
         cmocka_unit_test(reference_big_circle),   cmocka_unit_test(conservation_elastic),
         cmocka_unit_test(conservation_inelastic), cmocka_unit_test(kicks_rule),
+        cmocka_unit_test(species_outputs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,7 +1,7 @@
 /* Checkpoint and restart: a run interrupted (once in the equilibration, once in the
  * measurement) and resumed gives output bit-identical to an uninterrupted run with the
- * same seed, for every drive; SIGTERM writes a checkpoint and exits with status 3; after
- * kill -9 the newest periodic checkpoint resumes to the same result. */
+ * same seed, for every drive and for mixtures; SIGTERM writes a checkpoint and exits with
+ * status 3; after kill -9 the newest periodic checkpoint resumes to the same result. */
 #include "test_support.h"
 
 #include <signal.h>
@@ -50,6 +50,10 @@ static void every_drive_resumes_bit_for_bit(void **state)
         "--set n=200 --set drive=two-point --set dt=0.02 --set eta=0.5 --set measure=100",
         "--set n=200 --set box=circle --set drive=wall --set eta=0.8 --set measure=200 --set snapshot_every=1",
         "--set n=200 --set box=circle --set drive=wall-gaussian --set eta=0.8 --set measure=200",
+        /* mixtures: the species' observer, the kicks rule (restored from the parameters) */
+        "--set n=200 --set n2=80 --set mass2=3 --set size2=1.6 --set phi=0.1 --set eta=0.9 --set measure=200",
+        "--set n=150 --set n2=50 --set mass2=4 --set drive=uniform --set kicks=momentum --set eta=0.5 --set measure=10 "
+        "--set init_temperature=0.05 --set snapshot_every=0.5",
     };
     for (size_t k = 0; k < sizeof configs / sizeof *configs; ++k) {
         const char *base = ts_tmpdir("restart");
