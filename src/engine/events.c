@@ -192,8 +192,8 @@ static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
-    /* (a mixture: not the fused pass, which sets unit-mass velocities and energies; the
-     * lists' pair tests take one contact distance: used when the sizes are equal) */
+    /* (a mixture: not the fused pass, which sets unit-mass velocities and energies, and
+     * whose lists' pair tests take one contact distance) */
     if (ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim)) {
         process_fused_heating_step(sim);
         return;
@@ -207,30 +207,25 @@ static void process_driver_event(grains_sim *sim)
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
     if (ops->changes_all) {
-        sim->speed_bound_known = 0; /* (every velocity changed) */
-        /* (a Galilean shift, central-disc, keeps the shifted disks' predictions instead:
-         * measured faster in time than the lists, though 10% more instructions) */
+        /* (without new_velocities, or in the circle box: no lists, every prediction
+         * rebuilt, the same bits as the lists give) */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        if (grains_sim_sizes_differ(sim) || !grains_nbr_step(sim)) grains_sim_repredict_all(sim);
-    } else if (sim->galilean_shift) {
+        grains_sim_repredict_all(sim);
+    } else {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a
-             * checkpoint of an older build): none can be kept, rebuild them all once */
+             * checkpoint of an older build) are not enough for a driver that keeps the
+             * others' predictions: rebuild them once */
             sim->horizon = INFINITY;
             for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
             grains_sim_repredict_all(sim);
-        } else
+        } else if (sim->galilean_shift)
             grains_engine_repredict_after_shift(sim);
+        else
+            grains_engine_predict_kicked_disks(sim);
         sim->galilean_shift = 0;
-    } else if (sim->horizon < INFINITY) {
-        /* predictions cut at a horizon (a state from a changes_all driver) are not
-         * enough for a driver that keeps the others' predictions: rebuild them once */
-        sim->horizon = INFINITY;
-        for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        grains_sim_repredict_all(sim);
-    } else
-        grains_engine_predict_kicked_disks(sim);
+    }
     sim->n_dirty = 0;
     if (ops->samples_at_events) sample(sim);
 }

@@ -59,7 +59,7 @@ static void against_reference(grains_box_kind box, double mass2, double size2, d
     grains_sim sim;
     grains_sim_config c = config(box, 300, 100, mass2, size2, phi, 0.9, 17);
     assert_int_equal(grains_sim_init(&sim, &c, err, sizeof err), 0);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     int walls = 0, unlike = 0;
     for (int k = 0; k < 6000; ++k) {
         int32_t fi, fj;
@@ -70,7 +70,7 @@ static void against_reference(grains_box_kind box, double mass2, double size2, d
     assert_true(unlike > 500);
     if (box == GRAINS_BOX_CIRCLE) assert_true(walls > 0);
     assert_int_equal(sim.overlaps, 0);
-    assert_int_equal(grains_sim_count_overlaps(&sim), 0);
+    assert_int_equal(ts_count_overlaps(&sim), 0);
     assert_int_equal(grains_sim_count_overlaps_fast(&sim), 0);
     grains_sim_free(&sim);
 }
