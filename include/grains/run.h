@@ -39,6 +39,10 @@ typedef struct grains_run_params {
     int restitution_law;  /* index into grains_restitution_law_names: constant, viscoelastic */
     double viscoelastic_delta;
     double init_rotational_temperature; /* rough disks: initial I <w^2> (NaN = auto: init_temperature) */
+    int64_t n2;           /* how many of the n disks are of the second species (0: one species) */
+    double mass2, size2;  /* its mass and radius relative to the first species' */
+    int kicks;            /* index into grains_kicks_names (grains_kicks_kind, drivers.h): uniform and
+                             poisson kicks of a mixture equal in velocity or in momentum */
 } grains_run_params;
 
 extern const grains_param_spec grains_run_param_table[];
@@ -47,6 +51,7 @@ extern const char *const grains_drive_names[];
 extern const char *const grains_wall_kick_names[];
 extern const char *const grains_init_angular_momentum_names[];
 extern const char *const grains_restitution_law_names[]; /* constant, viscoelastic */
+extern const char *const grains_kicks_names[];
 /* The values of `outputs`: data.h5 always (the analysis reads it), and the trajectory
  * files chosen: trajectory.gsd, snapshots.xyz and snapshot.xyz. */
 extern const char *const grains_outputs_names[];

@@ -14,21 +14,30 @@
 
 /* ---- events -------------------------------------------------------------- */
 
-static void count_velocity_change(grains_sim *sim, grains_particle *p, double old_v2)
+static void count_velocity_change(grains_sim *sim, grains_particle *p, double mass, double old_v2)
 {
     p->count++;
-    sim->kinetic_energy += 0.5 * (p->vx * p->vx + p->vy * p->vy - old_v2);
+    sim->kinetic_energy += 0.5 * (mass * (p->vx * p->vx + p->vy * p->vy - old_v2)); /* (m = 1: exact) */
 }
 
-/* Whether a pair found at distance^2 dist2 < d^2 (1 - 1e-9) at its collision overlaps by
- * more than round-off explains. Contact times are absolute, so a prediction is exact only
+/* A mixture's collision: the smooth rule with both masses (collision.h; equal unit
+ * masses give collision_rule's bits). */
+static double collide_masses(const grains_sim *sim, int32_t i, int32_t j, grains_vec2 *va, grains_vec2 *vb,
+                             grains_vec2 n, double eta, double *impulse)
+{
+    grains_collider ci = {.v = va, .w = NULL, .mass = grains_sim_mass(sim, i), .radius = grains_sim_disk_radius(sim, i)};
+    grains_collider cj = {.v = vb, .w = NULL, .mass = grains_sim_mass(sim, j), .radius = grains_sim_disk_radius(sim, j)};
+    return collision_rule_rough(&ci, &cj, n, eta, -1.0, impulse);
+}
+
+/* Whether a pair of contact distance d found at distance^2 dist2 < d^2 (1 - 1e-9) at its
+ * collision overlaps by more than round-off explains. Contact times are absolute, so a prediction is exact only
  * to the clock's resolution ulp(t): at t ~ 1e4 that is 1.8e-12, and a closing speed of 5
  * moves a disk 9e-12 in it, 1.4e-9 of a diameter of 0.0063 (n = 100 at phi = 1e-3 in the
  * unit circle). Allowed: 1e-9 d / 2 (the relative tolerance) plus 8 ulps of the clock at
  * the closing speed and 8 ulps of the positions (|x| <= the box size). */
-static int overlap_beyond_round_off(const grains_sim *sim, double dist2, grains_vec2 dv)
+static int overlap_beyond_round_off(const grains_sim *sim, double d, double dist2, grains_vec2 dv)
 {
-    const double d = sim->diameter;
     const double ulp_t = nextafter(sim->time, INFINITY) - sim->time;
     const double slack = 0.5e-9 * d + 8.0 * (ulp_t * sqrt(vec2_norm2(dv)) + sim->size * DBL_EPSILON);
     return slack < d && dist2 < (d - slack) * (d - slack);
@@ -41,8 +50,9 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
     advance_particle(sim, b);
     grains_vec2 dr = minimum_image(sim, vec2(a->x - b->x, a->y - b->y));
     double dist2 = vec2_norm2(dr);
-    if (dist2 < sim->diameter * sim->diameter * (1.0 - 1e-9) &&
-        overlap_beyond_round_off(sim, dist2, vec2(a->vx - b->vx, a->vy - b->vy))) {
+    const double contact = grains_sim_contact_distance(sim, i, j); /* r_i + r_j */
+    if (dist2 < contact * contact * (1.0 - 1e-9) &&
+        overlap_beyond_round_off(sim, contact, dist2, vec2(a->vx - b->vx, a->vy - b->vy))) {
         sim->overlaps++;
         assert(!"overlap at a collision");
     }
@@ -63,11 +73,13 @@ static void process_collision(grains_sim *sim, int32_t i, int32_t j)
         eta = viscoelastic_restitution(sim->visco_delta, gn * sim->visco_scale);
     }
     if (!sim->w) {
-        lost = collision_rule(&va, &vb, n, eta, &impulse);
+        lost = sim->mixture ? collide_masses(sim, i, j, &va, &vb, n, eta, &impulse)
+                            : collision_rule(&va, &vb, n, eta, &impulse);
         sim->kinetic_energy -= lost;
     } else {
-        /* rough disks: unit masses, equal radii and inertias; the translational energy
-         * sum changes by its own part of the loss, the rotational by the rest */
+        /* rough disks (one species: sim_init refuses rough mixtures): unit masses, equal
+         * radii and inertias; the translational energy sum changes by its own part of the
+         * loss, the rotational by the rest */
         double old_v2 = va.x * va.x + va.y * va.y + vb.x * vb.x + vb.y * vb.y;
         double old_w2 = sim->w[i] * sim->w[i] + sim->w[j] * sim->w[j];
         grains_collider ca = {&va, &sim->w[i], 1.0, sim->radius, sim->inertia};
@@ -108,8 +120,9 @@ static void process_wall(grains_sim *sim, int32_t i)
     p->vx = v.x;
     p->vy = v.y;
     raise_speed_bound(sim, v.x, v.y);
-    count_velocity_change(sim, p, old_v2);
-    double gained = 0.5 * (vec2_norm2(v) - old_v2);
+    const double mass = grains_sim_mass(sim, i);
+    count_velocity_change(sim, p, mass, old_v2);
+    double gained = 0.5 * (mass * (vec2_norm2(v) - old_v2));
     sim->energy_in += gained;
     sim->wall_contacts++;
     for (int k = 0; k < sim->n_observers; ++k)
@@ -199,7 +212,9 @@ static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
-    if (ops->changes_all && ops->new_velocities && grains_nbr_wanted(sim)) {
+    /* (a mixture: not the fused pass, which sets unit-mass velocities and energies, and
+     * whose lists' pair tests take one contact distance) */
+    if (ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim)) {
         process_fused_heating_step(sim);
         return;
     }

@@ -36,6 +36,7 @@ const char *const grains_wall_kick_names[] = {"normal", "vector-abs", "vector-re
                                               "vector-before", "normal-reheat", NULL};
 const char *const grains_init_angular_momentum_names[] = {"random", "zero", NULL};
 const char *const grains_restitution_law_names[] = {"constant", "viscoelastic", NULL};
+const char *const grains_kicks_names[] = {"velocity", "momentum", NULL};
 /* '+' joins the names (a ',' would make a sweep SPEC's value a list); the ',' forms,
  * first spelled, stay accepted */
 const char *const grains_outputs_names[] = {"h5,gsd,xyz", "h5", "h5,gsd", "h5,xyz", "h5+gsd+xyz", "h5+gsd", "h5+xyz", NULL};
@@ -75,6 +76,10 @@ const grains_param_spec grains_run_param_table[] = {
     {"restitution_law", GRAINS_PARAM_CHOICE, P(restitution_law), "constant", 0, 0, grains_restitution_law_names, "", "constant: every collision's normal restitution is eta; viscoelastic: e(g) = 1 - delta g^(1/5) + (3/5) delta^2 g^(2/5) of the normal impact speed g in units of sqrt(init_temperature), held at 7/12 beyond delta g^(1/5) = 5/6 (eta unused; docs/theory.md)", 0},
     {"init_rotational_temperature", GRAINS_PARAM_DOUBLE, P(init_rotational_temperature), "auto", 0, 1e300, NULL, "velocity^2", "rough disks: the initial T_rot = I <w^2> of the spins (uniform, zero mean; 0: at rest; auto: init_temperature, equipartition)", 1},
     {"viscoelastic_delta", GRAINS_PARAM_DOUBLE, P(viscoelastic_delta), "0.05", 0, 10, NULL, "", "restitution_law = viscoelastic: delta of e(g)", 0},
+    {"n2", GRAINS_PARAM_INT, P(n2), "0", 0, 1e8, NULL, "", "how many of the n disks are of a second species (0: one species; docs/engine.md, \"Mixtures\"): the last n2 by index", 0},
+    {"mass2", GRAINS_PARAM_DOUBLE, P(mass2), "1", 1e-6, 1e6, NULL, "", "mass of the second species relative to the first (mass 1)", 0},
+    {"size2", GRAINS_PARAM_DOUBLE, P(size2), "1", 1e-3, 1e3, NULL, "", "radius of the second species relative to the first; phi is the area fraction of all disks", 0},
+    {"kicks", GRAINS_PARAM_CHOICE, P(kicks), "velocity", 0, 0, grains_kicks_names, "", "a mixture under drive = uniform or poisson: kicks equal in velocity (v += sqrt(h dt) f for every disk: heating power m_i h/12) or in momentum (m_i v += sqrt(h dt) f: power h/(12 m_i)), the two white-noise heatings of Barrat & Trizac, Granular Matter 4, 57 (2002); one species: the same kicks", 0},
     {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
 };
 #undef P
@@ -203,6 +208,21 @@ int grains_run_params_resolve(grains_run_params *p, char *err, size_t errlen)
     }
     if (p->init_angular_momentum != 0 && p->box != GRAINS_BOX_CIRCLE) {
         snprintf(err, errlen, "parameter 'init_angular_momentum': 'zero' needs box = circle");
+        return -1;
+    }
+    if (p->n2 >= p->n) {
+        snprintf(err, errlen, "parameter 'n2': %lld is not below n = %lld (n2 of the n disks are of the second species)",
+                 (long long)p->n2, (long long)p->n);
+        return -1;
+    }
+    if (p->n2 > 0 && p->drive != GRAINS_DRIVE_NONE && p->drive != GRAINS_DRIVE_UNIFORM && p->drive != GRAINS_DRIVE_POISSON) {
+        snprintf(err, errlen, "parameter 'n2': a mixture runs with drive = none, uniform or poisson, not %s "
+                 "(docs/engine.md, \"Mixtures\")", grains_drive_names[p->drive]);
+        return -1;
+    }
+    if (p->n2 > 0 && p->wall != GRAINS_WALL_ELASTIC) {
+        snprintf(err, errlen, "parameter 'n2': a mixture's wall is elastic, not %s (docs/engine.md, \"Mixtures\")",
+                 grains_wall_names[p->wall]);
         return -1;
     }
     if (p->drive != GRAINS_DRIVE_NONE && p->h <= 0.0) {
@@ -335,6 +355,7 @@ const grains_observer_kind *const grains_run_observer_kinds[] = {
     &grains_collision_loss_observer_kind,
     &grains_msd_observer_kind,
     &grains_rotation_observer_kind,
+    &grains_species_observer_kind,
     NULL,
 };
 #define RUN_OBSERVER_KINDS (sizeof grains_run_observer_kinds / sizeof *grains_run_observer_kinds - 1)
@@ -379,7 +400,7 @@ static int write_xyz(const char *dir, const char *name, const grains_sim *sim, c
         for (int32_t i = 0; i < sim->n; ++i) {
             double vx = frame[2 * sim->n + i], vy = frame[3 * sim->n + i];
             fprintf(f, "X %.17g %.17g 0 %.17g %.17g 0 %.17g %.17g 0 %.17g %d\n", frame[i], frame[sim->n + i], vx, vy,
-                    vx, vy, sim->radius, (int)i);
+                    vx, vy, grains_sim_disk_radius(sim, i), (int)i);
         }
     }
     return grains_out_commit(&out, err, errlen);
@@ -426,7 +447,8 @@ static grains_sim_config sim_config_of(const grains_run_params *p)
         .zero_angular_momentum = p->init_angular_momentum == 1,
         .rough = p->beta > -1.0, .beta = p->beta, .inertia = p->inertia,
         .init_rotational_temperature = p->init_rotational_temperature,
-        .viscoelastic = p->restitution_law == 1, .viscoelastic_delta = p->viscoelastic_delta};
+        .viscoelastic = p->restitution_law == 1, .viscoelastic_delta = p->viscoelastic_delta,
+        .n2 = (int32_t)p->n2, .mass2 = p->mass2, .size2 = p->size2};
     return c;
 }
 
@@ -822,7 +844,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_sim = 1;
-    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box) {
+    if (c->sim.n != c->p.n || (int)c->sim.box != c->p.box || c->sim.n1 != c->p.n - c->p.n2) {
         H5Fclose(f);
         snprintf(err, errlen, "checkpoint '%s': the engine state does not match the run's parameters", best_path);
         return 2;
@@ -834,6 +856,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         return 2;
     }
     c->have_drive = 1;
+    grains_drive_set_kicks(&c->drive, (grains_kicks_kind)c->p.kicks);
     if (grains_wall_load(&c->wall, (grains_wall_kind)c->p.wall, f, GRAINS_CK_DRIVE_WALL, err, errlen) != 0) {
         H5Fclose(f);
         return 2;
@@ -1051,6 +1074,64 @@ static void add_cooling_law(cJSON *s, const grains_run_params *p, const grains_t
                             isnan(law.t0) ? NAN : last_decade_exponent(ts->time, ts->energy, ts->len, cooling_law_at, &law));
 }
 
+/* A mixture's species (n2 > 0): one object per species (its number, mass, size relative
+ * to species 1, radius, temperature T_s = m_s <v^2>_s / 2, kurtosis), the measured T1/T2
+ * (the mean of each sample's ratio) and the Maxwellian theory beside it (theory.h:
+ * Garzo & Dufty's free cooling, Barrat & Trizac's white-noise heating with the run's
+ * kicks; contact values of Jenkins & Mancini at phi) where it applies: free cooling or
+ * uniform/poisson kicks, elastic walls (the periodic box: homogeneous); null elsewhere. */
+static void add_species(cJSON *s, const grains_run_params *p, const grains_sim *sim, const grains_species_obs *sp)
+{
+    if (p->n2 == 0 || !sp) return;
+    double err;
+    double ratio = grains_species_obs_ratio(sp, &err);
+    cJSON_AddNumberToObject(s, "temperature_ratio", ratio);
+    cJSON_AddNumberToObject(s, "temperature_ratio_err", err);
+    double x2 = (double)p->n2 / (double)p->n;
+    grains_mixture mix = {{1.0 - x2, x2}, {1.0, p->mass2}, {1.0, p->size2},
+                          {{p->eta, p->eta}, {p->eta, p->eta}}, {{1.0, 1.0}, {1.0, 1.0}}};
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) mix.chi[i][j] = grains_mixture_contact_value(&mix, p->phi, i, j);
+    const char *kind = NULL;
+    double theory = NAN;
+    int homogeneous = p->wall == GRAINS_WALL_ELASTIC && p->box == GRAINS_BOX_PERIODIC;
+    grains_white_noise_kind kicks = p->kicks == GRAINS_KICKS_MOMENTUM ? GRAINS_KICKS_EQUAL_MOMENTUM
+                                                                      : GRAINS_KICKS_EQUAL_VELOCITY;
+    if (homogeneous && p->drive == GRAINS_DRIVE_NONE) {
+        kind = p->eta < 1.0 ? "cooling" : "elastic";
+        theory = grains_mixture_temperature_ratio(&mix, GRAINS_THEORY_COOLING, kicks);
+    } else if (homogeneous && (p->drive == GRAINS_DRIVE_UNIFORM || p->drive == GRAINS_DRIVE_POISSON)) {
+        kind = p->kicks == GRAINS_KICKS_MOMENTUM ? "white-noise-momentum" : "white-noise-velocity";
+        theory = grains_mixture_temperature_ratio(&mix, GRAINS_THEORY_HEATED, kicks);
+    }
+    cJSON_AddNumberToObject(s, "temperature_ratio_theory", theory);
+    if (kind) cJSON_AddStringToObject(s, "temperature_ratio_theory_kind", kind);
+    else cJSON_AddNullToObject(s, "temperature_ratio_theory_kind");
+    cJSON_AddStringToObject(s, "temperature_ratio_note",
+                            "measured: the mean over samples of T1/T2, T_s = m_s <v^2>_s / 2 in the centre-of-mass "
+                            "frame; theory: Maxwellian (molecular chaos, each species Gaussian), Enskog contact "
+                            "values (docs/theory.md, Mixtures)");
+    cJSON *arr = cJSON_AddArrayToObject(s, "species");
+    for (int q = 0; q < 2 && arr; ++q) {
+        cJSON *o = cJSON_CreateObject();
+        if (!o) break;
+        cJSON_AddNumberToObject(o, "species", q + 1);
+        cJSON_AddNumberToObject(o, "n", (double)sp->n[q]);
+        cJSON_AddNumberToObject(o, "mass", sp->mass[q]);
+        cJSON_AddNumberToObject(o, "size", q == 0 ? 1.0 : p->size2);
+        cJSON_AddNumberToObject(o, "radius", q == 0 ? sim->radius1 : sim->radius2);
+        double T = grains_species_obs_temperature(sp, q, &err);
+        cJSON_AddNumberToObject(o, "temperature", T);
+        cJSON_AddNumberToObject(o, "temperature_err", err);
+        cJSON_AddNumberToObject(o, "sigma_x", sqrt(grains_histogram_mean_square(&sp->hist[q])));
+        cJSON_AddNumberToObject(o, "kurtosis_x", grains_histogram_kurtosis(&sp->hist[q]));
+        double k = grains_species_obs_scaled_kurtosis(sp, q, &err);
+        cJSON_AddNumberToObject(o, "kurtosis_x_scaled", k);
+        cJSON_AddNumberToObject(o, "kurtosis_x_scaled_err", err);
+        cJSON_AddItemToArray(arr, o);
+    }
+}
+
 static int write_outputs(run_context *c, char *err, size_t errlen)
 {
     grains_sim *sim = &c->sim;
@@ -1091,6 +1172,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     add_self_diffusion(s, p, run_observer(obs, &grains_msd_observer_kind), g.density, sim->diameter, T);
     add_rotation(s, p, run_observer(obs, &grains_rotation_observer_kind));
     add_cooling_law(s, p, run_observer(obs, &grains_timeseries_observer_kind), sim);
+    add_species(s, p, sim, run_observer(obs, &grains_species_observer_kind));
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;
@@ -1345,6 +1427,7 @@ int grains_run_execute(const grains_run_params *p, const char *dir, const grains
     }
     c->have_drive = 1;
     grains_drive_set_wall_kick(&c->drive, (grains_wall_kick)p->wall_kick);
+    grains_drive_set_kicks(&c->drive, (grains_kicks_kind)p->kicks);
     grains_sim_set_driver(&c->sim, grains_drive_timed_driver(&c->drive));
     /* the wall rule in its own slot; its stream is "drive" when it is the only drive (so
      * drive = wall is drive = none with wall = heated, bit for bit), else "wall" */
