@@ -22,6 +22,9 @@ seed periodic-none
 seed circle-wall --set box=circle --set drive=wall
 seed two-point-tc --set drive=two-point --set tc=0.001
 seed poisson-circle --set box=circle --set drive=poisson --set wall=thermal --set dt=0.01 --set equilibrate=100000
+# issue 26's materials: the engine's optional parts (material, spins) and the species fields
+seed rough-viscoelastic --set beta=0.5 --set restitution_law=viscoelastic
+seed mixture-uniform --set drive=uniform --set n2=8 --set mass2=2 --set size2=1.5 --set equilibrate=100000
 # two checkpoints of one run (sequence 1 and 2), split at a line %%
 rm -rf "$tmp/run"
 "$grains" run --quiet --out "$tmp/run" --set n=20 --set drive=uniform --set equilibrate=100000 \

@@ -44,7 +44,7 @@ int grains_param_output_only(const char *name);
  * "0x10", "0x1p-3", "inf", "nan" and leading spaces. */
 int grains_is_decimal_number(const char *s);
 /* 1 if the parameter is one added to `grains run` after sweeps existed (issue 26: beta,
- * inertia, restitution_law, viscoelastic_delta) and params holds its default, or it is
+ * inertia, restitution_law, viscoelastic_delta, n2, mass2, size2, kicks) and params holds its default, or it is
  * init_rotational_temperature and beta is at its default (smooth disks, which have no
  * spins): left out of a sweep run's statepoint (the run command's only; table: its
  * parameter table), so that the runs of the paper's model keep their ids and derived

@@ -39,14 +39,14 @@ static grains_run_params test_params(void)
     return p;
 }
 
-/* (rough disks, so that the rotation kind has spins to observe; the other kinds see the
- * same velocities and collisions as of smooth disks, only other values) */
-static void sim_of(const grains_run_params *p, grains_sim *sim)
+/* The rotation kind observes rough disks (one species: the engine has no rough
+ * mixtures), every other kind the mixture of test_params (the species kind needs two). */
+static void sim_of(const grains_run_params *p, int rough, grains_sim *sim)
 {
     grains_sim_config c = {.n = (int32_t)p->n, .phi = p->phi, .eta = p->eta, .box = GRAINS_BOX_PERIODIC,
                            .size = p->size, .init_temperature = 1.0, .sample_dt = p->sample_dt, .seed = 9,
-                           .rough = p->n2 == 0, .beta = 0.0, .inertia = 0.5, .init_rotational_temperature = 1.0,
-                           .n2 = (int32_t)p->n2, .mass2 = p->mass2, .size2 = p->size2};
+                           .rough = rough, .beta = 0.0, .inertia = 0.5, .init_rotational_temperature = 1.0,
+                           .n2 = rough ? 0 : (int32_t)p->n2, .mass2 = p->mass2, .size2 = p->size2};
     char err[256];
     assert_int_equal(grains_sim_init(sim, &c, err, sizeof err), 0);
 }
@@ -76,7 +76,7 @@ static void every_kind_resumes_exactly(void **state)
         assert_non_null(kind->name);
         assert_true(kind->ops && kind->create && kind->destroy && kind->save && kind->load && kind->write);
         grains_sim sim;
-        sim_of(&p, &sim);
+        sim_of(&p, !strcmp(kind->name, "rotation"), &sim);
         assert_int_equal(grains_sim_advance(&sim, 300, INFINITY), GRAINS_DONE);
         double sigma = sqrt(sim.kinetic_energy / sim.n);
         grains_observer_setup setup = {.params = &p, .sim = &sim, .sigma = sigma, .mean_free_time = 0.05};
