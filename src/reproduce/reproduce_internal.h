@@ -182,12 +182,13 @@ int rp_read_series(const char *path, int xcol, int ycol, int countcol, rp_series
  * count, every bin. 0, or -1 when the file or the histogram is missing or unusable. */
 int rp_read_pdf_series(const char *run_dir, int ring, rp_series *s);
 /* The analysis tables `grains reproduce` does not read (grains_analyze_options
- * .skip_tables): its figures read transform_folded, fit, profiles and n6r tables and
+ * .skip_tables): its figures read transform_folded, fit, profiles and n6r tables, the report
+ * the local_exponent tables (a cause's check, column 13 of paper_values.tsv), and
  * take the distributions straight from data.h5 (rp_read_pdf_series), so the workspace
  * keeps no table that no figure uses (`grains analyze DIR` writes them all). */
 #define RP_ANALYZE_SKIP_TABLES                                                                                  \
-    (GRAINS_ANALYZE_TABLE_PDF | GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE | GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT | \
-     GRAINS_ANALYZE_TABLE_FREE_FLIGHT | GRAINS_ANALYZE_TABLE_COLLISION_LOSS | GRAINS_ANALYZE_TABLE_SCALED)
+    (GRAINS_ANALYZE_TABLE_PDF | GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE | GRAINS_ANALYZE_TABLE_FREE_FLIGHT |     \
+     GRAINS_ANALYZE_TABLE_COLLISION_LOSS | GRAINS_ANALYZE_TABLE_SCALED)
 void rp_series_free(rp_series *s);
 /* The mean over nrep replicas on the grid of reps[0]'s x: y the mean, sd the sample
  * standard deviation (divisor n - 1), sem = sd/sqrt(n) (both NAN for one replica),
