@@ -30,8 +30,13 @@ equilibrate = 100
 # replica is the point's old measure / replicas, so the cost stays the same.
 replicas = 4
 quick.replicas = 2
-measure = 7500
-quick.measure = 2000
+# The q1 points are read for q only (collapse_q_*, q_law_exponent; the panel's
+# transforms are the figure's), and q's error over replicas is ~1/200 of the +-10%
+# the rows allow: these runs are at a quarter of the other wall groups' length. At
+# N phi = 0.1 a collision costs ~25 engine events (mostly cell crossings of long free
+# flights), so N = 800 at 7500 was about a fifth of the full run's CPU.
+measure = 2000
+quick.measure = 500
 eta = 0.8
 [points]
 n = 100, phi = 1e-3

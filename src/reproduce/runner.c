@@ -228,12 +228,13 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
 
 /* A guess of a run's cost, only to start the longest runs first (the order changes no
  * result: every run is its own seed's). Disk-collisions D = n (equilibrate + measure)
- * times the seconds per disk-collision of its kind, from the summary.json wall_seconds
- * of a quick reproduction (2026-12-15, a loaded machine: only the ratios count): wall
- * heating and two-point heating 2.4-13e-6 (8e-6 taken), uniform heating 5e-6 at
- * phi = 0.1 to 50e-6 at 0.01 (its heating steps per collision grow as 1/phi: 5e-7/phi),
- * central-disc 4e-4, the model 5e-8 (1 + 2q) (its kicks: q = H/(2C) heatings per
- * collision); plus about 2 of the same seconds for the analysis. */
+ * times the seconds per disk-collision of its kind, fitted to the summary.json
+ * wall_seconds of a quick reproduction (2026-12-25, sample clocks of issue 29, a loaded
+ * machine: only the ratios count): wall heating 1.3e-6 + 2e-9/phi (1.7e-5 at phi =
+ * 1.25e-4, where long free flights cross many cells; 1.5e-6 at 0.02-0.05), two-point
+ * 1.8e-6, uniform 2.5e-7/phi up to 8e-6 (7-8e-6 at phi <= 0.02, 1.6e-6 at 0.1),
+ * central-disc 5e-6, the model 3e-8 + 1.3e-8 (2q) (2q kicks per pair collision at q
+ * heatings per collision per particle); plus 0.2 s for the analysis. */
 static double run_param(const rp_run *r, const char *name, double fallback)
 {
     const char *v = rp_param_get(r->params, r->nparams, name);
@@ -244,18 +245,21 @@ static double run_cost(const rp_run *r)
 {
 #define PARAM(name, fallback) run_param(r, name, fallback)
     double n = PARAM("n", 100.0), eq = PARAM("equilibrate", 0.0), measure = PARAM("measure", 1000.0);
-    double per_disk_collision = 8e-6;
+    double phi = fmax(PARAM("phi", 0.05), 1e-9);
+    double per_disk_collision = 1.3e-6 + 2e-9 / phi; /* wall heating and the rest */
     const char *drive = rp_param_get(r->params, r->nparams, "drive");
     if (!strcmp(r->command, "model")) {
         double q = PARAM("q", PARAM("H", 1.0) / (2.0 * PARAM("C", 1.0)));
-        per_disk_collision = 5e-8 * (1.0 + 2.0 * fmax(q, 0.0));
+        per_disk_collision = 3e-8 + 1.3e-8 * 2.0 * fmax(q, 0.0);
     } else if (drive && !strcmp(drive, "uniform")) {
-        per_disk_collision = 5e-7 / fmax(PARAM("phi", 0.05), 1e-3);
+        per_disk_collision = fmin(8e-6, 2.5e-7 / phi);
     } else if (drive && !strcmp(drive, "central-disc")) {
-        per_disk_collision = 4e-4;
+        per_disk_collision = 5e-6;
+    } else if (drive && !strcmp(drive, "two-point")) {
+        per_disk_collision = 1.8e-6;
     }
 #undef PARAM
-    double cost = n * (eq + measure) * per_disk_collision + 2.0;
+    double cost = n * (eq + measure) * per_disk_collision + 0.2;
     return isfinite(cost) ? cost : 0.0;
 }
 
