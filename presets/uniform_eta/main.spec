@@ -19,6 +19,12 @@ replicas = 4
 quick.replicas = 2
 measure = 500
 quick.measure = 150
+# Samples every quarter of a mean free time (the default is one): the tail beyond 4
+# sigma_x holds ~2e-4 of the values, and at one sample per mean free time its count is
+# Poisson-limited (~120 per replica of 1000 collisions per particle at eta = 0.4): over 8
+# replicas its error was 2.2x that of sampling every heating step, at a quarter the same
+# as every step (8.5e-6 against 7.6e-6, P = 1.8e-4) for 6% more CPU (docs/performance.md).
+sample_free_times = 0.25
 n = 350
 eta = 0.2
 phi = 0.1, 0.05, 0.02, 0.01
