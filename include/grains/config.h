@@ -31,6 +31,10 @@ typedef struct grains_param_spec {
     const char *units;
     const char *doc;
     int allow_auto;          /* 1: the literal "auto" is accepted and stored as NaN / -1 */
+    /* NULL: always in a sweep run's statepoint. Otherwise the name of a parameter (this
+     * one's own, or the one it serves): this one is left out while that one is at its
+     * default, so parameters added after sweeps had ids and seeds keep those ids. */
+    const char *statepoint_unless_set;
 } grains_param_spec;
 
 /* 1 if the parameter says which files a run writes, not what it computes (`outputs`):
@@ -43,12 +47,9 @@ int grains_param_output_only(const char *name);
  * user (parameters, SPEC ranges, numeric options) must be; strtod alone would also take
  * "0x10", "0x1p-3", "inf", "nan" and leading spaces. */
 int grains_is_decimal_number(const char *s);
-/* 1 if the parameter is one added to `grains run` after sweeps existed (issue 26: beta,
- * inertia, restitution_law, viscoelastic_delta, n2, mass2, size2, kicks) and params holds its default, or it is
- * init_rotational_temperature and beta is at its default (smooth disks, which have no
- * spins): left out of a sweep run's statepoint (the run command's only; table: its
- * parameter table), so that the runs of the paper's model keep their ids and derived
- * seeds (and so their bits); otherwise it is in it. */
+/* 1 if spec has a statepoint_unless_set and that parameter (in table) holds its default in
+ * params: left out of a sweep run's statepoint (the run command's only), so that the runs
+ * of the paper's model keep their ids and derived seeds (and so their bits). */
 int grains_param_statepoint_omitted(const grains_param_spec *table, const grains_param_spec *spec, const void *params);
 
 /* Parse one value into the field of params described by spec.

@@ -220,18 +220,9 @@ static int at_default(const grains_param_spec *spec, const void *params)
 
 int grains_param_statepoint_omitted(const grains_param_spec *table, const grains_param_spec *spec, const void *params)
 {
-    /* the parameters of issue 26 (rough disks, viscoelastic restitution, mixtures), added
-     * after sweeps of the paper's model had ids and seeds */
-    static const char *const added[] = {"beta", "inertia", "restitution_law", "viscoelastic_delta",
-                                        "n2", "mass2", "size2", "kicks", NULL};
-    if (!strcmp(spec->name, "init_rotational_temperature")) {
-        /* resolved for every run, used by rough disks only: omitted while beta is -1 */
-        const grains_param_spec *beta = grains_param_find(table, "beta");
-        return beta && at_default(beta, params);
-    }
-    int listed = 0;
-    for (int k = 0; added[k] && !listed; ++k) listed = !strcmp(spec->name, added[k]);
-    return listed && at_default(spec, params);
+    if (!spec->statepoint_unless_set) return 0;
+    const grains_param_spec *gate = grains_param_find(table, spec->statepoint_unless_set);
+    return gate && at_default(gate, params);
 }
 
 void grains_params_print_help(const grains_param_spec *table, FILE *stream)

@@ -27,11 +27,11 @@ typedef struct fake_params {
 
 static const char *const box_choices[] = {"periodic", "circle", NULL};
 static const grains_param_spec fake_table[] = {
-    {"box", GRAINS_PARAM_CHOICE, offsetof(fake_params, box), "circle", 0, 0, box_choices, "", "box", 0},
-    {"n", GRAINS_PARAM_INT, offsetof(fake_params, n), "350", 1, 1e9, NULL, "", "particles", 0},
-    {"phi", GRAINS_PARAM_DOUBLE, offsetof(fake_params, phi), "0.05", 0, 1, NULL, "", "area fraction", 0},
-    {"eta", GRAINS_PARAM_DOUBLE, offsetof(fake_params, eta), "0.8", 0, 1, NULL, "", "restitution", 0},
-    {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0},
+    {"box", GRAINS_PARAM_CHOICE, offsetof(fake_params, box), "circle", 0, 0, box_choices, "", "box", 0, NULL},
+    {"n", GRAINS_PARAM_INT, offsetof(fake_params, n), "350", 1, 1e9, NULL, "", "particles", 0, NULL},
+    {"phi", GRAINS_PARAM_DOUBLE, offsetof(fake_params, phi), "0.05", 0, 1, NULL, "", "area fraction", 0, NULL},
+    {"eta", GRAINS_PARAM_DOUBLE, offsetof(fake_params, eta), "0.8", 0, 1, NULL, "", "restitution", 0, NULL},
+    {NULL, 0, 0, NULL, 0, 0, NULL, NULL, NULL, 0, NULL},
 };
 
 static void gaussian_histogram(grains_histogram *h, grains_rng *rng, double sigma, int n)
