@@ -940,9 +940,7 @@ static int clustered_check(rp_context *ctx, const rp_statement *x, char *out, si
     return 2 * yes > done;
 }
 
-/* The mean of the local exponent (column 7 of <object>local_exponent.tsv) over lo <= u <= hi
- * in one run, NaN when the window holds no finite value. */
-static double window_local_exponent(const char *dir, const char *object, double lo, double hi)
+double rp_window_local_exponent(const char *dir, const char *object, double lo, double hi)
 {
     char path[RP_PATH + 96];
     snprintf(path, sizeof path, "%s/%slocal_exponent.tsv", dir, object);
@@ -996,7 +994,7 @@ static int local_exponent_check(rp_context *ctx, const rp_statement *x, char *ou
     for (int i = 0; i < n; ++i) {
         const rp_run *r = &ctx->runs[runs[i]];
         if (r->state != RP_DONE) continue;
-        double v = window_local_exponent(r->dir, object, lo, hi);
+        double v = rp_window_local_exponent(r->dir, object, lo, hi);
         if (!isfinite(v)) continue;
         sum += v;
         sum2 += v * v;

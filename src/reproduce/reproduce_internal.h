@@ -190,6 +190,10 @@ int rp_read_pdf_series(const char *run_dir, int ring, rp_series *s);
     (GRAINS_ANALYZE_TABLE_PDF | GRAINS_ANALYZE_TABLE_TRANSFORM_POSITIVE | GRAINS_ANALYZE_TABLE_FREE_FLIGHT |     \
      GRAINS_ANALYZE_TABLE_COLLISION_LOSS | GRAINS_ANALYZE_TABLE_SCALED)
 void rp_series_free(rp_series *s);
+/* The mean of the local exponent (column 7 of <object>local_exponent.tsv, object "" or
+ * "ringK_") over lo <= u <= hi in one analysed run folder, NaN when the table is missing
+ * or the window holds no finite value: the report's `local_exponent:LO-HI` cause check. */
+double rp_window_local_exponent(const char *dir, const char *object, double lo, double hi);
 /* The mean over nrep replicas on the grid of reps[0]'s x: y the mean, sd the sample
  * standard deviation (divisor n - 1), sem = sd/sqrt(n) (both NAN for one replica),
  * count the replicas' counts summed. max_gap 0: a replica's value at x is its row with

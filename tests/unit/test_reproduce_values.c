@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "../../src/reproduce/reproduce_internal.h"
+#include "grains/analyze.h"
 
 static void set_param(rp_run *r, const char *name, const char *value)
 {
@@ -300,6 +301,30 @@ static void n6r_hard_disks_integral(void **state)
     assert_float_equal(rp_n6r_hard_disks(0.1), 3.2662, 1e-4); /* not the paper's 36 phi = 3.6 */
 }
 
+/* The report's cause checks read tables that `grains reproduce` must keep: a run analysed
+ * as reproduce analyses it (skip_tables = RP_ANALYZE_SKIP_TABLES) still has the
+ * local_exponent table the `local_exponent:LO-HI` check reads (it once pruned it, and
+ * four rows became unexplained), and the check finds no value once the table is gone. */
+static void cause_checks_find_their_tables(void **state)
+{
+    (void)state;
+    const char *sets[] = {"drive=uniform", "n=100", "phi=0.02", "eta=0.8", "equilibrate=20", "measure=40", NULL};
+    const char *dir;
+    cJSON_Delete(ts_run_engine(sets, "cause_tables", &dir));
+    grains_analyze_options opt = grains_analyze_defaults();
+    opt.skip_tables = RP_ANALYZE_SKIP_TABLES;
+    grains_analyze_summary sum;
+    char err[GRAINS_ERR_LEN];
+    assert_int_equal(grains_analyze_dir(dir, &opt, &sum, err, sizeof err), 0);
+    double k = rp_window_local_exponent(dir, "", 0.25, 1.0);
+    assert_true(isfinite(k));
+    assert_true(k > 0.0 && k < 4.0);
+    opt.skip_tables = RP_ANALYZE_SKIP_TABLES | GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT;
+    assert_int_equal(grains_analyze_dir(dir, &opt, &sum, err, sizeof err), 0);
+    assert_true(isnan(rp_window_local_exponent(dir, "", 0.25, 1.0)));
+    ts_rmtree(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +335,7 @@ int main(void)
         cmocka_unit_test(verdict_classes),
         cmocka_unit_test(other_readings_are_named),
         cmocka_unit_test(n6r_hard_disks_integral),
+        cmocka_unit_test(cause_checks_find_their_tables),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
