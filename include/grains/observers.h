@@ -14,6 +14,7 @@
 #include "grains/observer_kind.h"
 #include "grains/pair_grid.h"
 #include "grains/sample_view.h"
+#include "grains/thinning.h"
 #include "grains/sim.h"
 
 /* Velocity components v_x and v_y pooled (the gas is isotropic), in the
@@ -82,8 +83,7 @@ grains_vec2 grains_sim_cm_velocity(const grains_sim *sim);
 /* Time series of time, kinetic energy, collisions and heatings at samples, thinned
  * by factors of two when the buffer fills so memory stays bounded on long runs. */
 typedef struct grains_timeseries_obs {
-    size_t len, cap;
-    uint64_t stride, seen;
+    grains_thinning thin;  /* thin.len points kept */
     double *time, *energy;
     uint64_t *collisions, *heatings;
 } grains_timeseries_obs;
@@ -245,8 +245,7 @@ typedef struct grains_rotation_obs {
     grains_sample_view *view;  /* shared view (NULL: T_tr computed here) */
     grains_blocking ratios;    /* GRAINS_ROT_* per sample */
     grains_histogram scaled;
-    size_t len, cap;
-    uint64_t stride, seen;
+    grains_thinning thin;      /* thin.len points of the series kept */
     double *time, *t_tr, *t_rot;
 } grains_rotation_obs;
 

@@ -254,9 +254,9 @@ static int write_observables(hid_t file, const grains_timeseries_obs *ts)
     hid_t g0 = make_group(file, "observables/kinetic_energy");
     if (g0 < 0) rc = -1;
     else H5Gclose(g0);
-    uint64_t *step = increasing_steps(ts->collisions, ts->len, 1);
+    uint64_t *step = increasing_steps(ts->collisions, ts->thin.len, 1);
     if (!step) return -1;
-    rc |= grains_h5_write_u64s(file, "observables/kinetic_energy/step", step, ts->len);
+    rc |= grains_h5_write_u64s(file, "observables/kinetic_energy/step", step, ts->thin.len);
     free(step);
     rc |= link_to(file, GRAINS_DF_TIMESERIES_TIME, "observables/kinetic_energy/time");
     rc |= link_to(file, GRAINS_DF_TIMESERIES_ENERGY, "observables/kinetic_energy/value");

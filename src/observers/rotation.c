@@ -34,11 +34,10 @@ int grains_rotation_obs_init(grains_rotation_obs *o, const grains_sim *sim, grai
     o->inertia = sim->inertia * sim->radius * sim->radius;
     grains_blocking_init(&o->ratios, GRAINS_ROT_DIM);
     if (!o->active) return 0;
-    o->cap = ROTATION_SERIES_CAP;
-    o->stride = 1;
-    o->time = malloc(o->cap * sizeof *o->time);
-    o->t_tr = malloc(o->cap * sizeof *o->t_tr);
-    o->t_rot = malloc(o->cap * sizeof *o->t_rot);
+    grains_thinning_init(&o->thin, ROTATION_SERIES_CAP);
+    o->time = malloc(ROTATION_SERIES_CAP * sizeof *o->time);
+    o->t_tr = malloc(ROTATION_SERIES_CAP * sizeof *o->t_tr);
+    o->t_rot = malloc(ROTATION_SERIES_CAP * sizeof *o->t_rot);
     if (!o->time || !o->t_tr || !o->t_rot ||
         grains_histogram_init(&o->scaled, -ROTATION_HIST_HALF_WIDTH, ROTATION_HIST_HALF_WIDTH, ROTATION_HIST_BINS) != 0) {
         rotation_free(o);
@@ -75,22 +74,18 @@ static void rotation_on_sample(void *self, const grains_sim *sim)
         double scale = sqrt(o->inertia / t_rot);
         for (int32_t i = 0; i < sim->n; ++i) grains_histogram_add(&o->scaled, sim->w[i] * scale);
     }
-    if (o->seen++ % o->stride) return;
-    if (o->len == o->cap) {
-        /* every other point kept and the stride doubled (the time series' rule) */
-        for (size_t k = 0; k < o->len / 2; ++k) {
-            o->time[k] = o->time[2 * k];
-            o->t_tr[k] = o->t_tr[2 * k];
-            o->t_rot[k] = o->t_rot[2 * k];
-        }
-        o->len /= 2;
-        o->stride *= 2;
-        if ((o->seen - 1) % o->stride) return;
+    size_t full = o->thin.len;
+    int halve;
+    long k = grains_thinning_slot(&o->thin, &halve);
+    if (halve) {
+        grains_thinning_halve_doubles(o->time, full);
+        grains_thinning_halve_doubles(o->t_tr, full);
+        grains_thinning_halve_doubles(o->t_rot, full);
     }
-    o->time[o->len] = sim->time;
-    o->t_tr[o->len] = t_tr;
-    o->t_rot[o->len] = t_rot;
-    o->len++;
+    if (k < 0) return;
+    o->time[k] = sim->time;
+    o->t_tr[k] = t_tr;
+    o->t_rot[k] = t_rot;
 }
 
 static const grains_observer_ops rotation_ops = {.on_sample = rotation_on_sample};
@@ -132,12 +127,10 @@ static int rotation_save(const void *self, hid_t file, const char *group)
     rc |= grains_blocking_save(&o->ratios, file, path);
     snprintf(path, sizeof path, "%s/scaled_histogram", group);
     rc |= grains_histogram_save(file, path, &o->scaled);
-    rc |= grains_ckpt_put_u64(file, group, "len", (uint64_t)o->len);
-    rc |= grains_ckpt_put_u64(file, group, "stride", o->stride);
-    rc |= grains_ckpt_put_u64(file, group, "seen", o->seen);
-    rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->len);
-    rc |= grains_ckpt_put_doubles(file, group, "t_tr", o->t_tr, o->len);
-    rc |= grains_ckpt_put_doubles(file, group, "t_rot", o->t_rot, o->len);
+    rc |= grains_thinning_save(&o->thin, file, group);
+    rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->thin.len);
+    rc |= grains_ckpt_put_doubles(file, group, "t_tr", o->t_tr, o->thin.len);
+    rc |= grains_ckpt_put_doubles(file, group, "t_rot", o->t_rot, o->thin.len);
     return rc ? -1 : 0;
 }
 
@@ -148,21 +141,15 @@ static int rotation_load(void *self, hid_t file, const char *group)
     if (grains_ckpt_get_u64(file, group, "active", &active) != 0 || active != (uint64_t)o->active) return -1;
     if (!o->active) return 0;
     char path[512];
-    uint64_t len, stride, seen;
     snprintf(path, sizeof path, "%s/ratios", group);
     if (grains_blocking_load(&o->ratios, file, path) != 0 || o->ratios.dim != GRAINS_ROT_DIM) return -1;
     snprintf(path, sizeof path, "%s/scaled_histogram", group);
     if (grains_histogram_load(file, path, &o->scaled) != 0) return -1;
-    if (grains_ckpt_get_u64(file, group, "len", &len) || grains_ckpt_get_u64(file, group, "stride", &stride) ||
-        grains_ckpt_get_u64(file, group, "seen", &seen) || len > o->cap || stride < 1)
-        return -1;
-    o->len = (size_t)len;
-    o->stride = stride;
-    o->seen = seen;
+    if (grains_thinning_load(&o->thin, file, group) != 0) return -1;
     int rc = 0;
-    rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->len);
-    rc |= grains_ckpt_get_doubles(file, group, "t_tr", o->t_tr, o->len);
-    rc |= grains_ckpt_get_doubles(file, group, "t_rot", o->t_rot, o->len);
+    rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->thin.len);
+    rc |= grains_ckpt_get_doubles(file, group, "t_tr", o->t_tr, o->thin.len);
+    rc |= grains_ckpt_get_doubles(file, group, "t_rot", o->t_rot, o->thin.len);
     return rc ? -1 : 0;
 }
 
@@ -173,9 +160,9 @@ static int rotation_write(const void *self, const grains_sim *sim, hid_t file)
     if (!o->active) return 0;
     int rc = 0;
     rc |= grains_h5_write_histogram(file, GRAINS_DF_ROTATION_SCALED, &o->scaled);
-    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_TIME, o->time, o->len);
-    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_T_TR, o->t_tr, o->len);
-    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_T_ROT, o->t_rot, o->len);
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_TIME, o->time, o->thin.len);
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_T_TR, o->t_tr, o->thin.len);
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_ROTATION_T_ROT, o->t_rot, o->thin.len);
     hid_t ds = rc ? -1 : H5Dopen2(file, GRAINS_DF_ROTATION_SCALED, H5P_DEFAULT);
     if (ds < 0) return -1;
     rc |= grains_h5_set_attr_double(ds, GRAINS_DF_ATTR_INERTIA, sim->inertia);

@@ -7,14 +7,12 @@
 
 int grains_timeseries_obs_init(grains_timeseries_obs *o, size_t cap)
 {
-    o->len = 0;
-    o->cap = cap < 2 ? 2 : cap;
-    o->stride = 1;
-    o->seen = 0;
-    o->time = malloc(o->cap * sizeof *o->time);
-    o->energy = malloc(o->cap * sizeof *o->energy);
-    o->collisions = malloc(o->cap * sizeof *o->collisions);
-    o->heatings = malloc(o->cap * sizeof *o->heatings);
+    grains_thinning_init(&o->thin, cap);
+    size_t n = o->thin.cap;
+    o->time = malloc(n * sizeof *o->time);
+    o->energy = malloc(n * sizeof *o->energy);
+    o->collisions = malloc(n * sizeof *o->collisions);
+    o->heatings = malloc(n * sizeof *o->heatings);
     if (!o->time || !o->energy || !o->collisions || !o->heatings) {
         grains_timeseries_obs_free(o);
         return -1;
@@ -32,24 +30,20 @@ void grains_timeseries_obs_free(grains_timeseries_obs *o)
 static void timeseries_on_sample(void *self, const grains_sim *sim)
 {
     grains_timeseries_obs *o = self;
-    if (o->seen++ % o->stride) return;
-    if (o->len == o->cap) {
-        /* keep every other point and double the stride: bounded memory, even spacing */
-        for (size_t k = 0; k < o->len / 2; ++k) {
-            o->time[k] = o->time[2 * k];
-            o->energy[k] = o->energy[2 * k];
-            o->collisions[k] = o->collisions[2 * k];
-            o->heatings[k] = o->heatings[2 * k];
-        }
-        o->len /= 2;
-        o->stride *= 2;
-        if ((o->seen - 1) % o->stride) return;
+    size_t full = o->thin.len;
+    int halve;
+    long k = grains_thinning_slot(&o->thin, &halve);
+    if (halve) {
+        grains_thinning_halve_doubles(o->time, full);
+        grains_thinning_halve_doubles(o->energy, full);
+        grains_thinning_halve_u64s(o->collisions, full);
+        grains_thinning_halve_u64s(o->heatings, full);
     }
-    o->time[o->len] = sim->time;
-    o->energy[o->len] = sim->kinetic_energy;
-    o->collisions[o->len] = sim->collisions;
-    o->heatings[o->len] = sim->heatings;
-    o->len++;
+    if (k < 0) return;
+    o->time[k] = sim->time;
+    o->energy[k] = sim->kinetic_energy;
+    o->collisions[k] = sim->collisions;
+    o->heatings[k] = sim->heatings;
 }
 
 static const grains_observer_ops timeseries_ops = {.on_sample = timeseries_on_sample};
@@ -84,32 +78,25 @@ static void timeseries_destroy(void *self)
 static int timeseries_save(const void *self, hid_t file, const char *group)
 {
     const grains_timeseries_obs *o = self;
-    int rc = 0;
-    rc |= grains_ckpt_put_u64(file, group, "len", (uint64_t)o->len);
-    rc |= grains_ckpt_put_u64(file, group, "stride", o->stride);
-    rc |= grains_ckpt_put_u64(file, group, "seen", o->seen);
-    rc |= grains_ckpt_put_doubles(file, group, "time", o->time, o->len);
-    rc |= grains_ckpt_put_doubles(file, group, "energy", o->energy, o->len);
-    rc |= grains_ckpt_put_u64s(file, group, "collisions", o->collisions, o->len);
-    rc |= grains_ckpt_put_u64s(file, group, "heatings", o->heatings, o->len);
+    size_t len = o->thin.len;
+    int rc = grains_thinning_save(&o->thin, file, group);
+    rc |= grains_ckpt_put_doubles(file, group, "time", o->time, len);
+    rc |= grains_ckpt_put_doubles(file, group, "energy", o->energy, len);
+    rc |= grains_ckpt_put_u64s(file, group, "collisions", o->collisions, len);
+    rc |= grains_ckpt_put_u64s(file, group, "heatings", o->heatings, len);
     return rc ? -1 : 0;
 }
 
 static int timeseries_load(void *self, hid_t file, const char *group)
 {
     grains_timeseries_obs *o = self;
-    uint64_t len, stride, seen;
-    if (grains_ckpt_get_u64(file, group, "len", &len) || grains_ckpt_get_u64(file, group, "stride", &stride) ||
-        grains_ckpt_get_u64(file, group, "seen", &seen) || len > o->cap || stride < 1)
-        return -1;
-    o->len = (size_t)len;
-    o->stride = stride;
-    o->seen = seen;
+    if (grains_thinning_load(&o->thin, file, group) != 0) return -1;
+    size_t len = o->thin.len;
     int rc = 0;
-    rc |= grains_ckpt_get_doubles(file, group, "time", o->time, o->len);
-    rc |= grains_ckpt_get_doubles(file, group, "energy", o->energy, o->len);
-    rc |= grains_ckpt_get_u64s(file, group, "collisions", o->collisions, o->len);
-    rc |= grains_ckpt_get_u64s(file, group, "heatings", o->heatings, o->len);
+    rc |= grains_ckpt_get_doubles(file, group, "time", o->time, len);
+    rc |= grains_ckpt_get_doubles(file, group, "energy", o->energy, len);
+    rc |= grains_ckpt_get_u64s(file, group, "collisions", o->collisions, len);
+    rc |= grains_ckpt_get_u64s(file, group, "heatings", o->heatings, len);
     return rc ? -1 : 0;
 }
 
@@ -118,10 +105,11 @@ static int timeseries_write(const void *self, const grains_sim *sim, hid_t file)
     (void)sim;
     const grains_timeseries_obs *o = self;
     int rc = 0;
-    rc |= grains_h5_write_doubles(file, GRAINS_DF_TIMESERIES_TIME, o->time, o->len);
-    rc |= grains_h5_write_doubles(file, GRAINS_DF_TIMESERIES_ENERGY, o->energy, o->len);
-    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_COLLISIONS, o->collisions, o->len);
-    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_HEATINGS, o->heatings, o->len);
+    size_t len = o->thin.len;
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_TIMESERIES_TIME, o->time, len);
+    rc |= grains_h5_write_doubles(file, GRAINS_DF_TIMESERIES_ENERGY, o->energy, len);
+    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_COLLISIONS, o->collisions, len);
+    rc |= grains_h5_write_u64s(file, GRAINS_DF_TIMESERIES_HEATINGS, o->heatings, len);
     return rc ? -1 : 0;
 }
 

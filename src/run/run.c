@@ -1069,9 +1069,9 @@ static void add_cooling_law(cJSON *s, const grains_run_params *p, const grains_t
     else if (!visco) law.t0 = 2.0 / (grains_rough_cooling_rate_theory(p->eta, p->beta, p->inertia) * omega0);
     cJSON_AddStringToObject(s, "cooling_law_theory", visco ? "viscoelastic: T0 (1 + t/tau0)^(-5/3)" : "haff: T0 (1 + t/t0)^(-2)");
     cJSON_AddNumberToObject(s, "cooling_time_theory", law.t0);
-    cJSON_AddNumberToObject(s, "cooling_exponent", last_decade_exponent(ts->time, ts->energy, ts->len, NULL, NULL));
+    cJSON_AddNumberToObject(s, "cooling_exponent", last_decade_exponent(ts->time, ts->energy, ts->thin.len, NULL, NULL));
     cJSON_AddNumberToObject(s, "cooling_exponent_theory",
-                            isnan(law.t0) ? NAN : last_decade_exponent(ts->time, ts->energy, ts->len, cooling_law_at, &law));
+                            isnan(law.t0) ? NAN : last_decade_exponent(ts->time, ts->energy, ts->thin.len, cooling_law_at, &law));
 }
 
 /* A mixture's species (n2 > 0): one object per species (its number, mass, size relative

@@ -224,10 +224,37 @@ static void snapshots_at_chosen_times(void **state)
     ts_rmtree(dir);
 }
 
+/* The thinned series (thinning.h): after any number of samples it holds at most cap
+ * points, the samples 0, stride, 2 stride, ... in order (even spacing), and the number
+ * kept is seen / stride rounded up once the buffer has filled. */
+static void thinned_series_keeps_every_stride_th_sample(void **state)
+{
+    (void)state;
+    enum { CAP = 8 };
+    grains_thinning t;
+    grains_thinning_init(&t, CAP);
+    uint64_t kept[CAP];
+    for (uint64_t sample = 0; sample < 1000; ++sample) {
+        size_t full = t.len;
+        int halve;
+        long k = grains_thinning_slot(&t, &halve);
+        if (halve) {
+            assert_int_equal(full, CAP);
+            grains_thinning_halve_u64s(kept, full);
+        }
+        if (k >= 0) kept[k] = sample;
+        assert_true(t.len <= CAP);
+        for (size_t j = 0; j < t.len; ++j) assert_true(kept[j] == j * t.stride);
+        assert_true(t.len == (sample + t.stride) / t.stride);
+    }
+    assert_true(t.stride == 128); /* 1000 samples in at most 8 points: 1000/128 -> 8 */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(neighbour_count_matches_direct_count),
+        cmocka_unit_test(thinned_series_keeps_every_stride_th_sample),
         cmocka_unit_test(pair_grid_counts_match_reference),
         cmocka_unit_test(sampling_observers_match_reference_path),
         cmocka_unit_test(uniform_gas_has_flat_profiles),
