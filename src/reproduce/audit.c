@@ -157,9 +157,16 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
         return;
     }
     enum { MAXL = 1024, MAXR = 8, MAXI = RP_MAX_STATEMENTS };
-    static char *lines[MAXL];
-    static char ids[MAXI][64];
+    char **lines = calloc(MAXL, sizeof *lines);
+    char (*ids)[64] = calloc(MAXI, sizeof *ids);
     char readings[MAXR][32];
+    if (!lines || !ids) {
+        fprintf(f, "<p class=na>%s: out of memory</p>\n", which);
+        free(lines);
+        free(ids);
+        free(text);
+        return;
+    }
     int nl = 0, nr = 0, ni = 0;
     for (char *save = NULL, *l = strtok_r(text, "\n", &save); l && nl < MAXL; l = strtok_r(NULL, "\n", &save))
         if (l[0] != '#') lines[nl++] = l;
@@ -218,6 +225,8 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
     fprintf(f, "<tr><th>agree</th>");
     for (int k = 0; k < nr; ++k) fprintf(f, "<th>%d of %d</th>", count[k], ni);
     fprintf(f, "</tr></table>\n");
+    free(lines);
+    free(ids);
     free(text);
 }
 

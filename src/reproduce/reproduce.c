@@ -98,9 +98,23 @@ static int run_all(rp_context *ctx, char *err, size_t errlen)
     return 0;
 }
 
+/* the body of grains_reproduce_execute, with a buffer for the figure names */
+static int reproduce_figures(const grains_reproduce_options *opt, char (*names)[64], char *err, size_t errlen);
+
 int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, size_t errlen)
 {
-    static char names[GRAINS_REPRODUCE_MAX_FIGURES][64];
+    char (*names)[64] = calloc(GRAINS_REPRODUCE_MAX_FIGURES, sizeof *names);
+    if (!names) {
+        snprintf(err, errlen, "out of memory");
+        return 1;
+    }
+    int rc = reproduce_figures(opt, names, err, errlen);
+    free(names);
+    return rc;
+}
+
+static int reproduce_figures(const grains_reproduce_options *opt, char (*names)[64], char *err, size_t errlen)
+{
     int nnames = grains_reproduce_list(opt->presets_dir, names, GRAINS_REPRODUCE_MAX_FIGURES, err, errlen);
     if (nnames < 0) return 2;
     for (int i = 0; i < opt->nfigures; ++i) {

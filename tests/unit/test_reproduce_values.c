@@ -325,6 +325,49 @@ static void cause_checks_find_their_tables(void **state)
     ts_rmtree(dir);
 }
 
+/* The sensitivity section shows every reading of docs/data/sensitivity_<which>.tsv as a
+ * column, the presets' reading (the one the wall runs use) first, each statement a row and
+ * the agreements counted per reading. */
+static void sensitivity_section_counts_every_reading(void **state)
+{
+    (void)state;
+    const char *root = ts_tmpdir("sensitivity");
+    char presets[512], path[600];
+    snprintf(presets, sizeof presets, "%s/presets", root);
+    snprintf(path, sizeof path, "mkdir -p '%s' '%s/docs/data'", presets, root);
+    assert_int_equal(system(path), 0);
+    snprintf(path, sizeof path, "%s/docs/data/sensitivity_quick.tsv", root);
+    FILE *t = fopen(path, "w");
+    assert_non_null(t);
+    fprintf(t, "# test table\nnormal\ta\t1.0\tagrees\nnormal\tb\t2.0\tdiffers, unexplained\n"
+               "normal-reheat\ta\t1.1\tagrees\nnormal-reheat\tb\t2.1\tagrees\n"
+               "vector-abs\ta\t0.9\tnot evaluated\n");
+    fclose(t);
+    grains_reproduce_options opt = {.presets_dir = presets};
+    rp_context ctx = {.opt = &opt};
+    ctx.runs = calloc(1, sizeof *ctx.runs);
+    assert_non_null(ctx.runs);
+    make_run(&ctx.runs[0], "100", "0.01", 1, 1.5, 0.1);
+    set_param(&ctx.runs[0], "wall_kick", "normal-reheat");
+    ctx.nruns = 1;
+    char *html = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&html, &len);
+    assert_non_null(f);
+    rp_sensitivity_section(&ctx, f);
+    fclose(f);
+    const char *first = strstr(html, "<th>normal-reheat (the presets')</th>");
+    assert_non_null(first);
+    assert_true(first < strstr(html, "<th>normal</th>") && strstr(html, "<th>vector-abs</th>"));
+    assert_non_null(strstr(html, "<th>2 of 2</th><th>1 of 2</th><th>0 of 2</th>"));
+    assert_non_null(strstr(html, "full: <code>")); /* no full table: said, not left out */
+    free(html);
+    cJSON_Delete(ctx.runs[0].summary);
+    cJSON_Delete(ctx.runs[0].analysis);
+    free(ctx.runs);
+    ts_rmtree(root);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -336,6 +379,7 @@ int main(void)
         cmocka_unit_test(other_readings_are_named),
         cmocka_unit_test(n6r_hard_disks_integral),
         cmocka_unit_test(cause_checks_find_their_tables),
+        cmocka_unit_test(sensitivity_section_counts_every_reading),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
