@@ -1123,6 +1123,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                "%d differ (unexplained), %d not evaluated; %d of the verdicts are marginal (within one σ of the 2 σ "
                "threshold).</p>\n",
             nst, counts[RP_AGREES], counts[RP_EXPLAINED], counts[RP_UNEXPLAINED], counts[RP_NOT_EVALUATED], nmarginal);
+    rp_beyond_counts(ctx, f);
     rp_reading_header(ctx, f);
     fprintf(f, "<h2 id=statements>The paper's numbers beside ours</h2>\n<p>Paper values and the uncertainty we "
                "attribute to them are data in <code>presets/paper_values.tsv</code>; the rule: an exponent read off a "
@@ -1185,12 +1186,15 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
     n6r_section(ctx, f);
     readings_section(ctx, f);
     rp_sensitivity_section(ctx, f);
+    snprintf(path, sizeof path, "%s/beyond.tsv", dir);
+    int lost_beyond = rp_beyond_section(ctx, f, path) != 0;
 
     fprintf(f, "<h2>Figures</h2>\n");
     for (int i = 0; i < ctx->nfigures; ++i) {
         const rp_figure *fig = &ctx->figures[i];
         fprintf(f, "<figure id=\"%s\"><h3>%s", fig->name, fig->name);
         if (fig->paper_label[0]) fprintf(f, " (paper: %s)", fig->paper_label);
+        else if (rp_is_beyond_figure(ctx, fig->name)) fprintf(f, " (beyond the paper: <a href=\"#beyond\">section</a>)");
         else fprintf(f, " (described in the paper, no figure)");
         fprintf(f, "</h3>\n");
         if (fig->made)
@@ -1229,7 +1233,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
                 fig->name, fig->name, fig->name);
     }
     fprintf(f, "</body></html>\n");
-    int lost = rp_out_close(&values) != 0;
+    int lost = rp_out_close(&values) != 0 || lost_beyond;
     lost |= rp_out_close(&html) != 0;
     if (lost) {
         snprintf(err, errlen, "cannot write the report in %s", dir);

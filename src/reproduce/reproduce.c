@@ -135,6 +135,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
             ++ctx.nfigures;
     }
     if (!rc && rp_read_paper_values(&ctx, err, errlen)) rc = 2;
+    if (!rc && rp_read_beyond_values(&ctx, err, errlen)) rc = 2;
     double start = grains_now_seconds();
     if (!rc && rp_mkdirs(opt->out_dir)) {
         snprintf(err, errlen, "--out '%s': cannot create it (%s)", opt->out_dir, strerror(errno));
@@ -157,6 +158,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
     }
     for (int i = 0; i < ctx.nfigures; ++i) rp_free_figure(&ctx.figures[i]);
     free(ctx.paper_values);
+    free(ctx.beyond_values);
     free(ctx.figures);
     free(ctx.runs);
     return rc;

@@ -91,6 +91,7 @@ typedef struct rp_context {
     int nruns;
     double wall_seconds;
     char *paper_values; /* presets/paper_values.tsv, read and checked before any run */
+    char *beyond_values; /* presets/beyond_values.tsv (optional), likewise (beyond.c) */
 } rp_context;
 
 /* preset.c */
@@ -258,6 +259,32 @@ const char *rp_names_other_reading(const char *text, const char *reading);
 void rp_reading_header(const rp_context *ctx, FILE *f);
 void rp_estimators_section(FILE *f);
 void rp_sensitivity_section(const rp_context *ctx, FILE *f);
+
+/* beyond.c: the section "Beyond the paper" (docs/reproduce.md), presets/beyond_values.tsv.
+ * Columns: id, figure, statement, source (the paper or docs/theory.md), ours
+ * (group{k=v}@summary|analysis:path), theory (the same, or a number), theory kind (what the
+ * theory is: "Boltzmann (DSMC)", "Maxwellian", ...), tolerance ("3%" of the theory's value,
+ * or an absolute "0.05"), then optional note, cause class and reason. */
+typedef struct rp_beyond_row {
+    char id[64], figure[64], statement[512], source[512], ours[256], theory[256], theory_kind[128];
+    double tol;
+    int tol_relative;
+    char note[512], cause[32], reason[1024];
+} rp_beyond_row;
+/* 0; -1 fewer than 8 fields, -2 bad tolerance, -3 bad reference, -4 unknown cause (line modified in place) */
+int rp_parse_beyond_row(char *line, rp_beyond_row *row);
+/* Read and check every row into ctx->beyond_values (absent file: nothing, 0); -1 with a message. */
+int rp_read_beyond_values(rp_context *ctx, char *err, size_t errlen);
+/* agrees when |ours - theory| <= tol (tol x |theory| if relative), or <= tol + 2 sigma
+ * (sigma = the two s.e. in quadrature; then *marginal, as when 2 sigma > tol); else differs
+ * (class from cause, rp_classify). out: the verdict's detail. */
+rp_verdict_class rp_beyond_verdict(double ours, double ours_se, double theory, double theory_se, double tol,
+                                   int relative, const char *cause, int *marginal, char *out, size_t len);
+int rp_is_beyond_figure(const rp_context *ctx, const char *figure);
+/* The counts line (top of the report) and the section with its table (and tsv_path, the
+ * same table; NULL: none). Nothing when there are no rows. 0, or -1 when the tsv failed. */
+void rp_beyond_counts(rp_context *ctx, FILE *f);
+int rp_beyond_section(rp_context *ctx, FILE *f, const char *tsv_path);
 
 /* util */
 int rp_mkdirs(const char *path);
