@@ -6,16 +6,13 @@
  *     the Maxwellian (molecular-chaos) value of Luding, Huthmann, McNamara & Zippelius,
  *     Phys. Rev. E 58, 3416 (1998), for beta = -0.5, 0, 0.5. The HCS of this box is
  *     unstable to shear modes (vortices: their flow energy counts in T_tr and T_rot/T_tr
- *     drifts down after ~20 collisions per disk), so the runs start at the Maxwellian
- *     ratio (init_rotational_temperature; the ratio relaxes in ~2 collisions per disk) and
- *     measure collisions 5 to 15 per disk, where the gas is still homogeneous; the error
- *     is the spread of 6 independent replicas. Measured (machine loaded): beta = -0.5:
- *     0.2486 +- 0.0030 against DSMC 0.2380 (+4.5%) and Maxwellian 0.2528 (-1.6%); beta = 0:
- *     0.4479 +- 0.0034, DSMC 0.4445 (+0.8%), Maxwellian 0.4695 (-4.6%); beta = 0.5: 0.7659 +-
- *     0.0093, DSMC 0.7751 (-1.2%), Maxwellian 0.7904 (-3.1%). At beta = -0.5 the engine's
- *     homogeneous plateau (collisions 0 to 15, every window alike) lies 4.5% above the DSMC,
- *     outside the issue's 3%: that goal is not met there (not understood; asserted at 6%,
- *     so that a change makes it worse shows), met at beta = 0 and 0.5.
+ *     drifts down after ~25 collisions per disk), so the runs start at the Maxwellian
+ *     ratio (init_rotational_temperature; the ratio relaxes in ~9 collisions per disk at
+ *     beta = -0.5, 4 at 0, 2.4 at 0.5: docs/theory.md) and measure collisions 10 to 20 per
+ *     disk, where the gas is still homogeneous; the error is the spread of 16 independent
+ *     replicas. The DSMC runs N = 20000 (at N = 2000 one replica's ratio scatters by 1%)
+ *     from spins at rest, 50 collisions per particle first. Measured (docs/theory.md has
+ *     the table; machine loaded): the engine within 2% of the DSMC at every beta.
  *   - Viscoelastic free cooling, delta = 0.05, N = 1000, phi = 0.05, 300 collisions per
  *     disk: the exponent of T(t) over the last decade within 0.05 of -5/3 (Brilliantov &
  *     Poschel, Phys. Rev. E 61, 5573 (2000)). */
@@ -27,7 +24,7 @@
 
 #include "grains/theory.h"
 
-#define REPLICAS 6
+#define REPLICAS 16
 
 static cJSON *run(const char *const *sets, const char *tag)
 {
@@ -38,13 +35,13 @@ static cJSON *run(const char *const *sets, const char *tag)
 }
 
 /* T_rot/T_tr of a DSMC of the Boltzmann equation (grains model with the hard-disk
- * kernel, free cooling; spins start at rest, so 30 collisions per particle first). */
+ * kernel, free cooling; spins start at rest, so 50 collisions per particle first). */
 static double dsmc_ratio(double beta)
 {
     const char *dir = ts_tmpdir("dsmc");
     char args[1024], err[512], path[1200];
-    snprintf(args, sizeof args, "model --quiet --replicas 4 --jobs 2 --set n=2000 --set eta=0.9 --set kernel=hard-disk "
-             "--set H=0 --set beta=%g --set equilibrate=30 --set measure=100 --set sample_every=1 --out '%s/m'", beta, dir);
+    snprintf(args, sizeof args, "model --quiet --replicas 4 --jobs 2 --set n=20000 --set eta=0.9 --set kernel=hard-disk "
+             "--set H=0 --set beta=%g --set equilibrate=50 --set measure=100 --set sample_every=1 --out '%s/m'", beta, dir);
     if (ts_run_cli(args, err, sizeof err) != 0) fail_msg("grains %s: %s", args, err);
     snprintf(path, sizeof path, "%s/m/summary.json", dir);
     size_t len;
@@ -72,7 +69,7 @@ static void rough_free_cooling_ratio(void **state)
             snprintf(beta, sizeof beta, "beta=%g", betas[b]);
             snprintf(seed, sizeof seed, "seed=%d", r + 1);
             snprintf(init, sizeof init, "init_rotational_temperature=%.17g", maxwell);
-            const char *sets[] = {"n=2000", "phi=0.05", "eta=0.9", beta, seed, init, "equilibrate=5", "measure=10",
+            const char *sets[] = {"n=2000", "phi=0.05", "eta=0.9", beta, seed, init, "equilibrate=10", "measure=10",
                                   "sample_free_times=0.25", "outputs=h5", NULL};
             cJSON *s = run(sets, "rough");
             double ratio = ts_json_number(s, "rotational_ratio");
@@ -86,7 +83,7 @@ static void rough_free_cooling_ratio(void **state)
         printf("beta %+.1f: engine T_rot/T_tr %.4f +- %.4f, DSMC (Boltzmann) %.4f (%+.2f%%), Maxwellian %.4f (%+.2f%%)\n",
                betas[b], mean, err, dsmc, 100.0 * (mean / dsmc - 1.0), maxwell, 100.0 * (mean / maxwell - 1.0));
         assert_true(printed == maxwell);
-        ok &= fabs(mean / dsmc - 1.0) < (betas[b] == -0.5 ? 0.06 : 0.03) && fabs(mean / maxwell - 1.0) < 0.08;
+        ok &= fabs(mean / dsmc - 1.0) < 0.03 && fabs(mean / maxwell - 1.0) < 0.08;
     }
     assert_true(ok);
 }
