@@ -15,9 +15,10 @@ inertia = 0.5
 equilibrate = 10
 measure = 10
 sample_free_times = 0.25
-# runs are cheap (about 0.1 s each): many replicas, the error is their spread
-replicas = 16
-quick.replicas = 4
+# runs are cheap (about 0.05 s each) and one replica's ratio scatters by 2-3%: many
+# replicas, the error is their spread (s.e. 0.5% full, 0.8% quick)
+replicas = 32
+quick.replicas = 12
 [points]
 beta = -0.5, init_rotational_temperature = 0.2528
 beta = 0, init_rotational_temperature = 0.4695

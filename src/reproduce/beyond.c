@@ -289,6 +289,8 @@ int rp_is_beyond_figure(const rp_context *ctx, const char *figure)
 static void format_stat(const rp_stat *s, char *out, size_t len)
 {
     if (s->n == 0 && s->sem == 0.0) snprintf(out, len, "%.4g", s->mean); /* a number */
+    else if (s->n > 1 && !(s->sem > 1e-12 * fabs(s->mean))) /* a theory every replica prints alike */
+        snprintf(out, len, "%.4g (the same in %d replicas)", s->mean, s->n);
     else if (s->n > 1) snprintf(out, len, "%.4g ± %.2g (%d replicas)", s->mean, s->sem, s->n);
     else snprintf(out, len, "%.4g (ONE replica: no error)", s->mean);
 }

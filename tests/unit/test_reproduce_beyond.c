@@ -133,7 +133,7 @@ static void rough_hcs_end_to_end(void **state)
     assert_non_null(strstr(html, "id=beyond-counts"));
     assert_non_null(strstr(html, "<h2 id=beyond>"));
     assert_non_null(strstr(html, "(beyond the paper: <a href=\"#beyond\">section</a>)"));
-    /* the six rough rows are evaluated (4 replicas against 2 DSMC replicas), the others not run */
+    /* the six rough rows are evaluated (12 replicas against 2 DSMC replicas), the others not run */
     assert_non_null(strstr(html, "13 statements against kinetic theory"));
     const char *counts = strstr(html, "id=beyond-counts");
     int agree = -1, expl = -1, unexpl = -1, none = -1;
@@ -141,7 +141,7 @@ static void rough_hcs_end_to_end(void **state)
                             &agree, &expl, &unexpl, &none), 4);
     assert_int_equal(none, 7);
     assert_int_equal(agree + expl + unexpl, 6);
-    assert_int_equal(count(html, "(4 replicas)</td>"), 6);
+    assert_int_equal(count(html, "(12 replicas)</td>"), 6);
     assert_int_equal(count(html, "(2 replicas)<br>"), 3);
     free(html);
     snprintf(path, sizeof path, "%s/report/beyond.tsv", out);
