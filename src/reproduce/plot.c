@@ -302,7 +302,9 @@ static void distribution_curves(rp_context *ctx, rp_figure *fig, const rp_panel 
                 snprintf(to, sizeof to, "%s/data/%s", figdir, name);
                 snprintf(what, sizeof what, "%s of %s (%s), %s%s", p->kind, fig->name, g->name, label,
                          velocity && ring < 0 ? ", whole system" : "");
-                int rows = mean_curve_table(ctx, reps, nrep, src.table, velocity ? ring : -1, &src, what, to);
+                /* scaled=yes: the distribution of each sample's components over its own sigma */
+                const char *table = p->scaled ? GRAINS_TABLE_SCALED_PREFIX GRAINS_TABLE_TRANSFORM_FOLDED : src.table;
+                int rows = mean_curve_table(ctx, reps, nrep, table, p->scaled ? -1 : velocity ? ring : -1, &src, what, to);
                 if (rows <= 0) {
                     add_problem(fig, rows < 0 ? "curve %s: a replica's table is missing; " : "empty curve (%s); ", label);
                     if (rows == 0) unlink(to);

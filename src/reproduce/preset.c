@@ -154,6 +154,10 @@ static int parse_panel(char *spec, rp_panel *p)
             /* the replicas' mean fitted line on a transform panel: one exponent or two regimes */
             if (strcmp(value, "one") && strcmp(value, "two")) return -1;
             snprintf(p->fit, sizeof p->fit, "%s", value);
+        } else if (!strcmp(key, "scaled")) {
+            /* a cooling gas: every sample scaled by its own sigma (the engine's scaled histogram) */
+            if (strcmp(value, "yes") || strcmp(p->kind, "transform")) return -1;
+            p->scaled = 1;
         } else if (!strcmp(key, "xrange")) {
             snprintf(p->xrange, sizeof p->xrange, "%s", value);
         } else if (!strcmp(key, "yrange")) {
@@ -383,7 +387,8 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
         if (rc) return -1;
     }
     snprintf(g->command, sizeof g->command, "%s", grains_sweep_spec_command(g->spec));
-    grains_sweep_spec_set_analyze_skip_tables(g->spec, RP_ANALYZE_SKIP_TABLES);
+    const unsigned skip = rp_group_skip_tables(fig, g);
+    grains_sweep_spec_set_analyze_skip_tables(g->spec, skip);
     size_t njobs = grains_sweep_spec_size(g->spec);
     for (size_t k = 0; k < njobs; ++k) {
         const grains_sweep_job *job = grains_sweep_spec_job(g->spec, k);
@@ -417,7 +422,16 @@ int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err
                      njobs, RP_MAX_GROUP_RUNS);
             return -1;
         }
+        ctx->runs[index].keep_scaled |= skip != RP_ANALYZE_SKIP_TABLES;
         g->runs[g->nruns++] = index;
     }
     return 0;
+}
+
+unsigned rp_group_skip_tables(const rp_figure *fig, const rp_group *g)
+{
+    for (int p = 0; p < fig->npanels; ++p)
+        for (int k = 0; fig->panels[p].scaled && k < fig->panels[p].ngroups; ++k)
+            if (!strcmp(fig->panels[p].groups[k], g->name)) return RP_ANALYZE_SKIP_TABLES & ~GRAINS_ANALYZE_TABLE_SCALED;
+    return RP_ANALYZE_SKIP_TABLES;
 }

@@ -36,6 +36,7 @@ typedef struct rp_run {
     char dir[RP_PATH];
     int state, reused;
     int reanalysed; /* its analysis.json was of an older analysis version: analysed again */
+    int keep_scaled; /* a panel reads its scaled_* tables (`scaled=yes`): the analysis writes them */
     double seconds;
     char error[256];
     cJSON *summary, *analysis; /* loaded once done */
@@ -60,6 +61,7 @@ typedef struct rp_panel {
     char label[64];     /* parameters naming the curves ("eta", "n,phi") or "ring" */
     int ring;           /* -1 whole system, 0..4 one ring, -2 every ring as a curve */
     char fit[8];        /* transform panels: "one" or "two" draws the replicas' mean fit, "" none */
+    int scaled;         /* transform panels: each sample scaled by its own sigma (scaled_transform_folded) */
     double slopes[4];
     int nslopes;
     char title[128];
@@ -102,6 +104,9 @@ const char *rp_param_get(const rp_param *params, int n, const char *name);
  * its SPEC (the sweep's parser) and record its runs (deduplicated by id).
  * Returns 0, or -1 with a message. */
 int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err, size_t errlen);
+/* the analysis tables a run of group g of fig leaves out (RP_ANALYZE_SKIP_TABLES, less the
+ * scaled ones when a `scaled=yes` panel reads the group) */
+unsigned rp_group_skip_tables(const rp_figure *fig, const rp_group *g);
 rp_group *rp_find_group(rp_figure *fig, const char *name);
 /* Runs of group g whose parameters match the selector "k=v,k=v" (empty: all). */
 int rp_select(const rp_context *ctx, const rp_group *g, const char *selector, int *out, int max);

@@ -180,6 +180,8 @@ static void analyse_again(rp_run *const *runs, int n, int jobs, int *rc, char (*
         while (next < n && running < jobs) {
             int k = next++, fds[2] = {-1, -1};
             why[k][0] = '\0';
+            ao.skip_tables = runs[k]->keep_scaled ? RP_ANALYZE_SKIP_TABLES & ~GRAINS_ANALYZE_TABLE_SCALED
+                                                  : RP_ANALYZE_SKIP_TABLES;
             fflush(NULL); /* the child must not write the parent's buffers again */
             pid_t child = pid && pipe_of && pipe(fds) == 0 ? fork() : -1;
             if (child == 0) {

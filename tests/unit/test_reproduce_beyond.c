@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <glob.h>
 #include <sys/stat.h>
 
 #include "../../src/reproduce/reproduce_internal.h"
@@ -161,6 +162,20 @@ static void rough_hcs_end_to_end(void **state)
     assert_true(fabs(theory - 0.469535) < 1e-5); /* docs/theory.md's table, e = 0.9, k = 1/2, beta = 0 */
     assert_true(ours > 0.3 && ours < 0.6);
     free(tsv);
+    /* the figure: one curve per beta from the scaled tables (scaled=yes), which the md runs
+     * keep and the DSMC runs (not plotted) do not write */
+    glob_t gl;
+    snprintf(path, sizeof path, "%s/figures/rough_hcs/data/a_md_*.tsv", out);
+    assert_int_equal(glob(path, 0, NULL, &gl), 0);
+    assert_int_equal((int)gl.gl_pathc, 3);
+    globfree(&gl);
+    snprintf(path, sizeof path, "%s/workspace/*/scaled_transform_folded.tsv", out);
+    assert_int_equal(glob(path, 0, NULL, &gl), 0);
+    assert_int_equal((int)gl.gl_pathc, 36);
+    globfree(&gl);
+    snprintf(path, sizeof path, "%s/figures/rough_hcs/rough_hcs.png", out);
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), 0);
     ts_rmtree(out);
 }
 
