@@ -36,6 +36,7 @@ typedef struct rp_run {
     char dir[RP_PATH];
     int state, reused;
     int reanalysed; /* its analysis.json was of an older analysis version: analysed again */
+    int keep_scaled; /* a panel reads its scaled_* tables (`scaled=yes`): the analysis writes them */
     double seconds;
     char error[256];
     cJSON *summary, *analysis; /* loaded once done */
@@ -60,6 +61,7 @@ typedef struct rp_panel {
     char label[64];     /* parameters naming the curves ("eta", "n,phi") or "ring" */
     int ring;           /* -1 whole system, 0..4 one ring, -2 every ring as a curve */
     char fit[8];        /* transform panels: "one" or "two" draws the replicas' mean fit, "" none */
+    int scaled;         /* transform panels: each sample scaled by its own sigma (scaled_transform_folded) */
     double slopes[4];
     int nslopes;
     char title[128];
@@ -91,6 +93,7 @@ typedef struct rp_context {
     int nruns;
     double wall_seconds;
     char *paper_values; /* presets/paper_values.tsv, read and checked before any run */
+    char *beyond_values; /* presets/beyond_values.tsv (optional), likewise (beyond.c) */
 } rp_context;
 
 /* preset.c */
@@ -101,6 +104,9 @@ const char *rp_param_get(const rp_param *params, int n, const char *name);
  * its SPEC (the sweep's parser) and record its runs (deduplicated by id).
  * Returns 0, or -1 with a message. */
 int rp_instantiate_group(rp_context *ctx, rp_figure *fig, rp_group *g, char *err, size_t errlen);
+/* the analysis tables a run of group g of fig leaves out (RP_ANALYZE_SKIP_TABLES, less the
+ * scaled ones when a `scaled=yes` panel reads the group) */
+unsigned rp_group_skip_tables(const rp_figure *fig, const rp_group *g);
 rp_group *rp_find_group(rp_figure *fig, const char *name);
 /* Runs of group g whose parameters match the selector "k=v,k=v" (empty: all). */
 int rp_select(const rp_context *ctx, const rp_group *g, const char *selector, int *out, int max);
@@ -262,6 +268,32 @@ const char *rp_names_other_reading(const char *text, const char *reading);
 void rp_reading_header(const rp_context *ctx, FILE *f);
 void rp_estimators_section(FILE *f);
 void rp_sensitivity_section(const rp_context *ctx, FILE *f);
+
+/* beyond.c: the section "Beyond the paper" (docs/reproduce.md), presets/beyond_values.tsv.
+ * Columns: id, figure, statement, source (the paper or docs/theory.md), ours
+ * (group{k=v}@summary|analysis:path), theory (the same, or a number), theory kind (what the
+ * theory is: "Boltzmann (DSMC)", "Maxwellian", ...), tolerance ("3%" of the theory's value,
+ * or an absolute "0.05"), then optional note, cause class and reason. */
+typedef struct rp_beyond_row {
+    char id[64], figure[64], statement[512], source[512], ours[256], theory[256], theory_kind[128];
+    double tol;
+    int tol_relative;
+    char note[512], cause[32], reason[1024];
+} rp_beyond_row;
+/* 0; -1 fewer than 8 fields, -2 bad tolerance, -3 bad reference, -4 unknown cause (line modified in place) */
+int rp_parse_beyond_row(char *line, rp_beyond_row *row);
+/* Read and check every row into ctx->beyond_values (absent file: nothing, 0); -1 with a message. */
+int rp_read_beyond_values(rp_context *ctx, char *err, size_t errlen);
+/* agrees when |ours - theory| <= tol (tol x |theory| if relative), or <= tol + 2 sigma
+ * (sigma = the two s.e. in quadrature; then *marginal, as when 2 sigma > tol); else differs
+ * (class from cause, rp_classify). out: the verdict's detail. */
+rp_verdict_class rp_beyond_verdict(double ours, double ours_se, double theory, double theory_se, double tol,
+                                   int relative, const char *cause, int *marginal, char *out, size_t len);
+int rp_is_beyond_figure(const rp_context *ctx, const char *figure);
+/* The counts line (top of the report) and the section with its table (and tsv_path, the
+ * same table; NULL: none). Nothing when there are no rows. 0, or -1 when the tsv failed. */
+void rp_beyond_counts(rp_context *ctx, FILE *f);
+int rp_beyond_section(rp_context *ctx, FILE *f, const char *tsv_path);
 
 /* util */
 int rp_mkdirs(const char *path);
