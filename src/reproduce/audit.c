@@ -8,16 +8,6 @@
 #include "grains/run.h"
 #include "reproduce_internal.h"
 
-static void html(FILE *f, const char *s)
-{
-    for (; *s; ++s) {
-        if (*s == '<') fputs("&lt;", f);
-        else if (*s == '>') fputs("&gt;", f);
-        else if (*s == '&') fputs("&amp;", f);
-        else fputc(*s, f);
-    }
-}
-
 int rp_wall_reading(const rp_context *ctx, char *out, size_t len)
 {
     enum { MAXR = 8 };
@@ -77,7 +67,7 @@ void rp_reading_header(const rp_context *ctx, FILE *f)
     if (!n) return;
     fprintf(f, "<p class=banner id=one-reading><b>One reading of the paper for every wall figure: "
                "<code>wall_kick = ");
-    html(f, reading);
+    rp_html_text(f, reading);
     fprintf(f, "</code>.</b> ");
     if (n > 1)
         fprintf(f, "<span class=bad>The wall-heated runs of this report use %d different readings: the rule below "
@@ -152,7 +142,7 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
     char *text = rp_read_text(path);
     if (!text) {
         fprintf(f, "<p class=na>%s: <code>", which);
-        html(f, path);
+        rp_html_text(f, path);
         fprintf(f, "</code> not found (<code>scripts/sensitivity.sh %s</code> writes it).</p>\n", which);
         return;
     }
@@ -183,20 +173,20 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
         if (k == ni && ni < MAXI) snprintf(ids[ni++], sizeof ids[0], "%s", id);
     }
     fprintf(f, "<h3>%s run</h3>\n<p><small>from <code>", which);
-    html(f, path);
+    rp_html_text(f, path);
     fprintf(f, "</code>");
     if (text[0] == '#') {
         fprintf(f, ": ");
         size_t n = strcspn(text + 1, "\n");
         char head[512];
         snprintf(head, sizeof head, "%.*s", (int)(n < sizeof head ? n : sizeof head - 1), text + 1);
-        html(f, head);
+        rp_html_text(f, head);
     }
     fprintf(f, "</small></p>\n<table><tr><th>statement</th>");
     int count[MAXR] = {0};
     for (int k = 0; k < nr; ++k) {
         fprintf(f, "<th>");
-        html(f, readings[k]);
+        rp_html_text(f, readings[k]);
         fprintf(f, "%s</th>", !strcmp(readings[k], reading) ? " (the presets')" : "");
     }
     fprintf(f, "</tr>\n");
@@ -215,7 +205,7 @@ static void sensitivity_table(const rp_context *ctx, FILE *f, const char *which,
                 int ok = !strcmp(cls, "agrees");
                 count[k] += ok;
                 fprintf(f, "<td class=%s>", ok ? "ok" : !strcmp(cls, "not evaluated") ? "na" : "bad");
-                html(f, ours);
+                rp_html_text(f, ours);
                 fprintf(f, "<br><small>%s</small></td>", ok ? "agrees" : cls);
             }
             if (!found) fprintf(f, "<td>—</td>");

@@ -10,16 +10,6 @@
 
 #include "reproduce_internal.h"
 
-static void html_text(FILE *f, const char *s)
-{
-    for (; *s; ++s) {
-        if (*s == '<') fputs("&lt;", f);
-        else if (*s == '>') fputs("&gt;", f);
-        else if (*s == '&') fputs("&amp;", f);
-        else fputc(*s, f);
-    }
-}
-
 /* Split a tab-separated line in place into at most max fields; returns their number. */
 static int split_tabs(char *line, char **field, int max)
 {
@@ -344,29 +334,29 @@ int rp_beyond_section(rp_context *ctx, FILE *f, const char *tsv_path)
         format_stat(&r->ours, ours, sizeof ours);
         format_stat(&r->theory, theory, sizeof theory);
         fprintf(f, "<tr id=\"%s\"><td><a href=\"#%s\">%s</a></td><td>", r->row.id, r->row.figure, r->row.figure);
-        html_text(f, r->row.statement);
+        rp_html_text(f, r->row.statement);
         fprintf(f, "</td><td><small>");
-        html_text(f, r->row.source);
+        rp_html_text(f, r->row.source);
         fprintf(f, "</small></td><td>");
-        html_text(f, ours);
+        rp_html_text(f, ours);
         fprintf(f, "</td><td>");
-        html_text(f, theory);
+        rp_html_text(f, theory);
         fprintf(f, "<br><small>");
-        html_text(f, r->row.theory_kind);
+        rp_html_text(f, r->row.theory_kind);
         fprintf(f, "</small></td><td class=%s>", r->cls == RP_AGREES      ? "ok"
                                                  : r->cls == RP_EXPLAINED  ? "expl"
                                                  : r->cls == RP_UNEXPLAINED ? "bad"
                                                                             : "na");
-        html_text(f, r->verdict);
+        rp_html_text(f, r->verdict);
         if (r->marginal) fprintf(f, " [marginal]");
         if (r->row.reason[0] && r->cls == RP_EXPLAINED) {
             fprintf(f, "<br><small>");
-            html_text(f, r->row.reason);
+            rp_html_text(f, r->row.reason);
             fprintf(f, "</small>");
         }
         if (r->row.note[0]) {
             fprintf(f, "<br><small>");
-            html_text(f, r->row.note);
+            rp_html_text(f, r->row.note);
             fprintf(f, "</small>");
         }
         fprintf(f, "</td></tr>\n");

@@ -269,6 +269,29 @@ void rp_reading_header(const rp_context *ctx, FILE *f);
 void rp_estimators_section(FILE *f);
 void rp_sensitivity_section(const rp_context *ctx, FILE *f);
 
+/* report.c, statements.c, sections.c: the report */
+/* s with <, > and & escaped for HTML */
+void rp_html_text(FILE *f, const char *s);
+rp_figure *rp_find_figure(rp_context *ctx, const char *name);
+/* one statement's evaluation: ours, the verdict's text, the method */
+typedef struct rp_statement_result {
+    char ours[256], verdict[640], method[256];
+    int agrees; /* 1 agrees, 0 differs, -1 not evaluated */
+    double z;   /* the compared distance in sigma (its threshold is 2), NAN when none */
+} rp_statement_result;
+
+/* the value of a statement of `kind` with the given source, compared with paper +- paper_unc */
+void rp_evaluate_statement(rp_context *ctx, const char *figure, const char *paper, double paper_unc, const char *kind,
+                           const char *source, const char *note, rp_statement_result *res);
+/* the checks of causes "clustered" and `local_exponent:LO-HI` (column 13): 1 if it holds;
+ * out says what was found */
+int rp_clustered_check(rp_context *ctx, const rp_statement *x, char *out, size_t len);
+int rp_local_exponent_check(rp_context *ctx, const rp_statement *x, char *out, size_t len);
+void rp_collapse_section(rp_context *ctx, FILE *f);
+void rp_figure_statistics(rp_context *ctx, const rp_figure *fig, FILE *f);
+void rp_n6r_section(rp_context *ctx, FILE *f);
+void rp_readings_section(rp_context *ctx, FILE *f);
+
 /* beyond.c: the section "Beyond the paper" (docs/reproduce.md), presets/beyond_values.tsv.
  * Columns: id, figure, statement, source (the paper or docs/theory.md), ours
  * (group{k=v}@summary|analysis:path), theory (the same, or a number), theory kind (what the
