@@ -68,6 +68,7 @@ typedef struct grains_species_obs {
     grains_histogram hist[2], scaled[2];
     grains_blocking moments[2];
     grains_blocking ratio;
+    uint64_t collisions[2]; /* collision partners of species s (one event counts for both) */
 } grains_species_obs;
 extern const grains_observer_kind grains_species_observer_kind; /* data.h5: species/<k>/histogram */
 void grains_species_obs_free(grains_species_obs *o);

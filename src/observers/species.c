@@ -99,7 +99,17 @@ static void species_on_sample(void *self, const grains_sim *sim)
     }
 }
 
-static const grains_observer_ops species_ops = {.on_sample = species_on_sample};
+/* q per species (summary.json species[].q) needs each species' collisions per particle */
+static void species_on_collision(void *self, const grains_sim *sim, int32_t i, int32_t j, double energy_lost)
+{
+    (void)energy_lost;
+    grains_species_obs *o = self;
+    if (!o->active) return;
+    ++o->collisions[grains_sim_species(sim, i)];
+    ++o->collisions[grains_sim_species(sim, j)];
+}
+
+static const grains_observer_ops species_ops = {.on_collision = species_on_collision, .on_sample = species_on_sample};
 
 static void *species_create(const grains_observer_setup *s)
 {
@@ -134,6 +144,7 @@ static int species_save(const void *self, hid_t file, const char *group)
     }
     snprintf(path, sizeof path, "%s/ratio", group);
     rc |= grains_blocking_save(&o->ratio, file, path);
+    rc |= grains_ckpt_put_u64s(file, group, "collisions", o->collisions, 2);
     return rc ? -1 : 0;
 }
 
@@ -152,6 +163,7 @@ static int species_load(void *self, hid_t file, const char *group)
     }
     snprintf(path, sizeof path, "%s/ratio", group);
     rc |= grains_blocking_load(&o->ratio, file, path);
+    rc |= grains_ckpt_get_u64s(file, group, "collisions", o->collisions, 2);
     return rc ? -1 : 0;
 }
 

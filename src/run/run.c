@@ -1080,7 +1080,8 @@ static void add_cooling_law(cJSON *s, const grains_run_params *p, const grains_t
  * Garzo & Dufty's free cooling, Barrat & Trizac's white-noise heating with the run's
  * kicks; contact values of Jenkins & Mancini at phi) where it applies: free cooling or
  * uniform/poisson kicks, elastic walls (the periodic box: homogeneous); null elsewhere. */
-static void add_species(cJSON *s, const grains_run_params *p, const grains_sim *sim, const grains_species_obs *sp)
+static void add_species(cJSON *s, const grains_run_params *p, const grains_sim *sim, const grains_species_obs *sp,
+                        uint64_t heatings)
 {
     if (p->n2 == 0 || !sp) return;
     double err;
@@ -1128,6 +1129,12 @@ static void add_species(cJSON *s, const grains_run_params *p, const grains_sim *
         double k = grains_species_obs_scaled_kurtosis(sp, q, &err);
         cJSON_AddNumberToObject(o, "kurtosis_x_scaled", k);
         cJSON_AddNumberToObject(o, "kurtosis_x_scaled_err", err);
+        /* q_s = heatings per particle / collisions per particle of the species; every disk
+         * is kicked alike (uniform: each step; poisson: at one rate, so H/n is exact for
+         * uniform and the expectation for poisson), so heatings per particle is H/n */
+        double cpp = sp->n[q] ? (double)sp->collisions[q] / (double)sp->n[q] : 0.0;
+        cJSON_AddNumberToObject(o, "collisions_per_particle", cpp);
+        cJSON_AddNumberToObject(o, "q", cpp > 0.0 ? (double)heatings / (double)p->n / cpp : 0.0);
         cJSON_AddItemToArray(arr, o);
     }
 }
@@ -1172,7 +1179,7 @@ static int write_outputs(run_context *c, char *err, size_t errlen)
     add_self_diffusion(s, p, run_observer(obs, &grains_msd_observer_kind), g.density, sim->diameter, T);
     add_rotation(s, p, run_observer(obs, &grains_rotation_observer_kind));
     add_cooling_law(s, p, run_observer(obs, &grains_timeseries_observer_kind), sim);
-    add_species(s, p, sim, run_observer(obs, &grains_species_observer_kind));
+    add_species(s, p, sim, run_observer(obs, &grains_species_observer_kind), heatings);
     if (p->box == GRAINS_BOX_PERIODIC) {
         /* virial theorem for impulsive forces in 2D: P A = N T + (1/2t) sum_coll r_ij . J_ij */
         double pressure = ((double)p->n * T + (sim->virial - b->vir0) / (2.0 * time)) / g.area;

@@ -203,6 +203,17 @@ static void species_outputs(void **state)
     assert_true(ts_json_number(s, "temperature_ratio_theory") > 0.5 && ts_json_number(s, "temperature_ratio_theory") < 1);
     const cJSON *kind = cJSON_GetObjectItemCaseSensitive(s, "temperature_ratio_theory_kind");
     assert_true(cJSON_IsString(kind) && !strcmp(kind->valuestring, "white-noise-velocity"));
+    /* q per species: every collision counted once for each partner's species, so the
+     * species' collisions add up to 2 x the events; heatings per particle are H/n for
+     * both (every disk kicked at each step), so q_s = (H/n) / (collisions per particle)_s
+     * and the whole gas's q is their harmonic mean weighted by the number fractions */
+    double c1 = ts_json_number(s1, "collisions_per_particle"), c2 = ts_json_number(s2, "collisions_per_particle");
+    assert_true(fabs(200 * c1 + 100 * c2 - 2.0 * ts_json_number(s, "collisions")) < 0.5);
+    double hpp = ts_json_number(s, "heatings") / 300.0;
+    assert_true(fabs(ts_json_number(s1, "q") - hpp / c1) < 1e-9 * hpp / c1);
+    assert_true(fabs(ts_json_number(s2, "q") - hpp / c2) < 1e-9 * hpp / c2);
+    double q = ts_json_number(s, "q"), inv = (200.0 / ts_json_number(s1, "q") + 100.0 / ts_json_number(s2, "q")) / 300.0;
+    assert_true(fabs(q * inv - 1.0) < 1e-9);
     for (int k = 0; k < 2; ++k) {
         const cJSON *o = species_item(a, k);
         assert_true(isfinite(ts_json_number(o, "alpha")) && isfinite(ts_json_number(o, "scaled.kurtosis_x")));
