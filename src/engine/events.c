@@ -188,50 +188,37 @@ static void sample(grains_sim *sim)
         if (sim->observers[k].ops->on_sample) sim->observers[k].ops->on_sample(sim->observers[k].self, sim);
 }
 
-/* A heating step that sets every velocity to w_i - mean (ops->new_velocities), the
- * velocities set in the passes of the predictions (grains_nbr_step_fused). The same
- * state, bit for bit, as process_driver_event's apply path: every disk's clock brought
- * to the step, v = w - mean, count++, the energy sums in index order, no dirty list
- * (nothing is left to re-predict), then the same predictions. */
-static void process_fused_heating_step(grains_sim *sim)
-{
-    const grains_driver_ops *ops = sim->driver.ops;
-    grains_vec2 mean;
-    sim->n_dirty = 0;
-    sim->galilean_shift = 0;
-    const double *w = ops->new_velocities(sim->driver.self, sim, &mean);
-    sim->speed_bound_known = 0; /* (every velocity set at once) */
-    sim->driver_events++;
-    sim->next_driver_time = ops->next_time(sim->driver.self, sim);
-    sim->horizon = sim->next_driver_time;
-    if (!grains_nbr_step_fused(sim, w, mean)) grains_sim_repredict_all(sim);
-    if (ops->samples_at_events) sample(sim);
-}
-
+/* A driver event. A changes_all driver with new_velocities (uniform) in the periodic box
+ * returns the velocities w_i - mean instead of setting them: the engine sets them in the
+ * passes of the neighbour lists' step (grains_nbr_step_fused), the same state, bit for bit,
+ * as apply's grains_sim_set_velocity calls in index order (every clock brought to the
+ * step, v = w - mean, count++, the energy sums in index order), then the same predictions.
+ * (A mixture takes apply: the fused pass sets unit-mass velocities and energies, and the
+ * lists' pair tests take one contact distance.) */
 static void process_driver_event(grains_sim *sim)
 {
     const grains_driver_ops *ops = sim->driver.ops;
     sim->time = sim->next_driver_time;
-    /* (a mixture: not the fused pass, which sets unit-mass velocities and energies, and
-     * whose lists' pair tests take one contact distance) */
-    if (ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim)) {
-        process_fused_heating_step(sim);
-        return;
-    }
-    if (ops->changes_all)
+    const int fused = ops->changes_all && ops->new_velocities && !sim->mixture && grains_nbr_wanted(sim);
+    if (ops->changes_all && !fused)
         for (int32_t i = 0; i < sim->n; ++i) advance_particle(sim, &sim->p[i]);
     sim->n_dirty = 0;
     sim->n_dirty_bound_raised = 0;
     sim->galilean_shift = 0;
-    ops->apply(sim->driver.self, sim);
+    grains_vec2 mean = vec2(0.0, 0.0);
+    const double *w = NULL;
+    if (fused) w = ops->new_velocities(sim->driver.self, sim, &mean);
+    else ops->apply(sim->driver.self, sim);
     sim->driver_events++;
     sim->next_driver_time = ops->next_time(sim->driver.self, sim);
     if (ops->changes_all) {
-        /* (without new_velocities, or in the circle box: no lists, every prediction
-         * rebuilt, the same bits as the lists give) */
+        /* every prediction made anew, up to the next event: through the lists, else (in
+         * the circle box, a mixture, a driver without new_velocities) from the cells,
+         * the same bits */
         sim->horizon = sim->next_driver_time;
         for (int32_t k = 0; k < sim->n_dirty; ++k) sim->is_dirty[sim->dirty[k]] = 0;
-        grains_sim_repredict_all(sim);
+        sim->speed_bound_known = 0; /* (every velocity set at once) */
+        if (!fused || !grains_nbr_step_fused(sim, w, mean)) grains_sim_repredict_all(sim);
     } else {
         if (sim->horizon < INFINITY) {
             /* predictions cut at a horizon (a state from a changes_all driver, e.g. a

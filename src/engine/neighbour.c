@@ -43,10 +43,6 @@
 #include "engine_internal.h"
 #include "scan.h"
 
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
-
 /* skin in diameters, at most the cell width less a diameter (the build scans 3x3 cells).
  * Per step the pair tests grow as (d + skin)^2, the builds fall as 1/skin; the builds
  * cost more (uniform_phi, callgrind: 424M, 405M, 398M instructions at skin 1.5, 2, 2.4),
@@ -284,16 +280,6 @@ static int build(grains_sim *sim, grains_neighbours *nb)
     return 0;
 }
 
-static inline pair_scan scan_of(const grains_sim *sim, int32_t i)
-{
-    const grains_particle *a = &sim->p[i];
-    const double dta = sim->time - a->t;
-    return (pair_scan){.ax = a->x + a->vx * dta, .ay = a->y + a->vy * dta, .avx = a->vx, .avy = a->vy,
-                       .now = sim->time, .horizon = sim->horizon, .s = sim->diameter,
-                       .i = i, .exclude = -1, .symmetric = 0, .acount = a->count,
-                       .best = INFINITY, .best_j = -1, .best_count = 0};
-}
-
 /* a's contact time with j, the image chosen as scan_cells' cell wrap chooses it */
 static inline double pair_time(const grains_sim *sim, const pair_scan *ps, int32_t j)
 {
@@ -320,28 +306,8 @@ static inline double pair_time_at_step(const grains_particle *P, int32_t i, int3
     double sy = ry > 0.5 * L ? -L : ry < -0.5 * L ? L : 0.0;
     grains_vec2 dr = vec2(rx + sx, ry + sy);
     grains_vec2 dv = vec2(a->vx - b->vx, a->vy - b->vy);
-#ifdef __SSE2__
-    /* pair_contact_time_branchless's expressions, its selections as masks: GCC compiles
-     * them (and the early form's test) to branches, which were mispredicted at every other
-     * pair here (callgrind); the square roots and divisions of independent pairs overlap.
-     * (-b + sqrt(d) is sqrt(d) - b exactly.) */
-    double bb = dr.x * dv.x + dr.y * dv.y;
-    double r2 = dr.x * dr.x + dr.y * dr.y;
-    double c = r2 - s * s;
-    double v2 = dv.x * dv.x + dv.y * dv.y;
-    double d = bb * bb - v2 * c;
-    const __m128d zero = _mm_setzero_pd(), B = _mm_set_sd(bb), C = _mm_set_sd(c), D = _mm_set_sd(d);
-    __m128d t = _mm_div_sd(C, _mm_sub_sd(_mm_sqrt_sd(D, D), B));
-    __m128d touching = _mm_cmple_sd(C, zero);
-    t = _mm_andnot_pd(touching, t); /* c <= 0: 0 */
-    __m128d hit = _mm_and_pd(_mm_cmplt_sd(B, zero), _mm_or_pd(touching, _mm_cmpgt_sd(D, zero)));
-    __m128d at = _mm_add_sd(_mm_set_sd(now), t);
-    __m128d keep = _mm_and_pd(hit, _mm_cmple_sd(at, _mm_set_sd(horizon)));
-    return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(keep, at), _mm_andnot_pd(keep, _mm_set_sd(INFINITY))));
-#else
     double t = now + pair_contact_time_branchless(dr, dv, s);
     return t <= horizon ? t : INFINITY;
-#endif
 }
 
 /* Distance^2 of disk i from its build position at time `at` on its current path. */
@@ -538,21 +504,11 @@ int grains_nbr_predict_pairs(grains_sim *sim, int32_t i, int32_t exclude)
         sim->nbr_active = 0;
         return 0;
     }
-    pair_scan ps = scan_of(sim, i);
+    pair_scan ps = scan_start(sim, i, exclude, 0); /* (best: pair_time, +inf) */
     const double reach = sim->diameter + nb->skin;
     int32_t found[9 * NBR_BIN_SLOTS];
     const int32_t nf = grains_nbr_bins_query(sim, nb, i, reach * reach, found);
-    for (int32_t f = 0; f < nf; ++f) {
-        const int32_t j = found[f];
-        if (j == exclude) continue;
-        double t = pair_time(sim, &ps, j);
-        if (t < ps.best) { ps.best = t; ps.best_j = j; ps.best_count = sim->p[j].count; }
-    }
-    grains_particle *a = &sim->p[i];
-    if (ps.best_j >= 0) {
-        a->pair_time = ps.best;
-        a->partner = ps.best_j;
-        a->partner_count = ps.best_count;
-    }
+    for (int32_t f = 0; f < nf; ++f) scan_pair_apply(sim, &ps, found[f], pair_time(sim, &ps, found[f]));
+    scan_keep(sim, &ps);
     return 1;
 }

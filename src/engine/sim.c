@@ -318,22 +318,13 @@ int grains_sim_init(grains_sim *sim, const grains_sim_config *cfg, char *err, si
      * the sum of m v^2/2 made N T0: both species start at T0 on average; m = 1 gives the
      * one-species expressions' bits) */
     grains_vec2 mean = vec2(0.0, 0.0);
-    if (!sim->mixture)
-        for (int32_t i = 0; i < sim->n; ++i) {
-            sim->p[i].vx = grains_rng_centered(&sim->rng_init);
-            sim->p[i].vy = grains_rng_centered(&sim->rng_init);
-            mean.x += sim->p[i].vx / sim->n;
-            mean.y += sim->p[i].vy / sim->n;
-        }
-    else {
-        const double total = grains_sim_total_mass(sim), s2 = 1.0 / sqrt(sim->mass2);
-        for (int32_t i = 0; i < sim->n; ++i) {
-            const double s = i < sim->n1 ? 1.0 : s2, mi = grains_sim_mass(sim, i);
-            sim->p[i].vx = s * grains_rng_centered(&sim->rng_init);
-            sim->p[i].vy = s * grains_rng_centered(&sim->rng_init);
-            mean.x += mi * sim->p[i].vx / total;
-            mean.y += mi * sim->p[i].vy / total;
-        }
+    const double total = grains_sim_total_mass(sim), s2 = 1.0 / sqrt(sim->mass2);
+    for (int32_t i = 0; i < sim->n; ++i) {
+        const double s = i < sim->n1 ? 1.0 : s2, mi = grains_sim_mass(sim, i); /* (1.0 x: exact) */
+        sim->p[i].vx = s * grains_rng_centered(&sim->rng_init);
+        sim->p[i].vy = s * grains_rng_centered(&sim->rng_init);
+        mean.x += mi * sim->p[i].vx / total;
+        mean.y += mi * sim->p[i].vy / total;
     }
     for (int32_t i = 0; i < sim->n; ++i) {
         sim->p[i].vx -= mean.x;
