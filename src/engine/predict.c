@@ -103,130 +103,83 @@ void grains_engine_predict_local(grains_sim *sim, int32_t i, int32_t cx, int32_t
 }
 
 
-/* Candidates of the no-wrap scans (scan_block_inner, scan_row_inner): the slots of up
- * to 9 cells, then the overflow disks of crowded cells in the same buffer, flushed
- * through the kernel when it fills (a state with many disks in a cell). */
+/* A scan's candidates: the slots of up to 9 cells, then the overflow disks of crowded
+ * cells in the same buffer, flushed through the kernel when it fills (a state with many
+ * disks in a cell). */
 enum { INNER_BUF = 9 * GRAINS_CELL_SLOTS + 64 };
 
 /* image shifts of cells that need no wrap: +0.0, as wrap_cell gives them */
 static const double no_shift[INNER_BUF + 4];
 
-/* Test cand[0 .. nc-1] (no image shifts): padded to a multiple of 4 with a itself (never
- * a hit). */
-static inline void scan_inner_flush(grains_sim *sim, pair_scan *ps, int32_t *cand, int nc)
-{
-    for (int q = 0; q < 3; ++q) cand[nc + q] = ps->i; /* the lanes up to a multiple of 4, without a loop */
-    int padded = (nc + 3) & ~3;
-    if (padded > 0) {
-        scan_kernel(sim, ps, cand, no_shift, no_shift, padded);
-    }
-}
-
 /* The disks' states fit in L1 (32 KB): prefetching a scan's candidates gains nothing
  * and costs an instruction per candidate (N = 350: 22 KB). */
 static inline int state_in_l1(const grains_sim *sim) { return (size_t)sim->n * sizeof(grains_particle) <= 32768u; }
 
-/* The tail of a no-wrap scan: cand[0 .. nc-1] holds the cells' slots, over[0 .. no-1] the
- * overflow lists of the crowded ones. The overflow disks go through the same kernel
- * as the slots, after them in list order, as in scan_cells_wrapped (they were tested one by one with the scalar pair test here: 24% of a wall-0.02 run,
- * whose dense centre holds ~7 disks a cell). The same pairs in the same order and the
- * same IEEE operations (scan.h), so the same bits: test_engine_scan compares this with
- * the reference prediction (a 3x3 scan by the scalar pair test) and the kernels with each other,
- * event by event, in crowded cells of both boxes. The padding lanes (a itself) never hit. */
-static inline void scan_inner_finish(grains_sim *sim, pair_scan *ps, int32_t *cand, int nc,
-                                     const int32_t *over, int no, int prefetch)
+/* Disk a (ps) against the disks of the cells col[k] + row[r] (k < ncol, r < nrow): the
+ * cells' slots row by row (fixed-size copies, the count advanced by the slots in use:
+ * no branch per cell), then their overflow lists in that order, all through the kernel
+ * (the overflow disks tested one by one were 24% of a wall-0.02 run, whose dense centre
+ * holds ~7 disks a cell), padded to a multiple of 4 with a itself (never a hit); a's
+ * earliest kept. `wrapped`: each candidate's image shift (sx[k], sy[r]) stored, two
+ * lanes at a time; else none is (no_shift: the +0.0 wrap_cell gives cells that do not
+ * wrap). Inlined with constant shapes (the 3x3 block, a crossing's new row or column).
+ * The same pairs in the same order and the same IEEE operations (scan.h), so the same
+ * bits whatever the shape: test_engine_scan compares the scans with the reference
+ * prediction (a 3x3 scan by the scalar pair test) event by event, in crowded cells of
+ * both boxes. (Testing a crossing's ~3 candidates one by one with scan_pair_time_early
+ * instead of the kernel was no faster: docs/performance.md.) */
+static inline __attribute__((always_inline)) void scan_gathered(grains_sim *sim, pair_scan *ps, const int32_t *col,
+                                                                const double *sx, const int32_t *row,
+                                                                const double *sy, int ncol, int nrow, int wrapped,
+                                                                int prefetch)
 {
-    const grains_particle *P = sim->p;
-    if (prefetch && !state_in_l1(sim))
-        for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
-    for (int q = 0; q < no; ++q)
-        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next) {
-            cand[nc++] = j;
-            if (nc == INNER_BUF) {
-                scan_inner_flush(sim, ps, cand, nc);
-                nc = 0;
-            }
-        }
-    scan_inner_flush(sim, ps, cand, nc);
-    scan_keep(sim, ps);
-}
-
-/* scan_cells' 3x3 block around cell `own` when none of its cells wraps:
- * the same candidates in the same order (the slots of the cells row by row, then the
- * overflow lists), the same kernel, the shifts all +0.0 as wrap_cell gives them, but no
- * wrap per cell and no shift stored per slot. */
-static void scan_block_inner(grains_sim *sim, pair_scan *ps, int32_t own)
-{
-    const int32_t m = sim->cells_per_side;
     int32_t cand[INNER_BUF + 4], over[9];
+    double csx[INNER_BUF + 4], csy[INNER_BUF + 4], over_sx[9], over_sy[9];
     int nc = 0, no = 0;
-    for (int32_t c0 = own - m - 1; c0 <= own + m - 1; c0 += m)
-        for (int32_t c = c0; c < c0 + 3; ++c) {
-            const grains_cell *cell = &sim->cells[c];
+#pragma GCC unroll 3
+    for (int r = 0; r < nrow; ++r) {
+#pragma GCC unroll 3
+        for (int k = 0; k < ncol; ++k) {
+            const grains_cell *cell = &sim->cells[col[k] + row[r]];
             memcpy(cand + nc, cell->slot, sizeof cell->slot);
+            if (wrapped) {
+#if defined(__SSE2__) && GRAINS_CELL_SLOTS == 4
+                const __m128d vx = _mm_set1_pd(sx[k]), vy = _mm_set1_pd(sy[r]);
+                _mm_storeu_pd(csx + nc, vx);
+                _mm_storeu_pd(csx + nc + 2, vx);
+                _mm_storeu_pd(csy + nc, vy);
+                _mm_storeu_pd(csy + nc + 2, vy);
+#else
+                for (int q = 0; q < GRAINS_CELL_SLOTS; ++q) { csx[nc + q] = sx[k]; csy[nc + q] = sy[r]; }
+#endif
+                over_sx[no] = sx[k];
+                over_sy[no] = sy[r];
+            }
             nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
             over[no] = cell->overflow;
             no += cell->overflow >= 0;
         }
-    scan_inner_finish(sim, ps, cand, nc, over, no, 1);
-}
-
-/* A cell crossing's new row of three cells (first, first + step, first + 2 step), none
- * wrapping: as scan_block_inner, the slots gathered without wraps and
- * shifts. (Testing its ~3 candidates one by one with scan_pair_time_early instead of the
- * kernel was no faster: docs/performance.md.) */
-static void scan_row_inner(grains_sim *sim, pair_scan *ps, int32_t first, int32_t step)
-{
-    int32_t cand[INNER_BUF + 4], over[3];
-    int nc = 0, no = 0;
-    for (int k = 0; k < 3; ++k) {
-        const grains_cell *cell = &sim->cells[first + k * step];
-        memcpy(cand + nc, cell->slot, sizeof cell->slot);
-        nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-        over[no] = cell->overflow;
-        no += cell->overflow >= 0;
     }
-    scan_inner_finish(sim, ps, cand, nc, over, no, 0);
-}
-
-/* The slots of cells col[k] + row[r] (k < ncol, r < nrow, row by row) appended to cand
- * with their image shifts (sx[k], sy[r]) stored two lanes at a time, and the cells'
- * overflow lists to over with the same shifts; *nc and *no advanced. */
-static inline __attribute__((always_inline)) void gather_wrapped(const grains_sim *sim, const int32_t *col,
-                                                                 const double *sx, const int32_t *row,
-                                                                 const double *sy, int ncol, int nrow,
-                                                                 int32_t *cand, double *csx, double *csy, int *nc,
-                                                                 int32_t *over, double *over_sx, double *over_sy,
-                                                                 int *no)
-{
-    int n = *nc, o = *no;
-#pragma GCC unroll 3
-    for (int r = 0; r < nrow; ++r) {
-#if defined(__SSE2__)
-        const __m128d vy = _mm_set1_pd(sy[r]);
-#endif
-#pragma GCC unroll 3
-        for (int k = 0; k < ncol; ++k) {
-            const grains_cell *cell = &sim->cells[col[k] + row[r]];
-            memcpy(cand + n, cell->slot, sizeof cell->slot);
-#if defined(__SSE2__) && GRAINS_CELL_SLOTS == 4
-            const __m128d vx = _mm_set1_pd(sx[k]);
-            _mm_storeu_pd(csx + n, vx);
-            _mm_storeu_pd(csx + n + 2, vx);
-            _mm_storeu_pd(csy + n, vy);
-            _mm_storeu_pd(csy + n + 2, vy);
-#else
-            for (int q = 0; q < GRAINS_CELL_SLOTS; ++q) { csx[n + q] = sx[k]; csy[n + q] = sy[r]; }
-#endif
-            n += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-            over[o] = cell->overflow;
-            over_sx[o] = sx[k];
-            over_sy[o] = sy[r];
-            o += cell->overflow >= 0;
+    const grains_particle *P = sim->p;
+    const double *xs = wrapped ? csx : no_shift, *ys = wrapped ? csy : no_shift;
+    if (prefetch && !state_in_l1(sim))
+        for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
+    for (int q = 0; q < no; ++q)
+        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next) {
+            cand[nc] = j;
+            if (wrapped) csx[nc] = over_sx[q], csy[nc] = over_sy[q];
+            if (++nc == INNER_BUF) {
+                scan_kernel(sim, ps, cand, xs, ys, nc); /* INNER_BUF: a multiple of 4 */
+                nc = 0;
+            }
         }
+    /* padding to a multiple of 4: a itself (never a hit), three lanes written without a loop */
+    for (int q = 0; q < 3; ++q) {
+        cand[nc + q] = ps->i;
+        if (wrapped) csx[nc + q] = csy[nc + q] = 0.0;
     }
-    *nc = n;
-    *no = o;
+    if (nc > 0) scan_kernel(sim, ps, cand, xs, ys, (nc + 3) & ~3);
+    scan_keep(sim, ps);
 }
 
 /* scan_cells where some cell of the range is on the grid's edge: in the periodic box
@@ -234,10 +187,7 @@ static inline __attribute__((always_inline)) void gather_wrapped(const grains_si
  * shifts found once per scan without a branch (only cx - 1 and cx + 1 can wrap:
  * cx - 1 < 0 gives m - 1 and the shift +L, cx + 1 >= m gives 0 and -L, else +0.0:
  * wrap_cell's values); in the circle box the columns and rows outside the grid left
- * out. The slots gathered with their shifts stored two lanes at a time (a full 3x3
- * block unrolled), and the overflow disks after the slots in the same buffer (as
- * scan_inner_finish), flushed when it fills: the cells row by row, then the overflow
- * lists in that order. */
+ * out. */
 static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32_t cy,
                                int dx0, int dx1, int dy0, int dy1)
 {
@@ -248,9 +198,6 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
     int32_t row[3] = {(y_low ? m - 1 : cy - 1) * m, cy * m, (y_high ? 0 : cy + 1) * m};
     double sx[3] = {x_low ? L : 0.0, 0.0, x_high ? -L : 0.0};
     double sy[3] = {y_low ? L : 0.0, 0.0, y_high ? -L : 0.0};
-    int32_t cand[INNER_BUF + 4], over[9];
-    double csx[INNER_BUF + 4], csy[INNER_BUF + 4], over_sx[9], over_sy[9];
-    int nc = 0, no = 0;
     if (sim->box != GRAINS_BOX_PERIODIC) {
         /* the circle box: the columns and rows outside the grid left out, no shifts */
         dx0 += x_low && dx0 < 0;
@@ -260,27 +207,10 @@ static void scan_cells_wrapped(grains_sim *sim, pair_scan *ps, int32_t cx, int32
         sx[0] = sx[2] = sy[0] = sy[2] = 0.0;
     }
     if (dx0 == -1 && dx1 == 1 && dy0 == -1 && dy1 == 1)
-        gather_wrapped(sim, col, sx, row, sy, 3, 3, cand, csx, csy, &nc, over, over_sx, over_sy, &no);
+        scan_gathered(sim, ps, col, sx, row, sy, 3, 3, 1, 1);
     else if (dx0 <= dx1 && dy0 <= dy1)
-        gather_wrapped(sim, col + (dx0 + 1), sx + (dx0 + 1), row + (dy0 + 1), sy + (dy0 + 1), dx1 - dx0 + 1, dy1 - dy0 + 1,
-                       cand, csx, csy, &nc, over, over_sx, over_sy, &no);
-    const grains_particle *P = sim->p;
-    if (!state_in_l1(sim))
-        for (int q = 0; q < nc; ++q) __builtin_prefetch(&P[cand[q]]);
-    for (int q = 0; q < no; ++q)
-        for (int32_t j = over[q]; j >= 0; j = P[j].cell_next) {
-            cand[nc] = j;
-            csx[nc] = over_sx[q];
-            csy[nc++] = over_sy[q];
-            if (nc == INNER_BUF) {
-                scan_kernel(sim, ps, cand, csx, csy, nc); /* INNER_BUF: a multiple of 4 */
-                nc = 0;
-            }
-        }
-    /* padding to a multiple of 4: a itself (never a hit), three lanes written without a loop */
-    for (int q = 0; q < 3; ++q) { cand[nc + q] = ps->i; csx[nc + q] = csy[nc + q] = 0.0; }
-    if (nc > 0) scan_kernel(sim, ps, cand, csx, csy, (nc + 3) & ~3);
-    scan_keep(sim, ps);
+        scan_gathered(sim, ps, col + (dx0 + 1), sx + (dx0 + 1), row + (dy0 + 1), sy + (dy0 + 1), dx1 - dx0 + 1,
+                      dy1 - dy0 + 1, 1, 1);
 }
 
 /* A mixture's scan (grains_sim_sizes_differ): disk i against every disk of the cells [cx+dx0,
@@ -338,8 +268,11 @@ void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32
     pair_scan ps = scan_start(sim, i, exclude, 0);
     const int32_t m = sim->cells_per_side;
     if (cx + dx0 >= 0 && cx + dx1 < m && cy + dy0 >= 0 && cy + dy1 < m) {
-        if (dx0 == dx1 || dy0 == dy1) scan_row_inner(sim, &ps, cx + dx0 + (cy + dy0) * m, dx0 == dx1 ? m : 1);
-        else scan_block_inner(sim, &ps, cx + cy * m);
+        /* no cell wraps: no shifts (a crossing's new column or row of three, or the block) */
+        const int32_t col[3] = {cx - 1, cx, cx + 1}, row[3] = {(cy - 1) * m, cy * m, (cy + 1) * m};
+        if (dx0 == dx1) scan_gathered(sim, &ps, col + (dx0 + 1), no_shift, row, no_shift, 1, 3, 0, 0);
+        else if (dy0 == dy1) scan_gathered(sim, &ps, col, no_shift, row + (dy0 + 1), no_shift, 3, 1, 0, 0);
+        else scan_gathered(sim, &ps, col, no_shift, row, no_shift, 3, 3, 0, 1);
         return;
     }
     scan_cells_wrapped(sim, &ps, cx, cy, dx0, dx1, dy0, dy1);
