@@ -97,31 +97,6 @@ static inline double grains_minimum_image(double d, double L)
     return d;
 }
 
-/* The forward cells of an inner cell own (no wrap: 0 < cx < m - 1, cy < m - 1): next[]
- * gets own + 1, + m - 1, + m, + m + 1 and cand[] (4 GRAINS_CELL_SLOTS long) their slots,
- * gathered without a branch per cell (an empty cell's count is 0: a branch on it is
- * mispredicted a third of the time at occupancy 0.3). Returns how many were gathered;
- * *crowded is 1 when one of the cells has overflow disks (not in cand). Used by the
- * sparse half scan (predict.c) and the neighbour-list build (neighbour.c). */
-static inline int grains_forward_slots(const grains_sim *sim, int32_t own, int32_t next[4], int32_t *cand,
-                                       int *crowded)
-{
-    const int32_t m = sim->cells_per_side;
-    next[0] = own + 1;
-    next[1] = own + m - 1;
-    next[2] = own + m;
-    next[3] = own + m + 1;
-    int nc = 0;
-    *crowded = 0;
-    for (int k = 0; k < 4; ++k) {
-        const grains_cell *cell = &sim->cells[next[k]];
-        memcpy(cand + nc, cell->slot, sizeof cell->slot);
-        nc += cell->count < GRAINS_CELL_SLOTS ? cell->count : GRAINS_CELL_SLOTS;
-        *crowded |= cell->overflow >= 0;
-    }
-    return nc;
-}
-
 /* ---- predictions (predict.c, predict_reach.c) ---- */
 
 /* Disk i's local event (cell crossing, wall contact) up to the horizon, disk in cell (cx, cy). */

@@ -280,38 +280,19 @@ void grains_engine_scan_cells(grains_sim *sim, int32_t i, int32_t exclude, int32
 
 /* For a prediction of every disk at once: disk i against the disks after it (by index)
  * in its own cell and every disk in the forward half of its neighbour cells, (x+1, y)
- * and the row above, each pair once, tested one by one with scan_pair_time_early (the
- * kernel's bits for a hit). The result goes to both disks of a pair (pair times are
- * symmetric to the bit: dr and dv only change sign, exactly), so every disk ends with
- * the earliest over its 3x3 cells, as with a full scan each, at half the pair tests. */
+ * and the row above (scan_block_cells' bits 5 to 8), each pair once, tested one by one
+ * with scan_pair_time_early (the kernel's bits for a hit). The result goes to both disks
+ * of a pair (pair times are symmetric to the bit: dr and dv only change sign, exactly),
+ * so every disk ends with the earliest over its 3x3 cells, as with a full scan each, at
+ * half the pair tests. */
 static void scan_half(grains_sim *sim, int32_t i, int32_t cx, int32_t cy)
 {
     pair_scan ps = scan_start(sim, i, -1, 1);
-    static const int forward[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     int32_t own = cx + cy * sim->cells_per_side, cur;
     if (sim->cells[own].count > 1)
         for (int32_t j = grains_cell_first(sim, own, &cur); j >= 0; j = grains_cell_next(sim, own, j, &cur))
             if (j > i) scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
-    const int32_t m = sim->cells_per_side;
-    if (cx > 0 && cx + 1 < m && cy + 1 < m) {
-        /* an inner cell: the forward cells need no wrap and no image shift */
-        int32_t next[4], cand[4 * GRAINS_CELL_SLOTS];
-        int crowded;
-        const int nc = grains_forward_slots(sim, own, next, cand, &crowded);
-        for (int q = 0; q < nc; ++q) scan_pair_apply(sim, &ps, cand[q], scan_pair_time_early(sim, &ps, cand[q], 0.0, 0.0));
-        if (crowded)
-            for (int k = 0; k < 4; ++k)
-                for (int32_t j = sim->cells[next[k]].overflow; j >= 0; j = sim->p[j].cell_next)
-                    scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, 0.0, 0.0));
-    } else
-        for (int k = 0; k < 4; ++k) {
-            double sx, sy;
-            int32_t c = wrap_cell(sim, cx + forward[k][0], cy + forward[k][1], &sx, &sy);
-            if (c < 0 || sim->cells[c].count == 0) continue;
-            for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur))
-                scan_pair_apply(sim, &ps, j, scan_pair_time_early(sim, &ps, j, sx, sy));
-        }
-    scan_keep(sim, &ps);
+    scan_block_cells(sim, &ps, cx, cy, 0x1e0);
 }
 
 /* Full prediction of disk i: pair events with every disk in the 3x3 cells around it
