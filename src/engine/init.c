@@ -11,35 +11,22 @@
  * are at least the largest diameter wide). */
 static int overlaps_placed(const grains_sim *sim, int32_t i, double x, double y)
 {
-    int32_t m = sim->cells_per_side;
-    int32_t c = grains_sim_cell_of(sim, x, y);
-    int32_t cx = c % m, cy = c / m;
-    double s2 = sim->diameter * sim->diameter;
-    const double ri = grains_sim_disk_radius(sim, i);
-    int periodic = sim->box == GRAINS_BOX_PERIODIC;
-    for (int dy = -1; dy <= 1; ++dy) {
-        int32_t yy = cy + dy;
-        if (periodic) yy = (yy + m) % m; else if (yy < 0 || yy >= m) continue;
+    int32_t cx, cy;
+    cell_xy(sim, grains_sim_cell_of(sim, x, y), &cx, &cy);
+    const double ri = grains_sim_disk_radius(sim, i), L = sim->size;
+    for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-            int32_t xx = cx + dx;
-            if (periodic) xx = (xx + m) % m; else if (xx < 0 || xx >= m) continue;
-            int32_t cur, c = xx + yy * m;
+            double sx, sy; /* (the minimum image below instead) */
+            int32_t cur, c = wrap_cell(sim, cx + dx, cy + dy, &sx, &sy);
+            if (c < 0) continue;
             for (int32_t j = grains_cell_first(sim, c, &cur); j >= 0; j = grains_cell_next(sim, c, j, &cur)) {
                 double ddx = x - sim->p[j].x, ddy = y - sim->p[j].y;
-                if (periodic) {
-                    double L = sim->size, h = 0.5 * L;
-                    if (ddx > h) ddx -= L; else if (ddx < -h) ddx += L;
-                    if (ddy > h) ddy -= L; else if (ddy < -h) ddy += L;
-                }
-                if (sim->mixture) { /* the pair's contact distance */
-                    double s = ri + grains_sim_disk_radius(sim, j);
-                    s2 = s * s;
-                }
+                if (sim->box == GRAINS_BOX_PERIODIC) ddx = grains_minimum_image(ddx, L), ddy = grains_minimum_image(ddy, L);
+                const double s = ri + grains_sim_disk_radius(sim, j); /* (r + r = 2 r: the diameter's bits) */
                 /* a small margin keeps round-off at first contact away */
-                if (ddx * ddx + ddy * ddy < s2 * (1.0 + 1e-9)) return 1;
+                if (ddx * ddx + ddy * ddy < s * s * (1.0 + 1e-9)) return 1;
             }
         }
-    }
     return 0;
 }
 
