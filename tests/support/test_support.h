@@ -63,4 +63,32 @@ uint64_t ts_count_overlaps(const grains_sim *sim);
  * (fi < fj; fj < 0 for a wall contact). */
 int ts_step_against_reference(grains_sim *sim, int index, int32_t *fi, int32_t *fj);
 
+/* The reference engine (tests/support/reference.c): plain arrays, the O(N^2) event finder
+ * and a plain event loop, one species of mass 1; no drive or the uniform drive (uniform =
+ * 1: heating steps every dt of amplitude sqrt(h dt), the kicks from the stream "drive" of
+ * seed); the circle's wall specular. Initialised from a simulation's state (its lab
+ * positions and velocities, radii, eta, tc, box) before it runs. */
+typedef struct ts_ref {
+    int32_t n;
+    grains_box_kind box;
+    double size, eta, tc, t;
+    double *x, *y, *vx, *vy, *radius, *last_collision;
+    int uniform;
+    double amp, dt, *kick;
+    uint64_t steps, collisions, wall_contacts;
+    double energy_lost, energy_in;
+    grains_rng rng;
+} ts_ref;
+/* An event: its time, and the disks (i < j; j = -1: i's wall contact; i = -1: none). */
+typedef struct ts_ref_event {
+    double t;
+    int32_t i, j;
+} ts_ref_event;
+int ts_ref_init(ts_ref *r, const grains_sim *sim, int uniform, double h, double dt, uint64_t seed);
+void ts_ref_free(ts_ref *r);
+/* The next collision or wall contact (the drive's steps before it carried out), or, if
+ * none comes before `until`, everyone moved to `until` and i = -1. */
+ts_ref_event ts_ref_step(ts_ref *r, double until);
+double ts_ref_kinetic_energy(const ts_ref *r);
+
 #endif
