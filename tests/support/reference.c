@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include "test_support.h"
+#include "grains/collision.h"
 #include "grains/kinematics.h"
 
 double ts_reference_next_event(const grains_sim *sim, int32_t *ei, int32_t *ej)
@@ -46,7 +47,8 @@ uint64_t ts_count_overlaps(const grains_sim *sim)
  * it in a straight line and the rule applied. No cells, calendar, lazy clocks, cached
  * predictions, lists or frame. The arithmetic is the engine's where the algorithm allows:
  * pair_contact_time and circle_wall_contact_time (kinematics.h), collision_rule with the
- * TC model, reflect_velocity at the wall, and the uniform drive's step as
+ * TC model (collision_rule_rough, collision.h, for rough disks and mixtures, as the
+ * engine takes them), reflect_velocity at the wall, and the uniform drive's step as
  * grains_drive_heat_step takes it: the kicks from the stream "drive" of the run's seed,
  * w = v + sqrt(h dt) f, v = w - mean(w), at k dt. Where it cannot be (positions moved at
  * every event, not at each disk's own), trajectories agree to round-off, which the chaos
@@ -54,7 +56,8 @@ uint64_t ts_count_overlaps(const grains_sim *sim)
 int ts_ref_init(ts_ref *r, const grains_sim *sim, int uniform, double h, double dt, uint64_t seed)
 {
     *r = (ts_ref){.n = sim->n, .box = sim->box, .size = sim->size, .eta = sim->eta, .tc = sim->tc,
-                  .t = sim->time, .uniform = uniform, .amp = sqrt(h * dt), .dt = dt};
+                  .t = sim->time, .uniform = uniform, .amp = sqrt(h * dt), .dt = dt, .mixture = sim->mixture,
+                  .beta = sim->beta, .inertia = sim->inertia};
     const size_t n = (size_t)sim->n;
     r->x = malloc(n * sizeof *r->x);
     r->y = malloc(n * sizeof *r->y);
@@ -63,11 +66,17 @@ int ts_ref_init(ts_ref *r, const grains_sim *sim, int uniform, double h, double 
     r->radius = malloc(n * sizeof *r->radius);
     r->last_collision = malloc(n * sizeof *r->last_collision);
     r->kick = malloc(2 * n * sizeof *r->kick);
-    if (!r->x || !r->y || !r->vx || !r->vy || !r->radius || !r->last_collision || !r->kick) return -1;
+    r->mass = malloc(n * sizeof *r->mass);
+    r->w = sim->w ? malloc(n * sizeof *r->w) : NULL;
+    if (!r->x || !r->y || !r->vx || !r->vy || !r->radius || !r->last_collision || !r->kick || !r->mass ||
+        (sim->w && !r->w))
+        return -1;
     for (int32_t i = 0; i < sim->n; ++i) {
         grains_vec2 x = grains_sim_position(sim, i), v = grains_sim_velocity(sim, i);
         r->x[i] = x.x, r->y[i] = x.y, r->vx[i] = v.x, r->vy[i] = v.y;
         r->radius[i] = grains_sim_disk_radius(sim, i);
+        r->mass[i] = grains_sim_mass(sim, i);
+        if (r->w) r->w[i] = sim->w[i];
         r->last_collision[i] = -INFINITY;
     }
     grains_rng_init(&r->rng, seed, "drive");
@@ -77,6 +86,7 @@ int ts_ref_init(ts_ref *r, const grains_sim *sim, int uniform, double h, double 
 void ts_ref_free(ts_ref *r)
 {
     free(r->x), free(r->y), free(r->vx), free(r->vy), free(r->radius), free(r->last_collision), free(r->kick);
+    free(r->mass), free(r->w);
 }
 
 static grains_vec2 ref_separation(const ts_ref *r, int32_t i, int32_t j)
@@ -156,7 +166,14 @@ ts_ref_event ts_ref_step(ts_ref *r, double until)
             const double d = sqrt(vec2_norm2(dr));
             const int tc = r->tc > 0.0 && (r->t - r->last_collision[bi] < r->tc || r->t - r->last_collision[bj] < r->tc);
             grains_vec2 va = vec2(r->vx[bi], r->vy[bi]), vb = vec2(r->vx[bj], r->vy[bj]);
-            r->energy_lost += collision_rule(&va, &vb, vec2_scale(dr, 1.0 / d), tc ? 1.0 : r->eta, NULL);
+            const grains_vec2 nrm = vec2_scale(dr, 1.0 / d);
+            const double e = tc ? 1.0 : r->eta;
+            if (!r->w && !r->mixture) r->energy_lost += collision_rule(&va, &vb, nrm, e, NULL);
+            else { /* rough disks: spins, beta; a mixture: the masses, beta = -1 */
+                grains_collider ca = {&va, r->w ? &r->w[bi] : NULL, r->mass[bi], r->radius[bi], r->w ? r->inertia : 0.0};
+                grains_collider cb = {&vb, r->w ? &r->w[bj] : NULL, r->mass[bj], r->radius[bj], r->w ? r->inertia : 0.0};
+                r->energy_lost += collision_rule_rough(&ca, &cb, nrm, e, r->w ? r->beta : -1.0, NULL);
+            }
             r->vx[bi] = va.x, r->vy[bi] = va.y, r->vx[bj] = vb.x, r->vy[bj] = vb.y;
             r->last_collision[bi] = r->last_collision[bj] = r->t;
             r->collisions++;
@@ -168,6 +185,6 @@ ts_ref_event ts_ref_step(ts_ref *r, double until)
 double ts_ref_kinetic_energy(const ts_ref *r)
 {
     double e = 0.0;
-    for (int32_t i = 0; i < r->n; ++i) e += 0.5 * (r->vx[i] * r->vx[i] + r->vy[i] * r->vy[i]);
+    for (int32_t i = 0; i < r->n; ++i) e += 0.5 * (r->mass[i] * (r->vx[i] * r->vx[i] + r->vy[i] * r->vy[i]));
     return e;
 }

@@ -64,7 +64,8 @@ uint64_t ts_count_overlaps(const grains_sim *sim);
 int ts_step_against_reference(grains_sim *sim, int index, int32_t *fi, int32_t *fj);
 
 /* The reference engine (tests/support/reference.c): plain arrays, the O(N^2) event finder
- * and a plain event loop, one species of mass 1; no drive or the uniform drive (uniform =
+ * and a plain event loop (masses and radii per disk, spins for rough disks, the
+ * engine's collision rules); no drive or the uniform drive (uniform =
  * 1: heating steps every dt of amplitude sqrt(h dt), the kicks from the stream "drive" of
  * seed); the circle's wall specular. Initialised from a simulation's state (its lab
  * positions and velocities, radii, eta, tc, box) before it runs. */
@@ -72,7 +73,9 @@ typedef struct ts_ref {
     int32_t n;
     grains_box_kind box;
     double size, eta, tc, t;
-    double *x, *y, *vx, *vy, *radius, *last_collision;
+    double *x, *y, *vx, *vy, *radius, *last_collision, *mass;
+    double *w, beta, inertia; /* spins (NULL: smooth disks) */
+    int mixture;
     int uniform;
     double amp, dt, *kick;
     uint64_t steps, collisions, wall_contacts;

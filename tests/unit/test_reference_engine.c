@@ -12,7 +12,8 @@
  *    horizon is a few collisions per disk, shorter in a dilute gas, counted over the
  *    whole gas's events up to the first that differs. Measured at N = 100 (seeds 1-4,
  *    GRAINS_REF_PRINT=1 prints them, GRAINS_REF_TOL sets the tolerance): 4-6.5 collisions
- *    per disk at phi = 0.05, 3.5 under the uniform drive (phi = 0.02), 1-2 at phi = 0.005;
+ *    per disk at phi = 0.05 (periodic and circle, elastic, cooling, a mixture of two
+ *    species, rough disks), 3.5 under the uniform drive (phi = 0.02), 1-2 at phi = 0.005;
  *    with partners and kinds alone 6-11 (the table at `cases`). Tens of collisions per
  *    disk would need the two to round alike, i.e. the same algorithm. The horizons are
  *    asserted with a margin; a rule off by 1e-6 fails within one collision per disk.
@@ -21,7 +22,9 @@
  *    (both within 5% of Enskog's, theory.h, the engine asserted) with the energy
  *    conserved to 1e-12, the temperature of a freely cooling gas at Haff's time t0
  *    (Haff's law: T0 / 4, the engine within 10%), the wall contact and collision rates in
- *    the circle, the kurtosis and temperature of a uniformly heated gas. Means agree
+ *    the circle, the temperature ratio of a cooling mixture and T_rot / T_tr of rough
+ *    disks after 30 collisions per disk, the kurtosis and temperature of a uniformly
+ *    heated gas. Means agree
  *    within 4 standard errors of their difference (errors from the spread over
  *    replicas). A rule off by 10% in eta fails both parts; a contact distance 2% too
  *    large fails the first (the rates move by 2 standard errors). */
@@ -44,6 +47,10 @@ typedef struct ref_case {
     int uniform;
     double h, dt;
     double horizon; /* asserted: collisions per disk with the same events (measured above it) */
+    int32_t n2;     /* a mixture: disks [n - n2, n) of mass mass2, radius size2 times */
+    double mass2, size2;
+    int rough;      /* rough disks: tangential restitution beta, inertia 1/2, T_rot = 1 */
+    double beta;
 } ref_case;
 
 static double ref_tol = 1e-9;
@@ -52,7 +59,9 @@ static void start(grains_sim *sim, grains_drive_state *d, const ref_case *c, uin
 {
     grains_sim_config cfg = {.n = c->n, .phi = c->phi, .eta = c->eta, .box = c->box,
                              .size = c->box == GRAINS_BOX_PERIODIC ? 2.0 : 1.0, .tc = c->tc,
-                             .init_temperature = 1.0, .seed = seed};
+                             .init_temperature = 1.0, .seed = seed, .n2 = c->n2, .mass2 = c->mass2,
+                             .size2 = c->size2, .rough = c->rough, .beta = c->beta, .inertia = 0.5,
+                             .init_rotational_temperature = c->rough ? 1.0 : 0.0};
     char err[256];
     if (grains_sim_init(sim, &cfg, err, sizeof err) != 0) fail_msg("%s", err);
     if (c->uniform) {
@@ -84,13 +93,18 @@ static uint64_t same_events(const ref_case *c, uint64_t seed, uint64_t limit)
     return k;
 }
 
+/* one species of smooth disks */
+#define ONE_SPECIES 0, 1.0, 1.0, 0, 0.0
 static const ref_case cases[] = {
     /* measured (seeds 1-4) at 1e-9 | 1e-6 | partners and kinds only */
-    {"elastic gas", GRAINS_BOX_PERIODIC, 100, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 3.5},  /* 4.1-4.4 | 5.1-6.1 | */
-    {"cooling", GRAINS_BOX_PERIODIC, 100, 0.05, 0.8, 1e-5, 0, 0.0, 0.0, 3.5},     /* 4.0-4.7 | 4.9-6.9 | 7.3-8.1 */
-    {"circle", GRAINS_BOX_CIRCLE, 100, 0.05, 0.8, 1e-5, 0, 0.0, 0.0, 4.5},        /* 5.1-6.5 | 7.9-8.8 | 10.2-11.2 */
-    {"uniform", GRAINS_BOX_PERIODIC, 100, 0.02, 0.4, 1e-5, 1, 1.0, 0.0044, 3.0},  /* 3.5-3.7 | 4.7-5.5 | 5.6-7.0 */
-    {"dilute", GRAINS_BOX_PERIODIC, 100, 0.005, 0.8, 0.0, 0, 0.0, 0.0, 1.0},      /* 1.1-2.1 | 2.0-2.9 | 2.7-3.4 */
+    {"elastic gas", GRAINS_BOX_PERIODIC, 100, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 3.5, ONE_SPECIES},  /* 4.1-4.4 | 5.1-6.1 | 6.3-7.7 */
+    {"cooling", GRAINS_BOX_PERIODIC, 100, 0.05, 0.8, 1e-5, 0, 0.0, 0.0, 3.5, ONE_SPECIES},     /* 4.0-4.7 | 4.9-6.9 | 7.3-8.1 */
+    {"circle", GRAINS_BOX_CIRCLE, 100, 0.05, 0.8, 1e-5, 0, 0.0, 0.0, 4.5, ONE_SPECIES},        /* 5.1-6.5 | 7.9-8.8 | 10.2-11.2 */
+    {"uniform", GRAINS_BOX_PERIODIC, 100, 0.02, 0.4, 1e-5, 1, 1.0, 0.0044, 3.0, ONE_SPECIES},  /* 3.5-3.7 | 4.7-5.5 | 5.6-7.0 */
+    {"dilute", GRAINS_BOX_PERIODIC, 100, 0.005, 0.8, 0.0, 0, 0.0, 0.0, 1.0, ONE_SPECIES},      /* 1.1-2.1 | 2.0-2.9 | 2.7-3.4 */
+    {"mixture", GRAINS_BOX_PERIODIC, 100, 0.05, 0.9, 0.0, 0, 0.0, 0.0, 3.0, 50, 2.0, 1.4, 0, 0.0}, /* 3.7-4.4 | 5.5-5.8 | 6.7-7.5 */
+    {"rough", GRAINS_BOX_PERIODIC, 100, 0.05, 0.9, 0.0, 0, 0.0, 0.0, 3.5, 0, 1.0, 1.0, 1, 0.0},    /* 4.4-4.8 | 6.0-7.1 | 7.9-9.2 */
+    {"mixture circle", GRAINS_BOX_CIRCLE, 100, 0.05, 0.9, 0.0, 0, 0.0, 0.0, 4.0, 30, 0.5, 0.7, 0, 0.0}, /* 4.6-5.6 | 6.9-8.3 | 8.9-10.0 */
 };
 
 static void same_events_to_the_horizon(void **state)
@@ -144,6 +158,7 @@ enum { REPLICAS = 8 };
 
 typedef struct measured {
     double rate, energy_drift, wall_rate, temperature, kurtosis;
+    double species_ratio, spin_ratio; /* T1 / T2 (a mixture), T_rot / T_tr (rough disks) at the end */
 } measured;
 
 /* One replica of case c: its collision rate per disk over `per_disk` collisions per disk
@@ -185,6 +200,18 @@ static measured replica(const ref_case *c, uint64_t seed, int reference, double 
     m.energy_drift = fabs(e - e0) / e0;
     m.wall_rate = (double)(reference ? r.wall_contacts : sim.wall_contacts) / t;
     m.temperature = e / c->n;
+    double e1 = 0.0, e2 = 0.0, rot = 0.0;
+    for (int32_t i = 0; i < c->n; ++i) {
+        grains_vec2 v = reference ? vec2(r.vx[i], r.vy[i]) : grains_sim_velocity(&sim, i);
+        const double mi = grains_sim_mass(&sim, i), ki = 0.5 * mi * (v.x * v.x + v.y * v.y);
+        if (i < c->n - c->n2) e1 += ki; else e2 += ki;
+        if (c->rough) {
+            const double wi = reference ? r.w[i] : sim.w[i], a = grains_sim_disk_radius(&sim, i);
+            rot += 0.5 * sim.inertia * a * a * wi * wi;
+        }
+    }
+    m.species_ratio = c->n2 > 0 ? (e1 / (c->n - c->n2)) / (e2 / c->n2) : 0.0;
+    m.spin_ratio = rot / (e1 + e2);
     const double samples = 2.0 * c->n * n_samples;
     m.kurtosis = n_samples > 0 ? (m4 / samples) / ((m2 / samples) * (m2 / samples)) : 0.0;
     if (reference) ts_ref_free(&r);
@@ -231,7 +258,7 @@ static void same_statistics(void **state)
     measured eng[REPLICAS], ref[REPLICAS];
     /* an elastic gas: the collision rate over 60 collisions per disk (Enskog's, theory.h,
      * with Henderson's g(sigma), at T = 1: the energy is conserved to round-off) */
-    const ref_case gas = {"elastic gas", GRAINS_BOX_PERIODIC, 64, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 0};
+    const ref_case gas = {"elastic gas", GRAINS_BOX_PERIODIC, 64, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 0, ONE_SPECIES};
     for (int k = 0; k < REPLICAS; ++k) {
         eng[k] = replica(&gas, 100 + k, 0, 60.0, INFINITY, 0, 0.0, 0);
         ref[k] = replica(&gas, 1100 + k, 1, 60.0, INFINITY, 0, 0.0, 0);
@@ -244,7 +271,7 @@ static void same_statistics(void **state)
     assert_true(fabs(rate.mean / enskog - 1.0) < 0.05);
 
     /* free cooling: the temperature at Haff's t0, where Haff's law gives T0 / 4 */
-    const ref_case cool = {"cooling", GRAINS_BOX_PERIODIC, 64, 0.05, 0.8, 0.0, 0, 0.0, 0.0, 0};
+    const ref_case cool = {"cooling", GRAINS_BOX_PERIODIC, 64, 0.05, 0.8, 0.0, 0, 0.0, 0.0, 0, ONE_SPECIES};
     const double t0 = grains_haff_t0(cool.eta, enskog);
     for (int k = 0; k < REPLICAS; ++k) {
         eng[k] = replica(&cool, 200 + k, 0, 0.0, t0, 0, 0.0, 0);
@@ -255,7 +282,7 @@ static void same_statistics(void **state)
     assert_true(fabs(T.mean / grains_haff_temperature(t0, 1.0, t0) - 1.0) < 0.1);
 
     /* the circle: wall contacts per unit time in an elastic gas */
-    const ref_case circle = {"circle", GRAINS_BOX_CIRCLE, 64, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 0};
+    const ref_case circle = {"circle", GRAINS_BOX_CIRCLE, 64, 0.05, 1.0, 0.0, 0, 0.0, 0.0, 0, ONE_SPECIES};
     for (int k = 0; k < REPLICAS; ++k) {
         eng[k] = replica(&circle, 300 + k, 0, 40.0, INFINITY, 0, 0.0, 0);
         ref[k] = replica(&circle, 1300 + k, 1, 40.0, INFINITY, 0, 0.0, 0);
@@ -263,9 +290,24 @@ static void same_statistics(void **state)
     agree("circle: wall contacts per time", eng, ref, FIELD(wall_rate));
     agree("circle: collision rate", eng, ref, FIELD(rate));
 
+    /* a cooling mixture (heavier, larger species 2): the temperature ratio after 30
+     * collisions per disk; rough disks (beta = 0): T_rot / T_tr there */
+    const ref_case mix = {"mixture", GRAINS_BOX_PERIODIC, 64, 0.05, 0.9, 0.0, 0, 0.0, 0.0, 0, 32, 2.0, 1.4, 0, 0.0};
+    const ref_case rough = {"rough", GRAINS_BOX_PERIODIC, 64, 0.05, 0.9, 0.0, 0, 0.0, 0.0, 0, 0, 1.0, 1.0, 1, 0.0};
+    for (int k = 0; k < REPLICAS; ++k) {
+        eng[k] = replica(&mix, 500 + k, 0, 30.0, INFINITY, 0, 0.0, 0);
+        ref[k] = replica(&mix, 1500 + k, 1, 30.0, INFINITY, 0, 0.0, 0);
+    }
+    agree("mixture: T1 / T2", eng, ref, FIELD(species_ratio));
+    for (int k = 0; k < REPLICAS; ++k) {
+        eng[k] = replica(&rough, 600 + k, 0, 30.0, INFINITY, 0, 0.0, 0);
+        ref[k] = replica(&rough, 1600 + k, 1, 30.0, INFINITY, 0, 0.0, 0);
+    }
+    agree("rough: T_rot / T_tr", eng, ref, FIELD(spin_ratio));
+
     /* the uniform drive: the kurtosis and temperature of the steady state, samples every
      * 0.5 after 5 (~4 relaxation times 1 / ((1 - eta^2) omega), omega ~ 1 there) */
-    const ref_case uni = {"uniform", GRAINS_BOX_PERIODIC, 64, 0.02, 0.4, 0.0, 1, 1.0, 0.0044, 0};
+    const ref_case uni = {"uniform", GRAINS_BOX_PERIODIC, 64, 0.02, 0.4, 0.0, 1, 1.0, 0.0044, 0, ONE_SPECIES};
     for (int k = 0; k < REPLICAS; ++k) {
         eng[k] = replica(&uni, 400 + k, 0, 0.0, INFINITY, 40, 0.5, 10);
         ref[k] = replica(&uni, 1400 + k, 1, 0.0, INFINITY, 40, 0.5, 10);
