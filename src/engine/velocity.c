@@ -104,16 +104,12 @@ void grains_sim_set_velocity(grains_sim *sim, int32_t i, grains_vec2 v)
     /* (the speed bound is raised for the dirty disks at the driver event's predictions:
      * raised here, it cost central-disc 7% in time, measured) */
     p->count++;
-    /* (with the frame at rest the same sums as count_velocity_change: the same bits) */
+    /* m v^2 / 2 (m = 1: exact); with the frame at rest the same sums as
+     * count_velocity_change: the same bits */
     const double v2 = vx * vx + vy * vy; /* (vec2_norm2(v): the same expression) */
-    if (sim->mixture) { /* m v^2 / 2 */
-        const double de = 0.5 * (grains_sim_mass(sim, i) * (v2 - old_v2));
-        sim->kinetic_energy += de;
-        sim->energy_in += de;
-    } else {
-        sim->kinetic_energy += 0.5 * (v2 - old_v2);
-        sim->energy_in += 0.5 * (v2 - old_v2);
-    }
+    const double de = 0.5 * (grains_sim_mass(sim, i) * (v2 - old_v2));
+    sim->kinetic_energy += de;
+    sim->energy_in += de;
     if (!sim->is_dirty[i]) {
         sim->is_dirty[i] = 1;
         sim->dirty[sim->n_dirty++] = i;
