@@ -32,7 +32,7 @@ int grains_sim_save(hid_t file, const char *group, const grains_sim *sim);
 /* Rebuild a simulation from a checkpoint (allocates; driver and observers unset). */
 int grains_sim_load(hid_t file, const char *group, grains_sim *sim, char *err, size_t errlen);
 
-/* Checks of a state read from a checkpoint (state_check.c): the scalars (before its
+/* Checks of a state read from a checkpoint (src/formats/checkpoint_check.c): the scalars (before its
  * arrays are allocated) and the whole state (ranges, links, cell list, no overlaps).
  * grains_sim_load applies both. Return 0, or -1 with a message. */
 int grains_sim_check_scalars(const grains_sim *sim, char *err, size_t errlen);
