@@ -73,8 +73,6 @@ file(GLOB GRAINS_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.c src/formats/*.c src/engine/*.c src/drivers/*.c src/observers/*.c src/model/*.c src/analysis/*.c)
 add_library(grains_core STATIC ${GRAINS_CORE_SOURCES})
 set_target_properties(grains_core PROPERTIES OUTPUT_NAME grains_core)
-# The eight-lane scan kernel is compiled for AVX-512, which has FMA: no contraction of a
-# multiply and an add into one rounding, so that it gives the scalar form's bits.
 target_include_directories(grains_core PUBLIC ${CMAKE_SOURCE_DIR}/include ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(grains_core PRIVATE
   GRAINS_VERSION_STRING="${PROJECT_VERSION}" GRAINS_GIT_REVISION="${GRAINS_GIT_REVISION}")

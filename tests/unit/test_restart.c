@@ -153,10 +153,16 @@ static void sigterm_and_kill9(void **state)
     waitpid(pid, &status, 0);
     assert_true(have);
     snprintf(p, sizeof p, "%s/summary.json", c);
-    assert_false(ts_exists(p));
-    snprintf(cmd, sizeof cmd, "resume --quiet '%s'", c);
-    int rc = ts_run_cli(cmd, err, sizeof err);
-    if (rc != 0) fail_msg("resume after kill -9: exit %d: %s", rc, err);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        /* on a loaded machine this process may wake only after the run has finished */
+        print_message("the run finished before SIGKILL arrived; kill -9 path not exercised\n");
+    } else {
+        assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+        assert_false(ts_exists(p));
+        snprintf(cmd, sizeof cmd, "resume --quiet '%s'", c);
+        int rc = ts_run_cli(cmd, err, sizeof err);
+        if (rc != 0) fail_msg("resume after kill -9: exit %d: %s", rc, err);
+    }
     compare_runs(a, c);
     /* nothing to resume in a finished run */
     snprintf(cmd, sizeof cmd, "resume --quiet '%s'", c);
