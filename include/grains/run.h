@@ -90,6 +90,13 @@ typedef struct grains_run_options {
     uint64_t stop_after_events; /* testing: behave as if interrupted at the first progress tick
                                    (every 65536 events) after this many events (0: never) */
     int force;              /* replace the run a directory holds (else such a directory is refused) */
+    /* fuzzing only (fuzz/fuzz_checkpoint.c; 0 otherwise). A resume then steps a loaded
+     * state at most this many events (its next progress tick brought closer) and, with
+     * stop_after_events, stops there without writing a checkpoint; and it computes each
+     * checkpoint's CRC-32 over every byte (a file the walk cannot read is refused) but does
+     * not compare it with the stored one: a harness that mutates a checkpoint need not
+     * restamp it, and nothing is written that the reader does not depend on. */
+    uint64_t fuzz_steps;
 } grains_run_options;
 
 /* Run and write DIR/summary.json, DIR/data.h5 and the snapshots. The directory is

@@ -85,7 +85,26 @@ void grains_ckpt_copy_fields(void *dst, const void *src, const grains_ckpt_field
                fields[f].count * stored_types[fields[f].type].size);
 }
 
-/* The names of the members of group (malloc'ed array of malloc'ed names), or -1. */
+typedef struct name_list {
+    char **names;
+    size_t count, cap;
+} name_list;
+
+static herr_t add_name(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    (void)g;
+    (void)info;
+    name_list *l = data;
+    size_t len = strlen(name);
+    if (l->count == l->cap || len > 4096) return -1;
+    if (!(l->names[l->count] = malloc(len + 1))) return -1;
+    memcpy(l->names[l->count++], name, len + 1);
+    return 0;
+}
+
+/* The names of the members of group (malloc'ed array of malloc'ed names), or -1. One
+ * pass over the links (H5Literate): H5Lget_name_by_idx builds and sorts the group's
+ * link table on every call, quadratic in the members. */
 static int member_names(hid_t file, const char *group, char ***names, size_t *count)
 {
     *names = NULL;
@@ -97,19 +116,14 @@ static int member_names(hid_t file, const char *group, char ***names, size_t *co
     if (g < 0) return -1;
     H5G_info_t gi;
     int rc = H5Gget_info(g, &gi) < 0 || gi.nlinks > 100000 ? -1 : 0;
-    if (!rc) *names = calloc(gi.nlinks ? gi.nlinks : 1, sizeof **names);
-    if (!*names) rc = -1;
-    for (hsize_t k = 0; !rc && k < gi.nlinks; ++k) {
-        ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, NULL, 0, H5P_DEFAULT);
-        if (len < 0 || len > 4096 || !((*names)[k] = malloc((size_t)len + 1))) {
-            rc = -1;
-            break;
-        }
-        *count = (size_t)k + 1;
-        if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, (*names)[k], (size_t)len + 1, H5P_DEFAULT) < 0)
-            rc = -1;
-    }
+    name_list l = {NULL, 0, rc ? 0 : (size_t)gi.nlinks};
+    if (!rc && !(l.names = calloc(l.cap ? l.cap : 1, sizeof *l.names))) rc = -1;
+    hsize_t idx = 0;
+    if (!rc && H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, add_name, &l) < 0) rc = -1;
+    if (!rc && l.count != l.cap) rc = -1; /* fewer links than the group declares */
     H5Gclose(g);
+    *names = l.names;
+    *count = l.count;
     return rc;
 }
 

@@ -696,10 +696,27 @@ static int save_checkpoint(run_context *c, char *err, size_t errlen)
     return 0;
 }
 
+/* A checkpoint opened read-only, the whole file read into memory at once (HDF5's core
+ * driver, no backing store: the CRC walk and the field loads visit every object, which
+ * through the default driver is one pread per piece of metadata or data), with strong
+ * close: a damaged file can leave objects open midway through the CRC walk; closing the
+ * file must close them too (else HDF5 loops at exit). -1 if it cannot be opened. */
+static hid_t open_checkpoint_file(const char *path)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl < 0) return -1;
+    hid_t f = H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) >= 0 && H5Pset_fapl_core(fapl, (size_t)1 << 16, 0) >= 0
+                  ? H5Fopen(path, H5F_ACC_RDONLY, fapl)
+                  : -1;
+    H5Pclose(fapl);
+    return f;
+}
+
 /* Whether checkpoint path is usable: readable, intact (its CRC-32 matches every
  * byte of its state) and of the run that owns the directory. 0 with its sequence
  * number, else -1 with the reason in why. */
-static int check_checkpoint(const char *path, const char *identity, double *sequence, char *why, size_t whylen)
+static int check_checkpoint(const char *path, const char *identity, int compare_crc, double *sequence, char *why,
+                            size_t whylen)
 {
     struct stat st;
     if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) { /* a FIFO would block */
@@ -711,12 +728,7 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
         snprintf(why, whylen, "not an HDF5 file as grains writes it (no checksummed metadata)");
         return -1;
     }
-    /* strong close: a damaged file can leave objects open midway through the CRC
-     * walk; closing the file must close them too (else HDF5 loops at exit) */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, fapl);
-    H5Pclose(fapl);
+    hid_t f = open_checkpoint_file(path);
     if (f < 0) {
         snprintf(why, whylen, "not a readable HDF5 file");
         return -1;
@@ -727,7 +739,7 @@ static int check_checkpoint(const char *path, const char *identity, double *sequ
     char *owner = NULL;
     if (grains_h5_get_attr_double(f, "/", CHECKPOINT_CRC_ATTR, &stored) != 0)
         snprintf(why, whylen, "it has no checksum (written by an older grains?)");
-    else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (double)crc != stored)
+    else if (grains_h5_state_crc32(f, CHECKPOINT_CRC_ATTR, &crc) != 0 || (compare_crc && (double)crc != stored))
         snprintf(why, whylen, "it is damaged (its CRC-32 does not match its contents)");
     else if (grains_h5_get_attr_double(f, "/", GRAINS_CK_ATTR_LAYOUT, &layout) != 0)
         snprintf(why, whylen, "it has no checkpoint_layout: written by an older grains (state saved as raw structs), "
@@ -809,7 +821,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
         snprintf(path, sizeof path, "%s/checkpoint-%d.h5", c->dir, k);
         if (access(path, F_OK) != 0) continue;
         double seq;
-        if (check_checkpoint(path, identity, &seq, why, sizeof why) != 0) {
+        if (check_checkpoint(path, identity, !c->opt.fuzz_steps, &seq, why, sizeof why) != 0) {
             snprintf(refused[k], sizeof refused[k], "checkpoint-%d.h5 refused: %s", k, why);
             continue;
         }
@@ -826,7 +838,7 @@ static int load_checkpoint(run_context *c, char *err, size_t errlen)
     }
     for (int k = 0; k < 2; ++k)
         if (*refused[k]) grains_print_line(stderr, "grains resume: %s; using '%s'", refused[k], best_path);
-    hid_t f = H5Fopen(best_path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t f = open_checkpoint_file(best_path);
     int rc = 0;
     if (grains_ckpt_load_params(f, GRAINS_CK_RUN_PARAMS, grains_run_param_table, &c->p, err, errlen) != 0 ||
         grains_ckpt_load_fields(f, GRAINS_CK_RUN_BASELINE, baseline_fields, BASELINE_FIELDS, &c->b, 0, 1, err,
@@ -1290,16 +1302,21 @@ static int run_loop(run_context *c, char *err, size_t errlen)
                 snprintf(err, errlen, "%s", c->limit);
                 return 1;
             }
-            if (save_checkpoint(c, err, errlen) != 0) return 1;
-            if (c->opt.stop_after_events && sim->events >= c->opt.stop_after_events) {
+            int asked = c->opt.stop_after_events && sim->events >= c->opt.stop_after_events;
+            if (!(asked && c->opt.fuzz_steps) && save_checkpoint(c, err, errlen) != 0) return 1;
+            if (asked) {
                 snprintf(err, errlen, "stopped after %llu events as asked (--stop-after-events); checkpoint "
                          "written to %s; resume with: grains resume %s", (unsigned long long)sim->events, c->dir, c->dir);
                 return 3;
             }
             if (stop_signal) {
                 if (c->show) fprintf(stderr, "\n");
-                snprintf(err, errlen, "interrupted by signal %d at t = %.6g; checkpoint written to %s; "
-                         "resume with: grains resume %s", (int)stop_signal, sim->time, c->dir, c->dir);
+                if (stop_signal == SIGXCPU)
+                    snprintf(err, errlen, "the CPU time limit (ulimit -t) was reached at t = %.6g; checkpoint "
+                             "written to %s; resume with: grains resume %s", sim->time, c->dir, c->dir);
+                else
+                    snprintf(err, errlen, "interrupted by signal %d at t = %.6g; checkpoint written to %s; "
+                             "resume with: grains resume %s", (int)stop_signal, sim->time, c->dir, c->dir);
                 return 3;
             }
             continue;
@@ -1374,20 +1391,24 @@ static void context_free(run_context *c)
     if (c->have_sim) grains_sim_free(&c->sim);
 }
 
-/* Run with SIGINT and SIGTERM caught (so that they write a checkpoint), restoring the
- * previous handlers afterwards. */
+/* Run with SIGINT, SIGTERM and SIGXCPU caught (so that they write a checkpoint),
+ * restoring the previous handlers afterwards. SIGXCPU: the soft CPU limit (`ulimit -t`,
+ * a batch system's) was reached; its default action kills the process mid-run with no
+ * message, and the kernel repeats it every CPU second until the hard limit's SIGKILL. */
 static int run_with_signals(run_context *c, char *err, size_t errlen)
 {
-    struct sigaction sa, old_int, old_term;
+    struct sigaction sa, old_int, old_term, old_xcpu;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
     stop_signal = 0;
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
+    sigaction(SIGXCPU, &sa, &old_xcpu);
     int rc = run_loop(c, err, errlen);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
+    sigaction(SIGXCPU, &old_xcpu, NULL);
     return rc;
 }
 
@@ -1487,6 +1508,12 @@ int grains_run_resume(const char *dir, const grains_run_options *opt, char *err,
     int rc = 0;
     if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) rc = grains_rundir_lock(dir, &lock, err, errlen);
     if (rc == 0) rc = load_checkpoint_quietly(c, err, errlen);
+    /* fuzzing: the next progress tick (where stop_after_events stops) at most fuzz_steps
+     * events ahead, never later than the checkpoint's own */
+    uint64_t *tick = &c->sim.next_progress_work;
+    if (rc == 0 && opt->fuzz_steps && c->sim.events <= UINT64_MAX - opt->fuzz_steps &&
+        *tick > c->sim.events + opt->fuzz_steps)
+        *tick = c->sim.events + opt->fuzz_steps;
     if (rc == 0) rc = run_with_signals(c, err, errlen);
     grains_rundir_unlock(&lock);
     context_free(c);
