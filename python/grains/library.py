@@ -178,6 +178,35 @@ def _value_text(name, value):
     return text
 
 
+def _utf8(what, text):
+    """TEXT as UTF-8 bytes for the C library; a str that is not Unicode text (lone
+    surrogates, e.g. from os.fsdecode of undecodable bytes) is refused."""
+    try:
+        return text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise BadInputError("%s: not valid Unicode text (a lone surrogate)" % what) from None
+
+
+def _mapping(what, obj):
+    """OBJ's items if it is a mapping (dict-like), else BadInputError."""
+    if not hasattr(obj, "items"):
+        raise BadInputError("%s must be a dict of name -> value or a string of `name = value` lines, not %s" %
+                            (what, type(obj).__name__))
+    return obj.items()
+
+
+def _path(what, run_dir):
+    """RUN_DIR (str, bytes or path-like) as str (for Python) and as bytes (for C)."""
+    try:
+        path = os.fspath(run_dir)
+    except TypeError:
+        raise BadInputError("%s must be a path (str, bytes or os.PathLike), not %s" %
+                            (what, type(run_dir).__name__)) from None
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    return path, _c_bytes("%s %r" % (what, path), os.fsencode(path))
+
+
 def params_text(params):
     """The parameter string of grains_api_run: one `name = value` line per item."""
     if params is None:
@@ -185,7 +214,7 @@ def params_text(params):
     if isinstance(params, str):
         return params
     lines = []
-    for name, value in params.items():
+    for name, value in _mapping("the parameters", params):
         if not isinstance(name, str) or not name or any(c in name for c in "\n\r;#=[]"):
             raise BadInputError("parameter name %r is not a grains parameter name" % (name,))
         lines.append("%s = %s" % (name, _value_text(name, value)))
@@ -202,9 +231,8 @@ def run(params, run_dir, force=False, progress=False, load_result=True):
     Raises BadInputError (nothing written), RunFailedError or RunInterruptedError
     (Ctrl-C: a checkpoint was written, continue with grains.resume) with grains' message.
     """
-    text = _c_bytes("the parameters", params_text(params).encode("utf-8"))
-    path = os.fspath(run_dir)
-    c_path = _c_bytes("the run folder's path %r" % (path,), os.fsencode(path))
+    text = _c_bytes("the parameters", _utf8("the parameters", params_text(params)))
+    path, c_path = _path("the run folder's path", run_dir)
     flags = (FORCE if force else 0) | (PROGRESS if progress else 0)
     lib = _open()
     err = ctypes.create_string_buffer(ERR_LEN)
@@ -217,8 +245,7 @@ def run(params, run_dir, force=False, progress=False, load_result=True):
 
 def resume(run_dir, load_result=True):
     """``grains resume RUN_DIR``: continue an interrupted run from its newest usable checkpoint."""
-    path = os.fspath(run_dir)
-    c_path = _c_bytes("the run folder's path %r" % (path,), os.fsencode(path))
+    path, c_path = _path("the run folder's path", run_dir)
     lib = _open()
     err = ctypes.create_string_buffer(ERR_LEN)
     with _lock:
@@ -245,7 +272,7 @@ def spec_text(spec):
     if isinstance(spec, str):
         return spec
     lines = []
-    for name, value in spec.items():
+    for name, value in _mapping("the SPEC", spec):
         if not isinstance(name, str) or not name or any(c in name for c in "\n\r;#=[]"):
             raise BadInputError("sweep key %r is not a grains parameter name" % (name,))
         lines.append("%s = %s" % (name, _spec_value(name, value)))
@@ -265,16 +292,25 @@ def sweep(spec, sweep_dir, jobs=None, progress=False, table="results", as_frame=
     completed) with grains' message."""
     from .sweep import load_sweep
 
-    text = spec_text(spec).encode("utf-8")
-    path = os.fspath(sweep_dir)
+    # every string bound for C checked as grains.run's are: a NUL would cut it there
+    text = _c_bytes("the SPEC", _utf8("the SPEC", spec_text(spec)))
+    path, c_path = _path("the sweep folder's path", sweep_dir)
+    from .sweep import _TABLES
+
+    if table not in _TABLES:  # before anything runs
+        raise BadInputError("table must be one of %s, not %r" % (", ".join(_TABLES), table))
+    if jobs is None:
+        jobs = 0
+    if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral) or not 0 <= jobs <= 4096:
+        raise BadInputError("jobs: %r is not a whole number of processes in [1, 4096] (0 or None: all cores)" %
+                            (jobs,))
     lib = _open()
     if lib.grains_api_version() < SWEEP_API_VERSION or not hasattr(lib, "grains_api_sweep"):
         raise LibraryError("%s has C API level %d; grains.sweep needs %d or later" %
                            (_lib_path, lib.grains_api_version(), SWEEP_API_VERSION))
     err = ctypes.create_string_buffer(ERR_LEN)
     with _lock:
-        status = lib.grains_api_sweep(text, b"spec", os.fsencode(path), int(jobs or 0), PROGRESS if progress else 0,
-                                      err, ERR_LEN)
+        status = lib.grains_api_sweep(text, b"spec", c_path, int(jobs), PROGRESS if progress else 0, err, ERR_LEN)
     if status != 0:
         raise run_error(status, err.value.decode("utf-8", "replace"))
     columns = load_sweep(path, table=table, as_frame=as_frame)

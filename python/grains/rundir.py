@@ -301,6 +301,8 @@ def load(run_dir, snapshots=True):
     import h5py  # here, so that the error of a missing h5py names it
 
     path = os.fspath(run_dir)
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
     _require_dir(path)
     summary_path = os.path.join(path, "summary.json")
     data_path = os.path.join(path, "data.h5")

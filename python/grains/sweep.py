@@ -71,6 +71,8 @@ def load_sweep(sweep_dir, table="results", as_frame=None):
     if table not in _TABLES:
         raise ValueError("table must be one of %s, not %r" % (", ".join(_TABLES), table))
     path = os.fspath(sweep_dir)
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
     if not os.path.exists(path):
         raise RunDirError("'%s': no such directory" % path)
     if not os.path.isdir(path):

@@ -74,3 +74,57 @@ def test_a_huge_declared_dataset_is_a_run_dir_error(wall_run, tmp_path):
         f.create_dataset("snapshots/state", shape=(1 << 20, 1 << 20), dtype="f8", chunks=(64, 64))
     with pytest.raises(grains.RunDirError):
         grains.load(d)
+
+
+# ---- the second pass (issue 28): every entry point, not only grains.run ----
+
+SWEEP = {"n": 20, "measure": 2, "equilibrate": 1, "eta": [0.5, 0.9]}
+
+
+@pytest.mark.parametrize("spec", [
+    "n = 20\nmeasure = 2\nequilibrate = 1\0eta = 0.5, 0.9\n",     # in SPEC text
+    {"n": 20, "measure": 2, "eta": ["0.5\0", 0.9]},                # in a list value
+])
+def test_nul_in_a_sweep_spec_is_refused(library, tmp_path, spec):
+    out = tmp_path / "sweep"
+    with pytest.raises(grains.BadInputError, match="NUL"):
+        grains.sweep(spec, str(out))
+    assert not out.exists()
+
+
+def test_nul_in_the_sweep_folder_is_refused(library, tmp_path):
+    out = str(tmp_path / "sweep") + "\0elsewhere"
+    with pytest.raises(grains.BadInputError, match="NUL"):
+        grains.sweep(SWEEP, out)
+    assert os.listdir(str(tmp_path)) == []
+
+
+@pytest.mark.parametrize("kwargs", [{"jobs": -1}, {"jobs": 1 << 40}, {"jobs": "2"}, {"jobs": 1.5}, {"jobs": True},
+                                    {"table": "bogus"}])
+def test_bad_sweep_arguments_are_refused_before_anything_runs(library, tmp_path, kwargs):
+    out = tmp_path / "sweep"
+    with pytest.raises(grains.BadInputError):
+        grains.sweep(SWEEP, str(out), **kwargs)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("call", [
+    lambda out: grains.run([("n", 20)], out),
+    lambda out: grains.sweep([("n", 20)], out),
+    lambda out: grains.run({"drive": "uni\udcffform"}, out),        # a lone surrogate
+    lambda out: grains.sweep({"drive": ["\udcff"]}, out),
+    lambda out: grains.run(SMALL, None),
+    lambda out: grains.resume(3),
+])
+def test_misused_arguments_raise_the_packages_error(library, tmp_path, call):
+    out = str(tmp_path / "out")
+    with pytest.raises(grains.BadInputError):
+        call(out)
+    assert not os.path.exists(out)
+
+
+def test_a_bytes_path_runs_and_loads(library, tmp_path):
+    out = os.fsencode(str(tmp_path / "run"))
+    run = grains.run(SMALL, out)                      # the run made, then loaded from the same path
+    assert run.n == SMALL["n"]
+    assert grains.load(out).seed == run.seed
