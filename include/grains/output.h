@@ -38,6 +38,11 @@ const char *grains_path_shown(const char *path, char *buf, size_t len);
 
 /* mkdir -p DIR. Returns 0 or -1 with a message. */
 int grains_output_make_dir(const char *dir, char *err, size_t errlen);
+/* BASE/SUB (SUB relative, e.g. "figures/fig2/data"), each folder of SUB made if missing;
+ * every one of them must be a folder itself, never a symbolic link (one planted there
+ * would take grains' outputs into whatever folder it names). BASE, the user's choice,
+ * may be a link. 0, or -1 with a message (errno ELOOP for a link). */
+int grains_output_make_subdir(const char *base, const char *sub, char *err, size_t errlen);
 
 typedef struct grains_atomic_file {
     char final_path[4096];

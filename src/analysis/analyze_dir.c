@@ -117,6 +117,27 @@ static int read_inefficiency(hid_t file, const char *hpath, double *g, const cha
     return -1;
 }
 
+/* A number a dataset's attribute declares (docs/analysis.md, "What a data.h5 may
+ * declare"): finite and >= 0 (positive: > 0). 0, else -1 with a message naming it. */
+static int declared_number(hid_t file, const char *path, const char *obj, const char *name, int positive, double *v,
+                           char *err, size_t errlen)
+{
+    if (grains_h5_get_attr_double(file, obj, name, v) != 0) {
+        snprintf(err, errlen, "%s: %s is unreadable (no attribute '%s')", path, obj, name);
+        return -1;
+    }
+    if (!isfinite(*v)) {
+        snprintf(err, errlen, "%s: %s attribute '%s' is not a finite number", path, obj, name);
+        return -1;
+    }
+    if (positive ? !(*v > 0) : !(*v >= 0)) {
+        snprintf(err, errlen, "%s: %s attribute '%s' = %.17g is outside its range (%s)", path, obj, name, *v,
+                 positive ? "> 0" : ">= 0");
+        return -1;
+    }
+    return 0;
+}
+
 static int read_optional_doubles(hid_t file, const char *path, double **x, size_t *n)
 {
     *x = NULL;
@@ -893,7 +914,10 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     cJSON *root = cJSON_CreateObject();
     cJSON *missing = cJSON_CreateArray();
 
-    /* Read everything first so that bad input leaves nothing behind. */
+    /* Read everything first so that bad input leaves nothing behind. A read that fails
+     * for want of memory (ulimit -v) is not damage: errno ENOMEM, from the failed
+     * allocation, tells it apart at out: below (exit 1, said so). */
+    errno = 0;
     int r = read_optional_histogram(file, GRAINS_DF_VELOCITY_HISTOGRAM, &whole.hist);
     if (r < 0) {
         snprintf(err, errlen, "%s: velocity/histogram is unreadable", path);
@@ -999,11 +1023,13 @@ int grains_analyze_dir(const char *dir, const grains_analyze_options *opt, grain
     }
     have_spin = (r == 0);
     r = read_optional_histogram(file, GRAINS_DF_LARGEST_CLUSTER, &clusters.hist);
-    if (r < 0 || (r == 0 && grains_h5_get_attr_double(file, GRAINS_DF_LARGEST_CLUSTER, GRAINS_DF_ATTR_LINK_RADII,
-                                                      &clusters.link_radii) != 0)) {
+    if (r < 0) {
         snprintf(err, errlen, "%s: neighbours/largest_cluster is unreadable", path);
         goto out;
     }
+    if (r == 0 && declared_number(file, path, GRAINS_DF_LARGEST_CLUSTER, GRAINS_DF_ATTR_LINK_RADII, 1,
+                                  &clusters.link_radii, err, errlen) != 0)
+        goto out;
     clusters.have_hist = (r == 0);
     if (!clusters.have_hist) {
         cJSON_AddItemToArray(missing, cJSON_CreateString(GRAINS_DF_LARGEST_CLUSTER));
@@ -1192,6 +1218,11 @@ write_failed:
     }
     cJSON_Delete(files);
 out:
+    if (status == 2 && errno == ENOMEM) {
+        char shown[256];
+        snprintf(err, errlen, "cannot read '%s': out of memory", grains_path_shown(path, shown, sizeof shown));
+        status = 1;
+    }
     if (file >= 0) H5Fclose(file);
     grains_rundir_unlock(&lock);
     cJSON_Delete(missing);
@@ -1223,27 +1254,27 @@ out:
 static int collision_tables_read(hid_t file, const char *path, collision_tables *t, char *err, size_t errlen)
 {
     int r = read_optional_histogram(file, GRAINS_DF_FREE_FLIGHT_HISTOGRAM, &t->free_flight);
-    if (r == 0) {
-        const char *h = GRAINS_DF_FREE_FLIGHT_HISTOGRAM;
-        if (grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_MEAN_FREE_TIME_SCALE, &t->time_scale) != 0 ||
-            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DISK_COLLISIONS, &t->disk_collisions) != 0 ||
-            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DISKS, &t->disks) != 0 ||
-            grains_h5_get_attr_double(file, h, GRAINS_DF_ATTR_DURATION, &t->duration) != 0)
-            r = -1;
-    }
     if (r < 0) {
         snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_FREE_FLIGHT_HISTOGRAM);
         return -1;
     }
+    if (r == 0) {
+        const char *h = GRAINS_DF_FREE_FLIGHT_HISTOGRAM;
+        if (declared_number(file, path, h, GRAINS_DF_ATTR_MEAN_FREE_TIME_SCALE, 1, &t->time_scale, err, errlen) ||
+            declared_number(file, path, h, GRAINS_DF_ATTR_DISK_COLLISIONS, 0, &t->disk_collisions, err, errlen) ||
+            declared_number(file, path, h, GRAINS_DF_ATTR_DISKS, 0, &t->disks, err, errlen) ||
+            declared_number(file, path, h, GRAINS_DF_ATTR_DURATION, 0, &t->duration, err, errlen))
+            return -1;
+    }
     t->have_free_flight = r == 0;
     r = read_optional_histogram(file, GRAINS_DF_COLLISION_LOSS_HISTOGRAM, &t->loss);
-    if (r == 0 && grains_h5_get_attr_double(file, GRAINS_DF_COLLISION_LOSS_HISTOGRAM, GRAINS_DF_ATTR_ENERGY_SCALE,
-                                            &t->energy_scale) != 0)
-        r = -1;
     if (r < 0) {
         snprintf(err, errlen, "%s: %s is unreadable", path, GRAINS_DF_COLLISION_LOSS_HISTOGRAM);
         return -1;
     }
+    if (r == 0 && declared_number(file, path, GRAINS_DF_COLLISION_LOSS_HISTOGRAM, GRAINS_DF_ATTR_ENERGY_SCALE, 0,
+                                  &t->energy_scale, err, errlen))
+        return -1;
     t->have_loss = r == 0;
     return 0;
 }

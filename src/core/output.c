@@ -109,6 +109,39 @@ int grains_output_make_dir(const char *dir, char *err, size_t errlen)
     return 0;
 }
 
+int grains_output_make_subdir(const char *base, const char *sub, char *err, size_t errlen)
+{
+    char path[4096], shown[256];
+    int n = snprintf(path, sizeof path, "%s/%s", base, sub);
+    if (n < 0 || (size_t)n >= sizeof path || !*sub || *sub == '/') {
+        snprintf(err, errlen, "--out: bad directory name");
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    for (char *p = path + strlen(base) + 1;; ++p) {
+        if (*p != '/' && *p != '\0') continue;
+        char saved = *p;
+        *p = '\0';
+        struct stat st;
+        if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+            int e = errno;
+            snprintf(err, errlen, "cannot create directory '%s': %s", grains_path_shown(path, shown, sizeof shown),
+                     strerror(e));
+            errno = e;
+            return -1;
+        }
+        if (lstat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+            int link = lstat(path, &st) == 0 && S_ISLNK(st.st_mode);
+            snprintf(err, errlen, "'%s' is %s", grains_path_shown(path, shown, sizeof shown),
+                     link ? "a symbolic link that grains did not make (remove it)" : "not a directory");
+            errno = link ? ELOOP : ENOTDIR;
+            return -1;
+        }
+        *p = saved;
+        if (saved == '\0') return 0;
+    }
+}
+
 /* The test-only fault: GRAINS_TEST_FAIL_WRITE=PATTERN fails the write of every file
  * whose name matches PATTERN, after half of its bytes (a disk that fills up midway). */
 static int injected_failure(const char *final_path)

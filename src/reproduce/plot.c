@@ -800,10 +800,10 @@ static int write_figure(rp_context *ctx, rp_figure *fig)
     char figdir[RP_PATH], datadir[RP_PATH + 8];
     snprintf(figdir, sizeof figdir, "%s/figures/%s", ctx->opt->out_dir, fig->name);
     snprintf(datadir, sizeof datadir, "%s/data", figdir);
-    if (rp_mkdirs(datadir)) {
-        snprintf(fig->problem, sizeof fig->problem, "cannot create %.400s", datadir);
-        return -1;
-    }
+    char sub[RP_PATH];
+    snprintf(sub, sizeof sub, "figures/%s/data", fig->name);
+    /* never through a planted link; the message names the folder and why */
+    if (grains_output_make_subdir(ctx->opt->out_dir, sub, fig->problem, sizeof fig->problem)) return -1;
     /* temporaries of an earlier reproduce killed before its renames */
     grains_safe_remove_stale(figdir, NULL);
     grains_safe_remove_stale(datadir, NULL);

@@ -1016,10 +1016,7 @@ int rp_write_report(rp_context *ctx, char *err, size_t errlen)
 {
     char dir[RP_PATH], path[RP_PATH + 64], tmp[RP_PATH + 64];
     snprintf(dir, sizeof dir, "%s/report", ctx->opt->out_dir);
-    if (rp_mkdirs(dir)) {
-        snprintf(err, errlen, "cannot create %s", dir);
-        return 1;
-    }
+    if (grains_output_make_subdir(ctx->opt->out_dir, "report", err, errlen)) return 1; /* never a planted link */
     /* read and checked before anything ran (rp_read_paper_values) */
     char *table = ctx->paper_values ? strdup(ctx->paper_values) : NULL;
     if (!table) {

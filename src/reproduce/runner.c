@@ -150,8 +150,10 @@ static void failure_reason(const rp_context *ctx, const rp_run *r, char *out, si
 static void keep_group_tables(const rp_context *ctx, const rp_figure *fig, const rp_group *g)
 {
     char dir[RP_PATH];
+    char sub[RP_PATH], why[1024];
     snprintf(dir, sizeof dir, "%s/figures/%s/runs", ctx->opt->out_dir, fig->name);
-    if (rp_mkdirs(dir)) return;
+    snprintf(sub, sizeof sub, "figures/%s/runs", fig->name);
+    if (grains_output_make_subdir(ctx->opt->out_dir, sub, why, sizeof why)) return;
     const char *tables[] = {GRAINS_TABLE_RESULTS, GRAINS_TABLE_SWEEP_SUMMARY};
     for (int k = 0; k < 2; ++k) {
         char from[RP_PATH], to[2 * RP_PATH];

@@ -469,12 +469,25 @@ static int prepare(sweep_state *s, const grains_sweep_task *tasks, size_t ntasks
     char signac_dir[PATH_LEN + 16], lock[PATH_LEN + 16];
     snprintf(signac_dir, sizeof signac_dir, "%s/.signac", dir);
     if (grains_output_make_dir(s->paths.workspace, err, errlen) != 0) return -2; /* an unusable --out */
-    if (grains_output_make_dir(s->paths.tmp, err, errlen) != 0 ||
-        grains_output_make_dir(signac_dir, err, errlen) != 0)
-        return -1;
+    /* the sweep's own folders are never links (a planted one would take the runs in
+     * progress elsewhere); the workspace may be (signac allows it elsewhere) */
+    if (grains_output_make_subdir(dir, ".sweep/tmp", err, errlen) != 0) return errno == ELOOP ? -2 : -1;
+    if (grains_output_make_dir(signac_dir, err, errlen) != 0) return -1;
     snprintf(lock, sizeof lock, "%s/lock", s->paths.control);
     s->lock_fd = open(lock, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666); /* never through a link */
-    if (s->lock_fd < 0 || flock(s->lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    if (s->lock_fd < 0) {
+        int e = errno;
+        char shown[256];
+        if (e == ELOOP) {
+            snprintf(err, errlen, "'%s' is a symbolic link that grains did not make (remove it)",
+                     grains_path_shown(lock, shown, sizeof shown));
+            return -2;
+        }
+        snprintf(err, errlen, "cannot open the sweep's lock '%s': %s", grains_path_shown(lock, shown, sizeof shown),
+                 strerror(e));
+        return grains_errno_is_resource(e) ? -1 : -2;
+    }
+    if (flock(s->lock_fd, LOCK_EX | LOCK_NB) != 0) {
         snprintf(err, errlen, "another grains sweep is running in '%s' (%s is locked)", dir, lock);
         return -1;
     }
