@@ -24,12 +24,18 @@ const char *grains_git_revision(void);
  * directory, else its nearest existing ancestor must be one (not a regular file,
  * not read-only). 0, or -1 with a message "'DIR': why" (the caller names the option). */
 int grains_output_check_dir(const char *dir, int must_exist, char *err, size_t errlen);
+/* The same for a folder of runs (sweep, reproduce): each of its runs is built in
+ * DIR/.sweep/tmp/<id>.<pid>, a run folder held to GRAINS_OUTPUT_DIR_MAX itself, so DIR
+ * is held to GRAINS_OUTPUT_RUNS_DIR_MAX (else every run would fail, each with the cause
+ * far down a line of its path). */
+int grains_output_check_runs_dir(const char *dir, char *err, size_t errlen);
 
 /* The longest output folder grains takes: PATH_MAX (4096, with its NUL) less room for
  * the names it writes inside (a sweep's .sweep/tmp/<id>.<pid>/.checkpoint-0.h5.tmp.<pid>,
  * reproduce's workspace/<id>/ and figures/<figure>/data/...). A longer one is refused
  * before anything is written (grains_output_check_dir), with the cause named. */
 #define GRAINS_OUTPUT_DIR_MAX (4095 - 256)
+#define GRAINS_OUTPUT_RUNS_DIR_MAX (GRAINS_OUTPUT_DIR_MAX - 64) /* "/.sweep/tmp/" id "." pid, with room */
 
 /* path as shown in a one-line message: itself when short, else its first and last
  * bytes around "...", so that a path near PATH_MAX never pushes the cause out of the

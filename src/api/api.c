@@ -134,7 +134,7 @@ static int api_sweep_impl(const char *spec, const char *name, const char *dir, i
     grains_sweep_spec *s = NULL;
     if (grains_sweep_spec_parse_string(spec, name && *name ? name : "spec", &s, e.buf, e.len) != 0) return 2;
     char why[GRAINS_ERR_LEN];
-    if (grains_output_check_dir(dir, 0, why, sizeof why) != 0) {
+    if (grains_output_check_runs_dir(dir, why, sizeof why) != 0) {
         snprintf(e.buf, e.len, "dir %s", why);
         grains_sweep_spec_free(s);
         return 2;

@@ -126,7 +126,7 @@ int grains_cmd_reproduce(int argc, char **argv)
         grains_print_line(stderr, "grains reproduce: --out DIR is required");
         return 2;
     }
-    if (grains_output_check_dir(opt.out_dir, 0, err, sizeof err) != 0) {
+    if (grains_output_check_runs_dir(opt.out_dir, err, sizeof err) != 0) {
         grains_print_line(stderr, "grains reproduce: --out %s", err);
         return 2;
     }

@@ -102,7 +102,7 @@ int grains_cmd_sweep(int argc, char **argv)
         grains_sweep_spec_free(spec);
         return 2;
     }
-    if (grains_output_check_dir(out, 0, err, sizeof err) != 0) {
+    if (grains_output_check_runs_dir(out, err, sizeof err) != 0) {
         grains_print_line(stderr, "grains sweep: --out %s", err);
         grains_sweep_spec_free(spec);
         return 2;

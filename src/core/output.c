@@ -31,6 +31,18 @@ const char *grains_path_shown(const char *path, char *buf, size_t len)
     return buf;
 }
 
+int grains_output_check_runs_dir(const char *dir, char *err, size_t errlen)
+{
+    if (strlen(dir) > GRAINS_OUTPUT_RUNS_DIR_MAX) {
+        char shown[256];
+        snprintf(err, errlen, "'%s': path too long for a folder of runs (%zu bytes; at most %d, so that the run "
+                 "folders inside, DIR/.sweep/tmp/<id>.<pid>, fit in PATH_MAX)", grains_path_shown(dir, shown, sizeof shown),
+                 strlen(dir), GRAINS_OUTPUT_RUNS_DIR_MAX);
+        return -1;
+    }
+    return grains_output_check_dir(dir, 0, err, errlen);
+}
+
 int grains_output_check_dir(const char *dir, int must_exist, char *err, size_t errlen)
 {
     char path[4096], shown[256];

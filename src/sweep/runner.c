@@ -147,10 +147,8 @@ typedef struct sweep_paths {
 
 static int make_paths(sweep_paths *p, const char *dir, char *err, size_t errlen)
 {
-    if (strlen(dir) > PATH_LEN - 200) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
+    if (strlen(dir) > GRAINS_OUTPUT_RUNS_DIR_MAX) /* its runs' folders would not fit (grains/output.h) */
+        return grains_output_check_runs_dir(dir, err, errlen);
     snprintf(p->dir, sizeof p->dir, "%s", dir);
     snprintf(p->workspace, sizeof p->workspace, "%s/workspace", dir);
     snprintf(p->control, sizeof p->control, "%s/.sweep", dir);
@@ -465,7 +463,7 @@ static int prepare(sweep_state *s, const grains_sweep_task *tasks, size_t ntasks
                    const grains_sweep_options *opt, char *err, size_t errlen)
 {
     s->lock_fd = -1;
-    if (make_paths(&s->paths, dir, err, errlen) != 0) return -1;
+    if (make_paths(&s->paths, dir, err, errlen) != 0) return -2; /* an unusable --out */
     char signac_dir[PATH_LEN + 16], lock[PATH_LEN + 16];
     snprintf(signac_dir, sizeof signac_dir, "%s/.signac", dir);
     if (grains_output_make_dir(s->paths.workspace, err, errlen) != 0) return -2; /* an unusable --out */

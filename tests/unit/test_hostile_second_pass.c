@@ -244,6 +244,40 @@ static void cpu_time_limit_writes_a_checkpoint(void **state)
     ts_rmtree(base);
 }
 
+/* ---- long paths ---------------------------------------------------------------- */
+
+/* A sweep or reproduce --out short enough for a run folder (3839 bytes) but not for
+ * the run folders inside it, DIR/.sweep/tmp/<id>.<pid>: refused up front (exit 2, path
+ * too long, nothing created). It was taken, and every run then failed (sweep: exit 1;
+ * reproduce: exit 0 with no figure), each with a line of its 3900-byte path. */
+static void folders_of_runs_leave_room_for_their_runs(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("longruns");
+    char out[4096], spec[1100], presets[1100], args[8192], err[8192];
+    snprintf(spec, sizeof spec, "%s/s.spec", base);
+    snprintf(presets, sizeof presets, "%s/presets", base);
+    write_text(spec, SWEEP_SPEC);
+    tiny_presets(presets);
+    size_t n = (size_t)snprintf(out, sizeof out, "%s/", base);
+    while (n + 201 < 3830) { /* components of 200 bytes up to some 3830 bytes in all */
+        memset(out + n, 'd', 200);
+        out[n + 200] = '/';
+        n += 201;
+    }
+    memset(out + n, 'e', 3830 - n);
+    out[3830] = '\0';
+    const char *commands[] = {"sweep '%s' --quiet --out '%s'", "reproduce --presets '%s' --quiet --out '%s'"};
+    for (int k = 0; k < 2; ++k) {
+        snprintf(args, sizeof args, commands[k], k ? presets : spec, out);
+        int rc = ts_run_cli(args, err, sizeof err);
+        if (rc != 2 || !strstr(err, "path too long") || strlen(err) > 600)
+            fail_msg("%s of %zu bytes: exit %d (expected 2, path too long, one short line): %.300s", k ? "reproduce" : "sweep",
+                     strlen(out), rc, err);
+    }
+    ts_rmtree(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -252,6 +286,7 @@ int main(void)
         cmocka_unit_test(attributes_analyze_divides_by_must_be_finite),
         cmocka_unit_test(memory_limit_is_not_called_damage),
         cmocka_unit_test(cpu_time_limit_writes_a_checkpoint),
+        cmocka_unit_test(folders_of_runs_leave_room_for_their_runs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
