@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grains/rundir.h"
 #include "grains/util.h"
 #include "reproduce_internal.h"
 
@@ -140,6 +141,11 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
         snprintf(err, errlen, "--out '%s': cannot create it (%s)", opt->out_dir, strerror(errno));
         rc = 2;
     }
+    /* one writer of DIR (grains/rundir.h): a second reproduce into it is refused at once
+     * (exit 2, naming the holder), instead of failing every run on the sweep's lock and
+     * writing a report of missing figures over the first one's */
+    grains_run_lock lock = {.fd = -1};
+    if (!rc) rc = grains_rundir_lock(opt->out_dir, &lock, err, errlen);
     if (!rc) rc = run_all(&ctx, err, errlen);
     if (!rc) rp_make_figures(&ctx);
     for (int i = 0; i < ctx.nfigures && !rc; ++i) {
@@ -151,6 +157,7 @@ int grains_reproduce_execute(const grains_reproduce_options *opt, char *err, siz
     ctx.wall_seconds = grains_now_seconds() - start;
     if (!rc) rc = rp_write_report(&ctx, err, errlen);
     if (!rc && !opt->quiet) grains_print_line(stderr, "reproduce: report %s/report/index.html (%.0f s)", opt->out_dir, ctx.wall_seconds);
+    grains_rundir_unlock(&lock);
     for (int i = 0; i < ctx.nruns; ++i) {
         cJSON_Delete(ctx.runs[i].summary);
         cJSON_Delete(ctx.runs[i].analysis);

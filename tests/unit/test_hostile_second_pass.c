@@ -1,13 +1,15 @@
 /* Hostile surroundings, second pass (issue 28): cases of the issue's classes that its
  * first list did not name. Links planted for the folders grains makes inside its
- * outputs (a sweep's control folder, reproduce's report and figure folders), numbers
- * of data.h5 that are not finite where analyze divides by them, a memory limit taken
- * for damage, and the CPU time limit. Every case goes through the command line, so
+ * outputs (a sweep's control folder, reproduce's report and figure folders), two
+ * reproduce at once, numbers of data.h5 that are not finite where analyze divides by
+ * them, a memory limit taken for damage, the CPU time limit and folders of runs too long
+ * for their runs. Every case goes through the command line, so
  * GRAINS_TEST_CLI=/path/to/older/grains runs it against another build (each case
  * failed with 17590c4). */
 #include "test_support.h"
 
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -128,6 +130,48 @@ static void reproduce_folder_links_are_refused(void **state)
             fail_msg("%s a link: reproduce (exit %d) wrote into the folder it points to: %s", folders[k], rc, err);
         assert_int_equal(run_sh("rm '%s/%s'", out, folders[k]), 0);
     }
+    ts_rmtree(base);
+}
+
+/* A second reproduce into a folder while the first runs: refused at once (exit 2,
+ * naming the first one's pid), nothing of it written. It used to go on, fail each of its
+ * runs on the sweep's lock, and write a report of figures NOT made over the first one's
+ * (exit 0). */
+static void second_reproduce_is_refused(void **state)
+{
+    (void)state;
+    const char *base = ts_tmpdir("rptwo");
+    char presets[1100], out[1100], path[1200], cmd[4096], args[4096], err[4096];
+    snprintf(presets, sizeof presets, "%s/presets", base);
+    snprintf(out, sizeof out, "%s/out", base);
+    tiny_presets(presets);
+    /* the first one's runs take minutes: it is stopped once the second has been tried */
+    snprintf(path, sizeof path, "%s/tiny/main.spec", presets);
+    write_text(path, "command = run\noutputs = h5\nn = 200\nequilibrate = 1\nmeasure = 1e5\nreplicas = 1\n"
+                     "eta = 0.7, 0.9\n");
+    snprintf(cmd, sizeof cmd, "exec '%s' reproduce --presets '%s' --out '%s' --quiet 2>/dev/null", ts_cli(), presets, out);
+    pid_t first = fork();
+    assert_true(first >= 0);
+    if (first == 0) {
+        setpgid(0, 0); /* its own group: stopped with its sweep's workers */
+        execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
+        _exit(127);
+    }
+    setpgid(first, first);
+    snprintf(path, sizeof path, "%s/workspace", out);
+    for (int k = 0; k < 600 && !ts_exists(path); ++k) usleep(50000); /* it has started its runs */
+    snprintf(args, sizeof args, "reproduce --presets '%s' --out '%s' --quiet", presets, out);
+    int rc = ts_run_cli(args, err, sizeof err);
+    char pid[32];
+    snprintf(pid, sizeof pid, "%d", (int)first);
+    snprintf(path, sizeof path, "%s/report", out);
+    int report = ts_exists(path);
+    kill(-first, SIGKILL);
+    int st;
+    waitpid(first, &st, 0);
+    if (rc != 2 || !strstr(err, pid) || report)
+        fail_msg("second reproduce: exit %d (expected 2 naming pid %s), report %s: %s", rc, pid,
+                 report ? "written" : "not written", err);
     ts_rmtree(base);
 }
 
@@ -283,6 +327,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sweep_control_links_are_refused),
         cmocka_unit_test(reproduce_folder_links_are_refused),
+        cmocka_unit_test(second_reproduce_is_refused),
         cmocka_unit_test(attributes_analyze_divides_by_must_be_finite),
         cmocka_unit_test(memory_limit_is_not_called_damage),
         cmocka_unit_test(cpu_time_limit_writes_a_checkpoint),
