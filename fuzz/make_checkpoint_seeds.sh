@@ -3,7 +3,8 @@
 # change of the checkpoint layout (docs/fuzzing.md): small runs (n = 20) stopped at their
 # first progress tick, still equilibrating (a checkpoint in the measurement holds 2.5 MB
 # of observers). Each carries its run identity and CRC-32; the harness writes the
-# identity file and restamps the CRC of a mutated input.
+# identity file, and resume (fuzz_steps) computes the CRC of a mutated input without
+# comparing it.
 #   bash fuzz/make_checkpoint_seeds.sh [path/to/grains]   (default build/grains)
 set -euo pipefail
 cd "$(dirname "$0")/.."
