@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "../../src/reproduce/reproduce_internal.h"
+#include "grains/analyze.h"
 
 static void set_param(rp_run *r, const char *name, const char *value)
 {
@@ -300,6 +301,73 @@ static void n6r_hard_disks_integral(void **state)
     assert_float_equal(rp_n6r_hard_disks(0.1), 3.2662, 1e-4); /* not the paper's 36 phi = 3.6 */
 }
 
+/* The report's cause checks read tables that `grains reproduce` must keep: a run analysed
+ * as reproduce analyses it (skip_tables = RP_ANALYZE_SKIP_TABLES) still has the
+ * local_exponent table the `local_exponent:LO-HI` check reads (it once pruned it, and
+ * four rows became unexplained), and the check finds no value once the table is gone. */
+static void cause_checks_find_their_tables(void **state)
+{
+    (void)state;
+    const char *sets[] = {"drive=uniform", "n=100", "phi=0.02", "eta=0.8", "equilibrate=20", "measure=40", NULL};
+    const char *dir;
+    cJSON_Delete(ts_run_engine(sets, "cause_tables", &dir));
+    grains_analyze_options opt = grains_analyze_defaults();
+    opt.skip_tables = RP_ANALYZE_SKIP_TABLES;
+    grains_analyze_summary sum;
+    char err[GRAINS_ERR_LEN];
+    assert_int_equal(grains_analyze_dir(dir, &opt, &sum, err, sizeof err), 0);
+    double k = rp_window_local_exponent(dir, "", 0.25, 1.0);
+    assert_true(isfinite(k));
+    assert_true(k > 0.0 && k < 4.0);
+    opt.skip_tables = RP_ANALYZE_SKIP_TABLES | GRAINS_ANALYZE_TABLE_LOCAL_EXPONENT;
+    assert_int_equal(grains_analyze_dir(dir, &opt, &sum, err, sizeof err), 0);
+    assert_true(isnan(rp_window_local_exponent(dir, "", 0.25, 1.0)));
+    ts_rmtree(dir);
+}
+
+/* The sensitivity section shows every reading of docs/data/sensitivity_<which>.tsv as a
+ * column, the presets' reading (the one the wall runs use) first, each statement a row and
+ * the agreements counted per reading. */
+static void sensitivity_section_counts_every_reading(void **state)
+{
+    (void)state;
+    const char *root = ts_tmpdir("sensitivity");
+    char presets[512], path[600];
+    snprintf(presets, sizeof presets, "%s/presets", root);
+    snprintf(path, sizeof path, "mkdir -p '%s' '%s/docs/data'", presets, root);
+    assert_int_equal(system(path), 0);
+    snprintf(path, sizeof path, "%s/docs/data/sensitivity_quick.tsv", root);
+    FILE *t = fopen(path, "w");
+    assert_non_null(t);
+    fprintf(t, "# test table\nnormal\ta\t1.0\tagrees\nnormal\tb\t2.0\tdiffers, unexplained\n"
+               "normal-reheat\ta\t1.1\tagrees\nnormal-reheat\tb\t2.1\tagrees\n"
+               "vector-abs\ta\t0.9\tnot evaluated\n");
+    fclose(t);
+    grains_reproduce_options opt = {.presets_dir = presets};
+    rp_context ctx = {.opt = &opt};
+    ctx.runs = calloc(1, sizeof *ctx.runs);
+    assert_non_null(ctx.runs);
+    make_run(&ctx.runs[0], "100", "0.01", 1, 1.5, 0.1);
+    set_param(&ctx.runs[0], "wall_kick", "normal-reheat");
+    ctx.nruns = 1;
+    char *html = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&html, &len);
+    assert_non_null(f);
+    rp_sensitivity_section(&ctx, f);
+    fclose(f);
+    const char *first = strstr(html, "<th>normal-reheat (the presets')</th>");
+    assert_non_null(first);
+    assert_true(first < strstr(html, "<th>normal</th>") && strstr(html, "<th>vector-abs</th>"));
+    assert_non_null(strstr(html, "<th>2 of 2</th><th>1 of 2</th><th>0 of 2</th>"));
+    assert_non_null(strstr(html, "full: <code>")); /* no full table: said, not left out */
+    free(html);
+    cJSON_Delete(ctx.runs[0].summary);
+    cJSON_Delete(ctx.runs[0].analysis);
+    free(ctx.runs);
+    ts_rmtree(root);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +378,8 @@ int main(void)
         cmocka_unit_test(verdict_classes),
         cmocka_unit_test(other_readings_are_named),
         cmocka_unit_test(n6r_hard_disks_integral),
+        cmocka_unit_test(cause_checks_find_their_tables),
+        cmocka_unit_test(sensitivity_section_counts_every_reading),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
