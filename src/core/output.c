@@ -31,6 +31,18 @@ const char *grains_path_shown(const char *path, char *buf, size_t len)
     return buf;
 }
 
+int grains_output_check_runs_dir(const char *dir, char *err, size_t errlen)
+{
+    if (strlen(dir) > GRAINS_OUTPUT_RUNS_DIR_MAX) {
+        char shown[256];
+        snprintf(err, errlen, "'%s': path too long for a folder of runs (%zu bytes; at most %d, so that the run "
+                 "folders inside, DIR/.sweep/tmp/<id>.<pid>, fit in PATH_MAX)", grains_path_shown(dir, shown, sizeof shown),
+                 strlen(dir), GRAINS_OUTPUT_RUNS_DIR_MAX);
+        return -1;
+    }
+    return grains_output_check_dir(dir, 0, err, errlen);
+}
+
 int grains_output_check_dir(const char *dir, int must_exist, char *err, size_t errlen)
 {
     char path[4096], shown[256];
@@ -107,6 +119,39 @@ int grains_output_make_dir(const char *dir, char *err, size_t errlen)
         return -1;
     }
     return 0;
+}
+
+int grains_output_make_subdir(const char *base, const char *sub, char *err, size_t errlen)
+{
+    char path[4096], shown[256];
+    int n = snprintf(path, sizeof path, "%s/%s", base, sub);
+    if (n < 0 || (size_t)n >= sizeof path || !*sub || *sub == '/') {
+        snprintf(err, errlen, "--out: bad directory name");
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    for (char *p = path + strlen(base) + 1;; ++p) {
+        if (*p != '/' && *p != '\0') continue;
+        char saved = *p;
+        *p = '\0';
+        struct stat st;
+        if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+            int e = errno;
+            snprintf(err, errlen, "cannot create directory '%s': %s", grains_path_shown(path, shown, sizeof shown),
+                     strerror(e));
+            errno = e;
+            return -1;
+        }
+        if (lstat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+            int link = lstat(path, &st) == 0 && S_ISLNK(st.st_mode);
+            snprintf(err, errlen, "'%s' is %s", grains_path_shown(path, shown, sizeof shown),
+                     link ? "a symbolic link that grains did not make (remove it)" : "not a directory");
+            errno = link ? ELOOP : ENOTDIR;
+            return -1;
+        }
+        *p = saved;
+        if (saved == '\0') return 0;
+    }
 }
 
 /* The test-only fault: GRAINS_TEST_FAIL_WRITE=PATTERN fails the write of every file

@@ -147,10 +147,8 @@ typedef struct sweep_paths {
 
 static int make_paths(sweep_paths *p, const char *dir, char *err, size_t errlen)
 {
-    if (strlen(dir) > PATH_LEN - 200) {
-        snprintf(err, errlen, "output path too long");
-        return -1;
-    }
+    if (strlen(dir) > GRAINS_OUTPUT_RUNS_DIR_MAX) /* its runs' folders would not fit (grains/output.h) */
+        return grains_output_check_runs_dir(dir, err, errlen);
     snprintf(p->dir, sizeof p->dir, "%s", dir);
     snprintf(p->workspace, sizeof p->workspace, "%s/workspace", dir);
     snprintf(p->control, sizeof p->control, "%s/.sweep", dir);
@@ -465,16 +463,29 @@ static int prepare(sweep_state *s, const grains_sweep_task *tasks, size_t ntasks
                    const grains_sweep_options *opt, char *err, size_t errlen)
 {
     s->lock_fd = -1;
-    if (make_paths(&s->paths, dir, err, errlen) != 0) return -1;
+    if (make_paths(&s->paths, dir, err, errlen) != 0) return -2; /* an unusable --out */
     char signac_dir[PATH_LEN + 16], lock[PATH_LEN + 16];
     snprintf(signac_dir, sizeof signac_dir, "%s/.signac", dir);
     if (grains_output_make_dir(s->paths.workspace, err, errlen) != 0) return -2; /* an unusable --out */
-    if (grains_output_make_dir(s->paths.tmp, err, errlen) != 0 ||
-        grains_output_make_dir(signac_dir, err, errlen) != 0)
-        return -1;
+    /* the sweep's own folders are never links (a planted one would take the runs in
+     * progress elsewhere); the workspace may be (signac allows it elsewhere) */
+    if (grains_output_make_subdir(dir, ".sweep/tmp", err, errlen) != 0) return errno == ELOOP ? -2 : -1;
+    if (grains_output_make_dir(signac_dir, err, errlen) != 0) return -1;
     snprintf(lock, sizeof lock, "%s/lock", s->paths.control);
     s->lock_fd = open(lock, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666); /* never through a link */
-    if (s->lock_fd < 0 || flock(s->lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    if (s->lock_fd < 0) {
+        int e = errno;
+        char shown[256];
+        if (e == ELOOP) {
+            snprintf(err, errlen, "'%s' is a symbolic link that grains did not make (remove it)",
+                     grains_path_shown(lock, shown, sizeof shown));
+            return -2;
+        }
+        snprintf(err, errlen, "cannot open the sweep's lock '%s': %s", grains_path_shown(lock, shown, sizeof shown),
+                 strerror(e));
+        return grains_errno_is_resource(e) ? -1 : -2;
+    }
+    if (flock(s->lock_fd, LOCK_EX | LOCK_NB) != 0) {
         snprintf(err, errlen, "another grains sweep is running in '%s' (%s is locked)", dir, lock);
         return -1;
     }
