@@ -125,8 +125,9 @@ int rp_read_beyond_values(rp_context *ctx, char *err, size_t errlen)
                 bad = rp_parse_beyond_row(line, row);
             }
             static const char *const why[] = {"",
-                                              "fewer than 8 tab-separated fields (id, figure, statement, source, ours, "
-                                              "theory, theory kind, tolerance)",
+                                              /* one element: (a, b) is one string split over two lines */
+                                              ("fewer than 8 tab-separated fields (id, figure, statement, source, "
+                                               "ours, theory, theory kind, tolerance)"),
                                               "the tolerance is not a number or a percentage (column 8)",
                                               "ours or theory is not group{k=v}@summary|analysis:path (or a number)",
                                               "unknown cause class (column 10)"};
