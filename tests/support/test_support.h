@@ -45,6 +45,12 @@ char *ts_summary_without_timing(const char *dir);
  * any error fails the test. */
 cJSON *ts_run_engine(const char *const *sets, const char *tag, const char **dir_out);
 
+/* Run a shell command made by printf(fmt, ...): its exit status, -1 if it did not exit. */
+int ts_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Write text to path (the test fails if it cannot). */
+void ts_write_text(const char *path, const char *text);
+
 /* Read a whole file (malloc'ed, NUL-terminated); NULL if it cannot be read. */
 char *ts_read_file(const char *path, size_t *len);
 

@@ -30,26 +30,6 @@ static void expect_refused(const char *args, const char *name, const char *said)
     if (!nl || nl[1] != '\0') fail_msg("grains %s: expected one line, got: %s", args, err);
 }
 
-static int run_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int run_sh(const char *fmt, ...)
-{
-    char cmd[8000];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    int st = system(cmd);
-    return st == -1 || !WIFEXITED(st) ? -1 : WEXITSTATUS(st);
-}
-
-static void write_text(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
 /* a small run in dir: finished, or (stop) stopped at its first checkpoint */
 static void small_run(const char *dir, int stop)
 {
@@ -207,7 +187,7 @@ static void a_hard_linked_lock_file_is_not_written(void **state)
     snprintf(lock, sizeof lock, "%s/.grains.lock", dir);
     snprintf(victim, sizeof victim, "%s/victim", base);
     small_run(dir, 0);
-    write_text(victim, "not grains' file\n");
+    ts_write_text(victim, "not grains' file\n");
     assert_int_equal(link(victim, lock), 0);
     snprintf(args, sizeof args, "analyze '%s' --quiet", dir);
     int rc = ts_run_cli(args, err, sizeof err);
@@ -240,7 +220,7 @@ static void a_shortage_of_file_descriptors_exits_1(void **state)
     for (int k = 0; k < 2; ++k) {
         /* 0, 1, 2 and one more: the lock's (analyze) or the identity's (resume) */
         /* stderr opened, and descriptors the test inherited closed, before the limit */
-        int rc = run_sh("exec 2>'%s' 3>&- 4>&- 5>&- 6>&- 7>&- 8>&- 9>&-; ulimit -n 4; exec '%s' %s '%s' --quiet", errfile,
+        int rc = ts_sh("exec 2>'%s' 3>&- 4>&- 5>&- 6>&- 7>&- 8>&- 9>&-; ulimit -n 4; exec '%s' %s '%s' --quiet", errfile,
                         ts_cli(), cmds[k], k ? stopped : dir);
         char *err = ts_read_file(errfile, NULL);
         if (rc != 1 || !err || !strstr(err, "Too many open files"))
@@ -265,7 +245,7 @@ static void a_shortage_of_memory_exits_1(void **state)
     snprintf(errfile, sizeof errfile, "%s/stderr", base);
     const long limits_kb[] = {60000, 100000, 200000};
     for (int k = 0; k < 3; ++k) {
-        int rc = run_sh("exec 2>'%s'; ulimit -v %ld; exec '%s' run --set n=1000000 --set measure=1 --out '%s' --quiet",
+        int rc = ts_sh("exec 2>'%s'; ulimit -v %ld; exec '%s' run --set n=1000000 --set measure=1 --out '%s' --quiet",
                         errfile, limits_kb[k], ts_cli(), dir);
         char *err = ts_read_file(errfile, NULL);
         if (rc != 1 || !err || !strstr(err, "out of memory"))

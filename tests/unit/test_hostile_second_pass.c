@@ -20,28 +20,8 @@
 
 #include <hdf5.h>
 
-static int run_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int run_sh(const char *fmt, ...)
-{
-    char cmd[12000];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    int st = system(cmd);
-    return st == -1 || !WIFEXITED(st) ? -1 : WEXITSTATUS(st);
-}
-
-static void write_text(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
 /* 1 if folder holds nothing */
-static int is_empty(const char *dir) { return run_sh("test -z \"$(ls -A '%s')\"", dir) == 0; }
+static int is_empty(const char *dir) { return ts_sh("test -z \"$(ls -A '%s')\"", dir) == 0; }
 
 static void small_run(const char *dir)
 {
@@ -67,14 +47,14 @@ static void sweep_control_links_are_refused(void **state)
     snprintf(out, sizeof out, "%s/sweep", base);
     snprintf(victim, sizeof victim, "%s/victim", base);
     snprintf(elsewhere, sizeof elsewhere, "%s/elsewhere", base);
-    write_text(spec, SWEEP_SPEC);
-    write_text(victim, "precious\n");
+    ts_write_text(spec, SWEEP_SPEC);
+    ts_write_text(victim, "precious\n");
     assert_int_equal(mkdir(elsewhere, 0777), 0);
     snprintf(args, sizeof args, "sweep '%s' --out '%s' --quiet", spec, out);
     int rc = ts_run_cli(args, err, sizeof err);
     if (rc != 0) fail_msg("sweep: exit %d: %s", rc, err);
 
-    assert_int_equal(run_sh("cd '%s' && rm .sweep/lock && ln -s '%s' .sweep/lock", out, victim), 0);
+    assert_int_equal(ts_sh("cd '%s' && rm .sweep/lock && ln -s '%s' .sweep/lock", out, victim), 0);
     rc = ts_run_cli(args, err, sizeof err);
     if (rc != 2 || !strstr(err, "symbolic link") || strstr(err, "another grains sweep"))
         fail_msg(".sweep/lock a link: exit %d (expected 2, naming the link): %s", rc, err);
@@ -83,7 +63,7 @@ static void sweep_control_links_are_refused(void **state)
     assert_string_equal(text, "precious\n");
     free(text);
 
-    assert_int_equal(run_sh("cd '%s' && rm .sweep/lock && rm -rf .sweep/tmp workspace/* && ln -s '%s' .sweep/tmp", out,
+    assert_int_equal(ts_sh("cd '%s' && rm .sweep/lock && rm -rf .sweep/tmp workspace/* && ln -s '%s' .sweep/tmp", out,
                             elsewhere), 0);
     rc = ts_run_cli(args, err, sizeof err);
     if (rc != 2 || !strstr(err, "symbolic link")) fail_msg(".sweep/tmp a link: exit %d (expected 2): %s", rc, err);
@@ -95,15 +75,15 @@ static void sweep_control_links_are_refused(void **state)
 static void tiny_presets(const char *dir)
 {
     char path[1200];
-    assert_int_equal(run_sh("mkdir -p '%s/tiny' && cp '%s/presets/paper_values.tsv' '%s/'", dir, GRAINS_SOURCE_DIR, dir),
+    assert_int_equal(ts_sh("mkdir -p '%s/tiny' && cp '%s/presets/paper_values.tsv' '%s/'", dir, GRAINS_SOURCE_DIR, dir),
                      0);
     snprintf(path, sizeof path, "%s/figures.list", dir);
-    write_text(path, "tiny\n");
+    ts_write_text(path, "tiny\n");
     snprintf(path, sizeof path, "%s/tiny/figure.conf", dir);
-    write_text(path, "label = fig:tiny\ntitle = tiny\ncaption = tiny\nchoices = none\nlayout = 1,1\n"
+    ts_write_text(path, "label = fig:tiny\ntitle = tiny\ncaption = tiny\nchoices = none\nlayout = 1,1\n"
                      "panel = n6r groups=main label=eta xrange=[0:40]\n");
     snprintf(path, sizeof path, "%s/tiny/main.spec", dir);
-    write_text(path, "command = run\noutputs = h5\nn = 20\nequilibrate = 1\nmeasure = 2\nreplicas = 1\neta = 0.7, 0.9\n");
+    ts_write_text(path, "command = run\noutputs = h5\nn = 20\nequilibrate = 1\nmeasure = 2\nreplicas = 1\neta = 0.7, 0.9\n");
 }
 
 /* report/ and figures/<figure>/ of a reproduce folder replaced by links to other
@@ -124,11 +104,11 @@ static void reproduce_folder_links_are_refused(void **state)
     for (int k = 0; k < 2; ++k) {
         ts_rmtree(elsewhere);
         assert_int_equal(mkdir(elsewhere, 0777), 0);
-        assert_int_equal(run_sh("cd '%s' && rm -rf '%s' && ln -s '%s' '%s'", out, folders[k], elsewhere, folders[k]), 0);
+        assert_int_equal(ts_sh("cd '%s' && rm -rf '%s' && ln -s '%s' '%s'", out, folders[k], elsewhere, folders[k]), 0);
         rc = ts_run_cli(args, err, sizeof err);
         if (!is_empty(elsewhere))
             fail_msg("%s a link: reproduce (exit %d) wrote into the folder it points to: %s", folders[k], rc, err);
-        assert_int_equal(run_sh("rm '%s/%s'", out, folders[k]), 0);
+        assert_int_equal(ts_sh("rm '%s/%s'", out, folders[k]), 0);
     }
     ts_rmtree(base);
 }
@@ -147,7 +127,7 @@ static void second_reproduce_is_refused(void **state)
     tiny_presets(presets);
     /* the first one's runs take minutes: it is stopped once the second has been tried */
     snprintf(path, sizeof path, "%s/tiny/main.spec", presets);
-    write_text(path, "command = run\noutputs = h5\nn = 200\nequilibrate = 1\nmeasure = 1e5\nreplicas = 1\n"
+    ts_write_text(path, "command = run\noutputs = h5\nn = 200\nequilibrate = 1\nmeasure = 1e5\nreplicas = 1\n"
                      "eta = 0.7, 0.9\n");
     snprintf(cmd, sizeof cmd, "exec '%s' reproduce --presets '%s' --out '%s' --quiet 2>/dev/null", ts_cli(), presets, out);
     pid_t first = fork();
@@ -211,7 +191,7 @@ static void attributes_analyze_divides_by_must_be_finite(void **state)
     int accepted = 0;
     for (size_t c = 0; c < sizeof cases / sizeof *cases; ++c) {
         ts_rmtree(dir);
-        assert_int_equal(run_sh("cp -r '%s' '%s' && rm -f '%s'/analysis.json '%s'/*.tsv", good, dir, dir, dir), 0);
+        assert_int_equal(ts_sh("cp -r '%s' '%s' && rm -f '%s'/analysis.json '%s'/*.tsv", good, dir, dir, dir), 0);
         snprintf(path, sizeof path, "%s/data.h5", dir);
         H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
         hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
@@ -251,7 +231,7 @@ static void memory_limit_is_not_called_damage(void **state)
     int wrong = 0, ones = 0;
     for (int kb = 30000; kb <= 90000; kb += 2000) {
         unlink(path);
-        int rc = run_sh("ulimit -v %d; exec '%s' analyze '%s' --quiet 2>'%s'", kb, ts_cli(), dir, errfile);
+        int rc = ts_sh("ulimit -v %d; exec '%s' analyze '%s' --quiet 2>'%s'", kb, ts_cli(), dir, errfile);
         char *err = ts_read_file(errfile, NULL);
         if (rc == 1) ++ones;
         if (rc == 2 || (rc == 1 && (!err || !strstr(err, "memory"))) || (rc != 0 && ts_exists(path))) {
@@ -276,7 +256,7 @@ static void cpu_time_limit_writes_a_checkpoint(void **state)
     snprintf(dir, sizeof dir, "%s/run", base);
     snprintf(errfile, sizeof errfile, "%s/stderr", base);
     /* some 30 s of CPU at full speed: the limit of 1 s comes long before the end */
-    int rc = run_sh("ulimit -St 1; exec '%s' run --set n=1000 --set measure=20000 --out '%s' --quiet 2>'%s'", ts_cli(),
+    int rc = ts_sh("ulimit -St 1; exec '%s' run --set n=1000 --set measure=20000 --out '%s' --quiet 2>'%s'", ts_cli(),
                     dir, errfile);
     char *err = ts_read_file(errfile, NULL);
     if (rc != 3 || !err || !strstr(err, "CPU time limit")) fail_msg("exit %d (expected 3, CPU time limit): %s", rc, err);
@@ -301,7 +281,7 @@ static void folders_of_runs_leave_room_for_their_runs(void **state)
     char out[4096], spec[1100], presets[1100], args[8192], err[8192];
     snprintf(spec, sizeof spec, "%s/s.spec", base);
     snprintf(presets, sizeof presets, "%s/presets", base);
-    write_text(spec, SWEEP_SPEC);
+    ts_write_text(spec, SWEEP_SPEC);
     tiny_presets(presets);
     size_t n = (size_t)snprintf(out, sizeof out, "%s/", base);
     while (n + 201 < 3830) { /* components of 200 bytes up to some 3830 bytes in all */

@@ -22,32 +22,12 @@
 
 #include "grains/output.h"
 
-static void write_text(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
 static void expect_text(const char *path, const char *text)
 {
     char *got = ts_read_file(path, NULL);
     if (!got) fail_msg("%s is gone", path);
     if (strcmp(got, text)) fail_msg("%s was written through a link (now %.60s)", path, got);
     free(got);
-}
-
-static int run_sh(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static int run_sh(const char *fmt, ...)
-{
-    char cmd[12000];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(cmd, sizeof cmd, fmt, ap);
-    va_end(ap);
-    int st = system(cmd);
-    return st == -1 || !WIFEXITED(st) ? -1 : WEXITSTATUS(st);
 }
 
 /* A finished run with snapshots (n = 40) in a fresh folder under base. */
@@ -75,19 +55,19 @@ static void planted_links_are_never_followed(void **state)
     const char *commands[] = {"analyze '%s' --quiet", "movie '%s' --quiet", "movie '%s' --quiet"};
     for (int k = 0; k < 3; ++k) {
         snprintf(victim, sizeof victim, "%s/victim%d", base, k);
-        write_text(victim, "precious\n");
+        ts_write_text(victim, "precious\n");
         char what[1200];
         snprintf(what, sizeof what, commands[k], dir);
         snprintf(cmd, sizeof cmd, "cd '%s' && ln -s '%s' '%s/%s.'$$ && exec '%s' %s 2>/dev/null", base, victim, dir,
                  tmp_names[k], ts_cli(), what);
-        int rc = run_sh("%s", cmd);
+        int rc = ts_sh("%s", cmd);
         expect_text(victim, "precious\n");
         assert_int_equal(rc, 0);
     }
     /* links at the final names are replaced, not written through */
     snprintf(victim, sizeof victim, "%s/victim-final", base);
-    write_text(victim, "precious\n");
-    assert_int_equal(run_sh("ln -sf '%s' '%s/analysis.json' && ln -sf '%s' '%s/movie.mp4'", victim, dir, victim, dir), 0);
+    ts_write_text(victim, "precious\n");
+    assert_int_equal(ts_sh("ln -sf '%s' '%s/analysis.json' && ln -sf '%s' '%s/movie.mp4'", victim, dir, victim, dir), 0);
     char args[1200], err[1024];
     snprintf(args, sizeof args, "analyze '%s' --quiet", dir);
     assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
@@ -212,7 +192,7 @@ static void two_started_together_one_runs(void **state)
         assert_non_null(identity);
         assert_non_null(strstr(identity, ra == 0 ? "n=50" : "n=60"));
         free(identity);
-        assert_int_equal(run_sh("ls -A '%s' | grep -q -e '\\.tmp\\.' -e '\\.grains\\.lock'", dir), 1);
+        assert_int_equal(ts_sh("ls -A '%s' | grep -q -e '\\.tmp\\.' -e '\\.grains\\.lock'", dir), 1);
     }
     ts_rmtree(base);
 }
@@ -226,11 +206,11 @@ static void sweep_reruns_a_run_whose_summary_is_another_runs(void **state)
     char spec[1100], out[1100], args[2400], err[4096];
     snprintf(spec, sizeof spec, "%s/spec", base);
     snprintf(out, sizeof out, "%s/sweep", base);
-    write_text(spec, "command = run\nn = 20, 40\nmeasure = 5\nequilibrate = 1\n");
+    ts_write_text(spec, "command = run\nn = 20, 40\nmeasure = 5\nequilibrate = 1\n");
     snprintf(args, sizeof args, "sweep '%s' --out '%s' --quiet", spec, out);
     assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
     /* the n = 40 run's summary.json copied over the n = 20 run's */
-    assert_int_equal(run_sh("cd '%s/workspace' && for d in *; do grep -q '\"n\": 20' $d/statepoint.json && a=$d; "
+    assert_int_equal(ts_sh("cd '%s/workspace' && for d in *; do grep -q '\"n\": 20' $d/statepoint.json && a=$d; "
                             "grep -q '\"n\": 40' $d/statepoint.json && b=$d; done; cp $b/summary.json $a/summary.json && "
                             "echo $a > '%s/victim_id'", out, base), 0);
     assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
@@ -258,13 +238,13 @@ static void sweep_reruns_a_run_whose_analysis_or_data_is_another_runs(void **sta
     char spec[1100], out[1100], args[2400], err[4096];
     snprintf(spec, sizeof spec, "%s/spec", base);
     snprintf(out, sizeof out, "%s/sweep", base);
-    write_text(spec, "command = run\nanalyze = yes\nn = 20, 40\nmeasure = 5\nequilibrate = 1\n");
+    ts_write_text(spec, "command = run\nanalyze = yes\nn = 20, 40\nmeasure = 5\nequilibrate = 1\n");
     snprintf(args, sizeof args, "sweep '%s' --out '%s' --quiet", spec, out);
     int rc = ts_run_cli(args, err, sizeof err);
     if (rc != 0) fail_msg("sweep: exit %d: %s", rc, err);
     const char *files[] = {"analysis.json", "data.h5"};
     for (int k = 0; k < 2; ++k) {
-        assert_int_equal(run_sh("cd '%s/workspace' && for d in *; do grep -q '\"n\": 20' $d/statepoint.json && a=$d; "
+        assert_int_equal(ts_sh("cd '%s/workspace' && for d in *; do grep -q '\"n\": 20' $d/statepoint.json && a=$d; "
                                 "grep -q '\"n\": 40' $d/statepoint.json && b=$d; done; cp $b/%s $a/%s", out, files[k],
                                 files[k]), 0);
         assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
@@ -358,7 +338,7 @@ static void declarations_are_checked_against_the_data(void **state)
     int accepted = 0;
     for (int c = 0; c < CASES; ++c) {
         ts_rmtree(dir);
-        assert_int_equal(run_sh("cp -r '%s' '%s' && rm -f '%s'/analysis.json '%s'/*.tsv", good, dir, dir, dir), 0);
+        assert_int_equal(ts_sh("cp -r '%s' '%s' && rm -f '%s'/analysis.json '%s'/*.tsv", good, dir, dir, dir), 0);
         hid_t f = open_rw(dir);
         switch (c) {
         case BINS: /* 10 bins declared as 8000 */
@@ -437,7 +417,7 @@ static void movie_refuses_a_huge_declared_dataset(void **state)
     /* the build the issue was filed on read 320 MB of fill values and drew 250 000 frames */
     time_t t0 = time(NULL);
     /* no ulimit -v: the sanitizer build reserves terabytes of address space */
-    int rc = run_sh("exec timeout 60 '%s' movie '%s' --quiet 2>'%s'", ts_cli(), dir, errfile);
+    int rc = ts_sh("exec timeout 60 '%s' movie '%s' --quiet 2>'%s'", ts_cli(), dir, errfile);
     char *err = ts_read_file(errfile, NULL);
     if (rc != 2 || !err || !strstr(err, "snapshots/")) fail_msg("movie: exit %d (expected 2 naming snapshots/): %s", rc, err);
     free(err);
@@ -487,7 +467,7 @@ static void file_size_limit_is_reported_and_cleaned_up(void **state)
     snprintf(dir, sizeof dir, "%s/run", base);
     snprintf(errfile, sizeof errfile, "%s/stderr", base);
     /* 64 blocks of 512 bytes: data.h5 (about 1 MB) cannot be written */
-    int rc = run_sh("ulimit -f 64; exec '%s' run --set n=200 --set measure=5 --out '%s' --quiet 2>'%s'", ts_cli(), dir,
+    int rc = ts_sh("ulimit -f 64; exec '%s' run --set n=200 --set measure=5 --out '%s' --quiet 2>'%s'", ts_cli(), dir,
                     errfile);
     char *err = ts_read_file(errfile, NULL);
     if (rc != 1 || !err || !strstr(err, "File too large")) fail_msg("exit %d (expected 1, File too large): %s", rc, err);
@@ -495,14 +475,14 @@ static void file_size_limit_is_reported_and_cleaned_up(void **state)
     assert_false(ts_exists(dir)); /* nothing half-made */
     /* an analysis beyond the limit: no analysis.json, no temporary */
     small_run(dir, NULL);
-    rc = run_sh("ulimit -f 8; exec '%s' analyze '%s' --quiet 2>'%s'", ts_cli(), dir, errfile);
+    rc = ts_sh("ulimit -f 8; exec '%s' analyze '%s' --quiet 2>'%s'", ts_cli(), dir, errfile);
     err = ts_read_file(errfile, NULL);
     if (rc != 1 || !err || !strstr(err, "File too large")) fail_msg("analyze: exit %d (expected 1): %s", rc, err);
     free(err);
     char path[1200];
     snprintf(path, sizeof path, "%s/analysis.json", dir);
     assert_false(ts_exists(path));
-    assert_int_equal(run_sh("ls -A '%s' | grep -q '\\.tmp\\.'", dir), 1);
+    assert_int_equal(ts_sh("ls -A '%s' | grep -q '\\.tmp\\.'", dir), 1);
     ts_rmtree(base);
 }
 
@@ -519,11 +499,11 @@ static void stale_temporaries_of_dead_writers_are_removed(void **state)
     const char *names[] = {".movie.mp4.tmp", ".last_frame.png.tmp", ".analysis.json.tmp", ".fit.tsv.tmp"};
     for (int k = 0; k < 4; ++k) {
         snprintf(path, sizeof path, "%s/%s.%ld", dir, names[k], (long)dead);
-        write_text(path, "left by a killed writer\n");
+        ts_write_text(path, "left by a killed writer\n");
     }
     /* a living process's temporary is not a leftover */
     snprintf(path, sizeof path, "%s/.analysis.json.tmp.%ld", dir, (long)getpid());
-    write_text(path, "being written\n");
+    ts_write_text(path, "being written\n");
     char args[1200], err[2048];
     snprintf(args, sizeof args, "analyze '%s' --quiet", dir);
     assert_int_equal(ts_run_cli(args, err, sizeof err), 0);
@@ -591,7 +571,7 @@ static void long_paths_name_their_cause(void **state)
     expect_refused(args, "path too long", NULL);
     snprintf(args, sizeof args, "model --set measure=20 --out '%s'", out);
     expect_refused(args, "path too long", NULL);
-    assert_int_equal(run_sh("ls -A '%s' | wc -l | grep -qx 0", base), 0); /* nothing created */
+    assert_int_equal(ts_sh("ls -A '%s' | wc -l | grep -qx 0", base), 0); /* nothing created */
     ts_rmtree(base);
 }
 
