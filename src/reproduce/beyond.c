@@ -94,6 +94,21 @@ int rp_parse_beyond_row(char *line, rp_beyond_row *row)
     return 0;
 }
 
+/* a row of beyond_values.tsv the section can evaluate (arg: a scratch rp_beyond_row) */
+static int beyond_row_ok(char *line, void *arg, char *why, size_t whylen)
+{
+    static const char *const reasons[] = {"",
+                                          /* one element: (a, b) is one string split over two lines */
+                                          ("fewer than 8 tab-separated fields (id, figure, statement, source, "
+                                           "ours, theory, theory kind, tolerance)"),
+                                          "the tolerance is not a number or a percentage (column 8)",
+                                          "ours or theory is not group{k=v}@summary|analysis:path (or a number)",
+                                          "unknown cause class (column 10)"};
+    int bad = rp_parse_beyond_row(line, arg);
+    if (bad) snprintf(why, whylen, "%s", reasons[-bad]);
+    return bad;
+}
+
 int rp_read_beyond_values(rp_context *ctx, char *err, size_t errlen)
 {
     char path[RP_PATH + 32];
@@ -112,39 +127,7 @@ int rp_read_beyond_values(rp_context *ctx, char *err, size_t errlen)
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    int rows = 0, lineno = 0, rc = 0;
-    for (const char *p = text; *p && !rc;) {
-        size_t len = strcspn(p, "\n");
-        ++lineno;
-        if (len && p[0] != '#') {
-            char line[4096];
-            int bad = len >= sizeof line ? 1 : 0;
-            if (!bad) {
-                memcpy(line, p, len);
-                line[len] = '\0';
-                bad = rp_parse_beyond_row(line, row);
-            }
-            static const char *const why[] = {"",
-                                              /* one element: (a, b) is one string split over two lines */
-                                              ("fewer than 8 tab-separated fields (id, figure, statement, source, "
-                                               "ours, theory, theory kind, tolerance)"),
-                                              "the tolerance is not a number or a percentage (column 8)",
-                                              "ours or theory is not group{k=v}@summary|analysis:path (or a number)",
-                                              "unknown cause class (column 10)"};
-            if (len >= sizeof line) {
-                snprintf(err, errlen, "%s:%d: line longer than %zu bytes", path, lineno, sizeof line - 1);
-                rc = -1;
-            } else if (bad) {
-                snprintf(err, errlen, "%s:%d: %s", path, lineno, why[-bad]);
-                rc = -1;
-            } else if (++rows > RP_MAX_STATEMENTS) {
-                snprintf(err, errlen, "%s: more than %d statements", path, RP_MAX_STATEMENTS);
-                rc = -1;
-            }
-        }
-        p += len;
-        if (*p == '\n') ++p;
-    }
+    int rc = rp_check_table_rows(path, text, beyond_row_ok, row, err, errlen);
     free(row);
     if (rc) {
         free(text);

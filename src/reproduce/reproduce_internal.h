@@ -327,5 +327,11 @@ int rp_copy_file(const char *from, const char *to);
 FILE *rp_out_open(grains_out *o, const char *path);
 int rp_out_close(grains_out *o);
 char *rp_read_text(const char *path);
+/* The rows of a statements table (paper_values.tsv, beyond_values.tsv): every line of text
+ * that is neither empty nor a '#' comment, copied NUL-terminated (at most 4095 bytes) and
+ * given to row, which returns 0 or writes why it is bad; at most RP_MAX_STATEMENTS rows.
+ * 0, or -1 with "path:line: why" (or the line's length, or the count) in err. */
+typedef int (*rp_row_check)(char *line, void *arg, char *why, size_t whylen);
+int rp_check_table_rows(const char *path, const char *text, rp_row_check row, void *arg, char *err, size_t errlen);
 
 #endif

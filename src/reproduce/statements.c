@@ -402,6 +402,51 @@ static int check_is_known(const char *check)
     return sscanf(check, "local_exponent:%lf-%lf%c", &lo, &hi, &rest) == 2 && lo >= 0.0 && lo < hi;
 }
 
+int rp_check_table_rows(const char *path, const char *text, rp_row_check row, void *arg, char *err, size_t errlen)
+{
+    int rows = 0, lineno = 0;
+    for (const char *p = text; *p;) {
+        size_t len = strcspn(p, "\n");
+        ++lineno;
+        if (len && p[0] != '#') {
+            char line[4096], why[512];
+            if (len >= sizeof line) {
+                snprintf(err, errlen, "%s:%d: line longer than %zu bytes", path, lineno, sizeof line - 1);
+                return -1;
+            }
+            memcpy(line, p, len);
+            line[len] = '\0';
+            if (row(line, arg, why, sizeof why)) {
+                snprintf(err, errlen, "%s:%d: %s", path, lineno, why);
+                return -1;
+            }
+            if (++rows > RP_MAX_STATEMENTS) {
+                snprintf(err, errlen, "%s: more than %d statements", path, RP_MAX_STATEMENTS);
+                return -1;
+            }
+        }
+        p += len;
+        if (*p == '\n') ++p;
+    }
+    return 0;
+}
+
+/* a row of paper_values.tsv the report can evaluate (arg: a scratch rp_statement) */
+static int paper_row_ok(char *line, void *arg, char *why, size_t whylen)
+{
+    rp_statement *st = arg;
+    if (rp_parse_statement(line, st)) {
+        snprintf(why, whylen, "fewer than 7 tab-separated fields (id, figure, statement, paper, uncertainty, kind, "
+                 "source)");
+        return -1;
+    }
+    if (st->check[0] && !check_is_known(st->check)) {
+        snprintf(why, whylen, "unknown check '%s' (column 13: local_exponent:LO-HI)", st->check);
+        return -1;
+    }
+    return 0;
+}
+
 int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
 {
     char path[RP_PATH + 32];
@@ -418,35 +463,7 @@ int rp_read_paper_values(rp_context *ctx, char *err, size_t errlen)
         return -1;
     }
     /* every row the report will evaluate: a row it cannot parse would vanish from it */
-    int rows = 0, lineno = 0, rc = 0;
-    for (const char *p = text; *p && !rc;) {
-        size_t len = strcspn(p, "\n");
-        ++lineno;
-        if (len && p[0] != '#') {
-            char line[4096];
-            if (len >= sizeof line) {
-                snprintf(err, errlen, "%s:%d: line longer than %zu bytes", path, lineno, sizeof line - 1);
-                rc = -1;
-            } else {
-                memcpy(line, p, len);
-                line[len] = '\0';
-                if (rp_parse_statement(line, st)) {
-                    snprintf(err, errlen, "%s:%d: fewer than 7 tab-separated fields (id, figure, statement, paper, "
-                             "uncertainty, kind, source)", path, lineno);
-                    rc = -1;
-                } else if (st->check[0] && !check_is_known(st->check)) {
-                    snprintf(err, errlen, "%s:%d: unknown check '%s' (column 13: local_exponent:LO-HI)", path, lineno,
-                             st->check);
-                    rc = -1;
-                } else if (++rows > RP_MAX_STATEMENTS) {
-                    snprintf(err, errlen, "%s: more than %d statements", path, RP_MAX_STATEMENTS);
-                    rc = -1;
-                }
-            }
-        }
-        p += len;
-        if (*p == '\n') ++p;
-    }
+    int rc = rp_check_table_rows(path, text, paper_row_ok, st, err, errlen);
     free(st);
     if (rc) {
         free(text);
